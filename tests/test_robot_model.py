@@ -1,0 +1,201 @@
+"""Robot model (DESIGN §2.3, §2.4): joints, limits, locked joints and TCP kinematics."""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from wipecli.errors import RobotFileError
+from wipecli.resources import data_dir
+from wipecli.robot import RobotModel, ToolMount, load_robot_file, load_robot_model
+
+TIAGO_ARM = [f"arm_{i}_joint" for i in range(1, 8)]
+# The link whose origin is the first arm joint's axis point; the TCP is never farther
+# from it than the summed joint offsets of the chain down to the TCP.
+SHOULDER = {"tiago": "arm_1_link", "panda": "panda_link1"}
+
+
+def urdf_limits(path: Path) -> dict[str, tuple[str, float, float, float]]:
+    """(type, lower, upper, velocity) of each movable top-level URDF joint, via xml.etree."""
+    out = {}
+    for joint in ET.parse(path).getroot().findall("joint"):
+        kind, limit = joint.get("type"), joint.find("limit")
+        if kind in ("revolute", "prismatic"):
+            out[joint.get("name")] = (
+                kind,
+                *(float(limit.get(k)) for k in ("lower", "upper", "velocity")),
+            )
+    return out
+
+
+def chain_length_m(path: Path, first: str, last: str) -> float:
+    """Sum of the joint-origin distances from link ``first`` down to link ``last``."""
+    parent_joint = {
+        j.find("child").get("link"): j for j in ET.parse(path).getroot().findall("joint")
+    }
+    length, link = 0.0, last
+    while link != first:
+        joint = parent_joint[link]
+        xyz = joint.find("origin").get("xyz", "0 0 0")
+        length += float(np.linalg.norm([float(v) for v in xyz.split()]))
+        link = joint.find("parent").get("link")
+    return length
+
+
+@pytest.fixture(scope="module", params=["tiago", "panda"])
+def robot(request: pytest.FixtureRequest) -> RobotModel:
+    return load_robot_model(load_robot_file(request.param))
+
+
+def test_tiago_joint_names_and_locked_joints() -> None:
+    model = load_robot_model(load_robot_file("tiago"), base_pose=[1.0, -2.0, 0.5])
+    assert model.joint_names == ("base_x", "base_y", "base_yaw", "torso_lift_joint", *TIAGO_ARM)
+    assert model.model.nq == model.model.nv == 11
+    assert set(model.locked_positions) == {
+        "head_1_joint",
+        "head_2_joint",
+        "wheel_left_joint",
+        "wheel_right_joint",
+    }
+    np.testing.assert_allclose(model.home()[:3], [1.0, -2.0, 0.5])
+    np.testing.assert_allclose(model.stowed()[:3], [1.0, -2.0, 0.5])
+
+
+def test_panda_joint_names_and_locked_fingers() -> None:
+    model = load_robot_model(load_robot_file("panda"))
+    assert model.joint_names == tuple(f"panda_joint{i}" for i in range(1, 8))
+    assert dict(model.locked_positions) == {
+        "panda_finger_joint1": 0.035,
+        "panda_finger_joint2": 0.035,
+    }
+
+
+def test_limits_follow_urdf_and_design_rules(robot: RobotModel) -> None:
+    """Positions as in the URDF; revolute min(URDF, 1 rad/s) and 2 rad/s²; prismatic
+    URDF velocity and 0.1 m/s²; base 0.5 m/s, 1 m/s², 1 rad/s, 2 rad/s² (DESIGN §2.3)."""
+    limits = urdf_limits(robot.robot_file.urdf_path)
+    for i, name in enumerate(robot.joint_names):
+        if name in ("base_x", "base_y", "base_yaw"):
+            linear = name != "base_yaw"
+            assert robot.velocity[i] == (0.5 if linear else 1.0)
+            assert robot.acceleration[i] == (1.0 if linear else 2.0)
+            assert robot.lower[i] == -math.inf and robot.upper[i] == math.inf
+            continue
+        kind, lower, upper, velocity = limits[name]
+        assert robot.lower[i] == pytest.approx(lower) and robot.upper[i] == pytest.approx(upper)
+        if kind == "revolute":
+            assert robot.velocity[i] == pytest.approx(min(velocity, 1.0))
+            assert robot.acceleration[i] == 2.0
+        else:
+            assert robot.velocity[i] == pytest.approx(velocity)
+            assert robot.acceleration[i] == 0.1
+    assert not robot.velocity.flags.writeable and not robot.home_q.flags.writeable
+
+
+def test_tiago_torso_keeps_its_urdf_velocity() -> None:
+    model = load_robot_model(load_robot_file("tiago"))
+    assert model.velocity[model.joint_names.index("torso_lift_joint")] == pytest.approx(0.07)
+
+
+def test_postures_are_within_limits(robot: RobotModel) -> None:
+    assert robot.within_limits(robot.home()) and robot.within_limits(robot.stowed())
+
+
+def test_tcp_within_reach_at_home_and_random_configurations(robot: RobotModel) -> None:
+    """FK of the tcp frame is finite and closer to the shoulder than the chain's length."""
+    rng = np.random.default_rng(7)
+    name = robot.robot_file.name
+    reach = chain_length_m(
+        robot.robot_file.urdf_path, SHOULDER[name], robot.robot_file.tool_mount_frame
+    ) + float(np.linalg.norm(robot.tool_mount[:3, 3]))
+    assert reach < 1.5
+    n_base = 3 if robot.robot_file.base_type == "planar" else 0
+    lower, upper = robot.lower.copy(), robot.upper.copy()
+    lower[:n_base], upper[:n_base] = -2.0, 2.0
+    configurations = [robot.home(), robot.stowed()]
+    configurations += [rng.uniform(lower, upper) for _ in range(50)]
+    for q in configurations:
+        tcp = robot.tcp_pose(q)
+        assert np.all(np.isfinite(tcp))
+        np.testing.assert_allclose(tcp[:3, :3].T @ tcp[:3, :3], np.eye(3), atol=1e-9)
+        shoulder = robot.frame_pose(q, SHOULDER[name])[:3, 3]
+        assert np.linalg.norm(tcp[:3, 3] - shoulder) < reach
+
+
+def test_tcp_frame_is_the_mount_frame_times_tool_mount(robot: RobotModel) -> None:
+    q = robot.home()
+    mount = robot.frame_pose(q, robot.robot_file.tool_mount_frame)
+    np.testing.assert_allclose(robot.tcp_pose(q), mount @ robot.tool_mount, atol=1e-12)
+    tcp_in_mount = np.linalg.inv(mount) @ robot.tcp_pose(q)
+    # the TCP sits 0.09-0.15 m beyond the flange, along the flange's outward axis, +z out
+    outward = tcp_in_mount[:3, 3] / np.linalg.norm(tcp_in_mount[:3, 3])
+    assert 0.08 < np.linalg.norm(tcp_in_mount[:3, 3]) < 0.15
+    np.testing.assert_allclose(tcp_in_mount[:3, 2], outward, atol=1e-9)
+
+
+def test_home_points_the_tcp_down_in_front_of_the_robot(robot: RobotModel) -> None:
+    tcp = robot.tcp_pose(robot.home())
+    assert tcp[2, 2] < -0.95  # TCP +z (out of the contact face) points down
+    assert tcp[0, 3] > 0.25  # in front of the base, which faces +x
+
+
+def test_tiago_stowed_arm_is_inside_the_base_footprint() -> None:
+    model = load_robot_model(load_robot_file("tiago"))
+    q = model.stowed()
+    for frame in [f"arm_{i}_link" for i in range(1, 8)] + ["arm_tool_link", "tcp"]:
+        assert np.hypot(*model.frame_pose(q, frame)[:2, 3]) < 0.27, frame
+
+
+def test_planar_base_moves_the_tcp_rigidly() -> None:
+    """base_x, base_y translate and base_yaw turns the whole robot about world z."""
+    model = load_robot_model(load_robot_file("tiago"))
+    q = model.home()
+    at_origin = model.tcp_pose(q)
+    q[:3] = [0.4, -0.3, math.pi / 2]
+    moved = model.tcp_pose(q)
+    turn = np.array([[0.0, -1, 0, 0.4], [1, 0, 0, -0.3], [0, 0, 1, 0], [0, 0, 0, 1]])
+    np.testing.assert_allclose(moved, turn @ at_origin, atol=1e-12)
+
+
+def test_fixed_base_pose_is_the_root_placement() -> None:
+    robot_file = load_robot_file("panda")
+    at_origin = load_robot_model(robot_file)
+    placed = load_robot_model(robot_file, base_pose=[1.0, 2.0, 0.7, math.pi])
+    q = at_origin.home()
+    base = np.array([[-1.0, 0, 0, 1.0], [0, -1, 0, 2.0], [0, 0, 1, 0.7], [0, 0, 0, 1]])
+    np.testing.assert_allclose(placed.tcp_pose(q), base @ at_origin.tcp_pose(q), atol=1e-12)
+
+
+def test_tool_mount_override() -> None:
+    robot_file = load_robot_file("tiago")
+    mount = ToolMount(xyz=(0.2, 0.0, 0.0), rpy=(0.0, math.pi / 2, 0.0))
+    model = load_robot_model(robot_file, tool_mount=mount)
+    flange = model.frame_pose(model.home(), "arm_tool_link")
+    np.testing.assert_allclose(model.tcp_pose(model.home()), flange @ mount.matrix(), atol=1e-12)
+
+
+def test_wrong_base_pose_length_is_an_error() -> None:
+    with pytest.raises(RobotFileError, match="4 finite numbers"):
+        load_robot_model(load_robot_file("panda"), base_pose=[0.0, 0.0, 0.0])
+
+
+def test_posture_outside_limits_names_the_joint(tmp_path: Path) -> None:
+    text = (data_dir("robots") / "tiago.yaml").read_text()
+    path = tmp_path / "bad.yaml"
+    path.write_text(text.replace("  arm_1_joint: 0.70", "  arm_1_joint: -0.5"))
+    with pytest.raises(RobotFileError, match="home.arm_1_joint") as info:
+        load_robot_model(load_robot_file(str(path)))
+    assert info.value.file == path
+
+
+def test_unknown_joint_lists_the_urdf_joints(tmp_path: Path) -> None:
+    text = (data_dir("robots") / "tiago.yaml").read_text()
+    path = tmp_path / "bad.yaml"
+    path.write_text(text.replace("  head_1_joint: 0.0", "  head_1_joint: 0.0\n  arm_9_joint: 0.1"))
+    with pytest.raises(RobotFileError, match="home.arm_9_joint") as info:
+        load_robot_model(load_robot_file(str(path)))
+    assert "arm_7_joint" in info.value.valid

@@ -1,0 +1,411 @@
+"""Stage 2, symbolic reasoning: problem generation, plans, goal precedence and goal errors."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+from conftest import SCENARIOS
+
+from wipecli.errors import GoalError
+from wipecli.symbolic import PlanStep, SymbolicPlan, initial_facts, problem_pddl, solve_goal
+from wipecli.task.schema import TaskSpec
+
+
+def _tool(name: str, absorb: list[str], push: list[str]) -> dict[str, Any]:
+    return {"name": name, "area_of_effect": [0.10, 0.07], "can_absorb": absorb, "can_push": push}
+
+
+def _medium(name: str, kind: str, surface: str) -> dict[str, Any]:
+    return {"name": name, "kind": kind, "surface": surface, "particles": {"count": 10}}
+
+
+def _spec(goal: str | None = None, **overrides: Any) -> TaskSpec:
+    """A kitchen: a sponge that only absorbs liquid, a brush that only pushes granular."""
+    data: dict[str, Any] = {
+        "name": "kitchen",
+        "goal": goal,
+        "tools": [_tool("sponge", ["liquid"], []), _tool("brush", [], ["granular"])],
+        "surfaces": [
+            {"name": "table", "pose": {}, "size": [1.0, 0.8]},
+            {"name": "chopping_board", "pose": {}, "size": [0.4, 0.28]},
+            {"name": "counter", "pose": {}, "size": [1.0, 0.6]},
+        ],
+        "media": [
+            _medium("water", "liquid", "table"),
+            _medium("breadcrumbs", "granular", "chopping_board"),
+        ],
+    }
+    data.update(overrides)
+    return TaskSpec.model_validate(data)
+
+
+def _solve(spec: TaskSpec, folder: Path, goal: str | None = None) -> SymbolicPlan:
+    return solve_goal(spec, folder, goal_override=goal, task_file=folder / "task.yaml")
+
+
+def _error(spec: TaskSpec, folder: Path, goal: str | None = None) -> GoalError:
+    with pytest.raises(GoalError) as info:
+        _solve(spec, folder, goal)
+    assert info.value.exit_code == 2
+    return info.value
+
+
+# --- plans -------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("goal", "tools", "expected"),
+    [
+        (
+            "(absorbed water table)",
+            None,
+            [("grasp", ("sponge",)), ("absorb", ("sponge", "water", "table"))],
+        ),
+        (
+            "(collected breadcrumbs chopping_board)",
+            None,
+            [("grasp", ("brush",)), ("collect", ("brush", "breadcrumbs", "chopping_board"))],
+        ),
+        (
+            "(skimmed breadcrumbs chopping_board)",
+            None,
+            [("grasp", ("brush",)), ("skim", ("brush", "breadcrumbs", "chopping_board"))],
+        ),
+        (
+            "(skimmed water table)",
+            [_tool("squeegee", [], ["liquid"])],
+            [("grasp", ("squeegee",)), ("skim", ("squeegee", "water", "table"))],
+        ),
+    ],
+)
+def test_single_goal_plans_grasp_the_capable_tool_then_wipe(
+    tmp_path: Path, goal: str, tools: list[dict[str, Any]] | None, expected: list[Any]
+) -> None:
+    """Each single goal is one grasp of a tool whose kinds fit, then its wiping action."""
+    spec = _spec(goal, **({"tools": tools} if tools else {}))
+    plan = _solve(spec, tmp_path)
+    assert plan.actions == tuple(PlanStep(name, args) for name, args in expected)
+    assert plan.wiping_actions == plan.actions[1:]
+    assert plan.goal == goal and plan.goal_source == "goal"
+
+
+def test_two_goals_with_two_tools_change_tools_in_goal_order(tmp_path: Path) -> None:
+    """Absorb needs the sponge and collect the brush: release and grasp in between."""
+    plan = _solve(
+        _spec("(and (absorbed water table) (collected breadcrumbs chopping_board))"), tmp_path
+    )
+    assert [str(step) for step in plan.actions] == [
+        "grasp(sponge)",
+        "absorb(sponge, water, table)",
+        "release(sponge)",
+        "grasp(brush)",
+        "collect(brush, breadcrumbs, chopping_board)",
+    ]
+    assert [s.name for s in plan.wiping_actions] == ["absorb", "collect"]
+
+
+def test_goals_listed_in_the_other_order_are_planned_in_that_order(tmp_path: Path) -> None:
+    """Among shortest plans, the one that follows the goal's order is chosen."""
+    plan = _solve(
+        _spec("(and (collected breadcrumbs chopping_board) (absorbed water table))"), tmp_path
+    )
+    assert [str(step) for step in plan.actions] == [
+        "grasp(brush)",
+        "collect(brush, breadcrumbs, chopping_board)",
+        "release(brush)",
+        "grasp(sponge)",
+        "absorb(sponge, water, table)",
+    ]
+
+
+def test_one_tool_for_both_goals_is_not_changed(tmp_path: Path) -> None:
+    """A tool that can do both wipes is kept: three steps, no release."""
+    spec = _spec(
+        "(and (absorbed water table) (collected breadcrumbs chopping_board))",
+        tools=[_tool("rag", ["liquid"], ["granular"]), _tool("sponge", ["liquid"], ["granular"])],
+    )
+    plan = _solve(spec, tmp_path)
+    assert [str(s) for s in plan.actions] == [
+        "grasp(rag)",
+        "absorb(rag, water, table)",
+        "collect(rag, breadcrumbs, chopping_board)",
+    ]
+
+
+def test_plan_is_the_same_under_every_hash_seed(tmp_path: Path) -> None:
+    """pyperplan's choice among equal plans follows set order; ours must not."""
+    script = (
+        "from pathlib import Path; import test_symbolic as t\n"
+        "goal = '(and (absorbed water table) (collected breadcrumbs chopping_board))'\n"
+        "tools = [t._tool(n, ['liquid'], ['granular']) for n in ('rag', 'mop')]\n"
+        "spec = t._spec(goal, tools=tools)\n"
+        "print(t.solve_goal(spec, Path('.')))\n"
+    )
+    outputs = set()
+    for seed in ("1", "2", "3"):
+        env = {**os.environ, "PYTHONHASHSEED": seed}
+        done = subprocess.run(
+            [sys.executable, "-c", script],
+            cwd=Path(__file__).parent,
+            env=env,
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        outputs.add(done.stdout.strip())
+    assert outputs == {
+        "grasp(rag), absorb(rag, water, table), collect(rag, breadcrumbs, chopping_board)"
+    }
+
+
+def test_plan_keeps_the_task_spelling_of_names(tmp_path: Path) -> None:
+    """PDDL lower-cases everything; the plan speaks the task's names again."""
+    spec = _spec(
+        "(absorbed water Table)",
+        tools=[_tool("BigSponge", ["liquid"], [])],
+        surfaces=[{"name": "Table", "pose": {}, "size": [1, 1]}],
+        media=[_medium("water", "liquid", "Table")],
+    )
+    plan = _solve(spec, tmp_path)
+    assert [str(s) for s in plan.actions] == ["grasp(BigSponge)", "absorb(BigSponge, water, Table)"]
+
+
+def test_solving_is_fast_once_imported(tmp_path: Path) -> None:
+    """A two-goal plan takes well under a second after unified-planning is loaded."""
+    spec = _spec("(and (absorbed water table) (collected breadcrumbs chopping_board))")
+    _solve(spec, tmp_path)
+    start = time.perf_counter()
+    _solve(spec, tmp_path)
+    assert time.perf_counter() - start < 2.0
+
+
+@pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.stem)
+def test_shipped_scenarios_plan_one_wiping_action(path: Path) -> None:
+    """Every shipped task's goal plans to grasp(sponge) and the goal's action."""
+    from wipecli.symbolic import plan_symbolic
+    from wipecli.task import load_task
+
+    task = load_task(path)
+    plan = plan_symbolic(task)
+    predicate, medium, surface = task.spec.goal.strip("()").split()
+    action = {"absorbed": "absorb", "collected": "collect", "skimmed": "skim"}[predicate]
+    assert plan.actions == (
+        PlanStep("grasp", ("sponge",)),
+        PlanStep(action, ("sponge", medium, surface)),
+    )
+
+
+# --- the generated problem ----------------------------------------------------------------
+
+
+def _init_lines(text: str) -> list[str]:
+    lines = text.splitlines()
+    start = lines.index("  (:init")
+    end = lines.index("  )", start)
+    return [line.strip() for line in lines[start + 1 : end]]
+
+
+def test_problem_states_exactly_the_task_facts() -> None:
+    """Objects, where media lie, their kinds, what each tool can do, a free hand; the goal."""
+    spec = _spec(
+        "(absorbed water table)",
+        tools=[
+            _tool("sponge", ["liquid", "granular"], ["granular"]),
+            _tool("brush", [], ["granular"]),
+        ],
+    )
+    text = problem_pddl(spec, "(absorbed water table)")
+    assert _init_lines(text) == [
+        "(hand-free)",
+        "(on water table)",
+        "(liquid water)",
+        "(on breadcrumbs chopping_board)",
+        "(granular breadcrumbs)",
+        "(can-absorb sponge water)",
+        "(can-absorb sponge breadcrumbs)",
+        "(can-push sponge breadcrumbs)",
+        "(can-push brush breadcrumbs)",
+    ]
+    assert "    sponge - tool\n    brush - tool\n    table - surface\n" in text
+    assert "    water - medium\n    breadcrumbs - medium\n" in text
+    assert "(:domain wiping)" in text and "(:goal (absorbed water table))" in text
+    assert len(initial_facts(spec)) == 9
+
+
+def test_problem_text_is_deterministic_and_is_what_was_solved(tmp_path: Path) -> None:
+    spec = _spec("(absorbed water table)")
+    first = problem_pddl(spec, "(absorbed water table)")
+    assert first == problem_pddl(_spec("(absorbed water table)"), "(absorbed water table)")
+    assert _solve(spec, tmp_path).problem_pddl == first
+
+
+# --- goal precedence and problem files ---------------------------------------------------
+
+_PROBLEM = """; a hand-written problem
+(define (problem kitchen-by-hand) (:domain wiping)
+  (:objects sponge brush - tool  table chopping_board - surface  water breadcrumbs - medium)
+  (:init (hand-free) (on water table) (on breadcrumbs chopping_board) (liquid water)
+         (granular breadcrumbs) (can-absorb sponge water) (can-push brush breadcrumbs))
+  (:goal (skimmed breadcrumbs chopping_board)))
+"""
+
+
+def test_goal_precedence_is_override_then_problem_then_goal(tmp_path: Path) -> None:
+    (tmp_path / "by_hand.pddl").write_text(_PROBLEM)
+    both = _spec("(absorbed water table)", problem="by_hand.pddl")
+    override = _solve(both, tmp_path, goal="(collected breadcrumbs chopping_board)")
+    assert override.goal_source == "--goal"
+    assert override.wiping_actions == (
+        PlanStep("collect", ("brush", "breadcrumbs", "chopping_board")),
+    )
+    from_problem = _solve(both, tmp_path)
+    assert from_problem.goal_source == "problem"
+    assert from_problem.goal == "(skimmed breadcrumbs chopping_board)"
+    assert from_problem.wiping_actions == (
+        PlanStep("skim", ("brush", "breadcrumbs", "chopping_board")),
+    )
+    assert from_problem.problem_pddl == _PROBLEM
+    from_goal = _solve(_spec("(absorbed water table)"), tmp_path)
+    assert from_goal.goal_source == "goal"
+    assert from_goal.wiping_actions == (PlanStep("absorb", ("sponge", "water", "table")),)
+
+
+def test_problem_file_with_an_object_the_task_lacks_is_rejected(tmp_path: Path) -> None:
+    (tmp_path / "p.pddl").write_text(
+        _PROBLEM.replace("water breadcrumbs - medium", "water breadcrumbs juice - medium")
+    )
+    error = _error(_spec(problem="p.pddl"), tmp_path)
+    assert error.file == tmp_path / "p.pddl"
+    assert "object 'juice'" in error.message and "not in the task" in error.message
+    assert {"sponge", "table", "water", "breadcrumbs"} <= set(error.valid)
+
+
+def test_problem_file_that_moves_a_medium_is_rejected(tmp_path: Path) -> None:
+    (tmp_path / "p.pddl").write_text(
+        _PROBLEM.replace("(on water table)", "(on water counter)").replace(
+            "table chopping_board - surface", "table chopping_board counter - surface"
+        )
+    )
+    error = _error(_spec(problem="p.pddl"), tmp_path)
+    assert "(on water counter)" in str(error) and "surface 'table'" in str(error)
+
+
+def test_problem_file_that_does_not_parse_names_its_line(tmp_path: Path) -> None:
+    (tmp_path / "p.pddl").write_text(_PROBLEM.rstrip()[:-1])
+    error = _error(_spec(problem="p.pddl"), tmp_path)
+    assert error.file == tmp_path / "p.pddl" and error.line is not None
+    assert "does not parse" in error.message
+
+
+def test_missing_problem_and_domain_files_name_their_keys(tmp_path: Path) -> None:
+    error = _error(_spec(problem="nowhere.pddl"), tmp_path)
+    assert error.key_path == ("problem",) and "nowhere.pddl" in str(error)
+    error = _error(_spec("(absorbed water table)", domain="nowhere.pddl"), tmp_path)
+    assert error.key_path == ("domain",) and error.file == tmp_path / "task.yaml"
+
+
+def test_task_without_any_goal_says_how_to_give_one(tmp_path: Path) -> None:
+    error = _error(_spec(None), tmp_path)
+    assert error.key_path == ("goal",) and "--goal" in error.message
+
+
+# --- goal errors ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "goal", ["(absorbed water table", "absorbed water table", "(absorbed water table))", "()"]
+)
+def test_goal_that_does_not_parse_points_at_the_goal_key(tmp_path: Path, goal: str) -> None:
+    error = _error(_spec(goal), tmp_path)
+    assert error.file == tmp_path / "task.yaml" and error.key_path == ("goal",)
+    assert "does not parse" in error.message
+    assert str(error).startswith(f"{tmp_path / 'task.yaml'}, key 'goal': ")
+
+
+def test_override_that_does_not_parse_says_it_came_from_the_command_line(tmp_path: Path) -> None:
+    error = _error(_spec("(absorbed water table)"), tmp_path, goal="(absorbed water")
+    assert str(error).startswith("--goal: ") and "')' is missing" in str(error)
+    assert error.key_path == ()
+
+
+def test_unknown_predicate_lists_the_domain_predicates(tmp_path: Path) -> None:
+    error = _error(_spec("(collect breadcrumbs chopping_board)"), tmp_path)
+    assert "unknown predicate 'collect'" in error.message
+    assert {"absorbed", "collected", "skimmed"} <= set(error.valid)
+
+
+def test_unknown_object_lists_the_task_objects(tmp_path: Path) -> None:
+    error = _error(_spec("(absorbed wter table)"), tmp_path)
+    assert "unknown object 'wter'" in error.message
+    assert set(error.valid) == {
+        "sponge",
+        "brush",
+        "table",
+        "chopping_board",
+        "counter",
+        "water",
+        "breadcrumbs",
+    }
+
+
+def test_wrong_type_and_arity_are_explained(tmp_path: Path) -> None:
+    error = _error(_spec("(absorbed sponge table)"), tmp_path)
+    assert "must be a medium" in error.message and "'sponge' is a tool" in error.message
+    assert error.valid == ("water", "breadcrumbs")
+    error = _error(_spec("(absorbed water)"), tmp_path)
+    assert "takes 2 object(s) (medium, surface), got 1" in error.message
+
+
+def test_negated_goal_is_refused(tmp_path: Path) -> None:
+    error = _error(_spec("(not (on water table))"), tmp_path)
+    assert "'not' is not supported" in error.message
+
+
+def test_no_tool_of_the_right_kind_names_tools_and_medium_kind(tmp_path: Path) -> None:
+    error = _error(_spec("(collected water table)"), tmp_path)
+    assert "cannot be achieved" in error.message
+    assert "no tool in the task can push 'water' (liquid)" in error.message
+    assert "tool 'brush' can push granular" in error.message
+    assert "tool 'sponge' can push nothing" in error.message
+    error = _error(_spec("(absorbed breadcrumbs chopping_board)"), tmp_path)
+    assert "no tool in the task can absorb 'breadcrumbs' (granular)" in error.message
+    assert "tool 'sponge' can absorb liquid" in error.message
+
+
+def test_medium_on_another_surface_is_named(tmp_path: Path) -> None:
+    error = _error(_spec("(absorbed water counter)"), tmp_path)
+    assert "medium 'water' is on surface 'table', not 'counter'" in error.message
+    assert error.key_path == ("goal",)
+
+
+def test_collecting_and_skimming_one_medium_exclude_each_other(tmp_path: Path) -> None:
+    goal = "(and (collected breadcrumbs chopping_board) (skimmed breadcrumbs chopping_board))"
+    error = _error(_spec(goal), tmp_path)
+    assert "exclude each other" in error.message
+
+
+def test_unreachable_goal_without_an_obvious_cause_says_no_plan(tmp_path: Path) -> None:
+    error = _error(_spec("(and (holding sponge) (holding brush))"), tmp_path)
+    assert "the planner found no plan" in error.message
+
+
+def test_names_that_differ_only_in_case_are_refused(tmp_path: Path) -> None:
+    spec = _spec("(absorbed water table)", tools=[_tool("Table", ["liquid"], [])])
+    error = _error(spec, tmp_path)
+    assert error.key_path == ("surfaces", 0, "name") and "already used by tools[0]" in error.message
+
+
+# --- import cost -----------------------------------------------------------------------------
+
+
+def test_importing_the_package_does_not_import_unified_planning() -> None:
+    """`wipe --help` must stay instant: unified-planning loads only when a plan is made."""
+    code = "import sys, wipecli.symbolic; print('unified_planning' in sys.modules)"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == "False"

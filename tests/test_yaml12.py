@@ -1,0 +1,53 @@
+"""YAML 1.2 scalar rules and key lines (DESIGN §2.2)."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from wipecli.errors import TaskFileError
+from wipecli.yaml12 import load_yaml
+
+
+def write(tmp_path, text):
+    path = tmp_path / "t.yaml"
+    path.write_text(text)
+    return path
+
+
+def test_exponent_numbers_are_floats_and_yes_no_on_off_are_strings(tmp_path):
+    doc = load_yaml(write(tmp_path, "a: 1e-3\nb: on\nc: no\nd: yes\ne: off\nf: 2E+2\n"))
+    assert doc.data == {"a": 0.001, "b": "on", "c": "no", "d": "yes", "e": "off", "f": 200.0}
+    assert isinstance(doc.data["a"], float)
+
+
+def test_core_schema_booleans_nulls_ints_and_specials(tmp_path):
+    doc = load_yaml(
+        write(tmp_path, "a: [true, False, ~, null, 012, 0x1F, 0o17, .inf, -.Inf, .nan]\n")
+    )
+    a = doc.data["a"]
+    assert a[:7] == [True, False, None, None, 12, 31, 15]
+    assert a[7] == math.inf and a[8] == -math.inf and math.isnan(a[9])
+
+
+def test_every_key_knows_its_line(tmp_path):
+    doc = load_yaml(write(tmp_path, "top:\n  inner:\n    - x: 1\n    - y: 2\n"))
+    assert doc.lines[("top",)] == 1
+    assert doc.lines[("top", "inner")] == 2
+    assert doc.lines[("top", "inner", 1, "y")] == 4
+    assert doc.line_of(("top", "inner", 1, "y", "missing")) == 4
+
+
+def test_duplicate_keys_are_an_error_with_their_line(tmp_path):
+    with pytest.raises(TaskFileError) as info:
+        load_yaml(write(tmp_path, "a: 1\nb: 2\na: 3\n"))
+    assert info.value.line == 3
+    assert "duplicate key 'a'" in str(info.value)
+
+
+def test_malformed_yaml_reports_a_line(tmp_path):
+    with pytest.raises(TaskFileError) as info:
+        load_yaml(write(tmp_path, "a: [1, 2\nb: 3\n"))
+    assert info.value.line is not None
+    assert "malformed YAML" in str(info.value)

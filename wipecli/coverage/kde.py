@@ -1,0 +1,188 @@
+"""KDE coverage: nodes at the peaks of the particles' kernel density (paper Sec. 4, Eq. 3).
+
+The density of the N particles P_i,
+
+    K(x) = (1/N) sum_i exp(-||P_i - x||^2 / h^2)            (Eq. 3)
+
+with bandwidth h = ``options.kde.bandwidth``, is evaluated on a cell-centred
+candidate grid over the surface at spacing min(h / 3, r_s / 4). The Gaussian
+kernel is separable, so K on the grid is one matrix product of the per-axis
+kernels — exact, and cheap even for the 1.6 x 0.9 m table.
+
+Peaks are selected greedily, highest K first:
+
+- A candidate with no not-yet-covered particle within r_s is skipped (it
+  would add a node that covers nothing new), and so is every candidate closer
+  to it than its nearest uncovered particle's distance minus r_s.
+- A free candidate (collision sphere valid) is accepted; candidates within
+  r_s of it are suppressed (the paper's "peaks closer than r_s are merged")
+  and the particles within r_s of it count as covered.
+- A blocked candidate is recorded as rejected with its obstacle. Since a
+  rejected peak next to an obstacle would leave its particles uncovered, the
+  best free candidate within r_s of it (highest K among the free, not
+  suppressed candidates there that cover a new particle) is accepted
+  instead, if there is one. The blocked candidates found there are removed,
+  so a peak is never retried.
+
+Default M (``options.kde.peaks`` is None): as many peaks as cover the medium —
+selection stops when every particle lies within r_s of an accepted node, or
+when no candidate remains that could cover one of the rest (particles every
+free candidate of which is blocked or merged into another node, e.g. in the
+lee of an obstacle, stay uncovered). With ``peaks`` = M it also stops at M
+accepted nodes. Every step removes at least one candidate, so it terminates.
+Only the candidates actually selected (and their neighbourhoods when
+blocked) go through the collision check.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from wipecli.coverage.collision_sphere import CollisionSphere
+from wipecli.coverage.grid import cells
+from wipecli.coverage.nodes import CoverageNodes
+from wipecli.coverage.strategy import CoverageInput
+
+NAME = "kde"
+
+MAX_CELLS_PER_AXIS = 1000
+"""Cap on the candidate grid's resolution (for a tiny bandwidth on a large surface)."""
+
+
+def candidate_axes(size: np.ndarray, spacing: float) -> tuple[np.ndarray, np.ndarray]:
+    """Cell-centred candidate coordinates along x and y [m] at about ``spacing``."""
+    axes = []
+    for s in size:
+        n = min(cells(float(s), spacing), MAX_CELLS_PER_AXIS)
+        axes.append((np.arange(n) + 0.5) * (float(s) / n))
+    return axes[0], axes[1]
+
+
+def density(particles: np.ndarray, xs: np.ndarray, ys: np.ndarray, bandwidth: float) -> np.ndarray:
+    """K (Eq. 3) on the grid ``xs`` x ``ys``.
+
+    Args:
+        particles: (N, 2) surface-frame positions [m].
+        xs: Grid x coordinates [m].
+        ys: Grid y coordinates [m].
+        bandwidth: Kernel bandwidth h [m].
+
+    Returns:
+        (len(ys), len(xs)) densities, K[j, i] = K((xs[i], ys[j])); zeros for N = 0.
+    """
+    if len(particles) == 0:
+        return np.zeros((len(ys), len(xs)))
+    kx = np.exp(-(((particles[:, 0, None] - xs[None, :]) / bandwidth) ** 2))
+    ky = np.exp(-(((particles[:, 1, None] - ys[None, :]) / bandwidth) ** 2))
+    return (ky.T @ kx) / len(particles)
+
+
+def kde(inp: CoverageInput) -> CoverageNodes:
+    """KDE nodes at the greedily selected peaks of Eq. 3 (see the module docstring).
+
+    Args:
+        inp: The coverage input; ``particles_xy`` are the ``on`` particles.
+
+    Returns:
+        The accepted peaks (valid, in selection order) and the rejected ones.
+    """
+    return _PeakSelection(inp).run()
+
+
+class _PeakSelection:
+    """State of the greedy peak selection over the candidate grid."""
+
+    def __init__(self, inp: CoverageInput) -> None:
+        self.sphere: CollisionSphere = inp.sphere
+        self.radius = inp.sphere.radius
+        self.limit = inp.options.kde.peaks or math.inf
+        h = inp.options.kde.bandwidth
+        xs, ys = candidate_axes(inp.size, min(h / 3.0, self.radius / 4.0))
+        self.particles = inp.particles_xy
+        self.xs, self.ys = xs, ys
+        gx, gy = np.meshgrid(xs, ys, indexing="xy")
+        self.candidates = np.column_stack([gx.ravel(), gy.ravel()])
+        self.k = density(self.particles, xs, ys, h).ravel()
+        # candidates farther than r_s from every particle can cover nothing: their K is below
+        # this bound; the cell of each particle stays a candidate even if K underflows
+        floor = 0.5 * math.exp(-((self.radius / h) ** 2)) / max(1, len(self.particles))
+        self.score = np.where(self.k > floor, self.k, -np.inf)
+        if len(self.particles):
+            ix = np.clip(np.searchsorted(xs, self.particles[:, 0]), 0, len(xs) - 1)
+            iy = np.clip(np.searchsorted(ys, self.particles[:, 1]), 0, len(ys) - 1)
+            own = iy * len(xs) + ix
+            self.score[own] = np.maximum(self.k[own], np.finfo(float).tiny)
+        self.uncovered = np.ones(len(self.particles), dtype=bool)
+        self.valid: list[np.ndarray] = []
+        self.rejected: list[np.ndarray] = []
+        self.rejected_by: list[str] = []
+
+    def run(self) -> CoverageNodes:
+        while len(self.valid) < self.limit and self.uncovered.any():
+            best = int(np.argmax(self.score))
+            if self.score[best] == -np.inf:
+                break
+            point = self.candidates[best]
+            gap = self._nearest_uncovered(point)
+            if gap > self.radius:
+                self._suppress(point, gap - self.radius)
+                self.score[best] = -np.inf
+                continue
+            blocker = self.sphere.blocking(point)[0]
+            if blocker is None:
+                self._accept(point)
+                continue
+            self.rejected.append(point.copy())
+            self.rejected_by.append(blocker)
+            self.score[best] = -np.inf
+            self._fallback(point)
+        return CoverageNodes(
+            strategy=NAME,
+            valid=np.asarray(self.valid, dtype=float).reshape(-1, 2),
+            rejected=np.asarray(self.rejected, dtype=float).reshape(-1, 2),
+            rejected_by=tuple(self.rejected_by),
+        )
+
+    def _nearest_uncovered(self, point: np.ndarray) -> float:
+        rest = self.particles[self.uncovered] - point
+        return float(np.sqrt(np.einsum("ij,ij->i", rest, rest).min()))
+
+    def _within(self, point: np.ndarray, radius: float) -> np.ndarray:
+        """Flat indices of the candidates within ``radius`` of ``point`` (a grid window)."""
+        x0, x1 = np.searchsorted(self.xs, [point[0] - radius, point[0] + radius], side="left")
+        y0, y1 = np.searchsorted(self.ys, [point[1] - radius, point[1] + radius], side="left")
+        x1 = min(x1 + 1, len(self.xs))
+        y1 = min(y1 + 1, len(self.ys))
+        index = (np.arange(y0, y1)[:, None] * len(self.xs) + np.arange(x0, x1)[None, :]).ravel()
+        offsets = self.candidates[index] - point
+        return index[np.einsum("ij,ij->i", offsets, offsets) <= radius * radius]
+
+    def _suppress(self, point: np.ndarray, radius: float) -> None:
+        self.score[self._within(point, radius)] = -np.inf
+
+    def _accept(self, point: np.ndarray) -> None:
+        self.valid.append(point.copy())
+        self._suppress(point, self.radius)
+        offsets = self.particles - point
+        self.uncovered &= np.einsum("ij,ij->i", offsets, offsets) > self.radius**2
+
+    def _fallback(self, peak: np.ndarray) -> None:
+        """Accept the best free candidate within r_s of a blocked peak; drop the blocked ones."""
+        around = self._within(peak, self.radius)
+        around = around[self.score[around] > -np.inf]
+        if len(around) == 0:
+            return
+        blocking = self.sphere.blocking(self.candidates[around])
+        free = np.array([name is None for name in blocking], dtype=bool)
+        self.score[around[~free]] = -np.inf
+        options = around[free]
+        if len(options) == 0:
+            return
+        rest = self.particles[self.uncovered]
+        offsets = self.candidates[options, None, :] - rest[None, :, :]
+        useful = (np.einsum("ijk,ijk->ij", offsets, offsets) <= self.radius**2).any(axis=1)
+        options = options[useful]
+        if len(options):
+            self._accept(self.candidates[options[np.argmax(self.k[options])]])

@@ -1,0 +1,205 @@
+"""The contact model of DESIGN §3 (Sec. 3): when the tool touches, and what it does to particles.
+
+Everything here works in the surface frame (+z is the surface normal): the
+caller expresses the executed tool path (forward kinematics of the
+trajectory, or the ideal path with ``--cartesian``) in that frame and passes
+only the particles of the medium the executing action manipulates.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from wipecli.medium.effects import absorb, push
+from wipecli.medium.footprint import interpolate_substeps
+from wipecli.medium.particles import NO_EDGE, Particles
+
+CONTACT_DISTANCE_M = 0.005
+"""A sample is in contact when its TCP origin is at most this far from the surface plane [m]."""
+
+CONTACT_ANGLE_RAD = math.radians(15.0)
+"""... and TCP +z is at most this far from the surface's -normal [rad]."""
+
+Effect = Literal["absorb", "push"]
+EFFECTS: tuple[str, ...] = ("absorb", "push")
+
+
+def in_contact(tcp_positions_s: ArrayLike, tcp_z_axes_s: ArrayLike) -> np.ndarray:
+    """Which tool-path samples are in contact (DESIGN §3).
+
+    Contact when ``|z| <= CONTACT_DISTANCE_M`` and the angle between TCP +z and
+    the surface's -normal (0, 0, -1) is ``<= CONTACT_ANGLE_RAD``; both bounds
+    included.
+
+    Args:
+        tcp_positions_s: (M, 3) TCP origins in the surface frame [m].
+        tcp_z_axes_s: (M, 3) TCP +z axes in the surface frame (any length > 0).
+
+    Returns:
+        (M,) bool.
+    """
+    p = np.atleast_2d(np.asarray(tcp_positions_s, dtype=np.float64))
+    z = np.atleast_2d(np.asarray(tcp_z_axes_s, dtype=np.float64))
+    if p.shape != z.shape or p.shape[1:] != (3,):
+        raise ValueError(f"expected two (M, 3) arrays, got {p.shape} and {z.shape}")
+    lateral = np.hypot(z[:, 0], z[:, 1])
+    if np.any((lateral == 0.0) & (z[:, 2] == 0.0)):
+        raise ValueError("a TCP z axis has zero length")
+    tilt = np.arctan2(lateral, -z[:, 2])
+    return (np.abs(p[:, 2]) <= CONTACT_DISTANCE_M) & (tilt <= CONTACT_ANGLE_RAD)
+
+
+def footprint_yaw(tcp_x_axes_s: ArrayLike) -> np.ndarray:
+    """Footprint yaw [rad]: the angle of TCP +x projected into the surface plane.
+
+    Args:
+        tcp_x_axes_s: (M, 3) TCP +x axes in the surface frame.
+
+    Returns:
+        (M,) yaw in (-pi, pi] about the surface normal, from the surface's +x.
+    """
+    x_axes = np.atleast_2d(np.asarray(tcp_x_axes_s, dtype=np.float64))
+    return np.arctan2(x_axes[:, 1], x_axes[:, 0])
+
+
+def _frozen(value: ArrayLike, dtype: type) -> np.ndarray:
+    array = np.array(value, dtype=dtype, copy=True).reshape(-1)
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True, eq=False)
+class ToolSamples:
+    """A tool path as the contact model sees it, one entry per sample.
+
+    Attributes:
+        x, y: (M,) TCP projection onto the surface, surface frame [m].
+        yaw: (M,) footprint yaw [rad] (see :func:`footprint_yaw`).
+        contact: (M,) bool, whether the sample is in contact (see :func:`in_contact`).
+        z: (M,) TCP height above the surface plane [m]; zeros if not given. Used
+            only for the Cartesian distance.
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    yaw: np.ndarray
+    contact: np.ndarray
+    z: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        fields = {name: _frozen(getattr(self, name), np.float64) for name in ("x", "y", "yaw")}
+        fields["contact"] = _frozen(self.contact, bool)
+        fields["z"] = _frozen(np.zeros(len(fields["x"])) if self.z is None else self.z, np.float64)
+        lengths = {name: len(value) for name, value in fields.items()}
+        if len(set(lengths.values())) != 1:
+            raise ValueError(f"ToolSamples arrays differ in length: {lengths}")
+        for name in ("x", "y", "yaw", "z"):
+            if not np.isfinite(fields[name]).all():
+                raise ValueError(f"ToolSamples.{name} must be finite")
+        for name, value in fields.items():
+            object.__setattr__(self, name, value)
+
+    @classmethod
+    def from_tcp_poses(cls, positions_s: ArrayLike, rotations_s: ArrayLike) -> ToolSamples:
+        """Samples from TCP poses in the surface frame; contact and yaw from the geometry.
+
+        Args:
+            positions_s: (M, 3) TCP origins in the surface frame [m].
+            rotations_s: (M, 3, 3) TCP orientations in the surface frame (columns
+                are the TCP axes).
+        """
+        p = np.atleast_2d(np.asarray(positions_s, dtype=np.float64))
+        r = np.asarray(rotations_s, dtype=np.float64).reshape(-1, 3, 3)
+        return cls(
+            x=p[:, 0],
+            y=p[:, 1],
+            yaw=footprint_yaw(r[:, :, 0]),
+            contact=in_contact(p, r[:, :, 2]),
+            z=p[:, 2],
+        )
+
+    def __len__(self) -> int:
+        return int(self.x.shape[0])
+
+
+@dataclass(frozen=True, eq=False)
+class ContactRecord:
+    """What a replay did besides the new particle states.
+
+    Attributes:
+        exit_edges: (N,) int8 per particle: the index into ``SURFACE_EDGES`` of the
+            edge an ``OFF`` particle left by, ``NO_EDGE`` (-1) otherwise.
+        substeps: Number of interpolated sub-step poses replayed.
+    """
+
+    exit_edges: np.ndarray
+    substeps: int
+
+
+def apply_tool_path(
+    particles: Particles,
+    samples: ToolSamples,
+    footprint: tuple[float, float],
+    effect: Effect,
+    surface_size: tuple[float, float],
+    *,
+    prior_exit_edges: ArrayLike | None = None,
+) -> tuple[Particles, ContactRecord]:
+    """Replay a tool path over one medium with the rules of DESIGN §3.
+
+    Between consecutive in-contact samples the footprint moves in sub-steps
+    (:func:`~wipecli.medium.footprint.interpolate_substeps`); a particle is inside
+    when ``|x'| <= a/2`` and ``|y'| <= b/2`` in the footprint frame.
+
+    * ``absorb``: at the first sample of every contact run and at every sub-step
+      pose, each ``ON`` particle inside becomes ``ABSORBED``.
+    * ``push`` (collect, skim): at every sub-step pose whose move is at least
+      ``MIN_PUSH_M``, each ``ON`` particle inside moves along the sub-step's
+      in-plane direction to the exit point of that ray through the footprint; a
+      push ending outside ``[0, size_x] x [0, size_y]`` makes the particle
+      ``OFF``, and the first boundary line the push crossed is its exit edge.
+      Sub-steps are replayed in order, so a pushed particle (on the leading
+      edge) is carried along by the next sub-step.
+
+    Args:
+        particles: The medium before the replay.
+        samples: The tool path in the surface frame.
+        footprint: Area of effect (a, b) [m] along TCP +x and +y.
+        effect: ``"absorb"`` or ``"push"``.
+        surface_size: (size_x, size_y) [m].
+        prior_exit_edges: (N,) exit edges from an earlier replay of this medium,
+            kept for particles that were already ``OFF``; default all ``NO_EDGE``.
+
+    Returns:
+        The medium after the replay and the :class:`ContactRecord`.
+    """
+    a, b = (float(v) for v in footprint)
+    if not (a > 0.0 and b > 0.0 and math.isfinite(a) and math.isfinite(b)):
+        raise ValueError(f"footprint must be two positive lengths [m], got {footprint!r}")
+    if effect not in EFFECTS:
+        raise ValueError(f"unknown effect {effect!r}; valid: {', '.join(EFFECTS)}")
+    size = (float(surface_size[0]), float(surface_size[1]))
+    edges = np.full(len(particles), NO_EDGE, dtype=np.int8)
+    if prior_exit_edges is not None:
+        edges[:] = np.asarray(prior_exit_edges, dtype=np.int8).reshape(len(particles))
+    steps = interpolate_substeps(samples.x, samples.y, samples.yaw, samples.contact, min(a, b))
+    half = (a / 2.0, b / 2.0)
+    xy = np.array(particles.xy)
+    state = np.array(particles.state)
+    if effect == "absorb":
+        run_start = samples.contact & ~np.concatenate(([False], samples.contact[:-1]))
+        poses = (
+            np.concatenate((samples.x[run_start], steps.x)),
+            np.concatenate((samples.y[run_start], steps.y)),
+            np.concatenate((samples.yaw[run_start], steps.yaw)),
+        )
+        absorb(xy, state, *poses, half)
+    else:
+        push(xy, state, edges, steps, half, size)
+    edges.setflags(write=False)
+    return particles.with_updates(xy=xy, state=state), ContactRecord(edges, len(steps))

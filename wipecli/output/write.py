@@ -1,0 +1,80 @@
+"""Stage 11, output: write a plan's files into OUT atomically (DESIGN §2.1).
+
+Every file is rendered in memory first, then written under a temporary name in
+OUT and renamed over the old one, so a failed run never leaves a file
+half-written. Files of the other mode left by an earlier run are removed.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+from wipecli.output.tables import particles_csv, sdg_json, tool_path_csv
+from wipecli.planning.result import PlanResult
+from wipecli.report.markdown import markdown_report
+from wipecli.report.plot import outcome_png
+from wipecli.report.summary import report
+
+CARTESIAN_FILES = (
+    "sdg.json",
+    "particles.csv",
+    "tool_path.csv",
+    "report.json",
+    "report.md",
+    "outcome.png",
+)
+TRAJECTORY_FILES = ("trajectory.yaml", "trajectory.csv")
+
+
+def json_text(data: Any) -> str:
+    """JSON as wipecli writes it: indented, keys in insertion order, a final newline."""
+    return json.dumps(data, indent=2, allow_nan=False) + "\n"
+
+
+def write_files(out: Path, files: dict[str, bytes], remove: tuple[str, ...] = ()) -> list[Path]:
+    """Write ``files`` (name → content) into ``out`` atomically; delete ``remove``.
+
+    All contents are written to temporary names first; only when every one is
+    on disk are they renamed into place.
+    """
+    out.mkdir(parents=True, exist_ok=True)
+    temporary: list[tuple[Path, Path]] = []
+    try:
+        for name, content in files.items():
+            final = out / name
+            temp = out / f".{name}.{os.getpid()}.tmp"
+            temp.write_bytes(content)
+            temporary.append((temp, final))
+    except BaseException:
+        for temp, _ in temporary:
+            temp.unlink(missing_ok=True)
+        raise
+    for temp, final in temporary:
+        os.replace(temp, final)
+    for name in remove:
+        (out / name).unlink(missing_ok=True)
+    return [final for _, final in temporary]
+
+
+def plan_files(result: PlanResult) -> tuple[dict[str, Any], dict[str, bytes]]:
+    """The report object and every file of a plan, rendered in memory."""
+    data = report(result)
+    files = {
+        "sdg.json": json_text(sdg_json(result)).encode(),
+        "particles.csv": particles_csv(result).encode(),
+        "tool_path.csv": tool_path_csv(result).encode(),
+        "report.json": json_text(data).encode(),
+        "report.md": markdown_report(data).encode(),
+        "outcome.png": outcome_png(result),
+    }
+    return data, files
+
+
+def write_plan(result: PlanResult, out: Path) -> tuple[dict[str, Any], list[Path]]:
+    """Write a plan's files into ``out``; returns the report object and the paths."""
+    data, files = plan_files(result)
+    removed = TRAJECTORY_FILES if result.cartesian else ()
+    return data, write_files(out, files, remove=removed)

@@ -1,0 +1,52 @@
+"""The initial particles of a medium, from its task entry (DESIGN §2.2)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from wipecli.errors import TaskFileError
+from wipecli.medium import Particles
+from wipecli.medium import distributions as dist
+from wipecli.scene.surface import Surface
+from wipecli.task.task import Task
+
+
+def initial_particles(task: Task, medium: str, surface: Surface) -> Particles:
+    """Place the particles of ``medium`` on ``surface``, seeded by the medium's seed.
+
+    Generated particles are never under an obstacle's footprint; particles read
+    from a file are taken as they are but must lie within the surface.
+
+    Raises:
+        TaskFileError: the particle file is invalid, or the distribution cannot be
+            drawn (e.g. obstacles cover the whole surface).
+    """
+    index = next(i for i, m in enumerate(task.spec.media) if m.name == medium)
+    spec = task.spec.media[index].particles
+    key_path = ("media", index, "particles")
+    try:
+        if spec.file is not None:
+            xy = dist.from_file(task.resolve(spec.file), size=surface.size)
+        else:
+            rng = np.random.default_rng(spec.seed)
+            count = int(spec.count or 0)
+            if spec.distribution == "uniform":
+                xy = dist.uniform(count, surface.size, surface.blocked, rng)
+            else:
+                xy = dist.clusters(
+                    count,
+                    surface.size,
+                    spec.clusters,
+                    spec.sigma,
+                    spec.uniform_fraction,
+                    surface.blocked,
+                    rng,
+                )
+    except dist.ParticleFileError as e:
+        where = f"{e.path}" + (f", line {e.line}" if e.line is not None else "")
+        raise TaskFileError(
+            f"{e.reason} (in {where})", file=task.file, key_path=key_path + ("file",)
+        ) from e
+    except ValueError as e:
+        raise TaskFileError(str(e), file=task.file, key_path=key_path) from e
+    return Particles.from_positions(xy)

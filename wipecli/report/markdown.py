@@ -1,0 +1,79 @@
+"""``report.md``: the plan report for a person, beside ``outcome.png``."""
+
+from __future__ import annotations
+
+from typing import Any
+
+
+def _pct(value: float | None) -> str:
+    return "–" if value is None else f"{100.0 * value:.1f} %"
+
+
+def _num(value: float | None, unit: str) -> str:
+    return "–" if value is None else f"{value:.2f} {unit}"
+
+
+def markdown_report(data: dict[str, Any], picture: str = "outcome.png") -> str:
+    """Render a report object (``report.json``'s content) as Markdown."""
+    metrics = data["metrics"]
+    lines = [
+        f"# wipecli plan: {data['task']}",
+        "",
+        f"- goal: `{data['goal']}`",
+        f"- mode: {data['mode']}, strategy: {data['strategy']}, seed: {data['seed']}",
+        f"- symbolic plan: {' → '.join(f'`{s}`' for s in data['plan'])}",
+        f"- verdict: {'success' if data['ok'] else 'FAILED'}",
+    ]
+    lines += [f"  - {problem}" for problem in data["problems"]]
+    lines += [
+        "",
+        "## Result",
+        "",
+        "| action | medium | surface | performance | Cartesian distance | nodes valid / generated "
+        "| rejected | reached |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for a in data["actions"]:
+        n = a["nodes"]
+        lines.append(
+            f"| {a['action']} | {a['medium']} | {a['surface']} | {_pct(a['metrics']['performance'])} "
+            f"| {_num(a['metrics']['cartesian_distance_m'], 'm')} | {n['valid']} / {n['generated']} "
+            f"| {n['rejected']} | {n['reached']} |"
+        )
+    lines += [
+        "",
+        f"Overall performance {_pct(metrics['performance'])}, Cartesian distance "
+        f"{_num(metrics['cartesian_distance_m'], 'm')}, computation {metrics['computation_time_s']:.3f} s"
+        + (
+            f", execution {metrics['execution_time_s']:.2f} s"
+            if metrics["execution_time_s"] is not None
+            else ""
+        )
+        + ".",
+    ]
+    for a in data["actions"]:
+        if a["action"] == "skim":
+            edges = ", ".join(f"{k}: {v}" for k, v in a["off_by_edge"].items())
+            lines += [
+                "",
+                f"Skim of {a['medium']}: {_pct(a['metrics']['performance'])} pushed off any edge, "
+                f"{_pct(a['performance_allowed_edges'])} off the allowed edges (per edge: {edges}).",
+            ]
+        if a["rejected_by"]:
+            by = ", ".join(f"{k} ({v})" for k, v in a["rejected_by"].items())
+            lines += ["", f"Nodes of {a['action']} rejected by the collision sphere: {by}."]
+        if a["disconnected_nodes"]:
+            lines += ["", f"Disconnected nodes of {a['action']}: {a['disconnected_nodes']}."]
+    lines += ["", "## Particles", "", "| medium | on | absorbed | off |", "|---|---|---|---|"]
+    for name, counts in data["particles"].items():
+        lines.append(f"| {name} | {counts['on']} | {counts['absorbed']} | {counts['off']} |")
+    if "alternatives" in data:
+        lines += ["", "## Strategies compared (`--strategy auto`)", ""]
+        lines += ["| strategy | performance | Cartesian distance |", "|---|---|---|"]
+        for alt in data["alternatives"]:
+            lines.append(
+                f"| {alt['strategy']} | {_pct(alt['performance'])} "
+                f"| {_num(alt['cartesian_distance_m'], 'm')} |"
+            )
+    lines += ["", f"![outcome]({picture})", ""]
+    return "\n".join(lines)

@@ -1,0 +1,121 @@
+"""``outcome.png``: per wiping action, the SDG over the medium before, and the medium after.
+
+matplotlib is imported here only, lazily, with the non-interactive Agg backend.
+"""
+
+from __future__ import annotations
+
+import io
+
+import numpy as np
+
+from wipecli.medium import ParticleState
+from wipecli.planning.result import PlanResult
+
+_STATE_STYLE = {
+    ParticleState.ON: ("#1f77b4", "on"),
+    ParticleState.ABSORBED: ("#2ca02c", "absorbed"),
+    ParticleState.OFF: ("#d62728", "off"),
+}
+
+
+def outcome_png(result: PlanResult) -> bytes:
+    """The outcome picture as PNG bytes (deterministic for the same plan)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib import pyplot as plt
+    from matplotlib.patches import Polygon, Rectangle
+
+    rows = max(1, len(result.actions))
+    figure, axes = plt.subplots(rows, 2, figsize=(12, 5.2 * rows), squeeze=False)
+    for row, plan in enumerate(result.actions):
+        surface = result.scene.surfaces[plan.grounded.surface]
+        sx, sy = surface.size
+        for column, ax in enumerate(axes[row]):
+            ax.add_patch(Rectangle((0, 0), sx, sy, fill=False, lw=1.5, color="black"))
+            for name, footprint in surface.footprints.items():
+                ax.add_patch(Polygon(footprint, closed=True, color="#999999", alpha=0.6))
+                centre = footprint.mean(axis=0)
+                if 0 <= centre[0] <= sx and 0 <= centre[1] <= sy:
+                    ax.annotate(name, centre, ha="center", va="center", fontsize=7)
+            for edge in surface.skim_edges if plan.grounded.name == "skim" else ():
+                ax.plot(*_edge_line(edge, sx, sy), color="#ff7f0e", lw=4, alpha=0.6)
+            margin = 0.08 * max(sx, sy)
+            ax.set_xlim(-margin, sx + margin)
+            ax.set_ylim(-margin, sy + margin)
+            ax.set_aspect("equal")
+            ax.set_xlabel("surface x [m]")
+            ax.set_ylabel("surface y [m]")
+        before, after = axes[row]
+        xy0 = plan.before.xy
+        before.scatter(xy0[:, 0], xy0[:, 1], s=5, color="#1f77b4", alpha=0.5, label="particles")
+        _draw_sdg(before, plan)
+        before.set_title(
+            f"{plan.grounded.name} {plan.grounded.medium.name}: {result.strategy.upper()} SDG, "
+            f"{len(plan.sdg.branches)} branches",
+            fontsize=10,
+        )
+        before.legend(loc="upper right", fontsize=7, framealpha=0.8)
+        final = plan.outcome.particles
+        for state, (color, label) in _STATE_STYLE.items():
+            chosen = final.state == state
+            if chosen.any():
+                points = final.xy if state != ParticleState.ABSORBED else final.xy0
+                after.scatter(
+                    points[chosen, 0], points[chosen, 1], s=6, color=color,
+                    label=f"{label} ({int(chosen.sum())})",
+                )
+        if surface.collect_goal is not None and plan.grounded.name == "collect":
+            goal = surface.collect_goal
+            circle = plt.Circle(goal, plan.sphere_radius_m, fill=False, ls="--", color="#bcbd22")
+            after.add_patch(circle)
+        after.set_title(
+            f"after: performance {100 * plan.outcome.performance:.1f} %, "
+            f"{plan.outcome.cartesian_distance_m:.2f} m in contact",
+            fontsize=10,
+        )
+        after.legend(loc="upper right", fontsize=7, framealpha=0.8)
+    figure.suptitle(f"{result.task.name}: {result.symbolic.goal}", fontsize=12)
+    figure.tight_layout()
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="png", dpi=110, metadata={"Software": None})
+    plt.close(figure)
+    return buffer.getvalue()
+
+
+def _edge_line(edge: str, sx: float, sy: float) -> tuple[list[float], list[float]]:
+    return {
+        "+x": ([sx, sx], [0, sy]),
+        "-x": ([0, 0], [0, sy]),
+        "+y": ([0, sx], [sy, sy]),
+        "-y": ([0, sx], [0, 0]),
+    }[edge]
+
+
+def _draw_sdg(ax, plan) -> None:  # noqa: ANN001
+    sdg = plan.sdg
+    nodes = sdg.nodes
+    kinds = np.array(sdg.node_kind)
+    for branch in sdg.branches:
+        points = nodes[list(branch.node_ids)]
+        for a, b in zip(points[:-1], points[1:], strict=True):
+            ax.annotate(
+                "", xy=b, xytext=a,
+                arrowprops={"arrowstyle": "->", "color": "#444444", "lw": 0.9},
+            )
+    coverage = nodes[kinds == "coverage"]
+    if len(coverage):
+        ax.scatter(coverage[:, 0], coverage[:, 1], s=14, color="#2ca02c", zorder=3, label="nodes")
+    rejected = plan.nodes.rejected
+    if len(rejected):
+        ax.scatter(
+            rejected[:, 0], rejected[:, 1], s=18, marker="x", color="#d62728", zorder=3,
+            label="rejected nodes",
+        )
+    goals = nodes[(kinds == "goal") | (kinds == "virtual_goal")]
+    if len(goals):
+        ax.scatter(
+            goals[:, 0], goals[:, 1], s=60, marker="*", color="#ffbf00", edgecolor="black",
+            zorder=4, label="goal",
+        )

@@ -1,0 +1,93 @@
+"""Build the scene of a task: obstacle geometry and the surfaces with their bodies and obstacles."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from wipecli.errors import TaskFileError
+from wipecli.scene.objects import SceneObject, build_scene_object
+from wipecli.scene.surface import Surface, convex_hull_2d
+from wipecli.spatial import invert, pose_matrix, transform_points
+from wipecli.task.schema import SurfaceSpec
+from wipecli.task.task import Task
+
+TOUCH_TOLERANCE_M = 1e-3
+"""An object's top within this distance of a surface's plane touches it (DESIGN §2.2)."""
+
+
+@dataclass(frozen=True)
+class Scene:
+    """The geometric state G_s of a task (paper Sec. 4): scene objects and surfaces."""
+
+    objects: dict[str, SceneObject]
+    surfaces: dict[str, Surface]
+
+    def obstacles_of(self, surface: str) -> list[SceneObject]:
+        """The scene objects that obstruct wiping on ``surface``."""
+        return [self.objects[name] for name in self.surfaces[surface].obstacles]
+
+
+def build_scene(task: Task) -> Scene:
+    """Geometry of every scene object and every surface of ``task``.
+
+    A surface's body is the object its ``body`` names or else every object
+    whose top touches the plane from below (within 1 mm) inside the bounds.
+    Its obstacles are the other objects that reach more than 1 mm above the
+    plane within the bounds or next to them — within one collision-sphere
+    diameter d_s of the largest tool, the farthest a collision sphere centred
+    above the surface reaches beyond it.
+    """
+    objects: dict[str, SceneObject] = {}
+    for i, spec in enumerate(task.spec.scene):
+        mesh_path = task.resolve(spec.mesh) if spec.mesh else None
+        try:
+            objects[spec.name] = build_scene_object(spec, mesh_path)
+        except ValueError as e:
+            raise TaskFileError(str(e), file=task.file, key_path=("scene", i, "mesh")) from e
+    margin = max(float(np.hypot(*tool.area_of_effect)) for tool in task.spec.tools)
+    surfaces = {
+        spec.name: _surface(spec, objects, margin) for spec in task.spec.surfaces
+    }
+    return Scene(objects=objects, surfaces=surfaces)
+
+
+def _surface(spec: SurfaceSpec, objects: dict[str, SceneObject], margin: float) -> Surface:
+    transform = pose_matrix(spec.pose.xyz, spec.pose.rpy)
+    transform.setflags(write=False)
+    to_surface = invert(transform)
+    size = (float(spec.size[0]), float(spec.size[1]))
+    body: list[str] = [spec.body] if spec.body else []
+    obstacles: list[str] = []
+    footprints: dict[str, np.ndarray] = {}
+    for name, obj in objects.items():
+        local = transform_points(to_surface, obj.vertices)
+        near = (
+            local[:, 0].max() >= -margin
+            and local[:, 0].min() <= size[0] + margin
+            and local[:, 1].max() >= -margin
+            and local[:, 1].min() <= size[1] + margin
+        )
+        top = local[:, 2].max()
+        if spec.body is None and near and abs(top) <= TOUCH_TOLERANCE_M:
+            body.append(name)
+            continue
+        if name in body or not near or top <= TOUCH_TOLERANCE_M:
+            continue
+        obstacles.append(name)
+        # the convex hull of the whole object's projection: exact for boxes and cylinders,
+        # conservative for a non-convex mesh
+        footprint = convex_hull_2d(local[:, :2])
+        footprint.setflags(write=False)
+        footprints[name] = footprint
+    return Surface(
+        name=spec.name,
+        transform=transform,
+        size=size,
+        skim_edges=tuple(spec.skim_edges),
+        collect_goal=tuple(spec.collect_goal) if spec.collect_goal is not None else None,
+        body=tuple(body),
+        obstacles=tuple(obstacles),
+        footprints=footprints,
+    )

@@ -1,0 +1,192 @@
+"""Stage 2, symbolic reasoning (Sec. 3): task + goal → a :class:`SymbolicPlan`.
+
+The goal precedence is ``--goal``, then the task's ``problem:`` file, then its
+``goal`` (DESIGN §2.2). A ``--goal`` or ``goal`` is planned on the problem
+generated from the task (:mod:`wipecli.symbolic.problem`); a ``problem:`` file
+is planned as written, after checking that its objects are the task's. Every
+failure is a :class:`~wipecli.errors.GoalError` (exit code 2) that says where
+the goal came from and, for an unreachable goal, why.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from wipecli.errors import GoalError
+from wipecli.symbolic import engine
+from wipecli.symbolic.domain import DomainInfo, domain_file, load_domain, read_text
+from wipecli.symbolic.explain import unreachable_reasons
+from wipecli.symbolic.goal import GoalOrigin, check_goal, parse_goal
+from wipecli.symbolic.order import step_order
+from wipecli.symbolic.plan import PlanStep, SymbolicPlan
+from wipecli.symbolic.problem import (
+    Atom,
+    TaskObjects,
+    initial_facts,
+    problem_pddl,
+    render_atom,
+    render_goal,
+    task_objects,
+)
+
+if TYPE_CHECKING:
+    from wipecli.task.schema import TaskSpec
+    from wipecli.task.task import Task
+
+log = logging.getLogger(__name__)
+
+
+def plan_symbolic(task: Task) -> SymbolicPlan:
+    """Plan the goal of a loaded task (its ``--goal`` override, ``problem:`` or ``goal``).
+
+    Raises:
+        GoalError: see :func:`solve_goal`.
+    """
+    return solve_goal(task.spec, task.folder, task.goal_override, task.file)
+
+
+def solve_goal(
+    spec: TaskSpec,
+    folder: Path,
+    goal_override: str | None = None,
+    task_file: Path | None = None,
+) -> SymbolicPlan:
+    """Find the symbolic plan for a task's goal with unified-planning's pyperplan engine.
+
+    Args:
+        spec: The task.
+        folder: The folder that ``domain:`` and ``problem:`` paths are relative to.
+        goal_override: A goal that replaces the task's (``--goal``), PDDL syntax.
+        task_file: The task file, named in error messages.
+
+    Returns:
+        The shortest plan; among several, the one first in alphabetical order of
+        its steps, so the same task always gives the same plan.
+
+    Raises:
+        GoalError: no goal; a goal that does not parse or names an unknown
+            predicate or object, or an object of the wrong type; a domain or
+            problem file that cannot be read, does not parse or does not match
+            the task; or a goal that cannot be achieved (with the reasons found).
+    """
+    folder = Path(folder)
+    objects = task_objects(spec, task_file)
+    path, key_path = domain_file(spec.domain, folder)
+    domain = load_domain(path, task_file, key_path)
+    if goal_override is not None:
+        origin = GoalOrigin("--goal")
+        goal = check_goal(parse_goal(goal_override, origin), domain, objects, origin)
+    elif spec.problem is not None:
+        return _solve_problem_file(spec, folder, task_file, domain, objects)
+    elif spec.goal is not None:
+        origin = GoalOrigin("goal", task_file, ("goal",))
+        goal = check_goal(parse_goal(spec.goal, origin), domain, objects, origin)
+    else:
+        raise GoalError(
+            "the task has no goal: give 'goal' (e.g. (absorbed water table)), "
+            "a 'problem' PDDL file, or --goal.",
+            file=task_file,
+            key_path=("goal",),
+        )
+    text = problem_pddl(spec, render_goal(goal, objects), domain=domain.name)
+    init = initial_facts(spec)
+    typed = [(name, objects.types[name.lower()]) for name in objects.names]
+    try:
+        problem = engine.build_problem(domain.up_domain, spec.name, typed, init, goal)
+    except Exception as e:  # unified-planning's, for a type or predicate the domain lacks
+        raise GoalError(
+            f"the problem generated from the task does not fit the PDDL domain {domain.file}; "
+            "it needs the types tool, surface, medium and the predicates on, liquid, granular, "
+            f"can-absorb, can-push, hand-free ({type(e).__name__}: {e}).",
+            file=task_file,
+            key_path=key_path,
+        ) from e
+    return _plan(spec, domain, objects, goal, origin, problem, text, init)
+
+
+def _solve_problem_file(
+    spec: TaskSpec,
+    folder: Path,
+    task_file: Path | None,
+    domain: DomainInfo,
+    objects: TaskObjects,
+) -> SymbolicPlan:
+    assert spec.problem is not None  # the caller's branch
+    path = (folder / spec.problem).resolve()
+    origin = GoalOrigin("problem", path)
+    text = read_text(path, task_file, ("problem",), "PDDL problem")
+    try:
+        problem = engine.parse_problem(domain.text, text)
+    except Exception as e:  # the parser's exceptions have no common base
+        message, line = engine.parse_error(e)
+        raise origin.error(f"the PDDL problem does not parse: {message}", line=line) from e
+    try:
+        names, init, goal = engine.problem_facts(problem)
+    except ValueError as e:
+        raise origin.error(f"the problem's goal is not supported: {e}.") from e
+    if not goal:
+        raise origin.error("the problem has no goal; give one in its (:goal ...).")
+    _check_problem_objects(names, init, spec, objects, origin)
+    check_goal(goal, domain, objects, origin)
+    return _plan(spec, domain, objects, goal, origin, problem, text, init, present=set(names))
+
+
+def _check_problem_objects(
+    names: dict[str, str],
+    init: tuple[Atom, ...],
+    spec: TaskSpec,
+    objects: TaskObjects,
+    origin: GoalOrigin,
+) -> None:
+    # The plan's objects become SDG actions on the task's geometry, so the
+    # problem must speak about the task's objects, and put media where they are.
+    for name, type_name in names.items():
+        task_type = objects.types.get(name)
+        if task_type is None:
+            raise origin.error(
+                f"object '{name}' of the problem is not in the task; a problem's objects must "
+                "be the task's tools, surfaces and media.",
+                valid=objects.names,
+            )
+        if task_type != type_name:
+            raise origin.error(
+                f"object '{name}' is a {type_name} in the problem but a {task_type} in the task."
+            )
+    surface_of = {m.name.lower(): m.surface.lower() for m in spec.media}
+    for fact in init:
+        if fact[0] == "on" and len(fact) == 3 and surface_of.get(fact[1]) not in (None, fact[2]):
+            raise origin.error(
+                f"the problem states {render_atom(fact, objects)}, but the task puts medium "
+                f"'{objects.spell(fact[1])}' on surface '{objects.spell(surface_of[fact[1]])}'."
+            )
+
+
+def _plan(
+    spec: TaskSpec,
+    domain: DomainInfo,
+    objects: TaskObjects,
+    goal: tuple[Atom, ...],
+    origin: GoalOrigin,
+    problem: Any,
+    text: str,
+    init: tuple[Atom, ...],
+    present: set[str] | None = None,
+) -> SymbolicPlan:
+    goal_text = render_goal(goal, objects)
+    start = time.perf_counter()
+    try:
+        steps = engine.shortest_plan(problem, step_order(goal, init, domain, objects))
+    except Exception as e:  # pyperplan and unified-planning raise many kinds
+        raise origin.error(f"the planner failed on goal {goal_text}: {e}") from e
+    log.debug("symbolic plan for %s in %.3f s", goal_text, time.perf_counter() - start)
+    if steps is None:
+        reasons = unreachable_reasons(goal, init, spec, objects, domain, present)
+        why = "; ".join(reasons) if reasons else "the planner found no plan from the initial state"
+        raise origin.error(f"goal {goal_text} cannot be achieved: {why}.")
+    actions = tuple(PlanStep(name, tuple(objects.spell(a) for a in args)) for name, args in steps)
+    return SymbolicPlan(
+        goal=goal_text, goal_source=origin.source, actions=actions, problem_pddl=text
+    )

@@ -1,0 +1,201 @@
+"""Task loading (stage 1): YAML 1.2 → schema → cross-references → :class:`Task`."""
+
+from __future__ import annotations
+
+import types
+import typing
+from pathlib import Path
+from typing import Any
+
+import pydantic
+from pydantic import BaseModel
+
+from wipecli.errors import KeyPath, RobotFileError, TaskFileError, format_key_path
+from wipecli.task.schema import TaskSpec
+from wipecli.task.task import Task
+from wipecli.yaml12 import YamlDocument, load_yaml
+
+if typing.TYPE_CHECKING:
+    from wipecli.robot.robot_file import RobotFile
+
+
+def load_task(path: Path | str, goal: str | None = None) -> Task:
+    """Read and check a task file.
+
+    Args:
+        path: The task YAML.
+        goal: A goal that replaces the file's (``--goal``), PDDL syntax.
+
+    Raises:
+        TaskFileError: the file is unreadable or invalid; the message names the
+            file, the key path, the line and, for unknown names, the valid ones.
+        RobotFileError: the robot file the task names is invalid.
+    """
+    file = Path(path).resolve()
+    if not file.is_file():
+        raise TaskFileError("no such task file", file=path)
+    document = load_yaml(file)
+    if not isinstance(document.data, dict):
+        raise TaskFileError("a task file must be a YAML mapping (key: value)", file=file, line=1)
+    try:
+        spec = TaskSpec.model_validate(document.data)
+    except pydantic.ValidationError as e:
+        raise _schema_error(e, file, document) from e
+    _Checker(spec, file, document).check(goal)
+    robot = _load_robot(spec, file, document)
+    return Task(spec=spec, file=file, robot=robot, goal_override=goal)
+
+
+def _schema_error(error: pydantic.ValidationError, file: Path, doc: YamlDocument) -> TaskFileError:
+    first = error.errors()[0]
+    key_path: KeyPath = tuple(first["loc"])
+    message = first["msg"]
+    valid: list[str] = []
+    if first["type"] == "extra_forbidden":
+        message = f"unknown key '{key_path[-1]}'"
+        valid = sorted(_fields_at(key_path[:-1]))
+    elif first["type"] == "missing":
+        message = f"missing required key '{key_path[-1]}'"
+    elif first["type"] in ("model_type", "dict_type"):
+        message = "expected a mapping (key: value), got " + type(first["input"]).__name__
+    else:
+        message = message[0].lower() + message[1:] + f" (got {first['input']!r})"
+    others = error.error_count() - 1
+    if others:
+        message += f" ({others} more problem{'s' if others > 1 else ''} in the file)"
+    return TaskFileError(
+        message, file=file, key_path=key_path, line=doc.line_of(key_path), valid=valid
+    )
+
+
+def _fields_at(key_path: KeyPath) -> list[str]:
+    """The keys allowed at ``key_path`` of the schema."""
+    annotation: Any = TaskSpec
+    for part in key_path:
+        annotation = _unwrap(annotation)
+        if isinstance(part, int):
+            args = typing.get_args(annotation)
+            annotation = args[0] if args else Any
+        elif isinstance(annotation, type) and issubclass(annotation, BaseModel):
+            annotation = annotation.model_fields[part].annotation
+        else:
+            return []
+    annotation = _unwrap(annotation)
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return list(annotation.model_fields)
+    return []
+
+
+def _unwrap(annotation: Any) -> Any:
+    """Strip ``Annotated`` and ``X | None`` so the model or container type remains."""
+    while True:
+        origin = typing.get_origin(annotation)
+        if origin is typing.Annotated:
+            annotation = typing.get_args(annotation)[0]
+        elif origin in (typing.Union, types.UnionType):
+            options = [a for a in typing.get_args(annotation) if a is not type(None)]
+            annotation = options[0]
+        else:
+            return annotation
+
+
+class _Checker:
+    """Cross-reference checks that the schema alone cannot do."""
+
+    def __init__(self, spec: TaskSpec, file: Path, doc: YamlDocument) -> None:
+        self.spec = spec
+        self.file = file
+        self.doc = doc
+
+    def fail(self, message: str, key_path: KeyPath, valid: list[str] | None = None) -> None:
+        raise TaskFileError(
+            message,
+            file=self.file,
+            key_path=key_path,
+            line=self.doc.line_of(key_path),
+            valid=valid or (),
+        )
+
+    def check(self, goal: str | None) -> None:
+        spec = self.spec
+        self._unique_names()
+        surfaces = [s.name for s in spec.surfaces]
+        scene = [o.name for o in spec.scene]
+        for i, medium in enumerate(spec.media):
+            if medium.surface not in surfaces:
+                self.fail(f"unknown surface '{medium.surface}'", ("media", i, "surface"), surfaces)
+            if medium.particles.file is not None:
+                self._file_exists(medium.particles.file, ("media", i, "particles", "file"))
+        for i, surface in enumerate(spec.surfaces):
+            if surface.body is not None and surface.body not in scene:
+                self.fail(f"unknown scene object '{surface.body}'", ("surfaces", i, "body"), scene)
+            if surface.collect_goal is not None:
+                u, v = surface.collect_goal
+                sx, sy = surface.size
+                if not (0.0 <= u <= sx and 0.0 <= v <= sy):
+                    self.fail(
+                        f"collect goal ({u}, {v}) lies outside the surface [0, {sx}] x [0, {sy}]",
+                        ("surfaces", i, "collect_goal"),
+                    )
+        for i, tool in enumerate(spec.tools):
+            if tool.mesh is not None:
+                self._file_exists(tool.mesh, ("tools", i, "mesh"))
+        for i, obj in enumerate(spec.scene):
+            if obj.mesh is not None:
+                self._file_exists(obj.mesh, ("scene", i, "mesh"))
+        for key in ("domain", "problem"):
+            if getattr(spec, key) is not None:
+                self._file_exists(getattr(spec, key), (key,))
+        if goal is None and spec.goal is None and spec.problem is None:
+            self.fail("the task has no goal: give 'goal' or 'problem' (or --goal)", ("goal",))
+
+    def _unique_names(self) -> None:
+        seen: dict[str, KeyPath] = {}
+        for section in ("tools", "surfaces", "media"):
+            for i, item in enumerate(getattr(self.spec, section)):
+                key = item.name.lower()
+                if key in seen:
+                    self.fail(
+                        f"the name '{item.name}' is used twice (PDDL object names are unique "
+                        f"and case-insensitive; first at '{format_key_path(seen[key])}')",
+                        (section, i, "name"),
+                    )
+                seen[key] = (section, i, "name")
+        names: set[str] = set()
+        for i, obj in enumerate(self.spec.scene):
+            if obj.name in names:
+                self.fail(f"the scene object name '{obj.name}' is used twice", ("scene", i, "name"))
+            names.add(obj.name)
+
+    def _file_exists(self, relative: str, key_path: KeyPath) -> None:
+        path = (self.file.parent / relative).resolve()
+        if not path.is_file():
+            self.fail(f"file '{relative}' not found (looked for {path})", key_path)
+
+
+def _load_robot(spec: TaskSpec, file: Path, doc: YamlDocument) -> RobotFile:
+    from wipecli.robot.robot_file import load_robot_file, shipped_robots
+
+    key_path: KeyPath = ("robot", "model")
+    try:
+        robot = load_robot_file(spec.robot.model, relative_to=file.parent)
+    except RobotFileError as e:
+        if e.file is None or not e.file.exists():
+            raise TaskFileError(
+                f"unknown robot '{spec.robot.model}' (neither a shipped robot nor a robot file)",
+                file=file,
+                key_path=key_path,
+                line=doc.line_of(key_path),
+                valid=shipped_robots(),
+            ) from e
+        raise
+    expected = 3 if robot.base_type == "planar" else 4
+    if len(spec.robot.base) != expected:
+        shape = "[x, y, yaw]" if expected == 3 else "[x, y, z, yaw]"
+        raise TaskFileError(
+            f"robot '{spec.robot.model}' has a {robot.base_type} base: 'base' must be {shape}",
+            file=file,
+            key_path=("robot", "base"),
+            line=doc.line_of(("robot", "base")),
+        )
+    return robot

@@ -1,0 +1,225 @@
+"""The task file's schema (DESIGN §2.2) as strict pydantic models.
+
+These models check types and ranges; cross-references between sections
+(a medium's surface, a surface's body, files on disk, the robot) are checked
+by :mod:`wipecli.task.load`, which knows the file's folder. ``wipe schema``
+prints :func:`task_json_schema`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Any, Literal
+
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
+
+Kind = Literal["granular", "liquid"]
+Edge = Literal["+x", "-x", "+y", "-y"]
+Strategy = Literal["grid", "rrt", "kde", "auto"]
+STRATEGIES: tuple[str, ...] = ("grid", "rrt", "kde")
+
+
+def _finite(value: float) -> float:
+    if not math.isfinite(value):
+        raise ValueError("must be a finite number")
+    return value
+
+
+Finite = Annotated[float, AfterValidator(_finite)]
+Positive = Annotated[float, Field(gt=0), AfterValidator(_finite)]
+Fraction = Annotated[float, Field(ge=0, le=1)]
+Name = Annotated[
+    str,
+    Field(
+        pattern=r"^[A-Za-z][A-Za-z0-9_-]*$",
+        description="a PDDL object name: a letter, then letters, digits, '_' or '-'",
+    ),
+]
+Vec3 = tuple[Finite, Finite, Finite]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class PoseSpec(_Strict):
+    """A pose: position [m] and roll-pitch-yaw [rad], R = Rz(yaw)·Ry(pitch)·Rx(roll)."""
+
+    xyz: Vec3 = (0.0, 0.0, 0.0)
+    rpy: Vec3 = (0.0, 0.0, 0.0)
+
+
+class RobotSpec(_Strict):
+    """The robot: a shipped name or a robot-file path, and its start or mount pose."""
+
+    model: str = Field("tiago", description="shipped robot name (tiago, panda) or a path")
+    base: list[Finite] = Field(
+        default_factory=lambda: [0.0, 0.0, 0.0],
+        description="planar base: start [x, y, yaw]; fixed base: mount [x, y, z, yaw]",
+        min_length=3,
+        max_length=4,
+    )
+
+
+class YawRange(_Strict):
+    """Offsets [rad] from the default tool yaw: min, max, step."""
+
+    min: Finite
+    max: Finite
+    step: Positive
+
+    @model_validator(mode="before")
+    @classmethod
+    def _from_list(cls, value: Any) -> Any:
+        if isinstance(value, list | tuple):
+            if len(value) != 3:
+                raise ValueError("must be [min, max, step]")
+            return {"min": value[0], "max": value[1], "step": value[2]}
+        return value
+
+    @model_validator(mode="after")
+    def _ordered(self) -> YawRange:
+        if self.min > self.max:
+            raise ValueError(f"min ({self.min}) is greater than max ({self.max})")
+        return self
+
+
+class FreeDofSpec(_Strict):
+    """The tool's free degrees of freedom around its contact normal."""
+
+    yaw: YawRange | None = None
+
+
+class ToolSpec(_Strict):
+    """A wiping tool; its TCP is the centre of its contact face."""
+
+    name: Name
+    mesh: str | None = Field(None, description="mesh file, origin at the TCP, body at z <= 0")
+    area_of_effect: tuple[Positive, Positive] = Field(
+        description="footprint [m] along TCP +x and +y"
+    )
+    free_dof: FreeDofSpec = FreeDofSpec()
+    can_absorb: list[Kind] = []
+    can_push: list[Kind] = []
+    mount: PoseSpec | None = Field(None, description="TCP in the robot's tool-mount frame")
+
+
+class SurfaceSpec(_Strict):
+    """A planar surface to wipe: frame at a corner, +z the surface normal."""
+
+    name: Name
+    pose: PoseSpec
+    size: tuple[Positive, Positive] = Field(description="extent [m] along the frame's x and y")
+    skim_edges: list[Edge] = []
+    collect_goal: tuple[Finite, Finite] | None = Field(
+        None, description="collect goal node [m] in the surface frame"
+    )
+    body: str | None = Field(None, description="the scene object that carries the surface")
+
+
+class ParticlesSpec(_Strict):
+    """How the medium's particles are placed: generated, or read from a CSV file."""
+
+    count: Annotated[int, Field(ge=0)] | None = None
+    distribution: Literal["uniform", "clusters"] = "uniform"
+    clusters: Annotated[int, Field(ge=1)] = 3
+    sigma: Positive = 0.03
+    uniform_fraction: Fraction = 0.0
+    seed: int = 0
+    file: str | None = Field(None, description="CSV with columns x,y in the surface frame")
+
+    @model_validator(mode="after")
+    def _one_source(self) -> ParticlesSpec:
+        if self.file is None and self.count is None:
+            raise ValueError("give either 'count' (generated particles) or 'file'")
+        if self.file is not None and self.count is not None:
+            raise ValueError("give either 'count' or 'file', not both")
+        return self
+
+
+class MediumSpec(_Strict):
+    """A medium (liquid or granular) as particles on one surface."""
+
+    name: Name
+    kind: Kind
+    surface: str
+    particles: ParticlesSpec
+
+
+class CylinderSpec(_Strict):
+    radius: Positive
+    height: Positive
+
+
+class SceneObjectSpec(_Strict):
+    """An obstacle: a box or a cylinder (pose at its centre), or a mesh (pose at its origin)."""
+
+    name: Name
+    box: tuple[Positive, Positive, Positive] | None = None
+    cylinder: CylinderSpec | None = None
+    mesh: str | None = None
+    pose: PoseSpec = PoseSpec()
+
+    @model_validator(mode="after")
+    def _one_shape(self) -> SceneObjectSpec:
+        given = [k for k in ("box", "cylinder", "mesh") if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError(
+                "give exactly one shape: box, cylinder or mesh"
+                + (f" (got {', '.join(given)})" if given else "")
+            )
+        return self
+
+
+class GridOptions(_Strict):
+    spacing: Positive | None = Field(None, description="node spacing [m]; default r_s")
+
+
+class RrtOptions(_Strict):
+    iterations: Annotated[int, Field(ge=1)] = 400
+    step: Positive | None = Field(None, description="expansion step q_delta [m]; default r_s")
+
+
+class KdeOptions(_Strict):
+    bandwidth: Positive = Field(0.03, description="kernel bandwidth h [m] (Eq. 3)")
+    peaks: Annotated[int, Field(ge=1)] | None = Field(
+        None, description="number M of peaks kept; default: as many as cover the medium"
+    )
+
+
+class PlannerSpec(_Strict):
+    """Coverage strategy and its options; ``seed`` seeds the RRT."""
+
+    strategy: Strategy = "kde"
+    seed: int = 0
+    tree: Literal["goal_directed", "mst"] = Field(
+        "goal_directed",
+        description="collect/skim trees: goal-directed shortest-path tree, or the paper's MST",
+    )
+    grid: GridOptions = GridOptions()
+    rrt: RrtOptions = RrtOptions()
+    kde: KdeOptions = KdeOptions()
+
+
+class TaskSpec(_Strict):
+    """A wiping task file (DESIGN §2.2)."""
+
+    name: Name
+    goal: str | None = Field(None, description="PDDL goal, e.g. (collected crumbs board)")
+    robot: RobotSpec = RobotSpec()
+    tools: list[ToolSpec] = Field(min_length=1)
+    surfaces: list[SurfaceSpec] = Field(min_length=1)
+    media: list[MediumSpec] = Field(min_length=1)
+    scene: list[SceneObjectSpec] = []
+    planner: PlannerSpec = PlannerSpec()
+    min_performance: Fraction | None = None
+    domain: str | None = Field(None, description="PDDL domain; default the shipped one")
+    problem: str | None = Field(None, description="PDDL problem; its goal replaces 'goal'")
+
+
+def task_json_schema() -> dict[str, Any]:
+    """The task file's JSON Schema."""
+    schema = TaskSpec.model_json_schema()
+    schema["$schema"] = "https://json-schema.org/draft/2020-12/schema"
+    schema["title"] = "wipecli task file"
+    return schema

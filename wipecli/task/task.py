@@ -1,0 +1,77 @@
+"""The validated task: what every later stage reads."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from wipecli.task.schema import MediumSpec, SceneObjectSpec, SurfaceSpec, TaskSpec, ToolSpec
+
+if TYPE_CHECKING:
+    from wipecli.robot.robot_file import RobotFile
+
+
+@dataclass(frozen=True)
+class Task:
+    """A task file that passed every check (DESIGN §2.2).
+
+    Attributes:
+        spec: The file's content, typed and range-checked.
+        file: The task file, absolute.
+        robot: The robot file that ``spec.robot.model`` names.
+        goal_override: A goal given on the command line (``--goal``); it takes
+            precedence over ``problem:`` and ``goal``.
+    """
+
+    spec: TaskSpec
+    file: Path
+    robot: RobotFile
+    goal_override: str | None = None
+
+    @property
+    def name(self) -> str:
+        return self.spec.name
+
+    @property
+    def folder(self) -> Path:
+        return self.file.parent
+
+    def resolve(self, relative: str) -> Path:
+        """A path named in the task file, resolved against the task file's folder."""
+        return (self.folder / relative).resolve()
+
+    def tool(self, name: str) -> ToolSpec:
+        return next(t for t in self.spec.tools if t.name == name)
+
+    def surface(self, name: str) -> SurfaceSpec:
+        return next(s for s in self.spec.surfaces if s.name == name)
+
+    def medium(self, name: str) -> MediumSpec:
+        return next(m for m in self.spec.media if m.name == name)
+
+    def scene_object(self, name: str) -> SceneObjectSpec:
+        return next(o for o in self.spec.scene if o.name == name)
+
+    @property
+    def seed(self) -> int:
+        """The planner seed (``--seed`` sets it and every medium's particle seed)."""
+        return self.spec.planner.seed
+
+    def with_seed(self, seed: int) -> Task:
+        """The same task with every medium's particle seed and the planner seed set to ``seed``."""
+        media = [
+            m.model_copy(update={"particles": m.particles.model_copy(update={"seed": seed})})
+            for m in self.spec.media
+        ]
+        planner = self.spec.planner.model_copy(update={"seed": seed})
+        return replace(self, spec=self.spec.model_copy(update={"media": media, "planner": planner}))
+
+    def with_goal(self, goal: str | None) -> Task:
+        """The same task with ``goal`` replacing the file's goal (``--goal``)."""
+        return replace(self, goal_override=goal)
+
+    def with_strategy(self, strategy: str) -> Task:
+        """The same task planned with another coverage strategy (``--strategy``)."""
+        planner = self.spec.planner.model_copy(update={"strategy": strategy})
+        return replace(self, spec=self.spec.model_copy(update={"planner": planner}))

@@ -1,0 +1,178 @@
+"""The ideal tool path of an SDG: the TCP exactly on the graph, default yaw (DESIGN §3).
+
+Each branch is approached from ``RETRACT_M`` above its first node, swept in
+contact along its edges, and left by retracting along the surface normal;
+between branches the tool transits at retract height. This is what
+``wipe plan --cartesian`` executes and the reference the whole-body stage follows.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from wipecli.scene.surface import Surface
+from wipecli.sdg.graph import Sdg
+from wipecli.toolpath.path import Segment, ToolPath
+
+RETRACT_M = 0.05
+"""Retract and approach distance along the surface normal [m]."""
+CONTACT_STEP_M = 0.01
+"""Largest TCP step between samples in contact [m] (DESIGN §2.4)."""
+TURN_STEP_RAD = 0.1
+"""Largest yaw step between samples of a turn in place [rad]."""
+TRANSIT_STEP_M = 0.02
+"""Largest TCP step between samples off the surface [m]."""
+
+
+def default_yaw(direction: np.ndarray, current: float) -> float:
+    """The default footprint yaw [rad] for motion along ``direction`` (surface frame).
+
+    TCP ±y along the motion, whichever is closer to ``current``, so the long side
+    (``area_of_effect[0]``, along TCP +x) leads. Unwrapped to lie within π/2 of current.
+    """
+    theta = math.atan2(float(direction[1]), float(direction[0]))
+    base = theta + math.pi / 2.0
+    return base + math.pi * round((current - base) / math.pi)
+
+
+def tcp_rotation(surface: Surface, yaw: float) -> np.ndarray:
+    """World TCP orientation in contact: +z into the surface, +x at ``yaw`` in the plane."""
+    frame = surface.transform[:3, :3]
+    x = frame @ np.array([math.cos(yaw), math.sin(yaw), 0.0])
+    z = -frame[:, 2]
+    y = np.cross(z, x)
+    return np.column_stack([x, y, z])
+
+
+class _Builder:
+    """Accumulates samples and segments."""
+
+    def __init__(self, surface: Surface, action: str, medium: str) -> None:
+        self.surface = surface
+        self.action = action
+        self.medium = medium
+        self.xy: list[np.ndarray] = []
+        self.height: list[float] = []
+        self.yaw: list[float] = []
+        self.contact: list[bool] = []
+        self.segments: list[Segment] = []
+
+    def add(
+        self, kind: str, xy: np.ndarray, height: np.ndarray, yaw: np.ndarray, branch: int
+    ) -> None:
+        if len(xy) == 0:
+            return
+        start = len(self.xy)
+        self.xy.extend(np.asarray(xy, dtype=float))
+        self.height.extend(np.asarray(height, dtype=float))
+        self.yaw.extend(np.asarray(yaw, dtype=float))
+        self.contact.extend([kind == "contact"] * len(xy))
+        labels = {"action": self.action, "medium": self.medium, "surface": self.surface.name}
+        self.segments.append(Segment(kind, start, len(self.xy) - 1, branch=branch, **labels))
+
+    def build(self) -> ToolPath:
+        xy = np.array(self.xy).reshape(-1, 2)
+        positions = self.surface.to_world(xy, np.array(self.height))
+        rotations = np.array([tcp_rotation(self.surface, y) for y in self.yaw]).reshape(-1, 3, 3)
+        ref = np.where(np.array(self.contact)[:, None], positions, np.nan).reshape(-1, 3)
+        return ToolPath(positions, rotations, ref, tuple(self.segments))
+
+
+def _line(a: np.ndarray, b: np.ndarray, step: float, include_start: bool) -> np.ndarray:
+    n = max(1, math.ceil(float(np.linalg.norm(b - a)) / step))
+    t = np.linspace(0.0, 1.0, n + 1)
+    if not include_start:
+        t = t[1:]
+    return a + (b - a) * t[:, None]
+
+
+def _turn(start: float, end: float) -> np.ndarray:
+    n = max(1, math.ceil(abs(end - start) / TURN_STEP_RAD))
+    return np.linspace(start, end, n + 1)[1:]
+
+
+def branch_yaws(points: np.ndarray, long_side: float, initial: float) -> list[float]:
+    """The footprint yaw on each edge of a branch (DESIGN §3, default tool yaw).
+
+    On an edge shorter than the footprint's long side the tool keeps its current
+    yaw; otherwise the yaw puts TCP ±y along the motion.
+    """
+    yaws: list[float] = []
+    current = initial
+    for i in range(len(points) - 1):
+        delta = points[i + 1] - points[i]
+        if i > 0 and float(np.linalg.norm(delta)) < long_side:
+            yaws.append(current)
+            continue
+        if float(np.linalg.norm(delta)) > 0.0:
+            current = default_yaw(delta, current)
+        yaws.append(current)
+    return yaws
+
+
+def ideal_tool_path(
+    sdg: Sdg,
+    surface: Surface,
+    footprint: Sequence[float],
+    *,
+    action: str,
+    medium: str,
+    initial_yaw: float = 0.0,
+) -> ToolPath:
+    """Execute ``sdg`` with the ideal tool pose: approach, sweep, retract per branch.
+
+    Args:
+        sdg: The graph to execute, branches in execution order.
+        surface: The surface the graph lies on.
+        footprint: The tool's area of effect (a, b) [m]; a is the long side that leads.
+        action: Label of the contact segments (``absorb``, ``collect``, ``skim``).
+        medium: The medium the action works on.
+        initial_yaw: The footprint yaw [rad] the tool starts with.
+    """
+    builder = _Builder(surface, action, medium)
+    yaw = initial_yaw
+    for index, branch in enumerate(sdg.branches):
+        points = sdg.branch_points(branch)
+        yaws = branch_yaws(points, float(footprint[0]), yaw)
+        first_yaw = yaws[0] if yaws else yaw
+        if builder.xy:
+            last = builder.xy[-1]
+            path = _line(last, points[0], TRANSIT_STEP_M, include_start=False)
+            turn = np.linspace(yaw, first_yaw, len(path) + 1)[1:]
+            builder.add("transit", path, np.full(len(path), RETRACT_M), turn, index)
+        heights = np.arange(RETRACT_M, 0.0, -CONTACT_STEP_M)
+        if not builder.xy:
+            builder.add(
+                "approach",
+                np.repeat(points[:1], len(heights), 0),
+                heights,
+                np.full(len(heights), first_yaw),
+                index,
+            )
+        else:
+            builder.add(
+                "approach",
+                np.repeat(points[:1], len(heights) - 1, 0),
+                heights[1:],
+                np.full(len(heights) - 1, first_yaw),
+                index,
+            )
+        xy = [points[0]]
+        yaw_samples = [first_yaw]
+        yaw = first_yaw
+        for i, edge_yaw in enumerate(yaws):
+            if edge_yaw != yaw:
+                turn = _turn(yaw, edge_yaw)
+                xy.extend([points[i]] * len(turn))
+                yaw_samples.extend(turn)
+                yaw = edge_yaw
+            line = _line(points[i], points[i + 1], CONTACT_STEP_M, include_start=False)
+            xy.extend(line)
+            yaw_samples.extend([yaw] * len(line))
+        builder.add("contact", np.array(xy), np.zeros(len(xy)), np.array(yaw_samples), index)
+        up = heights[::-1]
+        builder.add("retract", np.repeat(points[-1:], len(up), 0), up, np.full(len(up), yaw), index)
+    return builder.build()

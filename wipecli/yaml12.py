@@ -1,0 +1,162 @@
+"""YAML read with YAML 1.2 (core schema) scalar rules, keeping the line of every key.
+
+PyYAML implements YAML 1.1: it reads ``1e-3`` as a string and ``on``/``no``
+as booleans. Task files are read with the 1.2 core schema instead: only
+``true``/``false`` are booleans, ``null``/``~``/empty are null, and any
+decimal or exponent number is a number. Duplicate keys are an error rather
+than a silent overwrite.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from wipecli.errors import InputError, KeyPath, TaskFileError
+
+_BOOL = re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$")
+_NULL = re.compile(r"^(?:~|null|Null|NULL|)$")
+_INT = re.compile(r"^(?:[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+)$")
+_FLOAT = re.compile(
+    r"^(?:[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?"
+    r"|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$"
+)
+
+_TAG_BOOL = "tag:yaml.org,2002:bool"
+_TAG_NULL = "tag:yaml.org,2002:null"
+_TAG_INT = "tag:yaml.org,2002:int"
+_TAG_FLOAT = "tag:yaml.org,2002:float"
+
+
+class _Loader(yaml.SafeLoader):
+    """SafeLoader whose implicit scalar resolution follows the YAML 1.2 core schema."""
+
+    yaml_implicit_resolvers: dict = {}
+
+
+for _tag, _pattern, _first in (
+    (_TAG_BOOL, _BOOL, "tTfF"),
+    (_TAG_NULL, _NULL, ["~", "n", "N", ""]),
+    (_TAG_INT, _INT, "-+0123456789"),
+    (_TAG_FLOAT, _FLOAT, "-+.0123456789"),
+):
+    _Loader.add_implicit_resolver(_tag, _pattern, list(_first))
+
+
+def _scalar(node: yaml.ScalarNode) -> Any:
+    value = node.value
+    if node.tag == _TAG_BOOL:
+        return value.lower() == "true"
+    if node.tag == _TAG_NULL:
+        return None
+    if node.tag == _TAG_INT:
+        if value.startswith("0o"):
+            return int(value[2:], 8)
+        if value.startswith("0x"):
+            return int(value[2:], 16)
+        return int(value)
+    if node.tag == _TAG_FLOAT:
+        lowered = value.lower()
+        if lowered.endswith(".inf"):
+            return -math.inf if lowered.startswith("-") else math.inf
+        if lowered == ".nan":
+            return math.nan
+        return float(value)
+    return value
+
+
+class YamlDocument:
+    """A parsed YAML document and the 1-based line of each key path in it."""
+
+    def __init__(self, data: Any, lines: dict[KeyPath, int]) -> None:
+        self.data = data
+        self.lines = lines
+
+    def line_of(self, key_path: KeyPath) -> int | None:
+        """The line of ``key_path``, or of its nearest ancestor that has one."""
+        path = tuple(key_path)
+        while path:
+            if path in self.lines:
+                return self.lines[path]
+            path = path[:-1]
+        return None
+
+
+def _build(
+    node: yaml.Node, path: KeyPath, lines: dict[KeyPath, int], file: Path, error: type[InputError]
+) -> Any:
+    if isinstance(node, yaml.MappingNode):
+        result: dict[Any, Any] = {}
+        for key_node, value_node in node.value:
+            key = _build(key_node, path, lines, file, error)
+            if not isinstance(key, str | int | float | bool) or key is None:
+                raise error(
+                    "a mapping key must be a plain scalar",
+                    file=file,
+                    key_path=path,
+                    line=key_node.start_mark.line + 1,
+                )
+            key = str(key) if not isinstance(key, str) else key
+            if key in result:
+                raise error(
+                    f"duplicate key '{key}'",
+                    file=file,
+                    key_path=path + (key,),
+                    line=key_node.start_mark.line + 1,
+                )
+            lines[path + (key,)] = key_node.start_mark.line + 1
+            result[key] = _build(value_node, path + (key,), lines, file, error)
+        return result
+    if isinstance(node, yaml.SequenceNode):
+        items = []
+        for index, item in enumerate(node.value):
+            lines[path + (index,)] = item.start_mark.line + 1
+            items.append(_build(item, path + (index,), lines, file, error))
+        return items
+    if node.tag not in (_TAG_BOOL, _TAG_NULL, _TAG_INT, _TAG_FLOAT, "tag:yaml.org,2002:str"):
+        raise error(
+            f"unsupported YAML tag '{node.tag}'",
+            file=file,
+            key_path=path,
+            line=node.start_mark.line + 1,
+        )
+    return _scalar(node)
+
+
+def load_yaml(path: Path, error: type[InputError] = TaskFileError) -> YamlDocument:
+    """Read ``path`` with YAML 1.2 scalar rules.
+
+    Args:
+        path: The file to read.
+        error: The :class:`InputError` subclass to raise (robot and trajectory
+            files pass their own).
+
+    Raises:
+        TaskFileError: (or ``error``) the file is unreadable, is not valid YAML,
+            has duplicate keys or unsupported tags.
+    """
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        raise error(f"cannot read the file: {e}", file=path) from e
+    loader = _Loader(text)
+    try:
+        node = loader.get_single_node()
+    except yaml.MarkedYAMLError as e:
+        mark = e.problem_mark or e.context_mark
+        line = mark.line + 1 if mark is not None else None
+        problem = e.problem or e.context or "malformed YAML"
+        raise error(f"malformed YAML: {problem}", file=path, line=line) from e
+    except yaml.YAMLError as e:
+        raise error(f"malformed YAML: {e}", file=path) from e
+    finally:
+        loader.dispose()
+    lines: dict[KeyPath, int] = {}
+    if node is None:
+        return YamlDocument(None, lines)
+    data = _build(node, (), lines, Path(path), error)
+    return YamlDocument(data, lines)
