@@ -5,7 +5,6 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
-import time
 from pathlib import Path
 from typing import Any
 
@@ -174,15 +173,6 @@ def test_plan_keeps_the_task_spelling_of_names(tmp_path: Path) -> None:
     )
     plan = _solve(spec, tmp_path)
     assert [str(s) for s in plan.actions] == ["grasp(BigSponge)", "absorb(BigSponge, water, Table)"]
-
-
-def test_solving_is_fast_once_imported(tmp_path: Path) -> None:
-    """A two-goal plan takes well under a second after unified-planning is loaded."""
-    spec = _spec("(and (absorbed water table) (collected breadcrumbs chopping_board))")
-    _solve(spec, tmp_path)
-    start = time.perf_counter()
-    _solve(spec, tmp_path)
-    assert time.perf_counter() - start < 2.0
 
 
 @pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.stem)

@@ -95,7 +95,7 @@ def check(task: TaskArg, goal: GoalOpt = None, debug: Debug = False) -> None:
         plan.add_column("#", justify="right")
         plan.add_column("action")
         for i, step in enumerate(symbolic.actions, 1):
-            _add_row(plan, str(i), f"{step.name}({', '.join(step.args)})")
+            _add_row(plan, str(i), str(step))
         stdout.print(plan)
 
     _run(debug, work)

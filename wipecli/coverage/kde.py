@@ -14,9 +14,11 @@ Peaks are selected greedily, highest K first:
 - A candidate with no not-yet-covered particle within r_s is skipped (it
   would add a node that covers nothing new), and so is every candidate closer
   to it than its nearest uncovered particle's distance minus r_s.
-- A free candidate (collision sphere valid) is accepted; candidates within
-  r_s of it are suppressed (the paper's "peaks closer than r_s are merged")
-  and the particles within r_s of it count as covered.
+- A free candidate (collision sphere valid) is accepted; the particles within
+  r_s of it count as covered and the candidates within r_s - c/2 of it are
+  suppressed (the paper's "peaks closer than r_s are merged"; c is the
+  candidate cell's diagonal, so the cell holding a particle just beyond r_s
+  of every node is never suppressed and no particle is stranded by the grid).
 - A blocked candidate is recorded as rejected with its obstacle. Since a
   rejected peak next to an obstacle would leave its particles uncovered, the
   best free candidate within r_s of it (highest K among the free, not
@@ -46,6 +48,9 @@ from wipecli.coverage.nodes import CoverageNodes
 from wipecli.coverage.strategy import CoverageInput
 
 NAME = "kde"
+
+_EPS_M = 1e-9
+"""Slack [m] for distance comparisons on the boundary."""
 
 MAX_CELLS_PER_AXIS = 1000
 """Cap on the candidate grid's resolution (for a tiny bandwidth on a large surface)."""
@@ -100,6 +105,8 @@ class _PeakSelection:
         self.limit = inp.options.kde.peaks or math.inf
         h = inp.options.kde.bandwidth
         xs, ys = candidate_axes(inp.size, min(h / 3.0, self.radius / 4.0))
+        cell_diagonal = math.hypot(inp.size[0] / len(xs), inp.size[1] / len(ys))
+        self.merge = max(0.0, self.radius - cell_diagonal / 2.0)
         self.particles = inp.particles_xy
         self.xs, self.ys = xs, ys
         gx, gy = np.meshgrid(xs, ys, indexing="xy")
@@ -127,7 +134,8 @@ class _PeakSelection:
             point = self.candidates[best]
             gap = self._nearest_uncovered(point)
             if gap > self.radius:
-                self._suppress(point, gap - self.radius)
+                # by the triangle inequality no candidate this close to it covers one either
+                self._suppress(point, gap - self.radius - _EPS_M)
                 self.score[best] = -np.inf
                 continue
             blocker = self.sphere.blocking(point)[0]
@@ -160,11 +168,12 @@ class _PeakSelection:
         return index[np.einsum("ij,ij->i", offsets, offsets) <= radius * radius]
 
     def _suppress(self, point: np.ndarray, radius: float) -> None:
-        self.score[self._within(point, radius)] = -np.inf
+        if radius > 0.0:
+            self.score[self._within(point, radius)] = -np.inf
 
     def _accept(self, point: np.ndarray) -> None:
         self.valid.append(point.copy())
-        self._suppress(point, self.radius)
+        self._suppress(point, self.merge)
         offsets = self.particles - point
         self.uncovered &= np.einsum("ij,ij->i", offsets, offsets) > self.radius**2
 

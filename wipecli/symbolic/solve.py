@@ -63,8 +63,9 @@ def solve_goal(
         task_file: The task file, named in error messages.
 
     Returns:
-        The shortest plan; among several, the one first in alphabetical order of
-        its steps, so the same task always gives the same plan.
+        A shortest plan; among several, the one that follows the goal's order
+        and the task's tool order (:mod:`wipecli.symbolic.order`), so the same
+        task always gives the same plan.
 
     Raises:
         GoalError: no goal; a goal that does not parse or names an unknown
@@ -76,11 +77,12 @@ def solve_goal(
     objects = task_objects(spec, task_file)
     path, key_path = domain_file(spec.domain, folder)
     domain = load_domain(path, task_file, key_path)
-    if goal_override is not None:
+    if goal_override is not None:  # --goal replaces problem: and goal entirely
         origin = GoalOrigin("--goal")
         goal = check_goal(parse_goal(goal_override, origin), domain, objects, origin)
     elif spec.problem is not None:
-        return _solve_problem_file(spec, folder, task_file, domain, objects)
+        path = (folder / spec.problem).resolve()
+        return _solve_problem_file(spec, path, task_file, domain, objects)
     elif spec.goal is not None:
         origin = GoalOrigin("goal", task_file, ("goal",))
         goal = check_goal(parse_goal(spec.goal, origin), domain, objects, origin)
@@ -109,13 +111,11 @@ def solve_goal(
 
 def _solve_problem_file(
     spec: TaskSpec,
-    folder: Path,
+    path: Path,
     task_file: Path | None,
     domain: DomainInfo,
     objects: TaskObjects,
 ) -> SymbolicPlan:
-    assert spec.problem is not None  # the caller's branch
-    path = (folder / spec.problem).resolve()
     origin = GoalOrigin("problem", path)
     text = read_text(path, task_file, ("problem",), "PDDL problem")
     try:

@@ -1,0 +1,109 @@
+"""Branches of a tree: the order its edges are swept in (Sec. 4 Fig. 7, Sec. 5.1).
+
+Each branch runs from a leaf towards the root (paper Sec. 5.1: "starting from
+a leaf node and expanding backward to the branch's root node"). Subtrees are
+swept in post-order, so an edge is swept only after every edge below it. At
+each node the child whose edge is most collinear with the node's own edge to
+its parent (the smallest turn) comes last; a branch passes through a node only
+when it arrives from that last child, otherwise it ends there. What a branch
+pushes to such a junction is carried on later by the sweep through it; every
+edge is swept exactly once and a tree's final branch ends at its root.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from wipecli.sdg.graph import Branch
+
+
+def tree_branches(
+    parent: np.ndarray,
+    root: int,
+    points: np.ndarray,
+    root_direction: np.ndarray | None,
+    start_xy: np.ndarray,
+) -> list[Branch]:
+    """The branches of the tree rooted at ``root``, in sweep order.
+
+    Args:
+        parent: (M,) the parent of every node, −1 for roots and unreached nodes.
+        root: The tree's root, a goal or virtual goal node.
+        points: (M, 2) node positions [m].
+        root_direction: The direction the medium should leave the root in (a
+            skim edge's outward normal), so the root's last child is the most
+            collinear with it; None (collect) orders the root's children by
+            angle around it instead, starting at the side nearer ``start_xy``.
+        start_xy: Where the tool starts (x, y) [m].
+
+    Returns:
+        The branches; those that end at ``root`` carry it as their ``goal``.
+    """
+    children = _children(parent)
+    order: dict[int, list[int]] = {}
+    for node, kids in children.items():
+        if node == root and root_direction is None:
+            order[node] = _around(points, node, kids, start_xy)
+        else:
+            out = root_direction if node == root else points[parent[node]] - points[node]
+            order[node] = _straightest_last(points, node, kids, out)
+
+    branches: list[Branch] = []
+    carry: dict[int, list[int]] = {}
+    stack: list[tuple[int, int]] = [(root, 0)]
+    while stack:
+        node, i = stack[-1]
+        kids = order.get(node, [])
+        if i < len(kids):
+            stack[-1] = (node, i + 1)
+            stack.append((kids[i], 0))
+            continue
+        stack.pop()
+        if node == root:
+            continue
+        path = carry.pop(node, [])
+        path.append(node)
+        up = int(parent[node])
+        if up == root or order[up][-1] != node:
+            path.append(up)
+            branches.append(Branch(tuple(path), goal=root if up == root else None))
+        else:
+            carry[up] = path
+    return branches
+
+
+def _children(parent: np.ndarray) -> dict[int, list[int]]:
+    children: dict[int, list[int]] = {}
+    for child in np.flatnonzero(parent >= 0):
+        children.setdefault(int(parent[child]), []).append(int(child))
+    return children
+
+
+def _unit(vectors: np.ndarray) -> np.ndarray:
+    norm = np.linalg.norm(vectors, axis=-1, keepdims=True)
+    return np.divide(vectors, norm, out=np.zeros_like(vectors), where=norm > 0)
+
+
+def _straightest_last(
+    points: np.ndarray, node: int, kids: list[int], out: np.ndarray
+) -> list[int]:
+    """Children ordered by decreasing turn from their edge into ``node`` to ``out``."""
+    arrive = _unit(points[node] - points[kids])
+    straight = arrive @ _unit(np.asarray(out, dtype=float))
+    return [kids[k] for k in np.lexsort((kids, straight))]
+
+
+def _around(points: np.ndarray, node: int, kids: list[int], start_xy: np.ndarray) -> list[int]:
+    """Children ordered by angle around ``node``, from the widest gap, nearer end first."""
+    rel = points[kids] - points[node]
+    angle = np.arctan2(rel[:, 1], rel[:, 0])
+    ranked = [kids[k] for k in np.lexsort((kids, angle))]
+    a = np.sort(angle)
+    gaps = np.diff(np.append(a, a[0] + 2.0 * math.pi))
+    cut = int(np.argmax(gaps)) + 1
+    ranked = ranked[cut:] + ranked[:cut]
+    d_first = np.linalg.norm(points[ranked[0]] - start_xy)
+    d_last = np.linalg.norm(points[ranked[-1]] - start_xy)
+    return ranked[::-1] if d_last < d_first else ranked

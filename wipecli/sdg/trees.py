@@ -1,0 +1,203 @@
+"""Trees rooted at goal nodes for collect and skim (Eq. 5–6, Sec. 4; DESIGN §3).
+
+``goal_directed`` grows a shortest-path forest from the roots (multi-source
+Dijkstra, edge weight = length), so every root path approaches its goal;
+``mst`` grows the paper's plain minimum spanning forest (multi-root Prim).
+Both run over the same free candidate edges (≤ l_max). A component that no
+such edge reaches is joined by its shortest free edge of any length (a long
+edge); what no free edge reaches at all is reported, never dropped.
+"""
+
+from __future__ import annotations
+
+import heapq
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from wipecli.coverage.collision_sphere import CollisionSphere
+from wipecli.sdg.edges import free_edges
+
+TIE_TOLERANCE_M = 1e-9
+"""Path lengths closer than this are equal (sums of equal grid steps differ in the last bits)."""
+
+LONG_EDGE_BATCH = 64
+"""Candidate long edges checked per batch, shortest first."""
+
+
+@dataclass(frozen=True)
+class Forest:
+    """Trees over the nodes of an SDG.
+
+    Attributes:
+        parent: (M,) the parent of each node, −1 for roots and unreached nodes.
+        roots: The root node ids, in the order given.
+        long_edges: (child, parent) edges longer than l_max joining otherwise
+            unreachable components.
+        unreached: Non-root nodes that no free edge connects to a root.
+    """
+
+    parent: np.ndarray
+    roots: tuple[int, ...]
+    long_edges: tuple[tuple[int, int], ...]
+    unreached: tuple[int, ...]
+
+
+def grow_forest(
+    points: np.ndarray,
+    pairs: np.ndarray,
+    roots: list[int],
+    tree: str,
+    sphere: CollisionSphere,
+    node_free: np.ndarray,
+) -> Forest:
+    """Trees rooted at ``roots`` over the free candidate edges ``pairs`` (E, 2).
+
+    Args:
+        points: (M, 2) node positions [m].
+        pairs: Free candidate edges (i < j) within l_max.
+        roots: The goal nodes; every other node joins the tree of one of them.
+        tree: ``goal_directed`` (shortest-path forest) or ``mst`` (Prim forest).
+        sphere: The collision sphere, to check long edges.
+        node_free: (M,) whether each node's own sphere is free.
+    """
+    pairs = np.asarray(pairs, dtype=int).reshape(-1, 2)
+    grow = shortest_path_forest if tree == "goal_directed" else prim_forest
+    is_root = np.zeros(len(points), dtype=bool)
+    is_root[roots] = True
+    long_pairs: list[tuple[int, int]] = []
+    verdicts: dict[tuple[int, int], bool] = {}
+    while True:
+        parent = grow(points, pairs, roots)
+        reached = is_root | (parent >= 0)
+        if reached.all():
+            break
+        joint = _shortest_free_edge(points, reached, sphere, node_free, verdicts)
+        if joint is None:
+            break
+        long_pairs.append(joint)
+        pairs = np.vstack([pairs, np.array([sorted(joint)], dtype=int)])
+    long_edges = []
+    for u, v in long_pairs:
+        long_edges.append((u, v) if parent[u] == v else (v, u))
+    return Forest(
+        parent=parent,
+        roots=tuple(roots),
+        long_edges=tuple(long_edges),
+        unreached=tuple(int(i) for i in np.flatnonzero(~reached)),
+    )
+
+
+def shortest_path_forest(points: np.ndarray, pairs: np.ndarray, roots: list[int]) -> np.ndarray:
+    """Parents of a shortest-path forest from ``roots`` (multi-source Dijkstra).
+
+    Of several parents on a shortest path (within :data:`TIE_TOLERANCE_M`) a
+    node takes the one nearest its goal in straight-line distance, then the
+    lowest index, so root paths head for the goal and the result is
+    deterministic.
+    """
+    m = len(points)
+    parent = np.full(m, -1, dtype=int)
+    if len(pairs) == 0 or not roots:
+        return parent
+    u, v = pairs[:, 0], pairs[:, 1]
+    w = np.maximum(np.linalg.norm(points[v] - points[u], axis=1), 1e-12)
+    graph = csr_matrix((w, (u, v)), shape=(m, m))
+    dist, _, source = dijkstra(
+        graph, directed=False, indices=roots, min_only=True, return_predecessors=True
+    )
+    is_root = np.zeros(m, dtype=bool)
+    is_root[roots] = True
+    reached = np.isfinite(dist)
+    # ranks order nodes by distance, roots first on ties: a parent always ranks lower
+    rank = np.empty(m, dtype=int)
+    rank[np.lexsort((np.arange(m), ~is_root, np.where(reached, dist, np.inf)))] = np.arange(m)
+    goal_dist = np.full(m, np.inf)
+    goal_dist[reached] = np.linalg.norm(points[reached] - points[source[reached]], axis=1)
+    p = np.concatenate([u, v])
+    c = np.concatenate([v, u])
+    ww = np.concatenate([w, w])
+    ok = (
+        reached[p]
+        & reached[c]
+        & ~is_root[c]
+        & (rank[p] < rank[c])
+        & (dist[p] + ww <= dist[c] + TIE_TOLERANCE_M)
+    )
+    p, c = p[ok], c[ok]
+    order = np.lexsort((p, goal_dist[p], c))
+    p, c = p[order], c[order]
+    first = np.ones(len(c), dtype=bool)
+    first[1:] = c[1:] != c[:-1]
+    parent[c[first]] = p[first]
+    return parent
+
+
+def prim_forest(points: np.ndarray, pairs: np.ndarray, roots: list[int]) -> np.ndarray:
+    """Parents of a minimum spanning forest grown from ``roots`` at once (multi-root Prim).
+
+    Ties go to the lower (child, parent) index, so the result is deterministic.
+    """
+    m = len(points)
+    parent = np.full(m, -1, dtype=int)
+    if len(pairs) == 0 or not roots:
+        return parent
+    u, v = pairs[:, 0], pairs[:, 1]
+    w = np.linalg.norm(points[v] - points[u], axis=1)
+    tail = np.concatenate([u, v])
+    head = np.concatenate([v, u])
+    ww = np.concatenate([w, w])
+    order = np.lexsort((head, tail))
+    tail, head, ww = tail[order], head[order], ww[order]
+    start = np.searchsorted(tail, np.arange(m + 1))
+    heads, weights = head.tolist(), ww.tolist()
+    in_tree = [False] * m
+    heap: list[tuple[float, int, int]] = []
+
+    def enter(node: int) -> None:
+        in_tree[node] = True
+        for k in range(start[node], start[node + 1]):
+            if not in_tree[heads[k]]:
+                heapq.heappush(heap, (weights[k], heads[k], node))
+
+    for root in roots:
+        in_tree[root] = True
+    for root in roots:
+        enter(root)
+    while heap:
+        _, child, via = heapq.heappop(heap)
+        if in_tree[child]:
+            continue
+        parent[child] = via
+        enter(child)
+    return parent
+
+
+def _shortest_free_edge(
+    points: np.ndarray,
+    reached: np.ndarray,
+    sphere: CollisionSphere,
+    node_free: np.ndarray,
+    verdicts: dict[tuple[int, int], bool],
+) -> tuple[int, int] | None:
+    """The shortest free edge (unreached, reached) of any length, or None if there is none."""
+    out = np.flatnonzero(~reached & node_free)
+    inside = np.flatnonzero(reached & node_free)
+    if len(out) == 0 or len(inside) == 0:
+        return None
+    d = np.linalg.norm(points[out][:, None, :] - points[inside][None, :, :], axis=2).ravel()
+    order = np.argsort(d, kind="stable")
+    pairs = np.column_stack([np.repeat(out, len(inside)), np.tile(inside, len(out))])[order]
+    for lo in range(0, len(pairs), LONG_EDGE_BATCH):
+        batch = pairs[lo : lo + LONG_EDGE_BATCH]
+        todo = [k for k, (a, b) in enumerate(batch) if (int(a), int(b)) not in verdicts]
+        if todo:
+            free = free_edges(points, batch[todo], sphere, node_free)
+            for k, ok in zip(todo, free, strict=True):
+                verdicts[(int(batch[k, 0]), int(batch[k, 1]))] = bool(ok)
+        for a, b in batch:
+            if verdicts[(int(a), int(b))]:
+                return int(a), int(b)
+    return None
