@@ -101,6 +101,114 @@ def check(task: TaskArg, goal: GoalOpt = None, debug: Debug = False) -> None:
     _run(debug, work)
 
 
+StrategyOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--strategy",
+        help="Coverage strategy: grid, rrt, kde, or auto (all three, keep the best).",
+    ),
+]
+SeedOpt = Annotated[
+    int | None,
+    typer.Option("--seed", help="Set every medium's particle seed and the planner seed."),
+]
+OutOpt = Annotated[
+    Path | None, typer.Option("-o", "--out", help="Output folder [default: out/<task name>/].")
+]
+JsonOpt = Annotated[bool, typer.Option("--json", help="Print the report as JSON on stdout.")]
+QuietOpt = Annotated[bool, typer.Option("--quiet", help="No progress or summary on stderr.")]
+
+
+@app.command()
+def plan(
+    task: TaskArg,
+    out: OutOpt = None,
+    goal: GoalOpt = None,
+    strategy: StrategyOpt = None,
+    seed: SeedOpt = None,
+    cartesian: Annotated[
+        bool,
+        typer.Option(
+            "--cartesian",
+            help="Stop after the SDG and execute it with the ideal tool pose (no robot).",
+        ),
+    ] = False,
+    json_output: JsonOpt = False,
+    quiet: QuietOpt = False,
+    debug: Debug = False,
+) -> None:
+    """Plan a task: symbolic plan, coverage, SDG, tool path, predicted particle outcome.
+
+    Writes sdg.json, particles.csv, tool_path.csv, report.json, report.md and
+    outcome.png into OUT. Exits 1 when a wiping action never reaches the surface
+    or the performance is below the task's min_performance.
+    """
+
+    def work() -> int:
+        from wipecli.output.write import write_plan
+        from wipecli.planning import plan as run_plan
+        from wipecli.task import load_task
+
+        loaded = _configured(load_task(task, goal=goal), strategy, seed)
+        with stderr.status("planning", spinner="dots") as status:
+            result = run_plan(
+                loaded,
+                cartesian=cartesian,
+                progress=None if quiet else lambda m: status.update(f"planning: {m}"),
+            )
+        folder = out if out is not None else Path("out") / loaded.name
+        data, paths = write_plan(result, folder)
+        if json_output:
+            sys.stdout.write(json.dumps(data, indent=2) + "\n")
+        if not quiet:
+            _print_plan(data, folder)
+        return 0 if result.ok else 1
+
+    code = _run(debug, work)
+    if code:
+        raise typer.Exit(code)
+
+
+def _configured(loaded: Any, strategy: str | None, seed: int | None) -> Any:
+    """Apply --strategy and --seed to a loaded task."""
+    from wipecli.errors import InputError
+    from wipecli.task.schema import STRATEGIES
+
+    if strategy is not None:
+        choices = (*STRATEGIES, "auto")
+        if strategy not in choices:
+            raise InputError(f"--strategy: unknown strategy '{strategy}'.", valid=choices)
+        loaded = loaded.with_strategy(strategy)
+    if seed is not None:
+        loaded = loaded.with_seed(seed)
+    return loaded
+
+
+def _print_plan(data: dict[str, Any], folder: Path) -> None:
+    table = Table(title=f"{data['task']}: {data['goal']}", title_justify="left", show_edge=False)
+    for column in ("action", "medium", "performance", "contact path [m]", "nodes", "branches"):
+        table.add_column(column)
+    for a in data["actions"]:
+        _add_row(
+            table,
+            a["action"],
+            a["medium"],
+            f"{100 * a['metrics']['performance']:.1f} %",
+            f"{a['metrics']['cartesian_distance_m']:.2f}",
+            f"{a['nodes']['valid']} valid / {a['nodes']['generated']}",
+            str(a["branches"]),
+        )
+    stderr.print(table)
+    metrics = data["metrics"]
+    stderr.print(
+        f"performance {100 * metrics['performance']:.1f} % with {data['strategy']}, "
+        f"computation {metrics['computation_time_s']:.3f} s — files in {escape(str(folder))}/",
+        highlight=False,
+    )
+    for problem in data["problems"]:
+        stderr.print(f"[bold red]failed:[/] {escape(problem)}", highlight=False)
+
+
 @app.command()
 def schema(debug: Debug = False) -> None:
     """Print the task file's JSON Schema."""

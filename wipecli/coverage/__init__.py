@@ -8,14 +8,14 @@ ones are kept with the obstacle that rejected them.
 from __future__ import annotations
 
 from wipecli.coverage.collision_sphere import CollisionSphere
-from wipecli.coverage.grid import grid
-from wipecli.coverage.kde import kde
+from wipecli.coverage.grid import grid_nodes
+from wipecli.coverage.kde import kde_nodes
 from wipecli.coverage.nodes import CoverageNodes, split_by_sphere
-from wipecli.coverage.rrt import rrt
+from wipecli.coverage.rrt import rrt_nodes
 from wipecli.coverage.strategy import CoverageInput, CoverageStrategy
 from wipecli.errors import InputError
 
-COVERAGE: dict[str, CoverageStrategy] = {"grid": grid, "rrt": rrt, "kde": kde}
+COVERAGE: dict[str, CoverageStrategy] = {"grid": grid_nodes, "rrt": rrt_nodes, "kde": kde_nodes}
 """The coverage strategies by name (``--strategy``, ``--all-strategies``)."""
 
 
@@ -43,5 +43,8 @@ __all__ = [
     "CoverageNodes",
     "CoverageStrategy",
     "cover",
+    "grid_nodes",
+    "kde_nodes",
+    "rrt_nodes",
     "split_by_sphere",
 ]

@@ -45,7 +45,7 @@ def grid_points(size: Sequence[float], spacing: float) -> np.ndarray:
     return np.column_stack([x.ravel(), y.ravel()])
 
 
-def grid(inp: CoverageInput) -> CoverageNodes:
+def grid_nodes(inp: CoverageInput) -> CoverageNodes:
     """GRID nodes: grid cell centres at spacing ``options.grid.spacing`` (default r_s).
 
     Args:

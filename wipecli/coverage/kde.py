@@ -23,8 +23,8 @@ Peaks are selected greedily, highest K first:
   rejected peak next to an obstacle would leave its particles uncovered, the
   best free candidate within r_s of it (highest K among the free, not
   suppressed candidates there that cover a new particle) is accepted
-  instead, if there is one. The blocked candidates found there are removed,
-  so a peak is never retried.
+  instead, if there is one. The blocked candidates found on the way are
+  removed, so no candidate is checked twice.
 
 Default M (``options.kde.peaks`` is None): as many peaks as cover the medium —
 selection stops when every particle lies within r_s of an accepted node, or
@@ -51,6 +51,9 @@ NAME = "kde"
 
 _EPS_M = 1e-9
 """Slack [m] for distance comparisons on the boundary."""
+
+FALLBACK_BATCH = 64
+"""Candidates around a blocked peak checked per collision call."""
 
 MAX_CELLS_PER_AXIS = 1000
 """Cap on the candidate grid's resolution (for a tiny bandwidth on a large surface)."""
@@ -84,7 +87,7 @@ def density(particles: np.ndarray, xs: np.ndarray, ys: np.ndarray, bandwidth: fl
     return (ky.T @ kx) / len(particles)
 
 
-def kde(inp: CoverageInput) -> CoverageNodes:
+def kde_nodes(inp: CoverageInput) -> CoverageNodes:
     """KDE nodes at the greedily selected peaks of Eq. 3 (see the module docstring).
 
     Args:
@@ -117,8 +120,9 @@ class _PeakSelection:
         floor = 0.5 * math.exp(-((self.radius / h) ** 2)) / max(1, len(self.particles))
         self.score = np.where(self.k > floor, self.k, -np.inf)
         if len(self.particles):
-            ix = np.clip(np.searchsorted(xs, self.particles[:, 0]), 0, len(xs) - 1)
-            iy = np.clip(np.searchsorted(ys, self.particles[:, 1]), 0, len(ys) - 1)
+            cell = inp.size / (len(xs), len(ys))
+            ix = np.clip((self.particles[:, 0] // cell[0]).astype(int), 0, len(xs) - 1)
+            iy = np.clip((self.particles[:, 1] // cell[1]).astype(int), 0, len(ys) - 1)
             own = iy * len(xs) + ix
             self.score[own] = np.maximum(self.k[own], np.finfo(float).tiny)
         self.uncovered = np.ones(len(self.particles), dtype=bool)
@@ -178,20 +182,25 @@ class _PeakSelection:
         self.uncovered &= np.einsum("ij,ij->i", offsets, offsets) > self.radius**2
 
     def _fallback(self, peak: np.ndarray) -> None:
-        """Accept the best free candidate within r_s of a blocked peak; drop the blocked ones."""
+        """Accept the best free candidate within r_s of a blocked peak; drop the blocked ones.
+
+        Only candidates that would cover a new particle are checked, best K first,
+        ``FALLBACK_BATCH`` per collision call, until one is free.
+        """
         around = self._within(peak, self.radius)
         around = around[self.score[around] > -np.inf]
         if len(around) == 0:
             return
-        blocking = self.sphere.blocking(self.candidates[around])
-        free = np.array([name is None for name in blocking], dtype=bool)
-        self.score[around[~free]] = -np.inf
-        options = around[free]
-        if len(options) == 0:
-            return
         rest = self.particles[self.uncovered]
-        offsets = self.candidates[options, None, :] - rest[None, :, :]
+        offsets = self.candidates[around, None, :] - rest[None, :, :]
         useful = (np.einsum("ijk,ijk->ij", offsets, offsets) <= self.radius**2).any(axis=1)
-        options = options[useful]
-        if len(options):
-            self._accept(self.candidates[options[np.argmax(self.k[options])]])
+        options = around[useful]
+        options = options[np.argsort(-self.k[options], kind="stable")]
+        for start in range(0, len(options), FALLBACK_BATCH):
+            batch = options[start : start + FALLBACK_BATCH]
+            blocking = self.sphere.blocking(self.candidates[batch])
+            free = np.array([name is None for name in blocking], dtype=bool)
+            self.score[batch[~free]] = -np.inf
+            if free.any():
+                self._accept(self.candidates[batch[np.argmax(free)]])
+                return

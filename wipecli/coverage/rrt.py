@@ -71,7 +71,7 @@ def find_root(
     return None, rejected
 
 
-def rrt(inp: CoverageInput) -> CoverageNodes:
+def rrt_nodes(inp: CoverageInput) -> CoverageNodes:
     """RRT nodes with step q_delta = ``options.rrt.step`` (default r_s).
 
     Draws ``options.rrt.iterations`` samples q_rand from ``inp.rng``; the same
@@ -88,17 +88,22 @@ def rrt(inp: CoverageInput) -> CoverageNodes:
     step = inp.options.rrt.step or sphere.radius
     iterations = inp.options.rrt.iterations
     root, rejected = find_root(sphere, size, step / 4.0)
-    nodes = np.empty((iterations + 1, 2))
-    count = 0
-    if root is not None:
-        nodes[0] = root
-        count = 1
     rejected_xy = [p for p, _ in rejected]
     rejected_by = [name for _, name in rejected]
+    if root is None:
+        return CoverageNodes(
+            strategy=NAME,
+            valid=np.empty((0, 2)),
+            rejected=np.asarray(rejected_xy, dtype=float).reshape(-1, 2),
+            rejected_by=tuple(rejected_by),
+        )
+    nodes = np.empty((iterations + 1, 2))
+    nodes[0] = root
+    count = 1
     min_gap2 = (MIN_SPACING * step) ** 2
     rejected_gap2 = (REJECTED_SPACING * step) ** 2
     samples = inp.rng.random((iterations, 2)) * size
-    for q_rand in samples if count else ():
+    for q_rand in samples:
         offsets = nodes[:count] - q_rand
         dist2 = np.einsum("ij,ij->i", offsets, offsets)
         near = int(np.argmin(dist2))

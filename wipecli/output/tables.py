@@ -14,7 +14,9 @@ _STATE_NAMES = {int(s): s.name.lower() for s in ParticleState}
 
 
 def _row(values: list[Any]) -> str:
-    return ",".join(repr(float(v)) if isinstance(v, float | np.floating) else str(v) for v in values)
+    return ",".join(
+        repr(float(v)) if isinstance(v, float | np.floating) else str(v) for v in values
+    )
 
 
 def sdg_json(result: PlanResult) -> dict[str, Any]:

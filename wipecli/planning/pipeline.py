@@ -7,9 +7,11 @@ the tool starts, is a one-time setup cost reported apart (DESIGN §3).
 
 from __future__ import annotations
 
+import functools
 import logging
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 
@@ -77,28 +79,47 @@ def _replace(result: PlanResult, **changes: object) -> PlanResult:
 
 def _tool_start(task: Task) -> tuple[np.ndarray, float]:
     """The TCP's world pose at the robot's home posture: (4×4, load time [s])."""
-    from wipecli.robot import load_robot_model
-
-    started = time.perf_counter()
     mount = task.spec.tools[0].mount
-    model = load_robot_model(
-        task.robot,
-        tool_mount=None if mount is None else _mount_matrix(mount),
-        base_pose=task.spec.robot.base,
+    key = (
+        task.robot.file,
+        None if mount is None else (mount.xyz, mount.rpy),
+        tuple(task.spec.robot.base),
     )
-    pose = model.tcp_pose(model.home())
+    started = time.perf_counter()
+    pose = _home_tcp(*key)
     return pose, time.perf_counter() - started
 
 
-def _mount_matrix(mount) -> np.ndarray:  # noqa: ANN001
+@functools.lru_cache(maxsize=8)
+def _home_tcp(robot_file: Path, mount: tuple | None, base: tuple[float, ...]) -> np.ndarray:
+    from wipecli.robot import load_robot_file, load_robot_model
     from wipecli.spatial import pose_matrix
 
-    return pose_matrix(mount.xyz, mount.rpy)
+    model = load_robot_model(
+        load_robot_file(str(robot_file)),
+        tool_mount=None if mount is None else pose_matrix(*mount),
+        base_pose=base,
+    )
+    pose = model.tcp_pose(model.home())
+    pose.setflags(write=False)
+    return pose
+
+
+def _warm_up(task: Task) -> float:
+    """Import the symbolic planner and parse the domain once, before any clock starts [s].
+
+    unified-planning's import (about a second) and the domain cache are one-time
+    costs that DESIGN §3 excludes from the computation time.
+    """
+    started = time.perf_counter()
+    plan_symbolic(task)
+    return time.perf_counter() - started
 
 
 def _plan_cartesian(task: Task, strategy: str, progress: Progress | None) -> PlanResult:
     say = progress or (lambda _message: None)
     tcp_home, model_load_s = _tool_start(task)
+    planner_load_s = _warm_up(task)
     clock = time.perf_counter()
     say("symbolic plan")
     symbolic = plan_symbolic(task)
@@ -189,7 +210,11 @@ def _plan_cartesian(task: Task, strategy: str, progress: Progress | None) -> Pla
         contact=contact_flags(tool_path, list(scene.surfaces.values())),
         initial=initial,
         final=dict(media),
-        timings_s={"computation": computation_s, "model_load": model_load_s},
+        timings_s={
+            "computation": computation_s,
+            "model_load": model_load_s,
+            "planner_load": planner_load_s,
+        },
     )
     minimum = task.spec.min_performance
     if minimum is not None and result.performance < minimum:

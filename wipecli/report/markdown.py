@@ -35,29 +35,34 @@ def markdown_report(data: dict[str, Any], picture: str = "outcome.png") -> str:
     ]
     for a in data["actions"]:
         n = a["nodes"]
-        lines.append(
-            f"| {a['action']} | {a['medium']} | {a['surface']} | {_pct(a['metrics']['performance'])} "
-            f"| {_num(a['metrics']['cartesian_distance_m'], 'm')} | {n['valid']} / {n['generated']} "
-            f"| {n['rejected']} | {n['reached']} |"
-        )
-    lines += [
-        "",
-        f"Overall performance {_pct(metrics['performance'])}, Cartesian distance "
-        f"{_num(metrics['cartesian_distance_m'], 'm')}, computation {metrics['computation_time_s']:.3f} s"
-        + (
-            f", execution {metrics['execution_time_s']:.2f} s"
-            if metrics["execution_time_s"] is not None
-            else ""
-        )
-        + ".",
+        m = a["metrics"]
+        cells = [
+            a["action"],
+            a["medium"],
+            a["surface"],
+            _pct(m["performance"]),
+            _num(m["cartesian_distance_m"], "m"),
+            f"{n['valid']} / {n['generated']}",
+            str(n["rejected"]),
+            str(n["reached"]),
+        ]
+        lines.append("| " + " | ".join(cells) + " |")
+    overall = [
+        f"Overall performance {_pct(metrics['performance'])}",
+        f"Cartesian distance {_num(metrics['cartesian_distance_m'], 'm')}",
+        f"computation {metrics['computation_time_s']:.3f} s",
     ]
+    if metrics["execution_time_s"] is not None:
+        overall.append(f"execution {metrics['execution_time_s']:.2f} s")
+    lines += ["", ", ".join(overall) + "."]
     for a in data["actions"]:
         if a["action"] == "skim":
             edges = ", ".join(f"{k}: {v}" for k, v in a["off_by_edge"].items())
             lines += [
                 "",
-                f"Skim of {a['medium']}: {_pct(a['metrics']['performance'])} pushed off any edge, "
-                f"{_pct(a['performance_allowed_edges'])} off the allowed edges (per edge: {edges}).",
+                f"Skim of {a['medium']}: {_pct(a['metrics']['performance'])} pushed off any "
+                f"edge, {_pct(a['performance_allowed_edges'])} off the allowed edges "
+                f"(per edge: {edges}).",
             ]
         if a["rejected_by"]:
             by = ", ".join(f"{k} ({v})" for k, v in a["rejected_by"].items())

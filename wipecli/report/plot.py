@@ -32,7 +32,7 @@ def outcome_png(result: PlanResult) -> bytes:
     for row, plan in enumerate(result.actions):
         surface = result.scene.surfaces[plan.grounded.surface]
         sx, sy = surface.size
-        for column, ax in enumerate(axes[row]):
+        for ax in axes[row]:
             ax.add_patch(Rectangle((0, 0), sx, sy, fill=False, lw=1.5, color="black"))
             for name, footprint in surface.footprints.items():
                 ax.add_patch(Polygon(footprint, closed=True, color="#999999", alpha=0.6))
@@ -63,7 +63,10 @@ def outcome_png(result: PlanResult) -> bytes:
             if chosen.any():
                 points = final.xy if state != ParticleState.ABSORBED else final.xy0
                 after.scatter(
-                    points[chosen, 0], points[chosen, 1], s=6, color=color,
+                    points[chosen, 0],
+                    points[chosen, 1],
+                    s=6,
+                    color=color,
                     label=f"{label} ({int(chosen.sum())})",
                 )
         if surface.collect_goal is not None and plan.grounded.name == "collect":
@@ -101,7 +104,9 @@ def _draw_sdg(ax, plan) -> None:  # noqa: ANN001
         points = nodes[list(branch.node_ids)]
         for a, b in zip(points[:-1], points[1:], strict=True):
             ax.annotate(
-                "", xy=b, xytext=a,
+                "",
+                xy=b,
+                xytext=a,
                 arrowprops={"arrowstyle": "->", "color": "#444444", "lw": 0.9},
             )
     coverage = nodes[kinds == "coverage"]
@@ -110,12 +115,23 @@ def _draw_sdg(ax, plan) -> None:  # noqa: ANN001
     rejected = plan.nodes.rejected
     if len(rejected):
         ax.scatter(
-            rejected[:, 0], rejected[:, 1], s=18, marker="x", color="#d62728", zorder=3,
+            rejected[:, 0],
+            rejected[:, 1],
+            s=18,
+            marker="x",
+            color="#d62728",
+            zorder=3,
             label="rejected nodes",
         )
     goals = nodes[(kinds == "goal") | (kinds == "virtual_goal")]
     if len(goals):
         ax.scatter(
-            goals[:, 0], goals[:, 1], s=60, marker="*", color="#ffbf00", edgecolor="black",
-            zorder=4, label="goal",
+            goals[:, 0],
+            goals[:, 1],
+            s=60,
+            marker="*",
+            color="#ffbf00",
+            edgecolor="black",
+            zorder=4,
+            label="goal",
         )

@@ -87,6 +87,7 @@ def report(result: PlanResult) -> dict[str, Any]:
             "execution_time_s": None,
             "setup_time_s": {
                 "model_load": timings.get("model_load"),
+                "planner_load": timings.get("planner_load"),
                 "collision_filter": None,
                 "capability_map": None,
             },

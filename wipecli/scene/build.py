@@ -47,9 +47,7 @@ def build_scene(task: Task) -> Scene:
         except ValueError as e:
             raise TaskFileError(str(e), file=task.file, key_path=("scene", i, "mesh")) from e
     margin = max(float(np.hypot(*tool.area_of_effect)) for tool in task.spec.tools)
-    surfaces = {
-        spec.name: _surface(spec, objects, margin) for spec in task.spec.surfaces
-    }
+    surfaces = {spec.name: _surface(spec, objects, margin) for spec in task.spec.surfaces}
     return Scene(objects=objects, surfaces=surfaces)
 
 

@@ -12,6 +12,8 @@ into separate branches (the tool lifts off and transits).
 from __future__ import annotations
 
 import logging
+from collections import deque
+from collections.abc import Sequence
 
 import numpy as np
 from scipy.spatial.distance import cdist
@@ -24,10 +26,10 @@ from wipecli.sdg.graph import Branch, Sdg, make_sdg
 logger = logging.getLogger(__name__)
 
 MAX_PASSES = 50
-"""2-opt passes per round at most (each pass is O(K²))."""
+"""2-opt looks at most this many times K nodes (each look is O(K))."""
 
-MAX_ROUNDS = 8
-"""Rounds of 2-opt followed by checking the tour's new edges at most."""
+MAX_ROUNDS = 32
+"""Rounds of checking the tour's new moves and repairing blocked ones by 2-opt, at most."""
 
 IMPROVEMENT_M = 1e-12
 """A 2-opt move must shorten the tour by more than this [m]."""
@@ -63,30 +65,57 @@ def build_absorb(
     kinds = ("coverage",) * len(points)
     if len(points) == 0:
         return make_sdg("absorb", points, kinds, [])
-    node_free = ~node_blocking(points, sphere)
-    dist = cdist(points, points)
+    costs = EdgeCosts(points, sphere)
     start = int(np.argmin(np.linalg.norm(points - np.asarray(start_xy, dtype=float), axis=1)))
-    tour = nearest_neighbour_tour(dist, start)
-    cost = dist.copy()
-    penalty = 10.0 * (float(dist.max()) + 1.0) * len(points)
-    free: dict[tuple[int, int], bool] = {}
+    tour = nearest_neighbour_tour(costs.cost, start)
+    tour = two_opt(costs.cost, tour)
     for _ in range(MAX_ROUNDS):
-        tour = two_opt(cost, tour)
-        moves = {_key(a, b) for a, b in zip(tour[:-1], tour[1:], strict=True)}
-        unknown = sorted(moves - free.keys())
-        if not unknown:
+        blocked = costs.verify(np.column_stack([tour[:-1], tour[1:]]))
+        if not blocked:
             break
-        verdicts = free_edges(points, np.array(unknown, dtype=int), sphere, node_free)
-        for (a, b), ok in zip(unknown, verdicts, strict=True):
-            free[(a, b)] = bool(ok)
-            if not ok:
-                cost[a, b] = cost[b, a] = dist[a, b] + penalty
-        if verdicts.all():
-            break
-    branches, long_edges = _split(tour, free, dist, sphere.diameter)
+        # look again only around the moves found blocked
+        tour = two_opt(costs.cost, tour, [v for edge in blocked for v in edge])
+    costs.verify(np.column_stack([tour[:-1], tour[1:]]))
+    branches, long_edges = _split(tour, costs, sphere.diameter)
     if len(branches) > 1:
         logger.info("absorb tour split into %d branches by obstacles", len(branches))
     return make_sdg("absorb", points, kinds, branches, long_edges=tuple(long_edges))
+
+
+class EdgeCosts:
+    """Tour edge costs: length [m], plus a large penalty once an edge is known to be blocked.
+
+    Only the moves a tour actually makes are checked, in one batch per tour;
+    verdicts are cached.
+    """
+
+    def __init__(self, points: np.ndarray, sphere: CollisionSphere) -> None:
+        self.points = points
+        self.sphere = sphere
+        self.node_free = ~node_blocking(points, sphere)
+        self.dist = cdist(points, points)
+        self.cost = self.dist.copy()
+        self.penalty = 10.0 * (float(self.dist.max()) + 1.0) * len(points)
+        self.free: dict[tuple[int, int], bool] = {}
+
+    def verify(self, pairs: np.ndarray) -> list[tuple[int, int]]:
+        """Check the edges (E, 2) not checked yet; return those found blocked."""
+        keys = sorted({_key(a, b) for a, b in np.asarray(pairs).reshape(-1, 2).tolist()})
+        todo = np.array([k for k in keys if k not in self.free], dtype=int).reshape(-1, 2)
+        if len(todo) == 0:
+            return []
+        verdicts = free_edges(self.points, todo, self.sphere, self.node_free)
+        for (a, b), ok in zip(todo.tolist(), verdicts.tolist(), strict=True):
+            self.free[(a, b)] = ok
+            if not ok:
+                self.cost[a, b] = self.cost[b, a] = self.dist[a, b] + self.penalty
+        return [
+            (a, b) for (a, b), ok in zip(todo.tolist(), verdicts.tolist(), strict=True) if not ok
+        ]
+
+    def is_free(self, a: int, b: int) -> bool:
+        """The verdict on a checked edge."""
+        return self.free[_key(a, b)]
 
 
 def nearest_neighbour_tour(dist: np.ndarray, start: int) -> np.ndarray:
@@ -104,34 +133,74 @@ def nearest_neighbour_tour(dist: np.ndarray, start: int) -> np.ndarray:
     return tour
 
 
-def two_opt(cost: np.ndarray, tour: np.ndarray) -> np.ndarray:
-    """2-opt for an open path with a fixed first node (vectorised over the second edge).
+def two_opt(cost: np.ndarray, tour: np.ndarray, active: Sequence[int] | None = None) -> np.ndarray:
+    """2-opt for an open path with a fixed first node, with don't-look bits.
 
     A move reverses ``tour[i+1..j]``: it replaces the moves (t_i, t_i+1) and
     (t_j, t_j+1) by (t_i, t_j) and (t_i+1, t_j+1); with j the last index there
-    is no second move to replace (the path's free end changes). For each i the
-    best j is applied; passes repeat until none improves (at most
-    :data:`MAX_PASSES`).
+    is no second move to replace (the path's free end changes). Nodes wait in
+    a queue; for a node's outgoing move the best 2-opt move that removes it,
+    as the first or the second move, is found vectorised (O(K)) and applied
+    if it shortens the tour, and the ends of the changed moves join the queue.
+
+    Args:
+        cost: (K, K) symmetric move costs.
+        tour: The node order to improve.
+        active: The nodes to start from; all, in tour order, if None.
     """
     t = np.array(tour, dtype=int)
     n = len(t)
-    for _ in range(MAX_PASSES):
-        improved = False
-        for i in range(n - 2):
-            a, b = t[i], t[i + 1]
-            c = t[i + 2 :]
-            delta = cost[a, c] - cost[a, b]
-            if n - i - 3 > 0:
-                d = t[i + 3 :]
-                delta[:-1] += cost[b, d] - cost[c[:-1], d]
-            k = int(np.argmin(delta))
-            if delta[k] < -IMPROVEMENT_M:
-                j = i + 2 + k
-                t[i + 1 : j + 1] = t[i + 1 : j + 1][::-1].copy()
-                improved = True
-        if not improved:
-            break
+    if n < 4:
+        return t
+    pos = np.empty(n, dtype=int)
+    pos[t] = np.arange(n)
+    step = cost[t[:-1], t[1:]]  # step[k] = cost of the move t_k -> t_k+1
+    queue = deque(t.tolist() if active is None else sorted(set(active), key=lambda v: pos[v]))
+    waiting = np.zeros(n, dtype=bool)
+    waiting[list(queue)] = True
+    budget = MAX_PASSES * n
+    while queue and budget > 0:
+        budget -= 1
+        node = queue.popleft()
+        waiting[node] = False
+        move = _best_move(cost, t, step, int(pos[node]))
+        if move is None:
+            continue
+        i, j = move
+        t[i + 1 : j + 1] = t[i + 1 : j + 1][::-1].copy()
+        pos[t[i + 1 : j + 1]] = np.arange(i + 1, j + 1)
+        step[i + 1 : j] = step[i + 1 : j][::-1].copy()
+        step[i] = cost[t[i], t[i + 1]]
+        if j < n - 1:
+            step[j] = cost[t[j], t[j + 1]]
+        for k in (i, i + 1, j, j + 1):
+            if k < n and not waiting[t[k]]:
+                waiting[t[k]] = True
+                queue.append(int(t[k]))
     return t
+
+
+def _best_move(cost: np.ndarray, t: np.ndarray, step: np.ndarray, p: int) -> tuple[int, int] | None:
+    """The best improving 2-opt move (i, j) that removes the move t_p -> t_p+1, or None."""
+    n = len(t)
+    best, move = -IMPROVEMENT_M, None
+    if p <= n - 3:
+        # as the first move: i = p, j = p+2 .. n-1
+        a, b = t[p], t[p + 1]
+        delta = cost[a, t[p + 2 :]] - step[p]
+        delta[:-1] += cost[b, t[p + 3 :]] - step[p + 2 :]
+        k = int(np.argmin(delta))
+        if delta[k] < best:
+            best, move = float(delta[k]), (p, p + 2 + k)
+    if p >= 2:
+        # as the second move: j = p, i = 0 .. p-2 (for the last node: the free end)
+        delta = cost[t[p], t[: p - 1]] - step[: p - 1]
+        if p < n - 1:
+            delta += cost[t[p + 1], t[1:p]] - step[p]
+        k = int(np.argmin(delta))
+        if delta[k] < best:
+            best, move = float(delta[k]), (k, p)
+    return move
 
 
 def _key(a: int, b: int) -> tuple[int, int]:
@@ -139,17 +208,16 @@ def _key(a: int, b: int) -> tuple[int, int]:
 
 
 def _split(
-    tour: np.ndarray, free: dict[tuple[int, int], bool], dist: np.ndarray, l_max: float
+    tour: np.ndarray, costs: EdgeCosts, l_max: float
 ) -> tuple[list[Branch], list[tuple[int, int]]]:
     """Cut the tour at blocked moves; list the swept moves longer than l_max."""
     branches: list[Branch] = []
     long_edges: list[tuple[int, int]] = []
     current = [int(tour[0])]
-    for a, b in zip(tour[:-1], tour[1:], strict=True):
-        a, b = int(a), int(b)
-        if free[_key(a, b)]:
+    for a, b in zip(tour[:-1].tolist(), tour[1:].tolist(), strict=True):
+        if costs.is_free(a, b):
             current.append(b)
-            if dist[a, b] > l_max + LENGTH_TOLERANCE_M:
+            if costs.dist[a, b] > l_max + LENGTH_TOLERANCE_M:
                 long_edges.append((a, b))
         else:
             branches.append(Branch(tuple(current)))

@@ -13,43 +13,69 @@ edge is swept exactly once and a tree's final branch ends at its root.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
 from wipecli.sdg.graph import Branch
 
 
-def tree_branches(
+def forest_branches(
     parent: np.ndarray,
-    root: int,
+    roots: Sequence[int],
     points: np.ndarray,
-    root_direction: np.ndarray | None,
+    root_directions: Sequence[np.ndarray | None],
     start_xy: np.ndarray,
-) -> list[Branch]:
-    """The branches of the tree rooted at ``root``, in sweep order.
+) -> list[list[Branch]]:
+    """The branches of each tree of a forest, in sweep order.
 
     Args:
         parent: (M,) the parent of every node, −1 for roots and unreached nodes.
-        root: The tree's root, a goal or virtual goal node.
+        roots: The roots, goal or virtual goal nodes.
         points: (M, 2) node positions [m].
-        root_direction: The direction the medium should leave the root in (a
-            skim edge's outward normal), so the root's last child is the most
-            collinear with it; None (collect) orders the root's children by
-            angle around it instead, starting at the side nearer ``start_xy``.
+        root_directions: Per root, the direction the medium should leave it in
+            (a skim edge's outward normal), so the root's last child is the
+            most collinear with it; None (collect) orders the root's children
+            by angle around it instead, starting at the side nearer ``start_xy``.
         start_xy: Where the tool starts (x, y) [m].
 
     Returns:
-        The branches; those that end at ``root`` carry it as their ``goal``.
+        Per root, its tree's branches; those that end at the root carry it as
+        their ``goal``.
     """
-    children = _children(parent)
-    order: dict[int, list[int]] = {}
-    for node, kids in children.items():
-        if node == root and root_direction is None:
-            order[node] = _around(points, node, kids, start_xy)
-        else:
-            out = root_direction if node == root else points[parent[node]] - points[node]
-            order[node] = _straightest_last(points, node, kids, out)
+    order = _child_order(parent, roots, points, root_directions, start_xy)
+    return [_branches(parent, int(root), order) for root in roots]
 
+
+def _child_order(
+    parent: np.ndarray,
+    roots: Sequence[int],
+    points: np.ndarray,
+    root_directions: Sequence[np.ndarray | None],
+    start_xy: np.ndarray,
+) -> dict[int, list[int]]:
+    """Per node, its children in sweep order: the straightest continuation last."""
+    child = np.flatnonzero(parent >= 0)
+    up = parent[child]
+    out = np.zeros_like(points)
+    has_up = parent >= 0
+    out[has_up] = points[parent[has_up]] - points[has_up]
+    for root, direction in zip(roots, root_directions, strict=True):
+        if direction is not None:
+            out[root] = direction
+    straight = np.sum(_unit(points[up] - points[child]) * _unit(out[up]), axis=1)
+    ranked = np.lexsort((child, straight, up))
+    order: dict[int, list[int]] = {}
+    for c, node in zip(child[ranked].tolist(), up[ranked].tolist(), strict=True):
+        order.setdefault(node, []).append(c)
+    for root, direction in zip(roots, root_directions, strict=True):
+        if direction is None and root in order:
+            order[root] = _around(points, root, order[root], start_xy)
+    return order
+
+
+def _branches(parent: np.ndarray, root: int, order: dict[int, list[int]]) -> list[Branch]:
+    """Post-order DFS from ``root``, cutting branches at junctions."""
     branches: list[Branch] = []
     carry: dict[int, list[int]] = {}
     stack: list[tuple[int, int]] = [(root, 0)]
@@ -74,25 +100,9 @@ def tree_branches(
     return branches
 
 
-def _children(parent: np.ndarray) -> dict[int, list[int]]:
-    children: dict[int, list[int]] = {}
-    for child in np.flatnonzero(parent >= 0):
-        children.setdefault(int(parent[child]), []).append(int(child))
-    return children
-
-
 def _unit(vectors: np.ndarray) -> np.ndarray:
     norm = np.linalg.norm(vectors, axis=-1, keepdims=True)
     return np.divide(vectors, norm, out=np.zeros_like(vectors), where=norm > 0)
-
-
-def _straightest_last(
-    points: np.ndarray, node: int, kids: list[int], out: np.ndarray
-) -> list[int]:
-    """Children ordered by decreasing turn from their edge into ``node`` to ``out``."""
-    arrive = _unit(points[node] - points[kids])
-    straight = arrive @ _unit(np.asarray(out, dtype=float))
-    return [kids[k] for k in np.lexsort((kids, straight))]
 
 
 def _around(points: np.ndarray, node: int, kids: list[int], start_xy: np.ndarray) -> list[int]:

@@ -15,10 +15,10 @@ import numpy as np
 
 from wipecli.coverage.collision_sphere import CollisionSphere
 from wipecli.scene.surface import Surface
-from wipecli.sdg.branches import tree_branches
+from wipecli.sdg.branches import forest_branches
 from wipecli.sdg.edges import candidate_edges
 from wipecli.sdg.graph import Sdg, check_tree, make_sdg
-from wipecli.sdg.trees import grow_forest
+from wipecli.sdg.trees import grow_forest, keeps_medium_on
 
 logger = logging.getLogger(__name__)
 
@@ -48,7 +48,8 @@ def build_collect(
         start_xy: Where the tool starts (x, y) in the surface frame [m]; the
             subtrees around the goal are swept starting from its side.
         tree: ``goal_directed`` (shortest-path tree) or ``mst`` (plain MST).
-        footprint: Ignored.
+        footprint: The tool's area of effect (a, b) [m]; the medium is pushed to the
+            leading face b/2 ahead of the TCP, which must stay on the surface.
 
     Returns:
         The SDG; its branches run leaf to root in post-order and the last one
@@ -57,7 +58,6 @@ def build_collect(
     Raises:
         ValueError: If ``tree`` is unknown or the surface has no collect goal.
     """
-    del footprint
     check_tree(tree)
     if surface.collect_goal is None:
         raise ValueError(f"surface '{surface.name}' has no collect_goal to collect at")
@@ -71,15 +71,20 @@ def build_collect(
     if blocking[goal] is not None:
         logger.warning(
             "collect goal %s of surface '%s' touches '%s': no free edge reaches it",
-            surface.collect_goal, surface.name, blocking[goal],
+            surface.collect_goal,
+            surface.name,
+            blocking[goal],
         )
         blocked_goals = (((float(points[goal, 0]), float(points[goal, 1])), blocking[goal]),)
     is_goal = np.zeros(len(points), dtype=bool)
     is_goal[goal] = True
     pairs = candidate_edges(points, sphere, sphere.diameter, node_free, is_goal)
-    forest = grow_forest(points, pairs, [goal], tree, sphere, node_free)
-    branches = tree_branches(
-        forest.parent, goal, points, None, np.asarray(start_xy, dtype=float)
+    # the collect goal is no exception: nothing may be pushed off on the way to it
+    no_exit = np.zeros(len(points), dtype=bool)
+    rule = None if footprint is None else keeps_medium_on(points, surface.size, footprint, no_exit)
+    forest = grow_forest(points, pairs, [goal], tree, sphere, node_free, rule)
+    (branches,) = forest_branches(
+        forest.parent, [goal], points, [None], np.asarray(start_xy, dtype=float)
     )
     if forest.unreached:
         logger.warning("collect: %d nodes cannot be connected", len(forest.unreached))
@@ -93,4 +98,3 @@ def build_collect(
         tree=tree,
         blocked_goals=blocked_goals,
     )
-

@@ -17,10 +17,10 @@ import numpy as np
 
 from wipecli.coverage.collision_sphere import CollisionSphere
 from wipecli.scene.surface import Surface
-from wipecli.sdg.branches import tree_branches
+from wipecli.sdg.branches import forest_branches
 from wipecli.sdg.edges import candidate_edges
 from wipecli.sdg.graph import Branch, Sdg, check_tree, make_sdg
-from wipecli.sdg.trees import grow_forest
+from wipecli.sdg.trees import grow_forest, keeps_medium_on
 
 logger = logging.getLogger(__name__)
 
@@ -130,14 +130,12 @@ def build_skim(
     is_goal = np.zeros(len(points), dtype=bool)
     is_goal[roots] = True
     pairs = candidate_edges(points, sphere, sphere.diameter, node_free, is_goal)
-    forest = grow_forest(points, pairs, roots, tree, sphere, node_free)
+    rule = None if footprint is None else keeps_medium_on(points, surface.size, footprint, is_goal)
+    forest = grow_forest(points, pairs, roots, tree, sphere, node_free, rule)
     start = np.asarray(start_xy, dtype=float)
     branches: list[Branch] = []
-    per_tree = [
-        tree_branches(forest.parent, root, points, np.array(OUTWARD[edge]), start)
-        for root, edge in zip(roots, edge_of, strict=True)
-    ]
-    per_tree = [b for b in per_tree if b]
+    directions = [np.array(OUTWARD[edge]) for edge in edge_of]
+    per_tree = [b for b in forest_branches(forest.parent, roots, points, directions, start) if b]
     if len(per_tree) > 1:
         first = np.linalg.norm(points[per_tree[0][0].node_ids[0]] - start)
         last = np.linalg.norm(points[per_tree[-1][0].node_ids[0]] - start)

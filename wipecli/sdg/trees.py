@@ -11,6 +11,7 @@ edge); what no free edge reaches at all is reported, never dropped.
 from __future__ import annotations
 
 import heapq
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,6 +26,52 @@ TIE_TOLERANCE_M = 1e-9
 
 LONG_EDGE_BATCH = 64
 """Candidate long edges checked per batch, shortest first."""
+
+SweepRule = Callable[[np.ndarray, np.ndarray], np.ndarray]
+"""(child ids, parent ids) → whether sweeping child → parent is allowed."""
+
+
+def keeps_medium_on(
+    points: np.ndarray,
+    size: tuple[float, float],
+    footprint: tuple[float, float],
+    exits: np.ndarray,
+) -> SweepRule:
+    """A sweep rule: what the footprint pushes stays on the surface, except at a goal.
+
+    A push carries each particle along the motion to the footprint's leading
+    face, b/2 ahead of the TCP (the long side a leads, DESIGN §3). Sweeping
+    child → parent is allowed when, at the parent, every point of the leading
+    face that a particle on the surface can be pushed to lies on the surface
+    (checked at a few lateral offsets across the face), or when the parent is a
+    node in ``exits`` (a skim goal on an allowed edge is meant to push the medium off). This
+    keeps collect and skim from pushing the medium off the wrong edge.
+    """
+    sx, sy = size
+    a, b = footprint
+    lateral = np.linspace(-a / 2.0, a / 2.0, 5)
+    along = np.linspace(-b / 2.0, b / 2.0, 5)
+
+    def on_surface(xy: np.ndarray) -> np.ndarray:
+        return (xy[..., 0] >= 0.0) & (xy[..., 0] <= sx) & (xy[..., 1] >= 0.0) & (xy[..., 1] <= sy)
+
+    def rule(child: np.ndarray, parent: np.ndarray) -> np.ndarray:
+        delta = points[parent] - points[child]
+        length = np.maximum(np.linalg.norm(delta, axis=1), 1e-12)
+        d = delta / length[:, None]
+        side = np.column_stack([-d[:, 1], d[:, 0]])
+        centre = points[parent][:, None, :] + side[:, None, :] * lateral[None, :, None]  # (E,5,2)
+        front = centre + d[:, None, :] * (b / 2.0)
+        source = centre[:, :, None, :] + d[:, None, None, :] * along[None, None, :, None]
+        fed = on_surface(source).any(axis=2)  # (E,5): particles can be pushed to that point
+        safe = ~fed | on_surface(front)
+        return safe.all(axis=1) | exits[parent]
+
+    return rule
+
+
+def _everything(child: np.ndarray, parent: np.ndarray) -> np.ndarray:
+    return np.ones(len(child), dtype=bool)
 
 
 @dataclass(frozen=True)
@@ -52,6 +99,7 @@ def grow_forest(
     tree: str,
     sphere: CollisionSphere,
     node_free: np.ndarray,
+    sweep_ok: SweepRule | None = None,
 ) -> Forest:
     """Trees rooted at ``roots`` over the free candidate edges ``pairs`` (E, 2).
 
@@ -62,7 +110,10 @@ def grow_forest(
         tree: ``goal_directed`` (shortest-path forest) or ``mst`` (Prim forest).
         sphere: The collision sphere, to check long edges.
         node_free: (M,) whether each node's own sphere is free.
+        sweep_ok: Which child → parent sweeps are allowed (e.g. :func:`keeps_medium_on`);
+            default all.
     """
+    sweep_ok = sweep_ok or _everything
     pairs = np.asarray(pairs, dtype=int).reshape(-1, 2)
     grow = shortest_path_forest if tree == "goal_directed" else prim_forest
     is_root = np.zeros(len(points), dtype=bool)
@@ -70,11 +121,11 @@ def grow_forest(
     long_pairs: list[tuple[int, int]] = []
     verdicts: dict[tuple[int, int], bool] = {}
     while True:
-        parent = grow(points, pairs, roots)
+        parent = grow(points, pairs, roots, sweep_ok)
         reached = is_root | (parent >= 0)
         if reached.all():
             break
-        joint = _shortest_free_edge(points, reached, sphere, node_free, verdicts)
+        joint = _shortest_free_edge(points, reached, sphere, node_free, verdicts, sweep_ok)
         if joint is None:
             break
         long_pairs.append(joint)
@@ -90,7 +141,9 @@ def grow_forest(
     )
 
 
-def shortest_path_forest(points: np.ndarray, pairs: np.ndarray, roots: list[int]) -> np.ndarray:
+def shortest_path_forest(
+    points: np.ndarray, pairs: np.ndarray, roots: list[int], sweep_ok: SweepRule = _everything
+) -> np.ndarray:
     """Parents of a shortest-path forest from ``roots`` (multi-source Dijkstra).
 
     Of several parents on a shortest path (within :data:`TIE_TOLERANCE_M`) a
@@ -104,9 +157,15 @@ def shortest_path_forest(points: np.ndarray, pairs: np.ndarray, roots: list[int]
         return parent
     u, v = pairs[:, 0], pairs[:, 1]
     w = np.maximum(np.linalg.norm(points[v] - points[u], axis=1), 1e-12)
-    graph = csr_matrix((w, (u, v)), shape=(m, m))
+    # directed from parent to child: Dijkstra walks away from the roots, the tool towards them
+    p = np.concatenate([u, v])
+    c = np.concatenate([v, u])
+    ww = np.concatenate([w, w])
+    allowed = sweep_ok(c, p)
+    p, c, ww = p[allowed], c[allowed], ww[allowed]
+    graph = csr_matrix((ww, (p, c)), shape=(m, m))
     dist, _, source = dijkstra(
-        graph, directed=False, indices=roots, min_only=True, return_predecessors=True
+        graph, directed=True, indices=roots, min_only=True, return_predecessors=True
     )
     is_root = np.zeros(m, dtype=bool)
     is_root[roots] = True
@@ -116,9 +175,6 @@ def shortest_path_forest(points: np.ndarray, pairs: np.ndarray, roots: list[int]
     rank[np.lexsort((np.arange(m), ~is_root, np.where(reached, dist, np.inf)))] = np.arange(m)
     goal_dist = np.full(m, np.inf)
     goal_dist[reached] = np.linalg.norm(points[reached] - points[source[reached]], axis=1)
-    p = np.concatenate([u, v])
-    c = np.concatenate([v, u])
-    ww = np.concatenate([w, w])
     ok = (
         reached[p]
         & reached[c]
@@ -135,7 +191,9 @@ def shortest_path_forest(points: np.ndarray, pairs: np.ndarray, roots: list[int]
     return parent
 
 
-def prim_forest(points: np.ndarray, pairs: np.ndarray, roots: list[int]) -> np.ndarray:
+def prim_forest(
+    points: np.ndarray, pairs: np.ndarray, roots: list[int], sweep_ok: SweepRule = _everything
+) -> np.ndarray:
     """Parents of a minimum spanning forest grown from ``roots`` at once (multi-root Prim).
 
     Ties go to the lower (child, parent) index, so the result is deterministic.
@@ -149,6 +207,8 @@ def prim_forest(points: np.ndarray, pairs: np.ndarray, roots: list[int]) -> np.n
     tail = np.concatenate([u, v])
     head = np.concatenate([v, u])
     ww = np.concatenate([w, w])
+    allowed = sweep_ok(head, tail)
+    tail, head, ww = tail[allowed], head[allowed], ww[allowed]
     order = np.lexsort((head, tail))
     tail, head, ww = tail[order], head[order], ww[order]
     start = np.searchsorted(tail, np.arange(m + 1))
@@ -181,8 +241,9 @@ def _shortest_free_edge(
     sphere: CollisionSphere,
     node_free: np.ndarray,
     verdicts: dict[tuple[int, int], bool],
+    sweep_ok: SweepRule,
 ) -> tuple[int, int] | None:
-    """The shortest free edge (unreached, reached) of any length, or None if there is none."""
+    """The shortest free, allowed edge (unreached, reached) of any length, or None."""
     out = np.flatnonzero(~reached & node_free)
     inside = np.flatnonzero(reached & node_free)
     if len(out) == 0 or len(inside) == 0:
@@ -190,6 +251,7 @@ def _shortest_free_edge(
     d = np.linalg.norm(points[out][:, None, :] - points[inside][None, :, :], axis=2).ravel()
     order = np.argsort(d, kind="stable")
     pairs = np.column_stack([np.repeat(out, len(inside)), np.tile(inside, len(out))])[order]
+    pairs = pairs[sweep_ok(pairs[:, 0], pairs[:, 1])]
     for lo in range(0, len(pairs), LONG_EDGE_BATCH):
         batch = pairs[lo : lo + LONG_EDGE_BATCH]
         todo = [k for k, (a, b) in enumerate(batch) if (int(a), int(b)) not in verdicts]

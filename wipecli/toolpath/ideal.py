@@ -23,6 +23,8 @@ CONTACT_STEP_M = 0.01
 """Largest TCP step between samples in contact [m] (DESIGN §2.4)."""
 TURN_STEP_RAD = 0.1
 """Largest yaw step between samples of a turn in place [rad]."""
+KEEP_YAW_RAD = math.radians(5.0)
+"""Yaw changes below this are skipped: the tool keeps its yaw [rad]."""
 TRANSIT_STEP_M = 0.02
 """Largest TCP step between samples off the surface [m]."""
 
@@ -97,18 +99,22 @@ def _turn(start: float, end: float) -> np.ndarray:
 def branch_yaws(points: np.ndarray, long_side: float, initial: float) -> list[float]:
     """The footprint yaw on each edge of a branch (DESIGN §3, default tool yaw).
 
-    On an edge shorter than the footprint's long side the tool keeps its current
-    yaw; otherwise the yaw puts TCP ±y along the motion.
+    Every edge gets the default yaw (TCP ±y along the motion), so a push always
+    carries the medium to the leading long side, b/2 ahead of the TCP — the
+    distance the SDG's trees keep inside the surface. DESIGN §3 lets the tool
+    keep its yaw on an edge shorter than the long side; it does so only when
+    the turn would be below ``KEEP_YAW_RAD``, because a skewed footprint pushes
+    the medium further ahead, off the surface near its edges.
     """
+    del long_side
     yaws: list[float] = []
     current = initial
     for i in range(len(points) - 1):
         delta = points[i + 1] - points[i]
-        if i > 0 and float(np.linalg.norm(delta)) < long_side:
-            yaws.append(current)
-            continue
         if float(np.linalg.norm(delta)) > 0.0:
-            current = default_yaw(delta, current)
+            target = default_yaw(delta, current)
+            if i == 0 or abs(target - current) >= KEEP_YAW_RAD:
+                current = target
         yaws.append(current)
     return yaws
 

@@ -1,0 +1,137 @@
+"""The skim SDG (Eq. 6): trees rooted at virtual goals on the allowed edges, swept tree by tree."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from test_sdg_scenes import (
+    D_S,
+    FOOTPRINT,
+    R_S,
+    assert_no_node_dropped,
+    assert_same,
+    assert_swept_edges_free,
+    assert_tree_sweep,
+    grid,
+    make_surface,
+    root_of,
+    scenes,
+)
+
+from wipecli.sdg import TREES, build_skim
+
+trees = st.sampled_from(TREES)
+LINE = {"-y": (1, 0.0), "+y": (1, None), "-x": (0, 0.0), "+x": (0, None)}
+
+
+def on_allowed_edge(xy, surface) -> bool:
+    """Whether a point lies on the boundary line of one of the surface's allowed edges."""
+    for edge in surface.skim_edges:
+        axis, value = LINE[edge]
+        line = surface.size[axis] if value is None else value
+        if xy[axis] == line and 0.0 <= xy[1 - axis] <= surface.size[1 - axis]:
+            return True
+    return False
+
+
+def check_skim(sdg, surface, sphere):
+    """The invariants every skim SDG holds."""
+    goals = set(sdg.goal_ids)
+    assert all(sdg.node_kind[g] == "virtual_goal" for g in goals)
+    assert all(on_allowed_edge(sdg.nodes[g], surface) for g in goals)
+    parent = assert_tree_sweep(sdg)
+    assert_swept_edges_free(sdg, sphere)
+    assert_no_node_dropped(sdg)
+    for b in sdg.branches:
+        end = b.node_ids[-1]
+        assert (b.goal == end) == (end in goals)
+        if end in goals:
+            assert on_allowed_edge(sdg.nodes[end], surface)
+        else:
+            assert b.goal is None
+            assert sum(1 for _, up in sdg.edges if up == end) >= 2
+    # a tree's branches are swept together and its final branch ends at its virtual goal
+    tree_of = [root_of(parent, b.node_ids[0]) for b in sdg.branches]
+    assert all(r in goals for r in tree_of)
+    for k, root in enumerate(tree_of):
+        last = k == len(tree_of) - 1 or tree_of[k + 1] != root
+        if last:
+            assert sdg.branches[k].node_ids[-1] == root
+            assert root not in tree_of[k + 1 :]
+    for child, up in sdg.edges:
+        long = np.linalg.norm(sdg.nodes[child] - sdg.nodes[up]) > D_S + 1e-9
+        assert long == ((child, up) in sdg.long_edges)
+
+
+@settings(max_examples=40, deadline=None)
+@given(scenes(), trees)
+def test_skim_forest_invariants(scene, tree):
+    """Branches end on an allowed edge or at a junction, trees are swept together, edges free."""
+    surface, sphere, nodes, start = scene
+    sdg = build_skim(nodes, surface, sphere, start, tree, footprint=FOOTPRINT)
+    assert sdg.tree == tree
+    check_skim(sdg, surface, sphere)
+
+
+@settings(max_examples=15, deadline=None)
+@given(scenes(), trees)
+def test_skim_is_deterministic(scene, tree):
+    surface, sphere, nodes, start = scene
+    one = build_skim(nodes, surface, sphere, start, tree, footprint=FOOTPRINT)
+    assert_same(one, build_skim(nodes, surface, sphere, start, tree, footprint=FOOTPRINT))
+
+
+def test_virtual_goals_cover_the_edge_and_blocked_ones_are_dropped():
+    """Goals on −y are at most the long side apart; one under an obstacle is dropped, recorded."""
+    surface, sphere = make_surface((0.6, 0.3), [("cylinder", 0.3, 0.0, 0.04, 0.1)])
+    nodes = grid(surface.size, R_S)
+    nodes = nodes[sphere.valid(nodes)]
+    sdg = build_skim(nodes, surface, sphere, np.zeros(2), footprint=FOOTPRINT)
+    xs = np.sort(sdg.nodes[list(sdg.goal_ids), 0])
+    dropped = [xy for xy, _ in sdg.blocked_goals]
+    all_x = np.sort(np.concatenate([xs, [x for x, _ in dropped]]))
+    assert len(all_x) == 6 and np.allclose(np.diff(all_x), 0.10)
+    assert dropped and all(abs(x - 0.3) < 0.1 for x, _ in dropped)
+    check_skim(sdg, surface, sphere)
+
+
+def test_each_node_joins_the_tree_of_its_nearest_goal():
+    """On an open surface every node's tree root is its nearest virtual goal (by path length)."""
+    surface, sphere = make_surface((0.5, 0.2), [], skim_edges=("-y",))
+    nodes = grid(surface.size, R_S)
+    sdg = build_skim(nodes, surface, sphere, np.zeros(2), footprint=FOOTPRINT)
+    parent = dict(sdg.edges)
+    goals = np.array(sdg.goal_ids)
+    for i in sdg.coverage_ids:
+        root = root_of(parent, i)
+        d = np.linalg.norm(sdg.nodes[goals] - sdg.nodes[i], axis=1)
+        assert np.linalg.norm(sdg.nodes[root] - sdg.nodes[i]) <= d.min() + R_S
+    check_skim(sdg, surface, sphere)
+
+
+def test_last_child_of_a_virtual_goal_pushes_straight_across_the_edge():
+    """Into a virtual goal the final branch arrives most nearly along the outward normal."""
+    surface, sphere = make_surface((0.3, 0.3), [], skim_edges=("-y",))
+    nodes = grid(surface.size, 0.05, margin=0.05)
+    sdg = build_skim(nodes, surface, sphere, np.zeros(2), footprint=FOOTPRINT)
+    parent = dict(sdg.edges)
+    for b in sdg.branches:
+        if b.goal is None:
+            continue
+        into = [c for c, up in sdg.edges if up == b.goal]
+        arrive = sdg.nodes[b.goal] - sdg.nodes[into]
+        straightness = list(-arrive[:, 1] / np.linalg.norm(arrive, axis=1))  # · outward (0, −1)
+        final = [br for br in sdg.branches if br.goal == b.goal][-1]
+        assert straightness[into.index(final.node_ids[-2])] == max(straightness)
+    assert all(root_of(parent, i) in sdg.goal_ids for i in sdg.coverage_ids)
+
+
+def test_trees_are_ordered_along_the_edge_from_the_start():
+    """Trees follow their goals along the edge, starting at the end nearer the tool."""
+    surface, sphere = make_surface((0.8, 0.2), [], skim_edges=("-y",))
+    nodes = grid(surface.size, R_S)
+    for start, increasing in ((np.array([0.0, 0.0]), True), (np.array([0.8, 0.0]), False)):
+        sdg = build_skim(nodes, surface, sphere, start, footprint=FOOTPRINT)
+        xs = [sdg.nodes[b.goal, 0] for b in sdg.branches if b.goal is not None]
+        assert xs == sorted(xs, reverse=not increasing)

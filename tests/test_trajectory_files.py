@@ -1,0 +1,290 @@
+"""trajectory.yaml / trajectory.csv (DESIGN §2.4): exact round trips and clear errors."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from wipecli.errors import TrajectoryFileError
+from wipecli.toolpath.path import Segment
+from wipecli.trajectory import (
+    Trajectory,
+    TrajectoryToolPath,
+    join_times,
+    load_trajectory,
+    quantize_times,
+    read_csv,
+    read_yaml,
+    split_times,
+    write_csv,
+    write_yaml,
+)
+from wipecli.trajectory.schema import trajectory_from_document
+from wipecli.yaml12 import load_yaml
+
+NAMES = ("base_x", "base_y", "base_yaw", "torso_lift_joint", "arm_1_joint")
+
+
+def make_trajectory(points: int = 40, seed: int = 0) -> Trajectory:
+    """Random values with awkward floats (tiny, huge, negative zero) and labelled segments."""
+    rng = np.random.default_rng(seed)
+    n = len(NAMES)
+    positions = rng.normal(size=(points, n)) * 10.0 ** rng.integers(-12, 3, size=(points, n))
+    positions[0, 0] = -0.0
+    quat = rng.normal(size=(points, 4))
+    quat /= np.linalg.norm(quat, axis=1, keepdims=True)
+    contact = np.zeros(points, dtype=bool)
+    contact[10:30] = True
+    ref = np.full((points, 3), np.nan)
+    ref[10:30] = rng.normal(size=(20, 3))
+    segments = (
+        Segment("approach", 0, 9, "collect", "breadcrumbs", "chopping_board", 0),
+        Segment("contact", 10, 29, "collect", "breadcrumbs", "chopping_board", 0),
+        Segment("retract", 30, points - 1, "collect", "breadcrumbs", "chopping_board", 0),
+    )
+    return Trajectory(
+        robot="tiago",
+        task="chopping_board",
+        goal="(collected breadcrumbs chopping_board)",
+        seed=3,
+        joint_names=NAMES,
+        locked_positions={"head_1_joint": 0.0, "head_2_joint": -0.6},
+        positions=positions,
+        velocities=rng.normal(size=(points, n)),
+        accelerations=rng.normal(size=(points, n)) * 1e-7,
+        times=np.cumsum(rng.random(points) * 0.1 + 1e-4) + 1e-10 * rng.random(points),
+        segments=segments,
+        tool_path=TrajectoryToolPath(rng.normal(size=(points, 3)), quat, contact, ref),
+    )
+
+
+def assert_same(a: Trajectory, b: Trajectory, *, csv: bool = False) -> None:
+    """Bit-for-bit equality of what the format carries."""
+    for name in ("positions", "times") if csv else ("positions", "velocities", "accelerations"):
+        assert getattr(a, name).tobytes() == getattr(b, name).tobytes(), name
+    assert a.times.tobytes() == b.times.tobytes()
+    assert a.joint_names == b.joint_names
+    assert a.tool_path is not None and b.tool_path is not None
+    assert a.tool_path.xyz.tobytes() == b.tool_path.xyz.tobytes()
+    assert a.tool_path.quat_xyzw.tobytes() == b.tool_path.quat_xyzw.tobytes()
+    assert np.array_equal(a.tool_path.contact, b.tool_path.contact)
+    if not csv:
+        assert a.tool_path.ref.tobytes() == b.tool_path.ref.tobytes()
+        assert a.segments == b.segments
+        assert (a.robot, a.task, a.goal, a.seed) == (b.robot, b.task, b.goal, b.seed)
+        assert dict(a.locked_positions) == dict(b.locked_positions)
+
+
+def test_times_are_whole_nanoseconds_and_quantising_is_idempotent() -> None:
+    rng = np.random.default_rng(1)
+    t = np.sort(rng.random(10_000) * 1e4)
+    q = quantize_times(t)
+    assert np.all(np.abs(q - t) <= 0.5e-9 + 1e-12 * t)
+    assert quantize_times(q).tobytes() == q.tobytes()
+    assert join_times(*split_times(q)).tobytes() == q.tobytes()
+    assert make_trajectory().times.tobytes() == quantize_times(make_trajectory().times).tobytes()
+
+
+def test_yaml_round_trip_is_exact(tmp_path: Path) -> None:
+    traj = make_trajectory()
+    path = tmp_path / "trajectory.yaml"
+    path.write_text(write_yaml(traj))
+    back = read_yaml(path)
+    assert_same(traj, back)
+    assert back.derived == frozenset()
+    assert write_yaml(back) == write_yaml(traj)
+
+
+def test_fast_reader_agrees_with_the_general_yaml_reader(tmp_path: Path) -> None:
+    path = tmp_path / "trajectory.yaml"
+    path.write_text(write_yaml(make_trajectory(points=40)))
+    slow = trajectory_from_document(load_yaml(path, error=TrajectoryFileError), path)
+    assert_same(read_yaml(path), slow)
+
+
+def test_csv_round_trip_is_exact(tmp_path: Path) -> None:
+    traj = make_trajectory()
+    path = tmp_path / "trajectory.csv"
+    path.write_text(write_csv(traj))
+    back = read_csv(path)
+    assert_same(traj, back, csv=True)
+    assert [(s.kind, s.start, s.end, s.action) for s in back.segments] == [
+        ("approach", 0, 9, None),
+        ("contact", 10, 29, "collect"),
+        ("retract", 30, 39, None),
+    ]
+    assert {"velocities", "accelerations", "metadata"} <= back.derived
+    assert back.robot is None and back.seed is None and not back.locked_positions
+    assert write_csv(back) == write_csv(traj)
+
+
+def test_load_trajectory_dispatches_on_the_suffix(tmp_path: Path) -> None:
+    traj = make_trajectory()
+    (tmp_path / "t.yml").write_text(write_yaml(traj))
+    (tmp_path / "t.csv").write_text(write_csv(traj))
+    assert_same(traj, load_trajectory(tmp_path / "t.yml"))
+    assert_same(traj, load_trajectory(tmp_path / "t.csv"), csv=True)
+    with pytest.raises(TrajectoryFileError, match="unknown trajectory file type"):
+        load_trajectory(tmp_path / "t.json")
+
+
+MINIMAL = """\
+# another tool's file: ROS-like, no segments, no tool path, no velocities
+format: wipecli-trajectory/1
+joint_names: [a, b]
+points:
+- positions: [0.0, 1.0]
+  time_from_start: {sec: 0, nanosec: 0}
+- positions: [0.5, 1.0]
+  time_from_start:
+    sec: 1
+    nanosec: 500000000
+- {positions: [1.0, 1.0], time_from_start: {sec: 2, nanosec: 0}}
+"""
+
+
+def test_a_file_without_segments_tool_path_or_velocities_loads(tmp_path: Path) -> None:
+    path = tmp_path / "other.yaml"
+    path.write_text(MINIMAL)
+    traj = read_yaml(path)
+    assert traj.segments == () and traj.tool_path is None
+    assert traj.derived == {"velocities", "accelerations", "segments", "tool_path"}
+    assert traj.times.tolist() == [0.0, 1.5, 2.0]
+    assert traj.velocities[:, 0] == pytest.approx(
+        [1 / 3, 0.75 * 1.0 + 0.25 / 3, 1.0]
+    )  # 2nd-order, non-uniform
+    assert traj.contact_ranges() == ()
+
+
+def _valid_lines() -> list[str]:
+    traj = make_trajectory(points=40)
+    return write_yaml(traj).splitlines()
+
+
+def _line_of(lines: list[str], prefix: str, nth: int = 0) -> int:
+    hits = [i for i, line in enumerate(lines) if line.lstrip().startswith(prefix)]
+    return hits[nth]
+
+
+@pytest.mark.parametrize(
+    ("edit", "key_path", "message"),
+    [
+        (lambda L: L.__setitem__(0, "format: other/2"), ("format",), "unknown format"),
+        (
+            lambda L: L.__setitem__(
+                _line_of(L, "- {positions") + 12,
+                L[_line_of(L, "- {positions") + 12].replace("[", "[7.0, ", 1),
+            ),
+            ("points", 12, "positions"),
+            "has 6 values, expected 5",
+        ),
+        (
+            lambda L: L.__setitem__(
+                _line_of(L, "- {positions") + 4,
+                L[_line_of(L, "- {positions") + 3],
+            ),
+            ("points", 4, "time_from_start"),
+            "strictly increasing",
+        ),
+        (
+            lambda L: L.__setitem__(
+                _line_of(L, "- {kind: contact"),
+                L[_line_of(L, "- {kind: contact")].replace("kind: contact", "kind: wipe"),
+            ),
+            ("segments", 1, "kind"),
+            "unknown segment kind",
+        ),
+        (
+            lambda L: L.__setitem__(
+                _line_of(L, "- {xyz", 3),
+                L[_line_of(L, "- {xyz", 3)].replace("contact: false", "contact: 1"),
+            ),
+            ("tool_path", 3, "contact"),
+            "expected true or false",
+        ),
+        (
+            lambda L: L.__setitem__(_line_of(L, "joint_names"), "joint_names: [a, a]"),
+            ("joint_names", 1),
+            "duplicate joint name",
+        ),
+        (lambda L: L.insert(1, "colour: red"), ("colour",), "unknown key"),
+    ],
+)
+def test_malformed_files_name_file_key_and_line(tmp_path: Path, edit, key_path, message) -> None:
+    lines = _valid_lines()
+    edit(lines)
+    path = tmp_path / "bad.yaml"
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(TrajectoryFileError, match=message) as info:
+        read_yaml(path)
+    error = info.value
+    assert error.file == path
+    assert error.key_path[: len(key_path)] == key_path
+    assert error.line is not None and 1 <= error.line <= len(lines)
+    assert str(key_path[0]) in str(error) and str(path) in str(error)
+
+
+def test_nan_position_is_rejected_with_its_key_path(tmp_path: Path) -> None:
+    lines = _valid_lines()
+    i = _line_of(lines, "- {positions", 2)
+    lines[i] = lines[i].replace("positions: [", "positions: [.nan, ", 1)
+    lines[i] = lines[i].replace(", velocities", "X, velocities", 1)
+    start = lines[i].index("positions: [") + len("positions: [.nan, ")
+    body_end = lines[i].index("X, velocities")
+    values = lines[i][start:body_end].split(", ")
+    lines[i] = lines[i][:start] + ", ".join(values[1:]) + lines[i][body_end + 1 :]
+    path = tmp_path / "nan.yaml"
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(TrajectoryFileError, match="must be finite") as info:
+        read_yaml(path)
+    assert info.value.key_path == ("points", 2, "positions", 0)
+    assert info.value.line == i + 1
+
+
+def test_malformed_csv_names_column_and_line(tmp_path: Path) -> None:
+    text = write_csv(make_trajectory(points=40)).splitlines()
+    cells = text[5].split(",")
+    cells[2] = "abc"
+    text[5] = ",".join(cells)
+    path = tmp_path / "bad.csv"
+    path.write_text("\n".join(text) + "\n")
+    with pytest.raises(TrajectoryFileError, match="expected a number") as info:
+        read_csv(path)
+    assert info.value.key_path == (NAMES[1],) and info.value.line == 6
+
+
+def test_unreadable_and_empty_files_are_input_errors(tmp_path: Path) -> None:
+    with pytest.raises(TrajectoryFileError, match="cannot read"):
+        read_yaml(tmp_path / "missing.yaml")
+    (tmp_path / "empty.yaml").write_text("")
+    with pytest.raises(TrajectoryFileError, match="empty"):
+        read_yaml(tmp_path / "empty.yaml")
+    (tmp_path / "broken.yaml").write_text("points: [\n")
+    with pytest.raises(TrajectoryFileError, match="malformed YAML"):
+        read_yaml(tmp_path / "broken.yaml")
+
+
+def test_segment_lookup_and_contact_ranges() -> None:
+    traj = make_trajectory()
+    assert traj.segment_of(0).kind == "approach"
+    assert traj.segment_of(10).kind == "contact" and traj.segment_of(29).kind == "contact"
+    assert traj.segment_of(30).kind == "retract"
+    assert traj.contact_ranges() == ((10, 29),)
+    assert traj.duration == pytest.approx(traj.times[-1] - traj.times[0])
+    assert not traj.positions.flags.writeable
+
+
+def test_three_thousand_points_write_and_read_quickly(tmp_path: Path) -> None:
+    """Generous bound (the budget is 0.5 s each; the figure is in the report)."""
+    traj = make_trajectory(points=3000)
+    path = tmp_path / "big.yaml"
+    start = time.perf_counter()
+    path.write_text(write_yaml(traj))
+    written = time.perf_counter()
+    back = read_yaml(path)
+    read = time.perf_counter()
+    assert_same(traj, back)
+    assert written - start < 2.0 and read - written < 2.0

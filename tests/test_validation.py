@@ -1,0 +1,259 @@
+"""Stage 9 validation: a valid trajectory passes, each injected fault is caught at its index."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from wipecli.medium import in_contact
+from wipecli.robot import load_robot_file, load_robot_model
+from wipecli.toolpath.path import Segment
+from wipecli.trajectory import Trajectory, forward_tool_path
+from wipecli.validation import ValidationReport, validate
+
+DT = 0.02
+
+
+@dataclasses.dataclass
+class Plane:
+    """A surface frame: horizontal plane through the TCP of the home posture."""
+
+    transform: np.ndarray
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return load_robot_model(load_robot_file("tiago"))
+
+
+def _move(q0: np.ndarray, q1: np.ndarray, v_max: np.ndarray, a_max: np.ndarray):
+    """Straight joint-space move at rest at both ends, trapezoidal in the path parameter."""
+    delta = np.abs(q1 - q0)
+    moving = delta > 0
+    sv = 0.5 * float(np.min(v_max[moving] / delta[moving]))
+    sa = 0.5 * float(np.min(a_max[moving] / delta[moving]))
+    ta = sv / sa
+    if ta * sv > 1.0:
+        ta = math.sqrt(1.0 / sa)
+        sv = sa * ta
+    total = 2 * ta + (1.0 - ta * sv) / sv
+    t = np.linspace(0.0, total, math.ceil(total / DT) + 1)
+    s = np.where(t < ta, 0.5 * sa * t**2, np.where(t > total - ta, 1 - 0.5 * sa * (total - t) ** 2,
+                 0.5 * sa * ta**2 + sv * (t - ta)))  # fmt: skip
+    ds = np.where(t < ta, sa * t, np.where(t > total - ta, sa * (total - t), sv))
+    dds = np.where(t < ta, sa, np.where(t > total - ta, -sa, 0.0))
+    dq = q1 - q0
+    return t, q0 + s[:, None] * dq, ds[:, None] * dq, dds[:, None] * dq
+
+
+def _joint(robot, name: str) -> int:
+    return robot.joint_names.index(name)
+
+
+def build_trajectory(robot) -> tuple[Trajectory, Plane]:
+    """Transit (arm_1), approach (torso down 5 cm), contact (base drives 15 cm), retract."""
+    torso, arm_1, base_x = (_joint(robot, n) for n in ("torso_lift_joint", "arm_1_joint", "base_x"))
+    home = robot.home()
+    plane = np.eye(4)
+    plane[:3, 3] = robot.tcp_pose(home)[:3, 3]
+    above = home.copy()
+    above[torso] += 0.05
+    start = above.copy()
+    start[arm_1] += 0.3
+    driven = home.copy()
+    driven[base_x] += 0.15
+    moves = [("transit", start, above), ("approach", above, home), ("contact", home, driven),
+             ("retract", driven, driven + (above - home))]  # fmt: skip
+    times, qs, vs, accs, segments = [], [], [], [], []
+    offset = 0.0
+    for kind, q0, q1 in moves:
+        t, q, v, a = _move(q0, q1, robot.velocity, robot.acceleration)
+        begin = sum(len(x) for x in qs) - (1 if qs else 0)
+        if qs:  # the shared point belongs to the new segment
+            for lst in (times, qs, vs, accs):
+                lst[-1] = lst[-1][:-1]
+        times.append(t + offset)
+        qs.append(q)
+        vs.append(v)
+        accs.append(a)
+        offset += t[-1]
+        segments.append(Segment(kind, begin, begin + len(t) - 1, "absorb", "water", "plane", 0))
+    positions = np.concatenate(qs)
+    planned = np.zeros(len(positions), dtype=bool)
+    planned[segments[2].start : segments[2].end + 1] = True
+    tool = forward_tool_path(robot, positions, planned)
+    # the geometry decides (DESIGN §3): the last millimetres of the approach touch too
+    local = tool.xyz - plane[:3, 3]
+    contact = in_contact(local, tool.rotations()[:, :, 2])
+    assert contact[planned].all() and (contact & ~planned).any()
+    ref = np.where(planned[:, None], tool.xyz, np.nan)
+    tool = dataclasses.replace(tool, contact=contact, ref=ref)
+    traj = Trajectory(
+        robot="tiago", task="test", goal="(absorbed water plane)", seed=0,
+        joint_names=robot.joint_names, locked_positions=dict(robot.locked_positions),
+        positions=positions, velocities=np.concatenate(vs), accelerations=np.concatenate(accs),
+        times=np.concatenate(times), segments=tuple(segments), tool_path=tool,
+    )  # fmt: skip
+    return traj, Plane(plane)
+
+
+@pytest.fixture(scope="module")
+def valid(robot):
+    return build_trajectory(robot)
+
+
+def no_collision(q: np.ndarray, in_contact: bool) -> list[str]:
+    return []
+
+
+def with_positions(traj: Trajectory, positions: np.ndarray) -> Trajectory:
+    return dataclasses.replace(traj, positions=positions)
+
+
+def kinds_at(report: ValidationReport, kind: str) -> set[int]:
+    return {v.index for v in report.violations if v.kind == kind}
+
+
+def test_the_valid_trajectory_passes(robot, valid) -> None:
+    traj, plane = valid
+    report = validate(traj, robot, no_collision, {"plane": plane})
+    assert report.ok, report.violations[:5]
+    assert report.to_json() == {
+        "ok": True, "collisions": 0, "limit_violations": 0,
+        "max_tcp_deviation_m": report.max_tcp_deviation_m, "violations": [],
+    }  # fmt: skip
+    assert report.max_tcp_deviation_m < 1e-12
+    assert report.configurations >= len(traj)
+    flagged = np.flatnonzero(traj.tool_path.contact)
+    assert traj.contact_ranges() == ((int(flagged[0]), int(flagged[-1])),)
+
+
+def test_a_joint_beyond_its_limit_is_reported_at_its_point(robot, valid) -> None:
+    traj, plane = valid
+    k, j = 15, _joint(robot, "arm_2_joint")
+    q = np.array(traj.positions)
+    q[k:, j] = robot.upper[j] + 0.02
+    report = validate(with_positions(traj, q), robot)
+    hits = [v for v in report.violations if v.kind == "position_limit"]
+    assert hits[0].index == k and hits[0].joint == "arm_2_joint"
+    assert hits[0].limit == pytest.approx(robot.upper[j])
+    assert not report.ok and report.limit_violations >= 1
+
+
+def test_a_velocity_spike_is_reported_at_the_jump(robot, valid) -> None:
+    traj, _ = valid
+    k, j = 20, _joint(robot, "arm_1_joint")
+    q = np.array(traj.positions)
+    q[k, j] += 0.05  # 2.5 rad/s over one 20 ms step
+    report = validate(with_positions(traj, q), robot)
+    spikes = {v.index for v in report.violations if v.kind == "velocity_limit"}
+    assert spikes == {k - 1, k}
+    assert {v.joint for v in report.violations if v.kind == "velocity_limit"} == {"arm_1_joint"}
+    assert k in kinds_at(report, "acceleration_limit")
+
+
+def test_a_collision_at_a_point_and_inside_an_interval_is_reported(robot, valid) -> None:
+    traj, plane = valid
+    k = 30
+    target = traj.positions[k]
+    calls = []
+
+    def collides(q: np.ndarray, in_contact: bool) -> list[str]:
+        calls.append(in_contact)
+        return ["arm_7_link-table"] if np.array_equal(q, target) else []
+
+    report = validate(traj, robot, collides, {"plane": plane})
+    assert report.collisions == 1 and kinds_at(report, "collision") == {k}
+    assert len(calls) == report.configurations
+    assert sum(calls) == int(traj.tool_path.contact.sum())  # contact allowed only in contact
+
+    # a 0.3 rad jump is subdivided; a collision inside it counts for its first point
+    q = np.array(traj.positions)
+    q[k + 1 :, _joint(robot, "arm_3_joint")] += 0.3
+    jumped = with_positions(traj, q)
+    low, high = q[k, _joint(robot, "arm_3_joint")], q[k + 1, _joint(robot, "arm_3_joint")]
+
+    def inside(q: np.ndarray, in_contact: bool) -> list[str]:
+        return ["arm_3_link-torso"] if low + 0.1 < q[_joint(robot, "arm_3_joint")] < high else []
+
+    report = validate(jumped, robot, inside)
+    assert kinds_at(report, "collision") == {k}
+    assert report.collisions >= 15  # at ≤ 0.01 rad steps, ~20 samples lie in (low+0.1, high)
+
+
+def test_a_discontinuity_is_caught_and_densely_checked(robot, valid) -> None:
+    traj, _ = valid
+    k, j = 25, _joint(robot, "arm_4_joint")
+    q = np.array(traj.positions)
+    q[k:, j] -= 0.3
+    before = validate(traj, robot, no_collision).configurations
+    report = validate(with_positions(traj, q), robot, no_collision)
+    velocity = [v for v in report.violations if v.kind == "velocity_limit"]
+    assert [(v.index, v.joint) for v in velocity] == [(k - 1, "arm_4_joint")]
+    assert velocity[0].value == pytest.approx(-0.3 / DT, rel=0.2)
+    assert kinds_at(report, "acceleration_limit") == {k - 1, k}
+    assert report.configurations - before >= 29  # 0.3 rad at 0.01 rad steps
+
+
+def test_tcp_leaving_the_surface_in_contact_is_caught(robot, valid) -> None:
+    traj, plane = valid
+    contact = traj.segments[2]
+    k = (contact.start + contact.end) // 2
+    ref = np.array(traj.tool_path.ref)
+    ref[k, 2] += 0.02
+    shifted = dataclasses.replace(traj, tool_path=dataclasses.replace(traj.tool_path, ref=ref))
+    report = validate(shifted, robot, no_collision, {"plane": plane})
+    assert kinds_at(report, "tcp_deviation") == {k}
+    assert report.max_tcp_deviation_m == pytest.approx(0.02, abs=1e-9)
+
+    q = np.array(traj.positions)
+    q[k, _joint(robot, "torso_lift_joint")] += 0.02  # the TCP lifts 2 cm off the plane
+    report = validate(with_positions(traj, q), robot, no_collision, {"plane": plane})
+    assert k in kinds_at(report, "tcp_deviation")
+    assert kinds_at(report, "contact_flag") == {k}
+    assert kinds_at(report, "tool_path") == {k}
+    assert report.max_tcp_deviation_m == pytest.approx(0.02, rel=0.05)
+
+
+def test_a_sideways_base_move_is_caught(robot, valid) -> None:
+    traj, _ = valid
+    contact = traj.segments[2]
+    k = contact.start + 5
+    q = np.array(traj.positions)
+    y = _joint(robot, "base_y")
+    q[k + 1 : k + 21, y] += 0.0001 * np.arange(1, 21)  # 5 mm/s sideways for 20 steps
+    q[k + 21 :, y] += 0.002
+    report = validate(with_positions(traj, q), robot)
+    assert kinds_at(report, "sideways_speed") == set(range(k, k + 20))
+    assert report.limit_violations == 20  # nothing else: the speed and acceleration are small
+
+
+def test_non_increasing_times_are_reported(robot, valid) -> None:
+    traj, _ = valid
+    times = np.array(traj.times)
+    times[10] = times[9]
+    report = validate(dataclasses.replace(traj, times=times), robot)
+    assert kinds_at(report, "time") == {9}
+
+
+def test_the_list_is_capped_and_the_counts_are_complete(robot, valid) -> None:
+    traj, _ = valid
+
+    def always(q: np.ndarray, in_contact: bool) -> list[str]:
+        return ["a-b"]
+
+    report = validate(traj, robot, always)
+    assert report.collisions == report.configurations > 100
+    assert len(report.violations) == 100 and len(report.to_json()["violations"]) == 100
+
+
+def test_a_trajectory_for_other_joints_is_an_input_error(robot, valid) -> None:
+    from wipecli.errors import TrajectoryFileError
+
+    traj, _ = valid
+    other = dataclasses.replace(traj, joint_names=tuple(f"j{i}" for i in range(robot.nq)))
+    with pytest.raises(TrajectoryFileError, match="joint_names"):
+        validate(other, robot)

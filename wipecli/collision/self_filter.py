@@ -1,0 +1,222 @@
+"""Which link pairs self-collision checking skips (DESIGN §2.3), computed once per robot.
+
+Like MoveIt's setup assistant: adjacent links (:mod:`wipecli.collision.adjacency`) are
+skipped; a robot with an SRDF adds its ``disable_collisions`` pairs; a robot without
+one (TIAGo) is sampled — random configurations within the joint limits, base joints at
+0, from a seeded generator — and pairs that collide in none of them ("never") or in
+all of them and at home ("always") are skipped. The sampled result is cached on disk
+(:mod:`wipecli.collision.cache`), keyed by the robot, its URDF's hash, its locked
+joints and the sampling parameters.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+import xml.etree.ElementTree as ET
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from types import MappingProxyType
+
+import numpy as np
+
+from wipecli.collision.adjacency import LinkPair, adjacent_link_pairs
+from wipecli.collision.backends import CoalBackend
+from wipecli.collision.cache import (
+    cache_key,
+    default_cache_dir,
+    file_sha256,
+    read_entry,
+    write_entry,
+)
+from wipecli.collision.geometry import CollisionGeometry, build_geometry
+from wipecli.errors import RobotFileError
+from wipecli.robot.model import BASE_JOINTS, RobotModel
+
+logger = logging.getLogger(__name__)
+
+DEFAULT_SAMPLES = 10_000
+DEFAULT_SEED = 0
+FORMAT = "wipecli-self-collision/1"
+REASONS = ("adjacent", "srdf", "never", "always")
+
+
+@dataclass(frozen=True)
+class SelfCollisionFilter:
+    """The link pairs that self-collision checks skip, and why.
+
+    Attributes:
+        robot: The robot's name.
+        links: Links with collision geometry.
+        disabled: Skipped pair -> reason (one of :data:`REASONS`).
+        samples: Configurations sampled (0 when the SRDF decides).
+        seed: Seed of the sampling generator.
+        setup_time_s: Wall-clock spent building or loading this filter [s]
+            (``setup_time_s.collision_filter`` of the report).
+        source: ``"computed"``, ``"cache"`` or ``"srdf"``.
+    """
+
+    robot: str
+    links: tuple[str, ...]
+    disabled: Mapping[LinkPair, str]
+    samples: int
+    seed: int
+    setup_time_s: float
+    source: str
+
+    def checks(self, a: str, b: str) -> bool:
+        """Whether self-collision checking tests links ``a`` and ``b`` against each other."""
+        return a != b and frozenset((a, b)) not in self.disabled
+
+    def checked_pairs(self) -> list[tuple[str, str]]:
+        """The link pairs that are checked, sorted."""
+        links = sorted(self.links)
+        return [(a, b) for i, a in enumerate(links) for b in links[i + 1 :] if self.checks(a, b)]
+
+
+def self_collision_filter(
+    robot: RobotModel,
+    geometry: CollisionGeometry | None = None,
+    *,
+    samples: int = DEFAULT_SAMPLES,
+    seed: int = DEFAULT_SEED,
+    cache_dir: Path | None = None,
+) -> SelfCollisionFilter:
+    """The self-collision filter of ``robot``: from its SRDF, the cache, or sampling.
+
+    Args:
+        robot: The planning model.
+        geometry: Its collision geometry, to reuse (built if None and needed).
+        samples: Random configurations to sample (robots without SRDF).
+        seed: Seed of the sampling generator.
+        cache_dir: Folder of the on-disk cache; ``${XDG_CACHE_HOME:-~/.cache}/wipecli``
+            if None.
+
+    Raises:
+        RobotFileError: The SRDF cannot be read.
+    """
+    start = time.perf_counter()
+    rf = robot.robot_file
+    srdf = rf.srdf_path
+    if srdf is not None and srdf.is_file():
+        geometry = geometry or build_geometry(robot)
+        links = geometry.links
+        disabled = dict.fromkeys(adjacent_link_pairs(robot.model, links), "adjacent")
+        for pair in srdf_disabled_pairs(srdf, rf.file):
+            if pair <= set(links):
+                disabled.setdefault(pair, "srdf")
+        return _filter(robot, links, disabled, 0, seed, start, "srdf")
+
+    parameters = {
+        "format": FORMAT,
+        "robot": rf.name,
+        "urdf_sha256": file_sha256(rf.urdf_path),
+        "active_joints": list(rf.active_joints),
+        "locked_positions": dict(sorted(robot.locked_positions.items())),
+        "samples": int(samples),
+        "seed": int(seed),
+    }
+    folder = cache_dir if cache_dir is not None else default_cache_dir()
+    path = Path(folder) / f"self_collision-{rf.name}-{cache_key(parameters)}.json"
+    entry = read_entry(path, parameters)
+    if entry is not None:
+        disabled = {frozenset((a, b)): reason for a, b, reason in entry["disabled"]}
+        return _filter(robot, entry["links"], disabled, samples, seed, start, "cache")
+
+    geometry = geometry or build_geometry(robot)
+    links = geometry.links
+    disabled = sampled_disabled_pairs(robot, geometry, samples, seed)
+    content = {
+        "links": links,
+        "disabled": sorted([*sorted(pair), reason] for pair, reason in disabled.items()),
+        "compute_time_s": time.perf_counter() - start,
+    }
+    write_entry(path, parameters, content)
+    result = _filter(robot, links, disabled, samples, seed, start, "computed")
+    logger.info(
+        "self-collision filter of %s: %d of %d link pairs skipped, computed in %.2f s",
+        rf.name, len(disabled), math.comb(len(links), 2), result.setup_time_s,
+    )  # fmt: skip
+    return result
+
+
+def sample_configurations(robot: RobotModel, samples: int, seed: int) -> np.ndarray:
+    """(samples, nq) configurations uniform within the joint limits, base joints at 0
+    (continuous joints over [-pi, pi]), from ``np.random.default_rng(seed)``."""
+    lower, upper = np.array(robot.lower), np.array(robot.upper)
+    for i, name in enumerate(robot.joint_names):
+        if name in BASE_JOINTS:
+            lower[i] = upper[i] = 0.0
+    lower = np.where(np.isfinite(lower), lower, -math.pi)
+    upper = np.where(np.isfinite(upper), upper, math.pi)
+    return np.random.default_rng(seed).uniform(lower, upper, size=(samples, robot.nq))
+
+
+def sampled_disabled_pairs(
+    robot: RobotModel, geometry: CollisionGeometry, samples: int, seed: int
+) -> dict[LinkPair, str]:
+    """Adjacent pairs, plus the non-adjacent link pairs that collide in none of the
+    sampled configurations ("never") or in all of them and at home ("always")."""
+    links = geometry.links
+    disabled: dict[LinkPair, str] = dict.fromkeys(
+        adjacent_link_pairs(robot.model, links), "adjacent"
+    )
+    geoms = geometry.indices("link")
+    pairs = [
+        (i, j)
+        for n, i in enumerate(geoms)
+        for j in geoms[n + 1 :]
+        if geometry.bodies[i] != geometry.bodies[j]
+        and frozenset((geometry.bodies[i], geometry.bodies[j])) not in disabled
+    ]
+    link_pair = [frozenset((geometry.bodies[i], geometry.bodies[j])) for i, j in pairs]
+    backend = CoalBackend(robot.model, geometry.model, pairs)
+    counts = dict.fromkeys(link_pair, 0)
+    configurations = sample_configurations(robot, samples, seed)
+    for q in configurations:
+        for pair in {link_pair[k] for k in backend.colliding(q)}:
+            counts[pair] += 1
+    at_home = {link_pair[k] for k in backend.colliding(robot.home_q)}
+    for pair, count in counts.items():
+        if count == 0:
+            disabled[pair] = "never"
+        elif count == samples and pair in at_home:
+            disabled[pair] = "always"
+    return disabled
+
+
+def srdf_disabled_pairs(srdf: Path, robot_file: Path) -> set[LinkPair]:
+    """The ``<disable_collisions link1= link2=>`` pairs of an SRDF."""
+    try:
+        root = ET.parse(srdf).getroot()
+    except (OSError, ET.ParseError) as e:
+        raise RobotFileError(
+            f"cannot read SRDF {srdf}: {e}", file=robot_file, key_path=("srdf",)
+        ) from e
+    return {
+        frozenset((e.get("link1"), e.get("link2")))
+        for e in root.iter("disable_collisions")
+        if e.get("link1") and e.get("link2") and e.get("link1") != e.get("link2")
+    }
+
+
+def _filter(
+    robot: RobotModel,
+    links: list[str] | tuple[str, ...],
+    disabled: dict[LinkPair, str],
+    samples: int,
+    seed: int,
+    start: float,
+    source: str,
+) -> SelfCollisionFilter:
+    return SelfCollisionFilter(
+        robot=robot.robot_file.name,
+        links=tuple(links),
+        disabled=MappingProxyType(disabled),
+        samples=samples,
+        seed=seed,
+        setup_time_s=time.perf_counter() - start,
+        source=source,
+    )

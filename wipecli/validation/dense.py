@@ -1,0 +1,203 @@
+"""Checks on the trajectory interpolated linearly in joint space (DESIGN §3 Validation).
+
+Each interval between points i and i+1 is split into
+``n_i = max(1, ceil(Δtcp / step_m), ceil(max|Δq| / step_rad))`` equal steps, so
+consecutive checked configurations are at most ``step_m`` apart at the TCP (as
+the chord between the interval's ends) and ``step_rad`` in every joint. The
+points themselves and the ``n_i - 1`` samples inside each interval are checked;
+nothing more, since collision checks dominate the cost.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from typing import Protocol
+
+import numpy as np
+
+from wipecli.medium.contact import in_contact
+from wipecli.robot.model import RobotModel
+from wipecli.trajectory.kinematics import tcp_poses
+from wipecli.trajectory.trajectory import TrajectoryToolPath
+from wipecli.validation.report import Violation
+
+CollisionCheck = Callable[[np.ndarray, bool], list[str]]
+"""``collides(q, in_contact)``: names of colliding body pairs at q; the tool touching
+the surface's body is allowed when ``in_contact``."""
+
+_CEIL_SLACK = 1e-9  # a step of exactly 1 cm or 0.01 rad needs no extra subdivision
+
+
+class SurfaceFrame(Protocol):
+    """What validation needs of a surface: its frame (``wipecli.scene.Surface`` has it)."""
+
+    @property
+    def transform(self) -> np.ndarray:
+        """World pose of the surface frame, 4×4; +z is the normal."""
+        ...
+
+
+def subdivisions(
+    positions: np.ndarray, tcp_xyz: np.ndarray, step_m: float = 0.01, step_rad: float = 0.01
+) -> np.ndarray:
+    """(P-1,) number of equal steps per interval (see the module docstring)."""
+    tcp = np.linalg.norm(np.diff(tcp_xyz, axis=0), axis=1) / step_m
+    joint = np.abs(np.diff(positions, axis=0)).max(axis=1, initial=0.0) / step_rad
+    return np.maximum(1, np.ceil(np.maximum(tcp, joint) - _CEIL_SLACK)).astype(np.int64)
+
+
+def interior_samples(
+    positions: np.ndarray, counts: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The samples strictly inside the intervals.
+
+    Returns:
+        ``(interval, t, q)``: (M,) the interval's first point, (M,) the fraction
+        along it in (0, 1), and (M, n) the configurations.
+    """
+    inner = counts - 1
+    interval = np.repeat(np.arange(len(counts)), inner)
+    first = np.cumsum(inner) - inner
+    k = np.arange(len(interval)) - np.repeat(first, inner) + 1
+    t = k / counts[interval]
+    q = positions[interval] + t[:, None] * (positions[interval + 1] - positions[interval])
+    return interval, t, q
+
+
+def check_collisions(
+    collides: CollisionCheck,
+    positions: np.ndarray,
+    contact: np.ndarray,
+    samples: tuple[np.ndarray, np.ndarray, np.ndarray],
+) -> tuple[list[Violation], int]:
+    """Call ``collides`` on every point and interior sample.
+
+    A sample inside an interval counts as in contact when either end does (the
+    tool arrives at or leaves the surface there).
+
+    Returns:
+        The collision violations and the number of configurations checked.
+    """
+    found: list[Violation] = []
+    for i, q in enumerate(positions):
+        pairs = collides(q, bool(contact[i]))
+        if pairs:
+            found.append(_collision(i, pairs, f"at point {i}"))
+    interval, t, qs = samples
+    touching = contact[interval] | contact[np.minimum(interval + 1, len(contact) - 1)]
+    for j in range(len(interval)):
+        pairs = collides(qs[j], bool(touching[j]))
+        if pairs:
+            i = int(interval[j])
+            found.append(_collision(i, pairs, f"at {t[j]:.3f} of the way from {i} to {i + 1}"))
+    return found, len(positions) + len(interval)
+
+
+def _collision(index: int, pairs: list[str], where: str) -> Violation:
+    return Violation(
+        index, "collision", None, float(len(pairs)), 0.0, f"collision {where}: {', '.join(pairs)}"
+    )
+
+
+def check_tcp_deviation(
+    robot: RobotModel,
+    tcp_xyz: np.ndarray,
+    tool_path: TrajectoryToolPath,
+    samples: tuple[np.ndarray, np.ndarray, np.ndarray],
+    tolerance_m: float = 0.01,
+) -> tuple[list[Violation], float]:
+    """TCP distance from ``ref`` at contact points, and inside intervals between two of them.
+
+    Inside such an interval the reference is the linear interpolation of the two
+    refs; forward kinematics is computed only for those samples.
+
+    Returns:
+        The violations and the largest deviation found [m] (0 without contact).
+    """
+    has_ref = tool_path.contact & ~np.isnan(tool_path.ref).any(axis=1)
+    found: list[Violation] = []
+    deviation = np.linalg.norm(tcp_xyz - np.where(has_ref[:, None], tool_path.ref, 0.0), axis=1)
+    deviation = np.where(has_ref, deviation, 0.0)
+    for i in np.flatnonzero(deviation > tolerance_m):
+        found.append(_deviation(int(i), float(deviation[i]), tolerance_m, f"at point {i}"))
+    worst = float(deviation.max(initial=0.0))
+    interval, t, qs = samples
+    if len(interval):
+        both = has_ref[interval] & has_ref[interval + 1]
+        interval, t, qs = interval[both], t[both], qs[both]
+    if len(interval):
+        a, b = tool_path.ref[interval], tool_path.ref[interval + 1]
+        target = a + t[:, None] * (b - a)
+        inner = np.linalg.norm(tcp_poses(robot, qs)[:, :3, 3] - target, axis=1)
+        worst = max(worst, float(inner.max()))
+        for j in np.flatnonzero(inner > tolerance_m):
+            i = int(interval[j])
+            where = f"at {t[j]:.3f} of the way from {i} to {i + 1}"
+            found.append(_deviation(i, float(inner[j]), tolerance_m, where))
+    return found, worst
+
+
+def _deviation(index: int, value: float, limit: float, where: str) -> Violation:
+    return Violation(
+        index, "tcp_deviation", None, value, limit,
+        f"the TCP is {value * 1000:.1f} mm from its reference {where}",
+    )  # fmt: skip
+
+
+def check_contact_flags(
+    poses: np.ndarray,
+    contact: np.ndarray,
+    point_surfaces: list[str | None],
+    surfaces: Mapping[str, SurfaceFrame],
+) -> list[Violation]:
+    """The contact flag of each point agrees with the geometry (DESIGN §3 Contact).
+
+    A point is checked against its segment's surface; a point whose segment names
+    no surface of ``surfaces`` is in contact if it touches any of them.
+    """
+    if not surfaces:
+        return []
+    geometric = np.zeros(len(poses), dtype=bool)
+    height = np.full(len(poses), np.inf)
+    for name, surface in surfaces.items():
+        rotation, origin = surface.transform[:3, :3], surface.transform[:3, 3]
+        local = (poses[:, :3, 3] - origin) @ rotation
+        touching = in_contact(local, poses[:, :3, 2] @ rotation)
+        mine = np.array([s == name or s not in surfaces for s in point_surfaces])
+        geometric |= mine & touching
+        height = np.where(mine & (np.abs(local[:, 2]) < np.abs(height)), local[:, 2], height)
+    found = []
+    for i in np.flatnonzero(geometric != contact):
+        says = "in contact" if contact[i] else "not in contact"
+        found.append(
+            Violation(
+                int(i), "contact_flag", None, float(height[i]), 0.005,
+                f"point {i} is flagged {says}, but the geometry says otherwise "
+                f"(TCP {height[i] * 1000:.1f} mm from the plane)",
+            )
+        )  # fmt: skip
+    return found
+
+
+def check_tool_path(
+    tool_path: TrajectoryToolPath,
+    poses: np.ndarray,
+    tolerance_m: float = 1e-3,
+    tolerance_rad: float = 1e-3,
+) -> list[Violation]:
+    """The stored TCP poses match forward kinematics of the positions."""
+    distance = np.linalg.norm(tool_path.xyz - poses[:, :3, 3], axis=1)
+    relative = np.einsum("kji,kjl->kil", tool_path.rotations(), poses[:, :3, :3])
+    cos = np.clip((np.trace(relative, axis1=1, axis2=2) - 1.0) / 2.0, -1.0, 1.0)
+    angle = np.arccos(cos)
+    found = []
+    for i in np.flatnonzero((distance > tolerance_m) | (angle > tolerance_rad)):
+        found.append(
+            Violation(
+                int(i), "tool_path", None, float(distance[i]), tolerance_m,
+                f"the stored TCP pose is {distance[i] * 1000:.2f} mm and "
+                f"{math.degrees(angle[i]):.3f}° from forward kinematics",
+            )
+        )  # fmt: skip
+    return found

@@ -1,0 +1,119 @@
+"""The verdict of stage 9: violations and the ``validation`` part of the report (DESIGN §2.5)."""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any
+
+VIOLATION_KINDS: tuple[str, ...] = (
+    "time",
+    "position_limit",
+    "velocity_limit",
+    "acceleration_limit",
+    "sideways_speed",
+    "collision",
+    "tcp_deviation",
+    "contact_flag",
+    "tool_path",
+)
+LIMIT_KINDS = frozenset(
+    {"position_limit", "velocity_limit", "acceleration_limit", "sideways_speed"}
+)
+"""The kinds ``limit_violations`` counts."""
+
+MAX_LISTED_VIOLATIONS = 100
+"""How many violations a report lists (the first by point index); its counts are complete."""
+
+
+@dataclass(frozen=True)
+class Violation:
+    """One failed check.
+
+    Attributes:
+        index: Point index; for an interpolated sample, the index of its interval's
+            first point; for a divided difference, of the interval's first point
+            (first differences) or of the middle point (second differences).
+        kind: One of :data:`VIOLATION_KINDS`.
+        joint: The joint concerned, or None.
+        value: The offending value (units of the check: rad, m, /s, /s², m).
+        limit: The bound it broke (same units).
+        detail: One sentence for a person.
+    """
+
+    index: int
+    kind: str
+    joint: str | None
+    value: float
+    limit: float
+    detail: str
+
+    def to_json(self) -> dict[str, Any]:
+        """The violation as a JSON object."""
+        return {
+            "index": self.index,
+            "kind": self.kind,
+            "joint": self.joint,
+            "value": self.value,
+            "limit": self.limit,
+            "detail": self.detail,
+        }
+
+
+@dataclass(frozen=True)
+class ValidationReport:
+    """Stage 9's verdict (DESIGN §2.5 ``validation``).
+
+    Attributes:
+        ok: True when no check failed.
+        collisions: Number of checked configurations (points and interpolated
+            samples) in collision.
+        limit_violations: Number of position, velocity, acceleration and sideways
+            speed violations.
+        max_tcp_deviation_m: Largest TCP distance from its reference in contact [m].
+        violations: The first :data:`MAX_LISTED_VIOLATIONS` violations by point index.
+        counts: Number of violations per kind (complete).
+        configurations: Number of configurations checked for collision (points plus
+            interpolated samples).
+    """
+
+    ok: bool
+    collisions: int
+    limit_violations: int
+    max_tcp_deviation_m: float
+    violations: tuple[Violation, ...]
+    counts: Mapping[str, int] = field(default_factory=dict)
+    configurations: int = 0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "counts", MappingProxyType(dict(self.counts)))
+
+    def to_json(self) -> dict[str, Any]:
+        """``{ok, collisions, limit_violations, max_tcp_deviation_m, violations: [...]}``."""
+        return {
+            "ok": self.ok,
+            "collisions": self.collisions,
+            "limit_violations": self.limit_violations,
+            "max_tcp_deviation_m": self.max_tcp_deviation_m,
+            "violations": [v.to_json() for v in self.violations],
+        }
+
+
+def build_report(
+    violations: Iterable[Violation], max_tcp_deviation_m: float, configurations: int
+) -> ValidationReport:
+    """The report of all violations found: counted completely, listed up to the cap."""
+    order = {kind: i for i, kind in enumerate(VIOLATION_KINDS)}
+    found = sorted(violations, key=lambda v: (v.index, order.get(v.kind, len(order))))
+    counts = Counter(v.kind for v in found)
+    return ValidationReport(
+        ok=not found,
+        collisions=counts.get("collision", 0),
+        limit_violations=sum(n for kind, n in counts.items() if kind in LIMIT_KINDS),
+        max_tcp_deviation_m=float(max_tcp_deviation_m),
+        violations=tuple(found[:MAX_LISTED_VIOLATIONS]),
+        counts={kind: counts[kind] for kind in VIOLATION_KINDS if counts.get(kind)},
+        configurations=configurations,
+    )

@@ -1,0 +1,150 @@
+"""Stage 9: validate a trajectory, independently of the planner that made it (DESIGN §3).
+
+Only the trajectory, the robot model, a collision check and the surfaces go in:
+nothing of stages 2–8 is imported, so a trajectory another tool wrote is judged
+by the same rules as our own.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from wipecli.errors import TrajectoryFileError
+from wipecli.robot.model import RobotModel
+from wipecli.trajectory.kinematics import tcp_poses
+from wipecli.trajectory.trajectory import Trajectory
+from wipecli.validation.dense import (
+    CollisionCheck,
+    SurfaceFrame,
+    check_collisions,
+    check_contact_flags,
+    check_tcp_deviation,
+    check_tool_path,
+    interior_samples,
+    subdivisions,
+)
+from wipecli.validation.limits import check_limits, check_sideways_speed, check_times
+from wipecli.validation.report import ValidationReport, build_report
+
+logger = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Tolerances:
+    """The bounds of DESIGN §3 Validation.
+
+    Attributes:
+        limit_relative: Relative slack on velocity and acceleration limits.
+        sideways_speed_mps: Largest sideways base speed [m/s].
+        step_m: Largest TCP step between checked configurations [m].
+        step_rad: Largest joint step between checked configurations [rad or m].
+        tcp_deviation_m: Largest TCP distance from ``ref`` in contact [m].
+        tool_path_m: Largest stored-TCP distance from forward kinematics [m].
+        tool_path_rad: Largest stored-TCP angle from forward kinematics [rad].
+        locked_position: Largest difference of a locked joint from the model's [rad or m].
+    """
+
+    limit_relative: float = 0.01
+    sideways_speed_mps: float = 1e-3
+    step_m: float = 0.01
+    step_rad: float = 0.01
+    tcp_deviation_m: float = 0.01
+    tool_path_m: float = 1e-3
+    tool_path_rad: float = 1e-3
+    locked_position: float = 1e-9
+
+
+def validate(
+    traj: Trajectory,
+    robot: RobotModel,
+    collides: CollisionCheck | None = None,
+    surfaces: Mapping[str, SurfaceFrame] | None = None,
+    *,
+    tolerances: Tolerances = Tolerances(),
+) -> ValidationReport:
+    """Check a trajectory against limits, collisions and the tool-path tolerance.
+
+    Limits on the stored points (positions; stored and divided-difference
+    velocities and accelerations; sideways base speed; increasing times).
+    Collisions and TCP deviation on the trajectory interpolated linearly in
+    joint space (:mod:`wipecli.validation.dense`). With a tool path: TCP within
+    ``tcp_deviation_m`` of ``ref`` in contact, contact flags agreeing with the
+    geometry of ``surfaces``, stored TCP poses matching forward kinematics.
+
+    Args:
+        traj: The trajectory; ``joint_names`` must be the robot's.
+        robot: The model it was planned for (locked joints as the trajectory's).
+        collides: ``collides(q, in_contact) -> colliding pair names``; collisions are
+            not checked if None.
+        surfaces: The task's surfaces by name (``wipecli.scene.Surface`` or anything
+            with a ``transform``); contact flags are not checked if None or empty.
+        tolerances: The bounds; DESIGN §3's by default.
+
+    Returns:
+        The verdict; ``ok`` is False when any check failed.
+
+    Raises:
+        TrajectoryFileError: the trajectory is for other joints or locked positions
+            than the robot model.
+    """
+    start = time.perf_counter()
+    _check_matches(traj, robot, tolerances.locked_position)
+    tol = tolerances
+    found = check_times(traj)
+    found += check_limits(traj, robot, tol.limit_relative)
+    found += check_sideways_speed(traj, tol.sideways_speed_mps)
+
+    poses = tcp_poses(robot, traj.positions)
+    tcp = poses[:, :3, 3]
+    counts = subdivisions(traj.positions, tcp, tol.step_m, tol.step_rad)
+    samples = interior_samples(traj.positions, counts)
+    tool_path = traj.tool_path
+    if tool_path is not None:
+        contact = np.asarray(tool_path.contact)
+    else:
+        contact = np.zeros(len(traj), dtype=bool)
+        for s in traj.segments:
+            contact[s.start : s.end + 1] |= s.kind == "contact"
+    configurations = 0
+    if collides is not None:
+        collisions, configurations = check_collisions(collides, traj.positions, contact, samples)
+        found += collisions
+    worst = 0.0
+    if tool_path is not None:
+        deviations, worst = check_tcp_deviation(robot, tcp, tool_path, samples, tol.tcp_deviation_m)
+        found += deviations
+        found += check_tool_path(tool_path, poses, tol.tool_path_m, tol.tool_path_rad)
+        if surfaces:
+            names = [None] * len(traj)
+            for s in traj.segments:
+                names[s.start : s.end + 1] = [s.surface] * (s.end - s.start + 1)
+            found += check_contact_flags(poses, contact, names, surfaces)
+    report = build_report(found, worst, configurations)
+    logger.info(
+        "validated %d points (%d configurations checked for collision) in %.3f s: %s",
+        len(traj), configurations, time.perf_counter() - start,
+        "ok" if report.ok else f"{sum(report.counts.values())} violations {dict(report.counts)}",
+    )  # fmt: skip
+    return report
+
+
+def _check_matches(traj: Trajectory, robot: RobotModel, tolerance: float) -> None:
+    if tuple(traj.joint_names) != tuple(robot.joint_names):
+        raise TrajectoryFileError(
+            f"joint_names {list(traj.joint_names)} are not the joints of robot "
+            f"'{robot.robot_file.name}' {list(robot.joint_names)}",
+            key_path=("joint_names",),
+        )
+    for name, value in traj.locked_positions.items():
+        model = robot.locked_positions.get(name)
+        if model is None or abs(model - value) > tolerance:
+            held = "is not a locked joint" if model is None else f"is locked at {model!r}"
+            raise TrajectoryFileError(
+                f"locked at {value!r}, but in the robot model '{name}' {held}",
+                key_path=("locked_positions", name),
+            )
