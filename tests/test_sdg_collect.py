@@ -83,9 +83,9 @@ def three_by_three():
 
 
 def test_three_by_three_shortest_path_tree():
-    """The goal-directed tree is the shortest-path tree; ties go to the parent nearer the goal."""
+    """The shortest-path tree; ties go to the parent nearer the goal."""
     surface, sphere, nodes = three_by_three()
-    sdg = build_collect(nodes, surface, sphere, np.zeros(2))
+    sdg = build_collect(nodes, surface, sphere, np.zeros(2), "shortest_path")
     idx = {(i, j): 3 * i + j for i in range(3) for j in range(3)}
     goal = 9
     parent = dict(sdg.edges)
@@ -110,9 +110,9 @@ def test_three_by_three_shortest_path_tree():
 def test_three_by_three_mst_is_selectable_and_differs():
     """The paper's plain MST takes the short grid edges instead of the diagonals."""
     surface, sphere, nodes = three_by_three()
-    spt = build_collect(nodes, surface, sphere, np.zeros(2), "goal_directed")
+    spt = build_collect(nodes, surface, sphere, np.zeros(2), "shortest_path")
     mst = build_collect(nodes, surface, sphere, np.zeros(2), "mst")
-    assert mst.tree == "mst" and spt.tree == "goal_directed"
+    assert mst.tree == "mst" and spt.tree == "shortest_path"
     assert dict(mst.edges)[4] in (1, 3)  # (1, 1) hangs off (0, 1) or (1, 0)
     assert mst.length_m == pytest.approx(0.0848528 + 8 * 0.06, abs=1e-6)
     assert mst.length_m < spt.length_m
@@ -158,7 +158,7 @@ def test_blocked_goal_is_kept_and_recorded():
 
 def test_unknown_tree_is_rejected():
     surface, sphere, nodes = three_by_three()
-    with pytest.raises(ValueError, match="goal_directed, mst"):
+    with pytest.raises(ValueError, match="goal_directed, shortest_path, mst"):
         build_collect(nodes, surface, sphere, np.zeros(2), "kruskal")
 
 

@@ -21,10 +21,11 @@ from wipecli.scene.surface import Surface
 NODE_KINDS: tuple[str, ...] = ("coverage", "goal", "virtual_goal")
 """What a node of an SDG is: placed by coverage, the collect goal n_g, or a skim virtual goal."""
 
-TREES: tuple[str, ...] = ("goal_directed", "mst")
+TREES: tuple[str, ...] = ("goal_directed", "shortest_path", "mst")
 """Tree builders for collect and skim (DESIGN §3 "Trees for collect and skim"):
-``goal_directed`` is a shortest-path tree rooted at the goal(s), ``mst`` the
-paper's plain minimum spanning tree (Eq. 5, Sec. 4)."""
+``goal_directed`` is an MST over goal-directed weights rooted at the goal(s),
+``shortest_path`` a shortest-path tree, ``mst`` the paper's plain minimum
+spanning tree (Eq. 5, Sec. 4)."""
 
 
 @dataclass(frozen=True)

@@ -107,7 +107,8 @@ def grow_forest(
         points: (M, 2) node positions [m].
         pairs: Free candidate edges (i < j) within l_max.
         roots: The goal nodes; every other node joins the tree of one of them.
-        tree: ``goal_directed`` (shortest-path forest) or ``mst`` (Prim forest).
+        tree: ``goal_directed`` (Prim forest over goal-directed weights),
+            ``shortest_path`` (shortest-path forest) or ``mst`` (plain Prim forest).
         sphere: The collision sphere, to check long edges.
         node_free: (M,) whether each node's own sphere is free.
         sweep_ok: Which child → parent sweeps are allowed (e.g. :func:`keeps_medium_on`);
@@ -115,7 +116,11 @@ def grow_forest(
     """
     sweep_ok = sweep_ok or _everything
     pairs = np.asarray(pairs, dtype=int).reshape(-1, 2)
-    grow = shortest_path_forest if tree == "goal_directed" else prim_forest
+    grow = {
+        "goal_directed": goal_weighted_forest,
+        "shortest_path": shortest_path_forest,
+        "mst": prim_forest,
+    }[tree]
     is_root = np.zeros(len(points), dtype=bool)
     is_root[roots] = True
     long_pairs: list[tuple[int, int]] = []
@@ -132,7 +137,9 @@ def grow_forest(
         pairs = np.vstack([pairs, np.array([sorted(joint)], dtype=int)])
     long_edges = []
     for u, v in long_pairs:
-        long_edges.append((u, v) if parent[u] == v else (v, u))
+        # a joining edge within l_max is an ordinary edge (one the candidate set left out)
+        if np.linalg.norm(points[u] - points[v]) > sphere.diameter:
+            long_edges.append((u, v) if parent[u] == v else (v, u))
     return Forest(
         parent=parent,
         roots=tuple(roots),
@@ -191,12 +198,50 @@ def shortest_path_forest(
     return parent
 
 
-def prim_forest(
+GOAL_WEIGHT = 1.0
+"""γ of the goal-directed weights: an edge costs L·(1 + γ·(1 − progress / L))."""
+
+
+def goal_weighted_forest(
     points: np.ndarray, pairs: np.ndarray, roots: list[int], sweep_ok: SweepRule = _everything
+) -> np.ndarray:
+    """Parents of a minimum spanning forest over goal-directed weights (DESIGN §3).
+
+    Sweeping child → parent over an edge of length L that brings the tool
+    ``progress`` closer to the nearest goal (along the free edges, so around
+    obstacles) costs
+    L·(1 + γ·(1 − progress / L)): L straight towards the goal, (1 + γ)·L
+    across, (1 + 2γ)·L away. On a regular grid, where a plain MST is decided
+    by ties, the trees then run towards the goal with short hops and few overlaps.
+    """
+    m = len(points)
+    if not roots or len(pairs) == 0:
+        return np.full(m, -1, dtype=int)
+    u, v = pairs[:, 0], pairs[:, 1]
+    length = np.maximum(np.linalg.norm(points[v] - points[u], axis=1), 1e-12)
+    graph = csr_matrix((length, (u, v)), shape=(m, m))
+    to_goal = dijkstra(graph, directed=False, indices=roots, min_only=True)
+    to_goal[~np.isfinite(to_goal)] = 0.0
+
+    def weigh(parent: np.ndarray, child: np.ndarray, length: np.ndarray) -> np.ndarray:
+        progress = to_goal[child] - to_goal[parent]
+        return length * (1.0 + GOAL_WEIGHT) - GOAL_WEIGHT * progress
+
+    return prim_forest(points, pairs, roots, sweep_ok, weigh)
+
+
+def prim_forest(
+    points: np.ndarray,
+    pairs: np.ndarray,
+    roots: list[int],
+    sweep_ok: SweepRule = _everything,
+    weigh: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray] | None = None,
 ) -> np.ndarray:
     """Parents of a minimum spanning forest grown from ``roots`` at once (multi-root Prim).
 
-    Ties go to the lower (child, parent) index, so the result is deterministic.
+    ``weigh(parent, child, length)`` gives the cost of adding ``child`` under
+    ``parent`` (default: the edge length, the paper's plain MST). Ties go to
+    the lower (child, parent) index, so the result is deterministic.
     """
     m = len(points)
     parent = np.full(m, -1, dtype=int)
@@ -209,6 +254,8 @@ def prim_forest(
     ww = np.concatenate([w, w])
     allowed = sweep_ok(head, tail)
     tail, head, ww = tail[allowed], head[allowed], ww[allowed]
+    if weigh is not None:
+        ww = weigh(tail, head, ww)
     order = np.lexsort((head, tail))
     tail, head, ww = tail[order], head[order], ww[order]
     start = np.searchsorted(tail, np.arange(m + 1))

@@ -192,9 +192,12 @@ class PlannerSpec(_Strict):
 
     strategy: Strategy = "kde"
     seed: int = 0
-    tree: Literal["goal_directed", "mst"] = Field(
+    tree: Literal["goal_directed", "shortest_path", "mst"] = Field(
         "goal_directed",
-        description="collect/skim trees: goal-directed shortest-path tree, or the paper's MST",
+        description=(
+            "collect/skim trees: an MST over goal-directed weights, a shortest-path tree, "
+            "or the paper's plain MST"
+        ),
     )
     grid: GridOptions = GridOptions()
     rrt: RrtOptions = RrtOptions()
