@@ -1,6 +1,7 @@
 """wipecli: plan robotic wiping chores from a symbolic goal to a validated trajectory.
 
-The library API (``wipecli.load_task``, ``wipecli.plan``) is imported lazily,
+The library API (``wipecli.load_task``, ``wipecli.plan``, ``wipecli.simulate``,
+``wipecli.validate_file``) is imported lazily,
 so ``import wipecli`` and ``wipe --help`` stay instant.
 """
 
@@ -12,6 +13,8 @@ _API = {
     "load_task": "wipecli.task",
     "plan": "wipecli.planning",
     "PlanResult": "wipecli.planning",
+    "simulate": "wipecli.planning.replay",
+    "validate_file": "wipecli.planning.replay",
 }
 
 
@@ -23,4 +26,4 @@ def __getattr__(name: str) -> Any:
     raise AttributeError(f"module 'wipecli' has no attribute {name!r}")
 
 
-__all__ = ["PlanResult", "__version__", "load_task", "plan"]
+__all__ = ["PlanResult", "__version__", "load_task", "plan", "simulate", "validate_file"]

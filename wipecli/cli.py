@@ -137,11 +137,12 @@ def plan(
     quiet: QuietOpt = False,
     debug: Debug = False,
 ) -> None:
-    """Plan a task: symbolic plan, coverage, SDG, tool path, predicted particle outcome.
+    """Plan a task: symbolic plan, SDG, validated whole-body trajectory, predicted outcome.
 
-    Writes sdg.json, particles.csv, tool_path.csv, report.json, report.md and
-    outcome.png into OUT. Exits 1 when a wiping action never reaches the surface
-    or the performance is below the task's min_performance.
+    Writes trajectory.yaml, trajectory.csv, sdg.json, particles.csv, tool_path.csv,
+    report.json, report.md and outcome.png into OUT (--cartesian: no trajectory).
+    Exits 1 when the trajectory fails validation, a wiping action never reaches the
+    surface, or the performance is below the task's min_performance.
     """
 
     def work() -> int:
@@ -186,27 +187,113 @@ def _configured(loaded: Any, strategy: str | None, seed: int | None) -> Any:
 
 def _print_plan(data: dict[str, Any], folder: Path) -> None:
     table = Table(title=f"{data['task']}: {data['goal']}", title_justify="left", show_edge=False)
-    for column in ("action", "medium", "performance", "contact path [m]", "nodes", "branches"):
+    for column in ("action", "medium", "performance", "contact path [m]", "execution [s]", "nodes"):
         table.add_column(column)
     for a in data["actions"]:
+        n = a.get("nodes")
+        execution = a["metrics"]["execution_time_s"]
         _add_row(
             table,
             a["action"],
             a["medium"],
             f"{100 * a['metrics']['performance']:.1f} %",
             f"{a['metrics']['cartesian_distance_m']:.2f}",
-            f"{a['nodes']['valid']} valid / {a['nodes']['generated']}",
-            str(a["branches"]),
+            "–" if execution is None else f"{execution:.2f}",
+            "–" if n is None else f"{n['reached']} reached of {n['valid']} valid",
         )
     stderr.print(table)
     metrics = data["metrics"]
-    stderr.print(
-        f"performance {100 * metrics['performance']:.1f} % with {data['strategy']}, "
-        f"computation {metrics['computation_time_s']:.3f} s — files in {escape(str(folder))}/",
-        highlight=False,
-    )
+    parts = [f"performance {100 * metrics['performance']:.1f} % with {data['strategy']}"]
+    if data["mode"] != "replay":
+        parts.append(f"computation {metrics['computation_time_s']:.3f} s")
+    if metrics.get("execution_time_s") is not None:
+        parts.append(f"execution {metrics['execution_time_s']:.2f} s")
+    validation = data.get("validation")
+    if validation is not None:
+        parts.append("valid" if validation["ok"] else "INVALID")
+    stderr.print(", ".join(parts) + f" — files in {escape(str(folder))}/", highlight=False)
     for problem in data["problems"]:
         stderr.print(f"[bold red]failed:[/] {escape(problem)}", highlight=False)
+
+
+TrajectoryArg = Annotated[
+    Path,
+    typer.Argument(metavar="TRAJECTORY", help="trajectory.yaml or trajectory.csv (DESIGN §2.4)."),
+]
+TaskOpt = Annotated[Path, typer.Option("--task", help="The task file the trajectory is for.")]
+ReplaySeedOpt = Annotated[
+    int | None, typer.Option("--seed", help="Override the seed the trajectory records.")
+]
+
+
+@app.command()
+def simulate(
+    trajectory: TrajectoryArg,
+    task: TaskOpt,
+    out: OutOpt = None,
+    goal: GoalOpt = None,
+    seed: ReplaySeedOpt = None,
+    json_output: JsonOpt = False,
+    debug: Debug = False,
+) -> None:
+    """Replay a trajectory over the task's particles and report the predicted outcome.
+
+    Forward kinematics of the trajectory's positions drives the contact model, as
+    `wipe plan` does for its own report. Writes report.json, report.md and
+    outcome.png into OUT [default: out/<task name>/simulate/].
+    """
+
+    def work() -> None:
+        from wipecli.output.write import write_replay
+        from wipecli.planning.replay import simulate as run_simulate
+        from wipecli.task import load_task
+
+        loaded = load_task(task, goal=goal)
+        result = run_simulate(trajectory, loaded, seed=seed)
+        folder = out if out is not None else Path("out") / loaded.name / "simulate"
+        data, _ = write_replay(result, folder)
+        if json_output:
+            sys.stdout.write(json.dumps(data, indent=2) + "\n")
+        _print_plan(data, folder)
+
+    _run(debug, work)
+
+
+@app.command("validate")
+def validate_command(
+    trajectory: TrajectoryArg,
+    task: TaskOpt,
+    goal: GoalOpt = None,
+    json_output: JsonOpt = False,
+    debug: Debug = False,
+) -> None:
+    """Check a trajectory: joint limits, velocities and accelerations, collisions, TCP path.
+
+    Prints every violation with its point index; exits 1 if there is any.
+    """
+
+    def work() -> int:
+        from wipecli.planning.replay import validate_file
+        from wipecli.task import load_task
+
+        report = validate_file(trajectory, load_task(task, goal=goal))
+        data = report.to_json()
+        if json_output:
+            sys.stdout.write(json.dumps(data, indent=2) + "\n")
+        verdict = "[green]valid[/]" if report.ok else "[bold red]INVALID[/]"
+        stderr.print(
+            f"{verdict}: {report.collisions} collisions, {report.limit_violations} limit "
+            f"violations, largest TCP deviation in contact "
+            f"{1000 * report.max_tcp_deviation_m:.1f} mm",
+            highlight=False,
+        )
+        for v in report.violations:
+            stderr.print(f"  point {v.index}: {escape(v.kind)} {escape(v.detail)}", highlight=False)
+        return 0 if report.ok else 1
+
+    code = _run(debug, work)
+    if code:
+        raise typer.Exit(code)
 
 
 @app.command()

@@ -3,43 +3,44 @@
 Two links are adjacent when a URDF joint connects them, counting links without
 collision geometry as part of their parent (MoveIt's setup assistant does the same), or
 when they hang rigidly on the same joint of the planning model (fixed joints, and
-locked joints such as TIAGo's head and wheels).
+locked joints such as TIAGo's head and wheels). The tree comes from the URDF itself:
+pinocchio's reduced models do not keep the frame tree of locked joints.
 """
 
 from __future__ import annotations
 
-from collections.abc import Collection
+import functools
+import xml.etree.ElementTree as ET
+from collections.abc import Collection, Mapping
+from pathlib import Path
 from typing import Any
+
+from wipecli.robot.model import RobotModel
 
 LinkPair = frozenset[str]
 
 
-def adjacent_link_pairs(model: Any, links: Collection[str]) -> set[LinkPair]:
-    """Adjacent pairs among ``links`` (links with collision geometry) of a pinocchio model."""
-    links = set(links)
-    pairs: set[LinkPair] = set()
-    for link in links:
-        parent = parent_link(model, link, links)
-        if parent is not None:
-            pairs.add(frozenset((link, parent)))
-    joint_of = {link: model.frames[body_frame_id(model, link)].parentJoint for link in links}
-    for a in links:
-        for b in links:
-            if a < b and joint_of[a] == joint_of[b]:
-                pairs.add(frozenset((a, b)))
-    return pairs
+@functools.cache
+def urdf_parent_links(urdf: Path) -> Mapping[str, str]:
+    """Child link -> parent link of every joint of a URDF."""
+    parents = {}
+    for joint in ET.parse(urdf).getroot().iter("joint"):
+        parent, child = joint.find("parent"), joint.find("child")
+        if parent is not None and child is not None:
+            parents[child.get("link")] = parent.get("link")
+    return parents
 
 
-def parent_link(model: Any, frame: str, links: Collection[str]) -> str | None:
-    """The nearest strict ancestor of ``frame`` in the frame tree that is one of ``links``."""
-    import pinocchio as pin
-
-    frame_id = model.getFrameId(frame)
-    while frame_id != 0:
-        frame_id = model.frames[frame_id].parentFrame
-        parent = model.frames[frame_id]
-        if parent.type == pin.FrameType.BODY and parent.name in links:
-            return parent.name
+def parent_link(parents: Mapping[str, str], link: str, links: Collection[str]) -> str | None:
+    """The nearest strict ancestor of ``link`` that is one of ``links`` (has geometry)."""
+    seen = {link}
+    while link in parents:
+        link = parents[link]
+        if link in links:
+            return link
+        if link in seen:  # a malformed URDF with a cycle
+            return None
+        seen.add(link)
     return None
 
 
@@ -50,17 +51,38 @@ def body_frame_id(model: Any, link: str) -> int:
     return int(model.getFrameId(link, pin.FrameType.BODY))
 
 
-def tool_neighbour_links(model: Any, tcp_frame_id: int, links: Collection[str]) -> set[str]:
-    """Links the tool may touch: the link it is mounted on, that link's adjacent links,
-    and every link on the same joint as the TCP (wrist and F/T sensor links)."""
+def adjacent_link_pairs(robot: RobotModel, links: Collection[str]) -> set[LinkPair]:
+    """Adjacent pairs among ``links``, the links with collision geometry."""
     links = set(links)
-    tcp_name = model.frames[tcp_frame_id].name
-    mount = parent_link(model, tcp_name, links)
-    joint = model.frames[tcp_frame_id].parentJoint
+    parents = urdf_parent_links(robot.robot_file.urdf_path)
+    pairs: set[LinkPair] = set()
+    for link in links:
+        parent = parent_link(parents, link, links)
+        if parent is not None:
+            pairs.add(frozenset((link, parent)))
+    model = robot.model
+    joint_of = {link: model.frames[body_frame_id(model, link)].parentJoint for link in links}
+    for a in links:
+        for b in links:
+            if a < b and joint_of[a] == joint_of[b]:
+                pairs.add(frozenset((a, b)))
+    return pairs
+
+
+def tool_neighbour_links(robot: RobotModel, links: Collection[str]) -> set[str]:
+    """Links the tool may touch: the link it is mounted on (the tool-mount frame's link
+    or its nearest ancestor with geometry), that link's adjacent links, and every link
+    on the same joint as the TCP (wrist and F/T sensor links)."""
+    links = set(links)
+    model = robot.model
+    joint = model.frames[robot.tcp_frame_id].parentJoint
     out = {link for link in links if model.frames[body_frame_id(model, link)].parentJoint == joint}
+    frame = robot.robot_file.tool_mount_frame
+    parents = urdf_parent_links(robot.robot_file.urdf_path)
+    mount = frame if frame in links else parent_link(parents, frame, links)
     if mount is not None:
         out.add(mount)
-        for pair in adjacent_link_pairs(model, links):
+        for pair in adjacent_link_pairs(robot, links):
             if mount in pair:
                 out |= pair
     return out

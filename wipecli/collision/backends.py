@@ -7,8 +7,8 @@ geometry index pairs that may be switched on and off:
   prune over world AABBs) — forward kinematics, placements, broad phase, pair filter
   and GJK all in C++, with early exit. ``benchmarks/collision.py`` measures it.
 - ``fcl``: python-fcl objects converted from the same coal shapes, placed from
-  pinocchio's forward kinematics and culled by fcl's dynamic AABB tree; the pair filter
-  runs in a Python callback, which is what makes it several times slower.
+  pinocchio's forward kinematics, culled by bounding spheres in numpy and checked pair
+  by pair; the per-object and per-pair Python calls make it several times slower.
 """
 
 from __future__ import annotations
@@ -90,7 +90,12 @@ class CoalBackend:
 
 
 class FclBackend:
-    """python-fcl over the same geometry; same interface as :class:`CoalBackend`."""
+    """python-fcl over the same geometry; same interface as :class:`CoalBackend`.
+
+    Broad phase: bounding spheres of the placed objects, culled with numpy (python-fcl's
+    managers report copies of the objects to their callbacks, which cannot be told
+    apart, so they cannot filter pairs); narrow phase: ``fcl.collide`` per surviving pair.
+    """
 
     name = "fcl"
 
@@ -102,17 +107,21 @@ class FclBackend:
         self.model, self.data = model, model.createData()
         self.geometry_model = geometry_model
         self.geometry_data = geometry_model.createData()
-        self.pairs = [(int(i), int(j)) for i, j in pairs]
-        self.active = np.ones(len(pairs), dtype=bool)
-        self._lookup = {frozenset(p): n for n, p in enumerate(self.pairs)}
-        objects = [g for g in geometry_model.geometryObjects]
+        self.pairs = np.array(pairs, dtype=np.int64).reshape(-1, 2)
+        self.active = np.ones(len(self.pairs), dtype=bool)
+        objects = list(geometry_model.geometryObjects)
         self.objects = [fcl.CollisionObject(_to_fcl(g.geometry)) for g in objects]
-        self._index = {id(o): i for i, o in enumerate(self.objects)}
+        centres, radii = [], []
+        for g in objects:
+            g.geometry.computeLocalAABB()
+            centres.append(np.array(g.geometry.aabb_center, dtype=float))
+            radii.append(float(g.geometry.aabb_radius))
+        self._centres, self._radii = np.array(centres), np.array(radii)
+        self._reach = self._radii[self.pairs[:, 0]] + self._radii[self.pairs[:, 1]]
         self.moving = [i for i, g in enumerate(objects) if g.parentJoint != 0]
-        self._place(np.zeros(model.nq), range(len(self.objects)))  # fixed objects: once
-        self.manager = fcl.DynamicAABBTreeCollisionManager()
-        self.manager.registerObjects(self.objects)
-        self.manager.setup()
+        self._world = np.zeros((len(objects), 3))
+        self._place(np.zeros(model.nq), range(len(objects)))  # fixed objects: once
+        self._request = fcl.CollisionRequest()
 
     def set_active(self, pair: int, active: bool) -> None:
         """Switch pair ``pair`` on or off."""
@@ -126,32 +135,28 @@ class FclBackend:
         )
         for i in indices:
             pose = self.geometry_data.oMg[i]
-            self.objects[i].setTransform(fcl.Transform(pose.rotation, pose.translation))
+            rotation, translation = pose.rotation, pose.translation
+            self.objects[i].setTransform(fcl.Transform(rotation, translation))
+            self._world[i] = rotation @ self._centres[i] + translation
 
-    def _run(self, q: np.ndarray, stop: bool) -> list[int]:
+    def _candidates(self, q: np.ndarray) -> np.ndarray:
         self._place(q, self.moving)
-        self.manager.update()
-        hits: list[int] = []
-        index, lookup, active, fcl = self._index, self._lookup, self.active, self._fcl
-        request = fcl.CollisionRequest()
+        gap = self._world[self.pairs[:, 0]] - self._world[self.pairs[:, 1]]
+        near = np.einsum("ij,ij->i", gap, gap) <= self._reach**2
+        return np.flatnonzero(near & self.active)
 
-        def callback(o1: Any, o2: Any, data: Any) -> bool:
-            n = lookup.get(frozenset((index[id(o1)], index[id(o2)])))
-            if n is not None and active[n] and fcl.collide(o1, o2, request, fcl.CollisionResult()):
-                hits.append(n)
-                return stop
-            return False
-
-        self.manager.collide(fcl.CollisionData(), callback)
-        return hits
+    def _collides(self, n: int) -> bool:
+        i, j = self.pairs[n]
+        result = self._fcl.CollisionResult()
+        return self._fcl.collide(self.objects[i], self.objects[j], self._request, result) > 0
 
     def any_collision(self, q: np.ndarray) -> bool:
-        """Whether any active pair collides at ``q``."""
-        return bool(self._run(q, stop=True))
+        """Whether any active pair collides at ``q`` (stops at the first)."""
+        return any(self._collides(n) for n in self._candidates(q))
 
     def colliding(self, q: np.ndarray) -> list[int]:
         """Indices of the active pairs that collide at ``q``, ascending."""
-        return sorted(self._run(q, stop=False))
+        return [int(n) for n in self._candidates(q) if self._collides(n)]
 
 
 def make_backend(name: str, model: Any, geometry_model: Any, pairs: Sequence) -> Any:

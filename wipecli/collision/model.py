@@ -77,7 +77,7 @@ class CollisionModel:
         self.self_filter = self_filter
         bodies = geometry.bodies
         links, tool, scene = (geometry.indices(k) for k in ("link", "tool", "scene"))
-        neighbours = tool_neighbour_links(robot.model, robot.tcp_frame_id, geometry.links)
+        neighbours = tool_neighbour_links(robot, geometry.links)
         candidates = {
             "link-scene": index_pairs(links, scene),
             "tool-scene": index_pairs(tool, scene),

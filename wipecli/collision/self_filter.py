@@ -3,8 +3,10 @@
 Like MoveIt's setup assistant: adjacent links (:mod:`wipecli.collision.adjacency`) are
 skipped; a robot with an SRDF adds its ``disable_collisions`` pairs; a robot without
 one (TIAGo) is sampled — random configurations within the joint limits, base joints at
-0, from a seeded generator — and pairs that collide in none of them ("never") or in
-all of them and at home ("always") are skipped. The sampled result is cached on disk
+0, from a seeded generator — and pairs that collide in none of them ("never"), in all
+of them ("always"), or at the home posture ("default", MoveIt's name: home is a valid
+posture by definition, so such a pair is an artefact of the convex hulls, e.g. TIAGo's
+arm_6_link hull reaching 1.3 mm into the F/T sensor's cylinder) are skipped. The sampled result is cached on disk
 (:mod:`wipecli.collision.cache`), keyed by the robot, its URDF's hash, its locked
 joints and the sampling parameters.
 """
@@ -39,8 +41,8 @@ logger = logging.getLogger(__name__)
 
 DEFAULT_SAMPLES = 10_000
 DEFAULT_SEED = 0
-FORMAT = "wipecli-self-collision/1"
-REASONS = ("adjacent", "srdf", "never", "always")
+FORMAT = "wipecli-self-collision/2"
+REASONS = ("adjacent", "srdf", "never", "always", "default")
 
 
 @dataclass(frozen=True)
@@ -103,7 +105,7 @@ def self_collision_filter(
     if srdf is not None and srdf.is_file():
         geometry = geometry or build_geometry(robot)
         links = geometry.links
-        disabled = dict.fromkeys(adjacent_link_pairs(robot.model, links), "adjacent")
+        disabled = dict.fromkeys(adjacent_link_pairs(robot, links), "adjacent")
         for pair in srdf_disabled_pairs(srdf, rf.file):
             if pair <= set(links):
                 disabled.setdefault(pair, "srdf")
@@ -158,11 +160,9 @@ def sampled_disabled_pairs(
     robot: RobotModel, geometry: CollisionGeometry, samples: int, seed: int
 ) -> dict[LinkPair, str]:
     """Adjacent pairs, plus the non-adjacent link pairs that collide in none of the
-    sampled configurations ("never") or in all of them and at home ("always")."""
+    sampled configurations ("never"), in all of them ("always") or at home ("default")."""
     links = geometry.links
-    disabled: dict[LinkPair, str] = dict.fromkeys(
-        adjacent_link_pairs(robot.model, links), "adjacent"
-    )
+    disabled: dict[LinkPair, str] = dict.fromkeys(adjacent_link_pairs(robot, links), "adjacent")
     geoms = geometry.indices("link")
     pairs = [
         (i, j)
@@ -182,8 +182,11 @@ def sampled_disabled_pairs(
     for pair, count in counts.items():
         if count == 0:
             disabled[pair] = "never"
-        elif count == samples and pair in at_home:
+        elif count == samples:
             disabled[pair] = "always"
+        elif pair in at_home:
+            disabled[pair] = "default"
+            logger.info("link pair %s collides at home: not checked", sorted(pair))
     return disabled
 
 

@@ -62,7 +62,13 @@ def write_files(out: Path, files: dict[str, bytes], remove: tuple[str, ...] = ()
 def plan_files(result: PlanResult) -> tuple[dict[str, Any], dict[str, bytes]]:
     """The report object and every file of a plan, rendered in memory."""
     data = report(result)
-    files = {
+    files: dict[str, bytes] = {}
+    if result.trajectory is not None:
+        from wipecli.trajectory import write_csv, write_yaml
+
+        files["trajectory.yaml"] = write_yaml(result.trajectory).encode()
+        files["trajectory.csv"] = write_csv(result.trajectory).encode()
+    files |= {
         "sdg.json": json_text(sdg_json(result)).encode(),
         "particles.csv": particles_csv(result).encode(),
         "tool_path.csv": tool_path_csv(result).encode(),
@@ -71,6 +77,17 @@ def plan_files(result: PlanResult) -> tuple[dict[str, Any], dict[str, bytes]]:
         "outcome.png": outcome_png(result),
     }
     return data, files
+
+
+def write_replay(result: PlanResult, out: Path) -> tuple[dict[str, Any], list[Path]]:
+    """Write a replayed trajectory's report.json, report.md and outcome.png into ``out``."""
+    data = report(result)
+    files = {
+        "report.json": json_text(data).encode(),
+        "report.md": markdown_report(data).encode(),
+        "outcome.png": outcome_png(result),
+    }
+    return data, write_files(out, files)
 
 
 def write_plan(result: PlanResult, out: Path) -> tuple[dict[str, Any], list[Path]]:

@@ -1,228 +1,147 @@
 """``wipecli.plan``: the pipeline from a task to a predicted outcome (DESIGN §1).
 
-Stages 2–5 (symbolic plan, grounding, coverage, SDG) and the ideal tool path
-are timed as the computation time; the robot model, loaded once to know where
-the tool starts, is a one-time setup cost reported apart (DESIGN §3).
+Stages 2–8 — symbolic plan, grounding, coverage, SDG, then either the ideal
+tool path (``--cartesian``) or whole-body resolution and timing — are timed as
+the computation time; validation (stage 9) is timed apart; models, the
+collision-pair filter and the planner's import are one-time set-up, reported
+apart as well (DESIGN §3).
 """
 
 from __future__ import annotations
 
-import functools
 import logging
 import time
-from collections.abc import Callable
-from pathlib import Path
+from dataclasses import replace
 
-import numpy as np
-
-from wipecli.actions import ground
-from wipecli.coverage import COVERAGE, CollisionSphere, CoverageInput
-from wipecli.errors import InputError
-from wipecli.medium import SURFACE_EDGES, Particles, footprint_yaw
-from wipecli.outcome.replay import contact_flags, replay_action, tool_samples
-from wipecli.planning.particles import initial_particles
-from wipecli.planning.result import ActionPlan, PlanResult
-from wipecli.scene import build_scene
-from wipecli.sdg import SDG_BUILDERS
-from wipecli.symbolic import plan_symbolic
+from wipecli.outcome.replay import contact_flags
+from wipecli.outcome.spans import action_spans
+from wipecli.planning.outcome import predict
+from wipecli.planning.reasoning import Progress, reason
+from wipecli.planning.result import PlanResult
+from wipecli.planning.setup import prepare
 from wipecli.task.schema import STRATEGIES
 from wipecli.task.task import Task
-from wipecli.toolpath.ideal import ideal_tool_path
 from wipecli.toolpath.path import concatenate
 
 log = logging.getLogger(__name__)
-Progress = Callable[[str], None]
 
 
-def plan(task: Task, *, cartesian: bool = True, progress: Progress | None = None) -> PlanResult:
+def plan(task: Task, *, cartesian: bool = False, progress: Progress | None = None) -> PlanResult:
     """Plan ``task`` and predict its outcome.
 
     Args:
         task: The loaded task (``load_task``), with any ``--seed``/``--goal`` applied.
-        cartesian: Execute the SDG with the ideal tool pose (``--cartesian``).
-            Whole-body resolution is not part of this version.
+        cartesian: Stop after the SDG and execute it with the ideal tool pose
+            (``--cartesian``); otherwise resolve a validated whole-body trajectory.
         progress: Called with a short description as each stage starts.
 
     Raises:
         InputError: bad input found while planning (an unsatisfiable goal, a bad
             particle file); ``exit_code`` 2.
     """
-    if not cartesian:
-        raise InputError(
-            "whole-body planning (a joint trajectory for the robot) is not available in "
-            f"wipecli {__import__('wipecli').__version__}; plan with --cartesian"
-        )
+    say = progress or (lambda _message: None)
+    say("loading models")
+    setup = prepare(task, whole_body=not cartesian)
     strategy = task.spec.planner.strategy
     if strategy != "auto":
-        return _plan_cartesian(task, strategy, progress)
-    results = [_plan_cartesian(task, name, progress) for name in STRATEGIES]
-    best = max(results, key=lambda r: (r.performance, -r.cartesian_distance_m))
+        return _plan(task, strategy, cartesian, setup, say)
+    results = [_plan(task, name, cartesian, setup, say) for name in STRATEGIES]
+    best = max(results, key=_rank)
     alternatives = tuple(
         {
             "strategy": r.strategy,
             "performance": r.performance,
             "cartesian_distance_m": r.cartesian_distance_m,
+            "execution_time_s": r.execution_time_s,
             "computation_time_s": r.timings_s["computation"],
+            "valid": r.validation.ok if r.validation is not None else None,
         }
         for r in results
     )
     timings = dict(best.timings_s)
     timings["computation"] = sum(r.timings_s["computation"] for r in results)
-    return _replace(best, alternatives=alternatives, timings_s=timings)
+    return replace(best, alternatives=alternatives, timings_s=timings)
 
 
-def _replace(result: PlanResult, **changes: object) -> PlanResult:
-    from dataclasses import replace
-
-    return replace(result, **changes)
-
-
-def _tool_start(task: Task) -> tuple[np.ndarray, float]:
-    """The TCP's world pose at the robot's home posture: (4×4, load time [s])."""
-    mount = task.spec.tools[0].mount
-    key = (
-        task.robot.file,
-        None if mount is None else (mount.xyz, mount.rpy),
-        tuple(task.spec.robot.base),
-    )
-    started = time.perf_counter()
-    pose = _home_tcp(*key)
-    return pose, time.perf_counter() - started
+def _rank(result: PlanResult) -> tuple:
+    """Best first by performance, then execution time (Cartesian: distance in contact)."""
+    valid = result.validation is None or result.validation.ok
+    tie = result.execution_time_s if result.execution_time_s is not None else 0.0
+    return (valid, result.performance, -tie, -result.cartesian_distance_m)
 
 
-@functools.lru_cache(maxsize=8)
-def _home_tcp(robot_file: Path, mount: tuple | None, base: tuple[float, ...]) -> np.ndarray:
-    from wipecli.robot import load_robot_file, load_robot_model
-    from wipecli.spatial import pose_matrix
-
-    model = load_robot_model(
-        load_robot_file(str(robot_file)),
-        tool_mount=None if mount is None else pose_matrix(*mount),
-        base_pose=base,
-    )
-    pose = model.tcp_pose(model.home())
-    pose.setflags(write=False)
-    return pose
-
-
-def _warm_up(task: Task) -> float:
-    """Import the symbolic planner and parse the domain once, before any clock starts [s].
-
-    unified-planning's import (about a second) and the domain cache are one-time
-    costs that DESIGN §3 excludes from the computation time.
-    """
-    started = time.perf_counter()
-    plan_symbolic(task)
-    return time.perf_counter() - started
-
-
-def _plan_cartesian(task: Task, strategy: str, progress: Progress | None) -> PlanResult:
-    say = progress or (lambda _message: None)
-    tcp_home, model_load_s = _tool_start(task)
-    planner_load_s = _warm_up(task)
+def _plan(task: Task, strategy: str, cartesian: bool, setup, say: Progress) -> PlanResult:  # noqa: ANN001
     clock = time.perf_counter()
-    say("symbolic plan")
-    symbolic = plan_symbolic(task)
-    scene = build_scene(task)
-    media: dict[str, Particles] = {
-        m.name: initial_particles(task, m.name, scene.surfaces[m.surface]) for m in task.spec.media
-    }
-    initial = dict(media)
-    exit_edges = {name: np.full(len(p), -1, dtype=np.int8) for name, p in media.items()}
-    rng = np.random.default_rng(task.seed)
-    tcp_world = tcp_home[:3, 3]
-    tcp_x_world = tcp_home[:3, 0]
-    pieces = []
-    staged = []
-    for step in symbolic.wiping_actions:
-        grounded = ground(task, step.name, step.args)
-        surface = scene.surfaces[grounded.surface]
-        say(f"{step.name} {grounded.medium.name} on {surface.name}: {strategy} coverage")
-        sphere = CollisionSphere(
-            surface, scene.obstacles_of(surface.name), grounded.tool.area_of_effect
+    reasoned = reason(task, strategy, setup.scene, setup.tcp_home, say)
+    timings = dict(setup.timings_s)
+    if cartesian:
+        tool_path = concatenate([a.ideal for a in reasoned.actions])
+        timings["computation"] = time.perf_counter() - clock
+        ranges, offset = [], 0
+        for a in reasoned.actions:
+            ranges.append((offset, offset + len(a.ideal) - 1) if len(a.ideal) else None)
+            offset += len(a.ideal)
+        extra: dict = {}
+    else:
+        from wipecli.planning.wholebody import (
+            resolve_whole_body,
+            trajectory_tool_path,
+            validate_trajectory,
         )
-        particles = media[grounded.medium.name]
-        on_xy = particles.xy[particles.state == 0]
-        nodes = COVERAGE[strategy](CoverageInput(surface, sphere, on_xy, task.spec.planner, rng))
-        local = surface.to_surface(tcp_world)[0]
-        x_axis = np.linalg.inv(surface.transform)[:3, :3] @ tcp_x_world
-        sdg = SDG_BUILDERS[grounded.action.graph](
-            nodes.valid,
-            surface,
-            sphere,
-            local[:2],
-            tree=task.spec.planner.tree,
-            footprint=tuple(grounded.tool.area_of_effect),
-        )
-        path = ideal_tool_path(
-            sdg,
-            surface,
-            grounded.tool.area_of_effect,
-            action=step.name,
-            medium=grounded.medium.name,
-            initial_yaw=float(footprint_yaw(x_axis[None, :])[0]),
-        )
-        if len(path):
-            tcp_world = path.positions[-1]
-            tcp_x_world = path.rotations[-1][:, 0]
-        pieces.append(path)
-        staged.append((grounded, surface, sphere, nodes, sdg))
-    tool_path = concatenate(pieces)
-    computation_s = time.perf_counter() - clock
 
+        body = resolve_whole_body(task, reasoned, setup, say)
+        timings["computation"] = time.perf_counter() - clock
+        say("validation")
+        first_tool = reasoned.actions[0].grounded.tool.name if reasoned.actions else None
+        tool = first_tool or task.spec.tools[0].name
+        validation, timings["validation"] = validate_trajectory(body.trajectory, setup, tool)
+        tool_path = trajectory_tool_path(setup.robot, body.trajectory)
+        spans = action_spans(body.trajectory.segments)
+        ranges = _match_spans(reasoned, spans)
+        extra = {
+            "trajectory": body.trajectory,
+            "validation": validation,
+            "motions": body.motions,
+            "motion_stats": body.stats,
+        }
     say("outcome")
-    actions = []
-    offset = 0
-    problems: list[str] = []
-    for (grounded, surface, sphere, nodes, sdg), piece in zip(staged, pieces, strict=True):
-        name = grounded.medium.name
-        samples = tool_samples(tool_path, surface, offset, offset + len(piece) - 1)
-        before = media[name]
-        outcome = replay_action(grounded, surface, before, samples, sphere.radius, exit_edges[name])
-        media[name] = outcome.particles
-        exit_edges[name] = np.array(outcome.exit_edges)
-        if outcome.contact_samples == 0:
-            problems.append(
-                f"{grounded.name} {name} on {surface.name}: the tool never touches the surface "
-                f"({len(nodes.valid)} valid of {nodes.generated} coverage nodes)"
-            )
-        actions.append(
-            ActionPlan(
-                grounded,
-                nodes,
-                sdg,
-                sphere.radius,
-                offset,
-                offset + len(piece) - 1,
-                before,
-                outcome,
-            )
-        )
-        offset += len(piece)
+    actions, final, problems = predict(reasoned, tool_path, ranges)
+    if "validation" in extra and not extra["validation"].ok:
+        counts = ", ".join(f"{k} {v}" for k, v in sorted(extra["validation"].counts.items()))
+        problems.insert(0, f"the trajectory failed validation ({counts})")
     result = PlanResult(
         task=task,
-        symbolic=symbolic,
+        symbolic=reasoned.symbolic,
         strategy=strategy,
-        cartesian=True,
-        scene=scene,
-        actions=tuple(actions),
+        cartesian=cartesian,
+        scene=reasoned.scene,
+        actions=actions,
         tool_path=tool_path,
-        contact=contact_flags(tool_path, list(scene.surfaces.values())),
-        initial=initial,
-        final=dict(media),
-        timings_s={
-            "computation": computation_s,
-            "model_load": model_load_s,
-            "planner_load": planner_load_s,
-        },
+        contact=contact_flags(tool_path, list(reasoned.scene.surfaces.values())),
+        initial=dict(reasoned.initial),
+        final=final,
+        timings_s=timings,
+        **extra,
     )
     minimum = task.spec.min_performance
     if minimum is not None and result.performance < minimum:
         problems.append(
             f"performance {result.performance:.3f} is below min_performance {minimum:.3f}"
         )
-    log.debug("planned %s with %s in %.3f s", task.name, strategy, computation_s)
-    return _replace(result, problems=tuple(problems))
+    log.debug("planned %s with %s in %.3f s", task.name, strategy, timings["computation"])
+    return replace(result, problems=tuple(problems))
 
 
-__all__ = ["SURFACE_EDGES", "plan"]
+def _match_spans(reasoned, spans) -> list[tuple[int, int] | None]:  # noqa: ANN001
+    """Each reasoned action's [start, end] samples, taking the spans in plan order."""
+    ranges: list[tuple[int, int] | None] = []
+    queue = list(spans)
+    for a in reasoned.actions:
+        g = a.grounded
+        label = (g.name, g.medium.name, a.surface.name)
+        if queue and tuple(queue[0][:3]) == label:
+            span = queue.pop(0)
+            ranges.append((span.start, span.end))
+        else:
+            ranges.append(None)
+    return ranges

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -16,6 +17,11 @@ from wipecli.symbolic import SymbolicPlan
 from wipecli.task.task import Task
 from wipecli.toolpath.path import ToolPath
 
+if TYPE_CHECKING:
+    from wipecli.motion.resolve import ActionMotion
+    from wipecli.trajectory import Trajectory
+    from wipecli.validation import ValidationReport
+
 
 @dataclass(frozen=True)
 class ActionPlan:
@@ -23,8 +29,8 @@ class ActionPlan:
 
     Attributes:
         grounded: The action with its tool, medium and surface.
-        nodes: The coverage nodes (valid and rejected).
-        sdg: The Semantic Directed Graph built on the valid nodes.
+        nodes: The coverage nodes (valid and rejected); None for a replayed trajectory.
+        sdg: The Semantic Directed Graph built on the valid nodes; None for a replay.
         sphere_radius_m: r_s of the tool's collision sphere [m].
         start: Index of the action's first sample in the plan's tool path.
         end: Index of its last sample.
@@ -33,8 +39,8 @@ class ActionPlan:
     """
 
     grounded: GroundedAction
-    nodes: CoverageNodes
-    sdg: Sdg
+    nodes: CoverageNodes | None
+    sdg: Sdg | None
     sphere_radius_m: float
     start: int
     end: int
@@ -60,6 +66,10 @@ class PlanResult:
         timings_s: ``computation`` (stages 2–8) and the one-time ``setup`` costs [s].
         alternatives: For ``--strategy auto``: per strategy its performance and tie-break.
         problems: Why the plan counts as failed (exit code 1); empty on success.
+        trajectory: The timed whole-body trajectory (None with ``--cartesian``).
+        validation: Its stage-9 verdict (None with ``--cartesian``).
+        motions: Per action what whole-body resolution reached and abandoned.
+        motion_stats: Counters of whole-body resolution (IK calls, yaw switches, ...).
     """
 
     task: Task
@@ -75,6 +85,15 @@ class PlanResult:
     timings_s: dict[str, float]
     alternatives: tuple[dict, ...] = ()
     problems: tuple[str, ...] = field(default=())
+    trajectory: Trajectory | None = None
+    validation: ValidationReport | None = None
+    motions: tuple[ActionMotion, ...] = ()
+    motion_stats: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def execution_time_s(self) -> float | None:
+        """Duration of the trajectory [s] (None with ``--cartesian``)."""
+        return None if self.trajectory is None else float(self.trajectory.duration)
 
     @property
     def performance(self) -> float:

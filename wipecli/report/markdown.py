@@ -29,12 +29,12 @@ def markdown_report(data: dict[str, Any], picture: str = "outcome.png") -> str:
         "",
         "## Result",
         "",
-        "| action | medium | surface | performance | Cartesian distance | nodes valid / generated "
-        "| rejected | reached |",
-        "|---|---|---|---|---|---|---|---|",
+        "| action | medium | surface | performance | Cartesian distance | execution "
+        "| nodes valid / generated | rejected | reached | abandoned |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for a in data["actions"]:
-        n = a["nodes"]
+        n = a.get("nodes")
         m = a["metrics"]
         cells = [
             a["action"],
@@ -42,10 +42,17 @@ def markdown_report(data: dict[str, Any], picture: str = "outcome.png") -> str:
             a["surface"],
             _pct(m["performance"]),
             _num(m["cartesian_distance_m"], "m"),
-            f"{n['valid']} / {n['generated']}",
-            str(n["rejected"]),
-            str(n["reached"]),
+            _num(m["execution_time_s"], "s"),
         ]
+        if n is None:
+            cells += ["–"] * 4
+        else:
+            cells += [
+                f"{n['valid']} / {n['generated']}",
+                str(n["rejected"]),
+                str(n["reached"]),
+                str(n["abandoned"]),
+            ]
         lines.append("| " + " | ".join(cells) + " |")
     overall = [
         f"Overall performance {_pct(metrics['performance'])}",
@@ -64,11 +71,29 @@ def markdown_report(data: dict[str, Any], picture: str = "outcome.png") -> str:
                 f"edge, {_pct(a['performance_allowed_edges'])} off the allowed edges "
                 f"(per edge: {edges}).",
             ]
-        if a["rejected_by"]:
+        if a.get("rejected_by"):
             by = ", ".join(f"{k} ({v})" for k, v in a["rejected_by"].items())
             lines += ["", f"Nodes of {a['action']} rejected by the collision sphere: {by}."]
-        if a["disconnected_nodes"]:
+        if a.get("abandoned_nodes"):
+            lines += [
+                "",
+                f"Nodes of {a['action']} abandoned (no IK solution from the base pose): "
+                f"{a['abandoned_nodes']}.",
+            ]
+        if a.get("disconnected_nodes"):
             lines += ["", f"Disconnected nodes of {a['action']}: {a['disconnected_nodes']}."]
+    validation = data.get("validation")
+    if validation is not None:
+        lines += [
+            "",
+            "## Validation",
+            "",
+            f"{'valid' if validation['ok'] else 'INVALID'}: {validation['collisions']} "
+            f"collisions, {validation['limit_violations']} limit violations, largest TCP "
+            f"deviation in contact {1000 * validation['max_tcp_deviation_m']:.1f} mm.",
+        ]
+        for v in validation["violations"][:20]:
+            lines.append(f"- point {v['index']}: {v['kind']} {v.get('detail', '')}")
     lines += ["", "## Particles", "", "| medium | on | absorbed | off |", "|---|---|---|---|"]
     for name, counts in data["particles"].items():
         lines.append(f"| {name} | {counts['on']} | {counts['absorbed']} | {counts['off']} |")

@@ -50,12 +50,13 @@ def outcome_png(result: PlanResult) -> bytes:
         before, after = axes[row]
         xy0 = plan.before.xy
         before.scatter(xy0[:, 0], xy0[:, 1], s=5, color="#1f77b4", alpha=0.5, label="particles")
-        _draw_sdg(before, plan)
-        before.set_title(
-            f"{plan.grounded.name} {plan.grounded.medium.name}: {result.strategy.upper()} SDG, "
-            f"{len(plan.sdg.branches)} branches",
-            fontsize=10,
-        )
+        if plan.sdg is not None:
+            _draw_sdg(before, plan)
+            title = f"{result.strategy.upper()} SDG, {len(plan.sdg.branches)} branches"
+        else:
+            title = "before"
+            _draw_tool_path(before, result, plan, surface)
+        before.set_title(f"{plan.grounded.name} {plan.grounded.medium.name}: {title}", fontsize=10)
         before.legend(loc="upper right", fontsize=7, framealpha=0.8)
         final = plan.outcome.particles
         for state, (color, label) in _STATE_STYLE.items():
@@ -94,6 +95,16 @@ def _edge_line(edge: str, sx: float, sy: float) -> tuple[list[float], list[float
         "+y": ([0, sx], [sy, sy]),
         "-y": ([0, sx], [0, 0]),
     }[edge]
+
+
+def _draw_tool_path(ax, result: PlanResult, plan, surface) -> None:  # noqa: ANN001
+    """The executed TCP path in contact over the surface (for a replayed trajectory)."""
+    if plan.end < plan.start:
+        return
+    local = surface.to_surface(result.tool_path.positions[plan.start : plan.end + 1])
+    contact = result.contact[plan.start : plan.end + 1]
+    xy = np.where(contact[:, None], local[:, :2], np.nan)
+    ax.plot(xy[:, 0], xy[:, 1], color="#444444", lw=0.8, label="tool path in contact")
 
 
 def _draw_sdg(ax, plan) -> None:  # noqa: ANN001

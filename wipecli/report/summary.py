@@ -22,12 +22,11 @@ def versions() -> dict[str, str]:
     return found
 
 
-def _action(plan: ActionPlan) -> dict[str, Any]:
+def _action(plan: ActionPlan, motion: Any | None, trajectory: Any | None) -> dict[str, Any]:
     g = plan.grounded
-    sdg = plan.sdg
-    reached = sorted(
-        {i for b in sdg.branches for i in b.node_ids if sdg.node_kind[i] == "coverage"}
-    )
+    execution = None
+    if trajectory is not None and plan.end >= plan.start:
+        execution = float(trajectory.times[plan.end] - trajectory.times[plan.start])
     entry: dict[str, Any] = {
         "action": g.name,
         "tool": g.tool.name,
@@ -36,26 +35,51 @@ def _action(plan: ActionPlan) -> dict[str, Any]:
         "metrics": {
             "performance": plan.outcome.performance,
             "cartesian_distance_m": plan.outcome.cartesian_distance_m,
-            "execution_time_s": None,
+            "execution_time_s": execution,
         },
     }
     if g.name == "skim":
         entry["performance_allowed_edges"] = plan.outcome.performance_allowed_edges
         entry["off_by_edge"] = dict(plan.outcome.off_by_edge)
+    if plan.sdg is None or plan.nodes is None:  # a replayed trajectory: no graph
+        return entry
+    sdg = plan.sdg
+    coverage = {i for i in range(len(sdg.nodes)) if sdg.node_kind[i] == "coverage"}
+    if motion is None:
+        reached = sorted({i for b in sdg.branches for i in b.node_ids} & coverage)
+        abandoned: list[int] = []
+    else:
+        reached = sorted(motion.reached & coverage)
+        abandoned = sorted(motion.abandoned & coverage)
     entry["nodes"] = {
         "generated": plan.nodes.generated,
         "valid": len(plan.nodes.valid),
         "rejected": len(plan.nodes.rejected),
         "reached": len(reached),
-        "abandoned": 0,
+        "abandoned": len(abandoned),
     }
     entry["rejected_by"] = _counts(plan.nodes.rejected_by)
     entry["disconnected_nodes"] = [int(i) for i in sdg.disconnected]
     entry["branches"] = len(sdg.branches)
     entry["tree"] = sdg.tree
-    entry["clusters"] = []
-    entry["unreachable_nodes"] = []
+    entry["abandoned_nodes"] = abandoned
+    if motion is not None:
+        entry["unswept_edges"] = [list(e) for e in motion.unswept_edges]
+    entry["clusters"] = _clusters(trajectory, plan)
+    entry["unreachable_nodes"] = abandoned
     return entry
+
+
+def _clusters(trajectory: Any | None, plan: ActionPlan) -> list[dict[str, Any]]:
+    """Until capability maps land, one cluster per action: all its nodes, one base pose."""
+    if trajectory is None or plan.end < plan.start:
+        return []
+    names = trajectory.joint_names
+    if names[:3] != ("base_x", "base_y", "base_yaw"):
+        return []
+    base = [float(v) for v in trajectory.positions[plan.start, :3]]
+    nodes = [i for i, kind in enumerate(plan.sdg.node_kind) if kind == "coverage"]
+    return [{"base_pose": base, "nodes": nodes}]
 
 
 def _counts(names: tuple[str, ...]) -> dict[str, int]:
@@ -65,6 +89,12 @@ def _counts(names: tuple[str, ...]) -> dict[str, int]:
     return dict(sorted(counts.items()))
 
 
+def _mode(result: PlanResult) -> str:
+    if result.cartesian:
+        return "cartesian"
+    return "replay" if result.strategy == "replay" else "whole-body"
+
+
 def report(result: PlanResult) -> dict[str, Any]:
     """The report object that ``report.json`` holds and ``--json`` prints."""
     timings = result.timings_s
@@ -72,29 +102,34 @@ def report(result: PlanResult) -> dict[str, Any]:
         "task": result.task.name,
         "goal": result.symbolic.goal,
         "plan": [f"{s.name}({', '.join(s.args)})" for s in result.symbolic.actions],
-        "mode": "cartesian" if result.cartesian else "whole-body",
+        "mode": _mode(result),
         "strategy": result.strategy,
         "seed": result.task.seed,
         "versions": versions(),
         "ok": result.ok,
         "problems": list(result.problems),
-        "actions": [_action(a) for a in result.actions],
+        "actions": [
+            _action(a, result.motions[i] if result.motions else None, result.trajectory)
+            for i, a in enumerate(result.actions)
+        ],
         "metrics": {
             "performance": result.performance,
             "cartesian_distance_m": result.cartesian_distance_m,
             "computation_time_s": timings["computation"],
-            "validation_time_s": None,
-            "execution_time_s": None,
+            "validation_time_s": timings.get("validation"),
+            "execution_time_s": result.execution_time_s,
             "setup_time_s": {
                 "model_load": timings.get("model_load"),
                 "planner_load": timings.get("planner_load"),
-                "collision_filter": None,
+                "collision_filter": timings.get("collision_filter"),
                 "capability_map": None,
             },
         },
-        "validation": None,
+        "validation": None if result.validation is None else result.validation.to_json(),
         "particles": {name: state_counts(p) for name, p in result.final.items()},
     }
+    if result.motion_stats:
+        data["motion"] = dict(result.motion_stats)
     if result.alternatives:
         data["alternatives"] = [dict(a) for a in result.alternatives]
     return data

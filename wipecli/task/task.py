@@ -58,6 +58,16 @@ class Task:
         """The planner seed (``--seed`` sets it and every medium's particle seed)."""
         return self.spec.planner.seed
 
+    @property
+    def uniform_seed(self) -> int | None:
+        """The seed, when the planner and every medium share it; else None.
+
+        A trajectory records it, so a replay with ``with_seed`` reproduces the plan;
+        with mixed seeds the task file's own seeds are what a replay must use.
+        """
+        seeds = {self.spec.planner.seed} | {m.particles.seed for m in self.spec.media}
+        return seeds.pop() if len(seeds) == 1 else None
+
     def with_seed(self, seed: int) -> Task:
         """The same task with every medium's particle seed and the planner seed set to ``seed``."""
         media = [

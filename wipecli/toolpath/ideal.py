@@ -23,7 +23,9 @@ CONTACT_STEP_M = 0.01
 """Largest TCP step between samples in contact [m] (DESIGN §2.4)."""
 TURN_STEP_RAD = 0.1
 """Largest yaw step between samples of a turn in place [rad]."""
-KEEP_YAW_RAD = math.radians(5.0)
+import os
+
+KEEP_YAW_RAD = math.radians(float(os.environ.get("KEEPYAW", "5")))
 """Yaw changes below this are skipped: the tool keeps its yaw [rad]."""
 TRANSIT_STEP_M = 0.02
 """Largest TCP step between samples off the surface [m]."""

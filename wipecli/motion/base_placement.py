@@ -1,0 +1,159 @@
+"""One base pose per task and the differential-drive move to it (issue 4, until capability maps).
+
+A simple reachability heuristic: candidate poses on rings around the SDG
+nodes, facing them; those where the robot (held or stowed arm) collides are
+dropped; the rest are ranked by how many nodes lie in a reach band around the
+shoulder, then the best few by how many sampled nodes IK actually reaches, then
+by how short the drive is. TIAGo's base is differential-drive: it turns in
+place, drives straight (forward or in reverse) and turns again (DESIGN §2.3).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from wipecli.motion.context import MotionContext
+from wipecli.motion.path_following import tcp_target
+from wipecli.scene.surface import Surface
+
+RING_DISTANCES_M = (0.45, 0.55, 0.65, 0.75, 0.85)
+"""Distances of candidate base positions from the nodes' centroid [m]."""
+BEARING_STEP_RAD = math.radians(15.0)
+YAW_OFFSETS_RAD = (0.0, 0.35, -0.35)
+"""Candidate headings relative to facing the centroid (the arm is not on the axis)."""
+REACH_BAND_M = (0.25, 0.80)
+"""Distances from the shoulder at which a node counts as reachable for ranking [m]."""
+IK_CANDIDATES = 6
+IK_SAMPLE_NODES = 16
+
+
+def _base_q(q: np.ndarray, pose: tuple[float, float, float]) -> np.ndarray:
+    out = np.array(q, dtype=float)
+    out[:3] = pose
+    return out
+
+
+def _drive_time(a: tuple[float, float, float], b: tuple[float, float, float]) -> float:
+    """Turn, drive, turn duration estimate [s] at 1 rad/s and 0.5 m/s."""
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    distance = math.hypot(dx, dy)
+    if distance < 1e-6:
+        return abs(_wrap(b[2] - a[2]))
+    heading = math.atan2(dy, dx)
+    best = math.inf
+    for h in (heading, heading + math.pi):
+        best = min(best, abs(_wrap(h - a[2])) + abs(_wrap(b[2] - h)))
+    return best + distance / 0.5
+
+
+def _wrap(angle: float) -> float:
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def place_base(
+    ctx: MotionContext, targets: list[tuple[Surface, np.ndarray]], q_home: np.ndarray
+) -> tuple[float, float, float]:
+    """The base pose (x, y, yaw) for wiping all ``targets`` (surface, nodes) [m, rad].
+
+    Args:
+        ctx: The motion context (robot with a planar base).
+        targets: Per wiping action its surface and SDG nodes (surface frame).
+        q_home: The home configuration at the start pose.
+    """
+    world = np.vstack([s.to_world(xy) for s, xy in targets if len(xy)])
+    start = (float(q_home[0]), float(q_home[1]), float(q_home[2]))
+    if len(world) == 0:
+        return start
+    centre = world[:, :2].mean(axis=0)
+    shoulder = _shoulder_offset(ctx, q_home)
+    ranked = []
+    for distance in RING_DISTANCES_M:
+        for bearing in np.arange(0.0, 2.0 * math.pi, BEARING_STEP_RAD):
+            x = centre[0] - distance * math.cos(bearing)
+            y = centre[1] - distance * math.sin(bearing)
+            for offset in YAW_OFFSETS_RAD:
+                pose = (float(x), float(y), float(_wrap(bearing + offset)))
+                score = _reach_score(pose, shoulder, world)
+                if score > 0.0:
+                    ranked.append((-score, _drive_time(start, pose), pose))
+    ranked.sort()
+    best: tuple[float, float, tuple[float, float, float]] | None = None
+    checked = 0
+    for _, drive, pose in ranked:
+        if checked >= IK_CANDIDATES:
+            break
+        q = _base_q(q_home, pose)
+        if not ctx.free(q) or not ctx.free(_base_q(ctx.robot.stowed(), pose)):
+            continue
+        checked += 1
+        reach = _ik_score(ctx, q, targets)
+        if best is None or (-reach, drive) < (best[0], best[1]):
+            best = (-reach, drive, pose)
+    return start if best is None else best[2]
+
+
+def _shoulder_offset(ctx: MotionContext, q_home: np.ndarray) -> np.ndarray:
+    """The shoulder (first arm joint) in the base frame: (x, y, z) [m]."""
+    q = _base_q(q_home, (0.0, 0.0, 0.0))
+    names = ctx.robot.joint_names
+    first_arm = next((n for n in names[3:] if "arm" in n), names[3])
+    frame = ctx.robot.frame_pose(q, first_arm.replace("_joint", "_link"))
+    return frame[:3, 3]
+
+
+def _reach_score(
+    pose: tuple[float, float, float], shoulder: np.ndarray, nodes: np.ndarray
+) -> float:
+    c, s = math.cos(pose[2]), math.sin(pose[2])
+    position = np.array([pose[0] + c * shoulder[0] - s * shoulder[1],
+                         pose[1] + s * shoulder[0] + c * shoulder[1], shoulder[2]])  # fmt: skip
+    d = np.linalg.norm(nodes - position, axis=1)
+    return float(np.mean((d >= REACH_BAND_M[0]) & (d <= REACH_BAND_M[1])))
+
+
+def _ik_score(
+    ctx: MotionContext, q: np.ndarray, targets: list[tuple[Surface, np.ndarray]]
+) -> float:
+    """Fraction of sampled nodes some yaw reaches by IK from ``q`` (base fixed)."""
+    hits = total = 0
+    for surface, xy in targets:
+        if len(xy) == 0:
+            continue
+        pick = np.linspace(0, len(xy) - 1, min(IK_SAMPLE_NODES, len(xy))).round().astype(int)
+        for p in xy[pick]:
+            total += 1
+            for yaw in (0.0, math.pi / 2.0, math.pi, -math.pi / 2.0):
+                if ctx.ik_cold(tcp_target(surface, p, q[2] + yaw), q, restarts=2).success:
+                    hits += 1
+                    break
+    return hits / max(1, total)
+
+
+def base_moves(
+    start: tuple[float, float, float], goal: tuple[float, float, float]
+) -> list[tuple[float, float, float]]:
+    """Differential-drive waypoints start → goal: turn in place, drive straight, turn.
+
+    Drives forward or in reverse, whichever turns less; the yaw is unwrapped.
+    """
+    dx, dy = goal[0] - start[0], goal[1] - start[1]
+    distance = math.hypot(dx, dy)
+    final_yaw = start[2] + _wrap(goal[2] - start[2])
+    if distance < 1e-6:
+        return [] if abs(final_yaw - start[2]) < 1e-9 else [(start[0], start[1], final_yaw)]
+    heading = math.atan2(dy, dx)
+    options = []
+    for h in (heading, heading + math.pi):
+        h_unwrapped = start[2] + _wrap(h - start[2])
+        end = h_unwrapped + _wrap(goal[2] - h_unwrapped)
+        options.append((abs(h_unwrapped - start[2]) + abs(end - h_unwrapped), h_unwrapped, end))
+    _, h, end = min(options)
+    moves = []
+    if abs(h - start[2]) > 1e-9:
+        moves.append((start[0], start[1], h))
+    moves.append((goal[0], goal[1], h))
+    if abs(end - h) > 1e-9:
+        moves.append((goal[0], goal[1], end))
+    return moves

@@ -1,0 +1,86 @@
+"""What whole-body resolution needs at hand: robot, collision model, IK settings, statistics."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from wipecli.collision.model import CollisionModel
+from wipecli.motion.ik import IkResult, solve_ik, solve_ik_local
+from wipecli.motion.kinematics import max_joint_distance
+from wipecli.robot.model import RobotModel
+
+MAX_JOINT_STEP_RAD = 0.1
+"""Largest joint step between consecutive path points (Algorithm 1's validity check)."""
+CHECK_STEP_RAD = 0.01
+"""Joint resolution at which straight joint-space moves are collision-checked (= validation's)."""
+CHECK_STEP_M = 0.01
+"""TCP resolution at which straight joint-space moves are collision-checked (= validation's)."""
+
+
+@dataclass
+class MotionStats:
+    """Counters of one whole-body resolution, for the report."""
+
+    ik_calls: int = 0
+    collision_checks: int = 0
+    local_edges: int = 0
+    yaw_switches: int = 0
+    global_edges: int = 0
+    split_edges: int = 0
+    abandoned_nodes: list[int] = field(default_factory=list)
+    rrt_transits: int = 0
+
+
+@dataclass
+class MotionContext:
+    """The robot, its collision model and the IK mask for one plan.
+
+    Attributes:
+        robot: The planning model (its ``data`` is scratch).
+        collision: Collision checks of robot, tool and scene.
+        movable: Joints IK may move during wiping (the base stands still).
+        rng: Generator for IK restarts and sampling planners.
+        stats: Counters for the report.
+    """
+
+    robot: RobotModel
+    collision: CollisionModel
+    movable: np.ndarray
+    rng: np.random.Generator
+    stats: MotionStats = field(default_factory=MotionStats)
+
+    def ik(self, target: np.ndarray, q_init: np.ndarray) -> IkResult:
+        """IK of a TCP pose warm-started at ``q_init`` (Eq. 7)."""
+        self.stats.ik_calls += 1
+        return solve_ik_local(self.robot, target, q_init, self.movable)
+
+    def ik_cold(self, target: np.ndarray, q_init: np.ndarray, restarts: int = 8) -> IkResult:
+        """IK of a TCP pose with random restarts, for a node without a warm start."""
+        self.stats.ik_calls += 1 + restarts
+        return solve_ik(self.robot, target, q_init, self.movable, restarts=restarts, rng=self.rng)
+
+    def free(self, q: np.ndarray, allowed: frozenset[str] = frozenset()) -> bool:
+        """Whether ``q`` is collision-free; the tool may touch the objects in ``allowed``."""
+        self.stats.collision_checks += 1
+        return not self.collision.in_collision(q, allowed=allowed)
+
+    def step_ok(self, q_a: np.ndarray, q_b: np.ndarray) -> bool:
+        """Whether the joint step a → b is at most :data:`MAX_JOINT_STEP_RAD` per joint."""
+        return max_joint_distance(q_a, q_b) <= MAX_JOINT_STEP_RAD + 1e-12
+
+    def segment_free(
+        self, q_a: np.ndarray, q_b: np.ndarray, allowed: frozenset[str] = frozenset()
+    ) -> bool:
+        """Whether the straight joint-space move a → b is free, checked as validation does.
+
+        Interior samples at ≤ :data:`CHECK_STEP_RAD` per joint and ≤ :data:`CHECK_STEP_M`
+        of TCP motion; the end points themselves are not checked.
+        """
+        dq = float(np.max(np.abs(q_b - q_a)))
+        dx = float(
+            np.linalg.norm(self.robot.tcp_pose(q_b)[:3, 3] - self.robot.tcp_pose(q_a)[:3, 3])
+        )
+        n = max(1, int(np.ceil(dq / CHECK_STEP_RAD - 1e-9)), int(np.ceil(dx / CHECK_STEP_M - 1e-9)))
+        return all(self.free(q_a + (q_b - q_a) * t, allowed) for t in np.arange(1, n) / n)

@@ -1,0 +1,172 @@
+"""Whole-body resolution of an action's SDG into joint motion (Sec. 5.1, DESIGN §1 stage 7).
+
+Branches are resolved in the SDG's order (collect and skim leaf → root). For
+each branch the first node is solved by IK from the current configuration,
+the tool approaches it along the surface normal, every edge is followed with
+Algorithm 1 (:func:`~wipecli.motion.path_following.follow_edge`), and the tool
+retracts. A node without any IK solution is abandoned; an edge no method can
+follow splits the branch (lift off, transit, approach again).
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from wipecli.motion.context import MotionContext
+from wipecli.motion.joint_path import JointPathBuilder
+from wipecli.motion.path_following import follow_edge, nearest_turn, tcp_target
+from wipecli.motion.transit import normal_line, retract_heights, transit
+from wipecli.scene.surface import Surface
+from wipecli.sdg.graph import Sdg
+from wipecli.toolpath.ideal import branch_yaws
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class ActionMotion:
+    """What resolving one action did, for the report."""
+
+    reached: set[int] = field(default_factory=set)
+    abandoned: set[int] = field(default_factory=set)
+    unswept_edges: list[tuple[int, int]] = field(default_factory=list)
+    yaw: float = 0.0
+
+
+@dataclass
+class _Run:
+    """The contact run being built: configurations and the SDG points they follow."""
+
+    configurations: list[np.ndarray] = field(default_factory=list)
+    refs: list[np.ndarray] = field(default_factory=list)
+    yaw: float = 0.0
+    xy: np.ndarray | None = None
+
+
+class ActionResolver:
+    """Resolves the branches of one wiping action into a :class:`JointPathBuilder`."""
+
+    def __init__(
+        self,
+        ctx: MotionContext,
+        builder: JointPathBuilder,
+        surface: Surface,
+        offsets: np.ndarray,
+        long_side: float,
+        labels: dict[str, str],
+        yaw: float,
+    ) -> None:
+        self.ctx = ctx
+        self.builder = builder
+        self.surface = surface
+        self.offsets = offsets
+        self.long_side = long_side
+        self.labels = labels
+        self.allowed = frozenset(surface.body)
+        self.motion = ActionMotion(yaw=yaw)
+
+    def resolve(self, sdg: Sdg) -> ActionMotion:
+        """Resolve every branch of ``sdg`` in order."""
+        for index, branch in enumerate(sdg.branches):
+            self._branch(sdg, index, list(branch.node_ids))
+        return self.motion
+
+    def _branch(self, sdg: Sdg, index: int, node_ids: list[int]) -> None:
+        points = sdg.nodes[node_ids]
+        yaws = branch_yaws(points, self.long_side, self.motion.yaw)
+        i = 0
+        while i < len(node_ids):
+            run = self._touch_down(points[i], yaws[i] if i < len(yaws) else self.motion.yaw)
+            if run is None:
+                self.motion.abandoned.add(node_ids[i])
+                i += 1
+                continue
+            self.motion.reached.add(node_ids[i])
+            q = run.configurations[-1]
+            while i < len(node_ids) - 1:
+                solution = follow_edge(
+                    self.ctx, self.surface, self.allowed, q, points[i], points[i + 1],
+                    run.yaw, nearest_turn(run.yaw, yaws[i]), self.offsets,
+                )  # fmt: skip
+                if solution is not None and solution.reconnect:
+                    # the global method found the edge only from another IK branch:
+                    # lift off, and approach its first configuration again
+                    self._lift_off(run, index)
+                    first = solution.configurations[0]
+                    run = self._approach(first, points[i], float(solution.poses.yaw[0]))
+                    if run is None:
+                        solution = None
+                    else:
+                        solution = type(solution)(
+                            solution.configurations[1:],
+                            type(solution.poses)(solution.poses.xy[1:], solution.poses.yaw[1:]),
+                            solution.offset,
+                            solution.method,
+                        )
+                if solution is None:
+                    break
+                run.configurations += solution.configurations
+                run.refs += [self._world(p) for p in solution.poses.xy]
+                run.yaw = solution.end_yaw
+                run.xy = points[i + 1]
+                q = run.configurations[-1]
+                i += 1
+                self.motion.reached.add(node_ids[i])
+            if run is not None:
+                self._lift_off(run, index)
+            if i < len(node_ids) - 1:
+                self.motion.unswept_edges.append((node_ids[i], node_ids[i + 1]))
+                self.ctx.stats.split_edges += 1
+            i += 1
+
+    def _world(self, xy: np.ndarray) -> np.ndarray:
+        return self.surface.to_world(np.asarray(xy)[None, :])[0]
+
+    def _touch_down(self, xy: np.ndarray, yaw_default: float) -> _Run | None:
+        """Solve a node in contact (free-DOF alternatives by |offset|) and approach it.
+
+        None when no alternative has an IK solution that can be approached.
+        """
+        start = self.builder.last
+        for offset in self.offsets:
+            yaw = nearest_turn(self.motion.yaw, yaw_default + offset)
+            target = tcp_target(self.surface, xy, yaw)
+            result = self.ctx.ik(target, start)
+            if not result.success:
+                result = self.ctx.ik_cold(target, start)
+            if not result.success or not self.ctx.free(result.q, self.allowed):
+                continue
+            run = self._approach(np.array(result.q), xy, yaw)
+            if run is not None:
+                return run
+        return None
+
+    def _approach(self, q_contact: np.ndarray, xy: np.ndarray, yaw: float) -> _Run | None:
+        """Transit above ``q_contact`` and approach it along the normal; None if impossible."""
+        up = normal_line(self.ctx, self.surface, frozenset(), q_contact, xy, yaw, retract_heights())
+        if up is None:
+            return None
+        approach = up[::-1]
+        path = transit(self.ctx, self.builder.last, approach[0])
+        if path is None:
+            return None
+        self.builder.add("transit", path, **self.labels)
+        self.builder.add("approach", approach[1:], **self.labels)
+        self.motion.yaw = yaw
+        return _Run([q_contact], [self._world(xy)], yaw, np.asarray(xy))
+
+    def _lift_off(self, run: _Run, branch: int) -> None:
+        """Add the contact run and retract from its last pose."""
+        self.builder.add("contact", run.configurations, run.refs, branch=branch, **self.labels)
+        up = normal_line(
+            self.ctx, self.surface, frozenset(), run.configurations[-1], run.xy, run.yaw,
+            retract_heights(),
+        )  # fmt: skip
+        if up is None:
+            log.warning("retract from branch %d failed; transiting directly", branch)
+        else:
+            self.builder.add("retract", up, **self.labels)
+        self.motion.yaw = run.yaw

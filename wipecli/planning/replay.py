@@ -1,0 +1,146 @@
+"""``wipecli.simulate`` and ``wipecli.validate_file``: replay and check a trajectory file.
+
+A replay runs the forward kinematics of the trajectory's positions through the
+contact model over the task's particles, exactly as ``wipe plan`` computes its
+own outcome, so a planned trajectory reproduces its reported performance.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from wipecli.actions import GroundedAction, ground
+from wipecli.errors import TrajectoryFileError
+from wipecli.outcome.replay import contact_flags, replay_action, tool_samples
+from wipecli.outcome.spans import ActionSpan, action_spans
+from wipecli.planning.particles import initial_particles
+from wipecli.planning.result import ActionPlan, PlanResult
+from wipecli.planning.setup import Setup, prepare
+from wipecli.symbolic import SymbolicPlan, plan_symbolic
+from wipecli.task.task import Task
+from wipecli.trajectory import Trajectory, load_trajectory
+from wipecli.validation import ValidationReport
+
+
+def _load(
+    path: Path | str, task: Task, seed: int | None, goal: str | None
+) -> tuple[Task, Trajectory]:
+    """The trajectory and the task as it was planned (its goal and seed, or the overrides)."""
+    trajectory = load_trajectory(path)
+    if trajectory.robot is not None and trajectory.robot != task.robot.name:
+        raise TrajectoryFileError(
+            f"the trajectory is for robot '{trajectory.robot}', the task uses '{task.robot.name}'",
+            file=path,
+            key_path=("robot",),
+        )
+    seed = seed if seed is not None else trajectory.seed
+    if seed is not None:
+        task = task.with_seed(seed)
+    goal = goal if goal is not None else trajectory.goal
+    if goal is not None and task.goal_override is None:
+        task = task.with_goal(goal)
+    return task, trajectory
+
+
+def _spans(trajectory: Trajectory, symbolic: SymbolicPlan) -> list[ActionSpan]:
+    spans = action_spans(trajectory.segments)
+    if spans:
+        return spans
+    steps = symbolic.wiping_actions
+    if not steps:
+        return []
+    step = steps[0]  # a file without segments: replayed with the goal's action
+    return [ActionSpan(step.name, step.args[1], step.args[2], 0, len(trajectory) - 1)]
+
+
+def _grounded(task: Task, symbolic: SymbolicPlan, span: ActionSpan, file: Path) -> GroundedAction:
+    for step in symbolic.wiping_actions:
+        if (step.name, step.args[1], step.args[2]) == span[:3]:
+            return ground(task, step.name, step.args)
+    raise TrajectoryFileError(
+        f"segment action {span.action}({span.medium}, {span.surface}) is not a step of the "
+        f"plan for {symbolic.goal}",
+        file=file,
+        key_path=("segments",),
+        valid=[str(s) for s in symbolic.wiping_actions],
+    )
+
+
+def simulate(path: Path | str, task: Task, *, seed: int | None = None) -> PlanResult:
+    """Replay a trajectory file over the task's particles (``wipe simulate``).
+
+    Args:
+        path: ``trajectory.yaml`` or ``trajectory.csv`` (DESIGN §2.4).
+        task: The task it is for (its ``--goal`` override, if any, applied).
+        seed: Overrides the seed the file records.
+
+    Raises:
+        TrajectoryFileError: the file is invalid or does not fit the task.
+    """
+    from wipecli.planning.wholebody import trajectory_tool_path
+
+    task, trajectory = _load(path, task, seed, task.goal_override)
+    setup = prepare(task, whole_body=False)
+    _check_joints(trajectory, setup, Path(path))
+    symbolic = plan_symbolic(task)
+    scene = setup.scene
+    media = {
+        m.name: initial_particles(task, m.name, scene.surfaces[m.surface]) for m in task.spec.media
+    }
+    initial = dict(media)
+    edges = {name: np.full(len(p), -1, dtype=np.int8) for name, p in media.items()}
+    tool_path = trajectory_tool_path(setup.robot, trajectory)
+    actions = []
+    for span in _spans(trajectory, symbolic):
+        grounded = _grounded(task, symbolic, span, Path(path))
+        surface = scene.surfaces[grounded.surface]
+        samples = tool_samples(tool_path, surface, span.start, span.end)
+        r_s = float(np.hypot(*grounded.tool.area_of_effect)) / 2.0
+        before = media[grounded.medium.name]
+        outcome = replay_action(
+            grounded, surface, before, samples, r_s, edges[grounded.medium.name]
+        )
+        media[grounded.medium.name] = outcome.particles
+        edges[grounded.medium.name] = np.array(outcome.exit_edges)
+        actions.append(ActionPlan(grounded, None, None, r_s, span.start, span.end, before, outcome))
+    return PlanResult(
+        task=task,
+        symbolic=symbolic,
+        strategy="replay",
+        cartesian=False,
+        scene=scene,
+        actions=tuple(actions),
+        tool_path=tool_path,
+        contact=contact_flags(tool_path, list(scene.surfaces.values())),
+        initial=initial,
+        final=media,
+        timings_s={"computation": 0.0, **setup.timings_s},
+        trajectory=trajectory,
+    )
+
+
+def validate_file(path: Path | str, task: Task) -> ValidationReport:
+    """Validate a trajectory file against the task's robot, scene and limits (``wipe validate``)."""
+    from wipecli.planning.wholebody import validate_trajectory
+
+    task, trajectory = _load(path, task, None, task.goal_override)
+    setup = prepare(task, whole_body=True)
+    _check_joints(trajectory, setup, Path(path))
+    symbolic = plan_symbolic(task)
+    steps = symbolic.wiping_actions
+    tool = steps[0].args[0] if steps else task.spec.tools[0].name
+    report, _ = validate_trajectory(trajectory, setup, tool)
+    return report
+
+
+def _check_joints(trajectory: Trajectory, setup: Setup, file: Path) -> None:
+    names = setup.robot.joint_names
+    if tuple(trajectory.joint_names) != tuple(names):
+        raise TrajectoryFileError(
+            f"joint_names {list(trajectory.joint_names)} do not match the robot's",
+            file=file,
+            key_path=("joint_names",),
+            valid=list(names),
+        )

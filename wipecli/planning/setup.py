@@ -1,0 +1,101 @@
+"""One-time set-up of a plan, outside its clock: scene, robot model, collision model.
+
+DESIGN §3 excludes imports, model loading and one-time caches (the collision-pair
+filter, the capability map) from the computation time and reports them apart.
+Models are cached per task file, so repeated plans (seeds, strategies, the
+evaluation) load them once.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from wipecli.errors import InputError
+from wipecli.robot.model import RobotModel
+from wipecli.scene import Scene, build_scene
+from wipecli.spatial import pose_matrix
+from wipecli.symbolic import plan_symbolic
+from wipecli.task.task import Task
+
+
+@dataclass(frozen=True)
+class Setup:
+    """What a plan needs loaded before its clock starts.
+
+    Attributes:
+        scene: The task's geometric state.
+        robot: The planning model, the tools' mount applied, base at the task's pose.
+        collision: Per tool name its collision model (whole-body plans only).
+        timings_s: ``model_load``, ``collision_filter``, ``planner_load`` [s] spent now.
+    """
+
+    scene: Scene
+    robot: RobotModel
+    collision: dict[str, Any]
+    timings_s: dict[str, float]
+
+    @property
+    def tcp_home(self) -> np.ndarray:
+        """The TCP's world pose at the home posture."""
+        return self.robot.tcp_pose(self.robot.home())
+
+
+_CACHE: dict[tuple, tuple[Scene, RobotModel, dict[str, Any]]] = {}
+
+
+def _key(task: Task) -> tuple:
+    stamp = task.file.stat().st_mtime_ns if task.file.exists() else 0
+    return (task.file, stamp, task.robot.file, tuple(task.spec.robot.base))
+
+
+def _mount(task: Task) -> np.ndarray | None:
+    mounts = {None if t.mount is None else (t.mount.xyz, t.mount.rpy) for t in task.spec.tools}
+    if len(mounts) > 1:
+        raise InputError(
+            "the task's tools are mounted differently; one plan needs one tool mount "
+            "(give every tool the same 'mount', or none)",
+            file=task.file,
+            key_path=("tools",),
+        )
+    (mount,) = mounts
+    return None if mount is None else pose_matrix(*mount)
+
+
+def prepare(task: Task, whole_body: bool) -> Setup:
+    """Load (or take from the cache) everything a plan of ``task`` needs."""
+    from wipecli.robot import load_robot_model
+
+    timings = {"model_load": 0.0, "collision_filter": 0.0}
+    key = _key(task)
+    if key not in _CACHE:
+        started = time.perf_counter()
+        scene = build_scene(task)
+        robot = load_robot_model(
+            task.robot, tool_mount=_mount(task), base_pose=task.spec.robot.base
+        )
+        timings["model_load"] = time.perf_counter() - started
+        _CACHE[key] = (scene, robot, {})
+    scene, robot, collision = _CACHE[key]
+    if whole_body:
+        from wipecli.collision import ToolShape, build_collision_model
+
+        started = time.perf_counter()
+        for tool in task.spec.tools:
+            if tool.name not in collision:
+                collision[tool.name] = build_collision_model(
+                    robot, scene, ToolShape.from_task(task, tool.name)
+                )
+        timings["collision_filter"] = time.perf_counter() - started
+    started = time.perf_counter()
+    plan_symbolic(task)  # imports unified-planning and caches the domain
+    timings["planner_load"] = time.perf_counter() - started
+    return Setup(scene, robot, dict(collision), timings)
+
+
+def clear_cache() -> None:
+    """Forget the cached models (tests that change files in place)."""
+    _CACHE.clear()

@@ -1,0 +1,180 @@
+"""Whole-body planning: SDGs → joint path → timed, validated trajectory (stages 6–10).
+
+Until base placement with capability maps lands, a planar base drives once, from
+its start to one pose chosen by a reachability heuristic, and stands still while
+wiping (:mod:`wipecli.motion.base_placement`).
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from wipecli.errors import PlanningError
+from wipecli.medium import in_contact
+from wipecli.motion.base_placement import base_moves, place_base
+from wipecli.motion.context import MotionContext
+from wipecli.motion.free_dof import yaw_offsets
+from wipecli.motion.joint_path import JointPath, JointPathBuilder
+from wipecli.motion.kinematics import movable_joints
+from wipecli.motion.resolve import ActionMotion, ActionResolver
+from wipecli.motion.transit import transit
+from wipecli.planning.reasoning import Progress, Reasoned
+from wipecli.planning.setup import Setup
+from wipecli.robot.model import RobotModel
+from wipecli.scene import Surface
+from wipecli.task.task import Task
+from wipecli.timing import time_parameterize
+from wipecli.toolpath.path import ToolPath
+from wipecli.trajectory import Trajectory, forward_tool_path, tcp_poses
+from wipecli.validation import ValidationReport, validate
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class WholeBody:
+    """The whole-body result of a plan, before the outcome."""
+
+    trajectory: Trajectory
+    motions: tuple[ActionMotion, ...]
+    stats: dict[str, int]
+
+
+def resolve_whole_body(task: Task, reasoned: Reasoned, setup: Setup, say: Progress) -> WholeBody:
+    """Resolve every action's SDG into one timed joint trajectory (stages 6–8)."""
+    robot = setup.robot
+    first_tool = (
+        reasoned.actions[0].grounded.tool.name if reasoned.actions else task.spec.tools[0].name
+    )
+    ctx = MotionContext(
+        robot, setup.collision[first_tool], movable_joints(robot), np.random.default_rng(task.seed)
+    )
+    builder = JointPathBuilder(robot.home())
+    if robot.robot_file.base_type == "planar" and reasoned.actions:
+        say("base placement")
+        targets = [(a.surface, a.sdg.nodes[list(a.sdg.coverage_ids)]) for a in reasoned.actions]
+        _drive(ctx, builder, place_base(ctx, targets, robot.home()))
+    motions = []
+    yaw = 0.0
+    for action in reasoned.actions:
+        g = action.grounded
+        say(f"{g.name} {g.medium.name}: whole-body path following")
+        ctx.collision = setup.collision[g.tool.name]
+        labels = {"action": g.name, "medium": g.medium.name, "surface": action.surface.name}
+        resolver = ActionResolver(
+            ctx, builder, action.surface, yaw_offsets(g.tool), float(g.tool.area_of_effect[0]),
+            labels, yaw,
+        )  # fmt: skip
+        motion = resolver.resolve(action.sdg)
+        yaw = motion.yaw
+        motions.append(motion)
+    say("timing")
+    path = builder.build()
+    timed = time_parameterize(path.positions, robot.velocity, robot.acceleration)
+    trajectory = _trajectory(task, reasoned, robot, path, timed)
+    stats = {
+        "ik_calls": ctx.stats.ik_calls,
+        "collision_checks": ctx.stats.collision_checks,
+        "local_edges": ctx.stats.local_edges,
+        "yaw_switches": ctx.stats.yaw_switches,
+        "global_edges": ctx.stats.global_edges,
+        "split_edges": ctx.stats.split_edges,
+        "rrt_transits": ctx.stats.rrt_transits,
+    }
+    return WholeBody(trajectory, tuple(motions), stats)
+
+
+def _drive(ctx: MotionContext, builder: JointPathBuilder, goal: tuple[float, float, float]) -> None:
+    """Drive the base to ``goal``: turn, straight, turn, with the arm held (else stowed)."""
+    start = tuple(float(v) for v in builder.last[:3])
+    moves = base_moves(start, goal)  # type: ignore[arg-type]
+    if not moves:
+        return
+    for arm in (builder.last, ctx.robot.stowed()):
+        configurations = []
+        q_prev = np.array(builder.last)
+        if arm is not builder.last:
+            stowed = np.array(arm)
+            stowed[:3] = start
+            to_stowed = transit(ctx, q_prev, stowed)
+            if to_stowed is None:
+                continue
+            q_prev = stowed
+        ok = True
+        for pose in moves:
+            q = np.array(q_prev)
+            q[:3] = pose
+            if not ctx.free(q) or not ctx.segment_free(q_prev, q):
+                ok = False
+                break
+            configurations.append(q)
+            q_prev = q
+        if ok:
+            if arm is not builder.last:
+                builder.add("transit", to_stowed)
+            builder.add("base", configurations)
+            return
+    raise PlanningError(
+        f"the base cannot drive from {start} to {goal} without a collision (straight moves only; "
+        "base paths around obstacles come with base placement)"
+    )
+
+
+def contact_with(poses: np.ndarray, surfaces: list[Surface]) -> np.ndarray:
+    """Per TCP pose (P, 4, 4, world) whether the geometry puts it in contact with a surface."""
+    flags = np.zeros(len(poses), dtype=bool)
+    for surface in surfaces:
+        to_surface = np.linalg.inv(surface.transform)
+        positions = poses[:, :3, 3] @ to_surface[:3, :3].T + to_surface[:3, 3]
+        z_axes = poses[:, :3, 2] @ to_surface[:3, :3].T
+        flags |= in_contact(positions, z_axes)
+    return flags
+
+
+def _trajectory(
+    task: Task, reasoned: Reasoned, robot: RobotModel, path: JointPath, timed
+) -> Trajectory:  # noqa: ANN001
+    poses = tcp_poses(robot, path.positions)
+    contact = contact_with(poses, list(reasoned.scene.surfaces.values()))
+    ref = np.where(contact[:, None] & np.isnan(path.ref), poses[:, :3, 3], path.ref)
+    return Trajectory(
+        robot=robot.robot_file.name,
+        task=task.name,
+        goal=reasoned.symbolic.goal,
+        seed=task.uniform_seed,
+        joint_names=robot.joint_names,
+        locked_positions=dict(robot.locked_positions),
+        positions=path.positions,
+        velocities=timed.velocities,
+        accelerations=timed.accelerations,
+        times=timed.times,
+        segments=path.segments,
+        tool_path=forward_tool_path(robot, path.positions, contact, ref),
+    )
+
+
+def trajectory_tool_path(robot: RobotModel, trajectory: Trajectory) -> ToolPath:
+    """The TCP path of a trajectory by forward kinematics of its positions (world frame)."""
+    poses = tcp_poses(robot, trajectory.positions)
+    ref = np.full((len(poses), 3), np.nan)
+    return ToolPath(poses[:, :3, 3].copy(), poses[:, :3, :3].copy(), ref, trajectory.segments)
+
+
+def validate_trajectory(
+    trajectory: Trajectory, setup: Setup, tool: str
+) -> tuple[ValidationReport, float]:
+    """Stage 9 on ``trajectory`` with the tool's collision model: (report, time [s])."""
+    started = time.perf_counter()
+    collision = setup.collision[tool]
+    bodies = frozenset(b for s in setup.scene.surfaces.values() for b in s.body)
+
+    def collides(q: np.ndarray, contact: bool) -> list[str]:
+        allowed = bodies if contact else frozenset()
+        return [f"{c.a} / {c.b}" for c in collision.check(q, allowed=allowed)]
+
+    report = validate(trajectory, setup.robot, collides, setup.scene.surfaces)
+    return report, time.perf_counter() - started
