@@ -58,8 +58,10 @@ def main() -> None:
     parser.add_argument("--configurations", type=int, default=2000)
     args = parser.parse_args()
 
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-          f"{platform.system()} {platform.release()}, Python {platform.python_version()}")  # fmt: skip
+    print(
+        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+        f"{platform.system()} {platform.release()}, Python {platform.python_version()}"
+    )
     task = load_task(ROOT / "tasks" / "chopping_board.yaml")
     robot = load_robot_model(task.robot)
     scene = build_scene(task)
@@ -73,42 +75,53 @@ def main() -> None:
         ]
     reasons = Counter(computed.disabled.values())
     n_links = len(computed.links)
-    print(f"self-collision filter ({args.samples} samples): computed in "
-          f"{computed.setup_time_s:.2f} s, loaded from cache in "
-          f"{1e3 * statistics.median(loads):.2f} ms (median of 5)")  # fmt: skip
-    print(f"  {n_links} links, {n_links * (n_links - 1) // 2} pairs: "
-          f"{len(computed.checked_pairs())} checked, disabled {dict(reasons)}")  # fmt: skip
+    print(
+        f"self-collision filter ({args.samples} samples): computed in "
+        f"{computed.setup_time_s:.2f} s, loaded from cache in "
+        f"{1e3 * statistics.median(loads):.2f} ms (median of 5)"
+    )
+    print(
+        f"  {n_links} links, {n_links * (n_links - 1) // 2} pairs: "
+        f"{len(computed.checked_pairs())} checked, disabled {dict(reasons)}"
+    )
 
     start = time.perf_counter()
     models = {
         name: build_collision_model(robot, scene, tool, self_filter=computed, backend=name)
         for name in ("coal", "fcl")
     }
-    print(f"model build (both backends): {time.perf_counter() - start:.2f} s; "
-          f"geometry pairs {models['coal'].pair_counts}")  # fmt: skip
+    print(
+        f"model build (both backends): {time.perf_counter() - start:.2f} s; "
+        f"geometry pairs {models['coal'].pair_counts}"
+    )
 
     qs = configurations(robot, args.configurations, seed=0)
     verdicts = {name: [m.in_collision(q) for q in qs] for name, m in models.items()}
     agree = sum(a == b for a, b in zip(verdicts["coal"], verdicts["fcl"], strict=True))
-    print(f"{len(qs)} configurations, {sum(verdicts['coal'])} in collision; "
-          f"backends agree on {agree}")  # fmt: skip
+    print(
+        f"{len(qs)} configurations, {sum(verdicts['coal'])} in collision; backends agree on {agree}"
+    )
     free = qs[~np.array(verdicts["coal"])]
     results = {}
     for name, model in models.items():
         for label, batch in (("all", qs), ("collision-free", free)):
             median, runs = per_call_us(model.in_collision, batch, args.runs)
             results[name, label] = median
-            print(f"  {name:4s} in_collision  {label:15s} median {median:7.1f} µs "
-                  f"(runs: {', '.join(f'{r:.1f}' for r in runs)})")  # fmt: skip
+            print(
+                f"  {name:4s} in_collision  {label:15s} median {median:7.1f} µs "
+                f"(runs: {', '.join(f'{r:.1f}' for r in runs)})"
+            )
         median, _ = per_call_us(model.check, qs, args.runs)
         print(f"  {name:4s} check         all             median {median:7.1f} µs")
     median, _ = per_call_us(models["coal"].clearance, qs[:200], args.runs)
     print(f"  coal clearance    all             median {median:7.1f} µs")
     faster = min(("coal", "fcl"), key=lambda n: results[n, "collision-free"])
     ratio = results["fcl", "collision-free"] / results["coal", "collision-free"]
-    print(f"used: coal — {faster} is faster on collision-free configurations "
-          f"(fcl/coal = {ratio:.1f}x): pinocchio's broad phase runs FK, placement, pair "
-          f"filter and GJK in C++, python-fcl needs a Python loop and callback per check.")
+    print(
+        f"used: coal — {faster} is faster on collision-free configurations "
+        f"(fcl/coal = {ratio:.1f}x): pinocchio's broad phase runs FK, placement, pair "
+        f"filter and GJK in C++, python-fcl needs Python calls per object and per pair."
+    )
 
 
 if __name__ == "__main__":

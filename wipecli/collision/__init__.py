@@ -8,7 +8,7 @@ result (:func:`self_collision_filter`). pinocchio and coal are imported lazily.
 """
 
 from wipecli.collision.geometry import CollisionGeometry, ToolShape, build_geometry
-from wipecli.collision.model import Contact, CollisionModel, build_collision_model
+from wipecli.collision.model import CollisionModel, Contact, build_collision_model
 from wipecli.collision.self_filter import (
     SelfCollisionFilter,
     sample_configurations,

@@ -52,7 +52,9 @@ class CoalBackend:
         self.manager = pin.BroadPhaseManager_SSaPCollisionManager(
             self.model, self.geometry_model, self.geometry_data
         )
-        self._collect = pin.CollisionCallBackCollect(self.geometry_model, self.geometry_data)
+        self._collect = pin.CollisionCallBackCollect(
+            self.geometry_model, self.geometry_data, max(1, len(pairs))
+        )
 
     def set_active(self, pair: int, active: bool) -> None:
         """Switch pair ``pair`` (index into the constructor's ``pairs``) on or off."""

@@ -78,7 +78,7 @@ class CollisionGeometry:
     @property
     def links(self) -> list[str]:
         """Names of the links with collision geometry, in model order, each once."""
-        return list(dict.fromkeys(b for b, k in zip(self.bodies, self.kinds) if k == "link"))
+        return list(dict.fromkeys(self.bodies[i] for i in self.indices("link")))
 
 
 def build_geometry(

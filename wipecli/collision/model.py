@@ -78,17 +78,18 @@ class CollisionModel:
         bodies = geometry.bodies
         links, tool, scene = (geometry.indices(k) for k in ("link", "tool", "scene"))
         neighbours = tool_neighbour_links(robot, geometry.links)
+        checks = self_filter.checks
         candidates = {
             "link-scene": index_pairs(links, scene),
             "tool-scene": index_pairs(tool, scene),
             "link-link": [
-                (i, j) for i, j in index_pairs(links, links) if self_filter.checks(bodies[i], bodies[j])
+                (i, j) for i, j in index_pairs(links, links) if checks(bodies[i], bodies[j])
             ],
+            # links precede the tool in the geometry model, so i is the link
             "tool-link": [
-                (i, j) for i, j in index_pairs(tool, links)
-                if bodies[j if i in tool else i] not in neighbours
+                (i, j) for i, j in index_pairs(links, tool) if bodies[i] not in neighbours
             ],
-        }  # fmt: skip
+        }
         self.pairs: list[tuple[int, int]] = []
         self.pair_kinds: list[str] = []
         for kind in PAIR_KINDS:
@@ -96,8 +97,7 @@ class CollisionModel:
             self.pair_kinds += [kind] * len(candidates[kind])
         # Contacts name the robot's body first: links, then the tool, then the scene
         self.contacts = [Contact(bodies[i], bodies[j]) for i, j in self.pairs]
-        self.scene_objects = frozenset(b[len(SCENE_PREFIX) :] for b in bodies if b in
-                                       {bodies[k] for k in scene})  # fmt: skip
+        self.scene_objects = frozenset(bodies[k][len(SCENE_PREFIX) :] for k in scene)
         self._tool_scene: dict[str, list[int]] = {}
         for n, (kind, contact) in enumerate(zip(self.pair_kinds, self.contacts, strict=True)):
             if kind == "tool-scene":

@@ -6,9 +6,9 @@ one (TIAGo) is sampled — random configurations within the joint limits, base j
 0, from a seeded generator — and pairs that collide in none of them ("never"), in all
 of them ("always"), or at the home posture ("default", MoveIt's name: home is a valid
 posture by definition, so such a pair is an artefact of the convex hulls, e.g. TIAGo's
-arm_6_link hull reaching 1.3 mm into the F/T sensor's cylinder) are skipped. The sampled result is cached on disk
-(:mod:`wipecli.collision.cache`), keyed by the robot, its URDF's hash, its locked
-joints and the sampling parameters.
+arm_6_link hull reaching 1.3 mm into the F/T sensor's cylinder) are skipped. The
+sampled result is cached on disk (:mod:`wipecli.collision.cache`), keyed by the robot,
+its URDF's hash, its locked joints and the sampling parameters.
 """
 
 from __future__ import annotations
@@ -137,10 +137,9 @@ def self_collision_filter(
     }
     write_entry(path, parameters, content)
     result = _filter(robot, links, disabled, samples, seed, start, "computed")
-    logger.info(
-        "self-collision filter of %s: %d of %d link pairs skipped, computed in %.2f s",
-        rf.name, len(disabled), math.comb(len(links), 2), result.setup_time_s,
-    )  # fmt: skip
+    total = math.comb(len(links), 2)
+    message = "self-collision filter of %s: %d of %d link pairs skipped, computed in %.2f s"
+    logger.info(message, rf.name, len(disabled), total, result.setup_time_s)
     return result
 
 

@@ -131,6 +131,50 @@ def _ik_score(
     return hits / max(1, total)
 
 
+SLOW_JOINT_HEIGHTS_M = (0.25, 0.35, 0.15, 0.30, 0.20, 0.10, 0.05, 0.0)
+"""Torso heights tried for wiping, home height first [m] (clipped to the joint's limits)."""
+
+
+def slow_joints(robot_model) -> np.ndarray:  # noqa: ANN001
+    """Prismatic joints outside the base (TIAGo's torso: 0.07 m/s, 0.1 m/s²).
+
+    They are held still while wiping: moving them makes every motion crawl.
+    """
+    model = robot_model.model
+    mask = np.zeros(robot_model.nq, dtype=bool)
+    for i, name in enumerate(robot_model.joint_names):
+        if name in ("base_x", "base_y", "base_yaw"):
+            continue
+        joint = model.joints[model.getJointId(name)]
+        mask[i] = joint.shortname().startswith("JointModelP")
+    return mask
+
+
+def choose_slow_joints(
+    ctx: MotionContext, q: np.ndarray, targets: list[tuple[Surface, np.ndarray]]
+) -> np.ndarray:
+    """``q`` with its slow joints set where IK reaches the most sampled nodes without them.
+
+    Heights are tried from the home height outwards; the first that reaches every
+    sampled node wins, else the best. ``ctx.movable`` must already exclude them.
+    """
+    slow = np.flatnonzero(slow_joints(ctx.robot))
+    if len(slow) == 0:
+        return q
+    best = (-1.0, q)
+    for height in (float(q[slow[0]]), *SLOW_JOINT_HEIGHTS_M):
+        candidate = np.array(q)
+        candidate[slow] = np.clip(height, ctx.robot.lower[slow], ctx.robot.upper[slow])
+        if not ctx.free(candidate):
+            continue
+        score = _ik_score(ctx, candidate, targets)
+        if score > best[0]:
+            best = (score, candidate)
+        if score >= 1.0:
+            break
+    return best[1]
+
+
 def base_moves(
     start: tuple[float, float, float], goal: tuple[float, float, float]
 ) -> list[tuple[float, float, float]]:

@@ -55,17 +55,36 @@ def _spans(trajectory: Trajectory, symbolic: SymbolicPlan) -> list[ActionSpan]:
     return [ActionSpan(step.name, step.args[1], step.args[2], 0, len(trajectory) - 1)]
 
 
-def _grounded(task: Task, symbolic: SymbolicPlan, span: ActionSpan, file: Path) -> GroundedAction:
-    for step in symbolic.wiping_actions:
-        if (step.name, step.args[1], step.args[2]) == span[:3]:
-            return ground(task, step.name, step.args)
-    raise TrajectoryFileError(
-        f"segment action {span.action}({span.medium}, {span.surface}) is not a step of the "
-        f"plan for {symbolic.goal}",
-        file=file,
-        key_path=("segments",),
-        valid=[str(s) for s in symbolic.wiping_actions],
-    )
+def _grounded(
+    task: Task, symbolic: SymbolicPlan, spans: list[ActionSpan], file: Path
+) -> list[GroundedAction]:
+    """Each span's plan step, in order; a span without medium/surface (CSV) matches by action."""
+    steps = list(symbolic.wiping_actions)
+    grounded = []
+    for span in spans:
+        for k, step in enumerate(steps):
+            same_action = step.name == span.action
+            same_objects = span.medium is None or (step.args[1], step.args[2]) == (
+                span.medium,
+                span.surface,
+            )
+            if same_action and same_objects:
+                grounded.append(ground(task, step.name, step.args))
+                del steps[: k + 1]
+                break
+        else:
+            what = (
+                span.action
+                if span.medium is None
+                else f"{span.action}({span.medium}, {span.surface})"
+            )
+            raise TrajectoryFileError(
+                f"segment action {what} is not a step of the plan for {symbolic.goal}",
+                file=file,
+                key_path=("segments",),
+                valid=[str(s) for s in symbolic.wiping_actions],
+            )
+    return grounded
 
 
 def simulate(path: Path | str, task: Task, *, seed: int | None = None) -> PlanResult:
@@ -93,8 +112,8 @@ def simulate(path: Path | str, task: Task, *, seed: int | None = None) -> PlanRe
     edges = {name: np.full(len(p), -1, dtype=np.int8) for name, p in media.items()}
     tool_path = trajectory_tool_path(setup.robot, trajectory)
     actions = []
-    for span in _spans(trajectory, symbolic):
-        grounded = _grounded(task, symbolic, span, Path(path))
+    spans = _spans(trajectory, symbolic)
+    for span, grounded in zip(spans, _grounded(task, symbolic, spans, Path(path)), strict=True):
         surface = scene.surfaces[grounded.surface]
         samples = tool_samples(tool_path, surface, span.start, span.end)
         r_s = float(np.hypot(*grounded.tool.area_of_effect)) / 2.0

@@ -15,7 +15,12 @@ import numpy as np
 
 from wipecli.errors import PlanningError
 from wipecli.medium import in_contact
-from wipecli.motion.base_placement import base_moves, place_base
+from wipecli.motion.base_placement import (
+    base_moves,
+    choose_slow_joints,
+    place_base,
+    slow_joints,
+)
 from wipecli.motion.context import MotionContext
 from wipecli.motion.free_dof import yaw_offsets
 from wipecli.motion.joint_path import JointPath, JointPathBuilder
@@ -50,14 +55,21 @@ def resolve_whole_body(task: Task, reasoned: Reasoned, setup: Setup, say: Progre
     first_tool = (
         reasoned.actions[0].grounded.tool.name if reasoned.actions else task.spec.tools[0].name
     )
+    movable = movable_joints(robot) & ~slow_joints(robot)
     ctx = MotionContext(
-        robot, setup.collision[first_tool], movable_joints(robot), np.random.default_rng(task.seed)
+        robot, setup.collision[first_tool], movable, np.random.default_rng(task.seed)
     )
     builder = JointPathBuilder(robot.home())
+    targets = [(a.surface, a.sdg.nodes[list(a.sdg.coverage_ids)]) for a in reasoned.actions]
     if robot.robot_file.base_type == "planar" and reasoned.actions:
         say("base placement")
-        targets = [(a.surface, a.sdg.nodes[list(a.sdg.coverage_ids)]) for a in reasoned.actions]
         _drive(ctx, builder, place_base(ctx, targets, robot.home()))
+    if reasoned.actions:
+        posture = choose_slow_joints(ctx, builder.last, targets)
+        if not np.array_equal(posture, builder.last):
+            lift = transit(ctx, builder.last, posture)
+            if lift is not None:
+                builder.add("transit", lift)
     motions = []
     yaw = 0.0
     for action in reasoned.actions:
