@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from wipecli.collision.model import CollisionModel
-from wipecli.motion.ik import IkResult, solve_ik, solve_ik_local
+from wipecli.motion.ik import IkResult, ik_solutions, solve_ik, solve_ik_local
 from wipecli.motion.kinematics import max_joint_distance
 from wipecli.robot.model import RobotModel
 
@@ -15,6 +15,8 @@ MAX_JOINT_STEP_RAD = 0.1
 """Largest joint step between consecutive path points (Algorithm 1's validity check)."""
 CHECK_STEP_RAD = 0.01
 """Joint resolution at which straight joint-space moves are collision-checked (= validation's)."""
+IK_ALTERNATIVES = 6
+"""Distinct IK solutions tried when the warm-started one collides."""
 CHECK_STEP_M = 0.01
 """TCP resolution at which straight joint-space moves are collision-checked (= validation's)."""
 
@@ -60,6 +62,25 @@ class MotionContext:
         """IK of a TCP pose with random restarts, for a node without a warm start."""
         self.stats.ik_calls += 1 + restarts
         return solve_ik(self.robot, target, q_init, self.movable, restarts=restarts, rng=self.rng)
+
+    def ik_free(
+        self, target: np.ndarray, q_init: np.ndarray, allowed: frozenset[str] = frozenset()
+    ) -> np.ndarray | None:
+        """A collision-free IK solution of ``target``: the warm start's, else another one.
+
+        Tries the solution warm-started at ``q_init``, then distinct solutions from
+        random seeds (:func:`~wipecli.motion.ik.ik_solutions`); None if all collide.
+        """
+        result = self.ik(target, q_init)
+        if result.success and self.free(result.q, allowed):
+            return np.array(result.q)
+        self.stats.ik_calls += IK_ALTERNATIVES
+        for other in ik_solutions(
+            self.robot, target, [q_init], self.movable, rng=self.rng, count=IK_ALTERNATIVES
+        ):
+            if self.free(other.q, allowed):
+                return np.array(other.q)
+        return None
 
     def free(self, q: np.ndarray, allowed: frozenset[str] = frozenset()) -> bool:
         """Whether ``q`` is collision-free; the tool may touch the objects in ``allowed``."""

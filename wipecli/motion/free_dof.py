@@ -19,12 +19,20 @@ def yaw_offsets(tool: ToolSpec) -> np.ndarray:
     spec = tool.free_dof.yaw
     if spec is None:
         return np.zeros(1)
-    count = int(math.floor((spec.max - spec.min) / spec.step + 1e-9)) + 1
-    values = spec.min + spec.step * np.arange(count)
-    values = np.round(values, 12)
-    if spec.max - spec.min >= 2.0 * math.pi - 1e-9:
-        wrapped = np.round((values + math.pi) % (2.0 * math.pi) - math.pi, 9)
-        _, first = np.unique(wrapped, return_index=True)
+    tolerance = 1e-6 * spec.step
+    if spec.min - tolerance <= 0.0 <= spec.max + tolerance:
+        # the default yaw and whole steps from it either way
+        k = np.arange(
+            math.ceil((spec.min - tolerance) / spec.step),
+            math.floor((spec.max + tolerance) / spec.step) + 1,
+        )
+        values = k * spec.step
+    else:
+        count = int(math.floor((spec.max - spec.min + tolerance) / spec.step)) + 1
+        values = spec.min + spec.step * np.arange(count)
+    if spec.max - spec.min >= 2.0 * math.pi - 1e-6:
+        directions = np.round(np.column_stack([np.cos(values), np.sin(values)]), 6) + 0.0
+        _, first = np.unique(directions, axis=0, return_index=True)
         values = values[np.sort(first)]
     order = np.lexsort((-np.sign(values), np.abs(values)))
     return values[order]

@@ -21,7 +21,7 @@ from wipecli.motion.path_following import follow_edge, nearest_turn, tcp_target
 from wipecli.motion.transit import normal_line, retract_heights, transit
 from wipecli.scene.surface import Surface
 from wipecli.sdg.graph import Sdg
-from wipecli.toolpath.ideal import branch_yaws
+from wipecli.toolpath.ideal import RETRACT_M, branch_yaws
 
 log = logging.getLogger(__name__)
 
@@ -133,13 +133,10 @@ class ActionResolver:
         start = self.builder.last
         for offset in self.offsets:
             yaw = nearest_turn(self.motion.yaw, yaw_default + offset)
-            target = tcp_target(self.surface, xy, yaw)
-            result = self.ctx.ik(target, start)
-            if not result.success:
-                result = self.ctx.ik_cold(target, start)
-            if not result.success or not self.ctx.free(result.q, self.allowed):
+            q_contact = self.ctx.ik_free(tcp_target(self.surface, xy, yaw), start, self.allowed)
+            if q_contact is None:
                 continue
-            run = self._approach(np.array(result.q), xy, yaw)
+            run = self._approach(q_contact, xy, yaw)
             if run is not None:
                 return run
         return None
@@ -161,12 +158,17 @@ class ActionResolver:
     def _lift_off(self, run: _Run, branch: int) -> None:
         """Add the contact run and retract from its last pose."""
         self.builder.add("contact", run.configurations, run.refs, branch=branch, **self.labels)
+        last = run.configurations[-1]
         up = normal_line(
-            self.ctx, self.surface, frozenset(), run.configurations[-1], run.xy, run.yaw,
-            retract_heights(),
-        )  # fmt: skip
+            self.ctx, self.surface, frozenset(), last, run.xy, run.yaw, retract_heights()
+        )
         if up is None:
-            log.warning("retract from branch %d failed; transiting directly", branch)
+            # the IK along the normal got stuck: lift straight to a fresh solution on top
+            top = self.ctx.ik_free(tcp_target(self.surface, run.xy, run.yaw, RETRACT_M), last)
+            if top is not None and self.ctx.segment_free(last, top, self.allowed):
+                up = [top]
+        if up is None:
+            log.warning("no retract from branch %d; the transit leaves from the surface", branch)
         else:
             self.builder.add("retract", up, **self.labels)
         self.motion.yaw = run.yaw
