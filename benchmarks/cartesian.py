@@ -107,8 +107,13 @@ def run(seeds: int) -> list[dict]:
                             }
                         )
                     rows.append(
-                        {"scenario": scenario, "action": action, "strategy": strategy,
-                         "tree": tree, "trials": trials}
+                        {
+                            "scenario": scenario,
+                            "action": action,
+                            "strategy": strategy,
+                            "tree": tree,
+                            "trials": trials,
+                        }
                     )
                     print(
                         f"{scenario:15s} {action:8s} {strategy:5s} {tree:13s} "
@@ -156,16 +161,22 @@ def render(rows: list[dict], seeds: int, wall_s: float) -> str:
                     f"| {'yes' if perf >= paper.performance else 'NO'} |"
                 )
     lines += ["", "## Targets", ""]
-    lines += [f"Median computation time of one plan: **{statistics.median(times):.3f} s** "
-              f"(target ≤ 0.3 s; max {max(times):.3f} s).", ""]
-    lines += ["| scenario | action | best strategy | performance | target | met |",
-              "|---|---|---|---|---|---|"]
+    lines += [
+        f"Median computation time of one plan: **{statistics.median(times):.3f} s** "
+        f"(target ≤ 0.3 s; max {max(times):.3f} s).",
+        "",
+    ]
+    lines += [
+        "| scenario | action | best strategy | performance | target | met |",
+        "|---|---|---|---|---|---|",
+    ]
     for scenario in SCENARIOS:
         for action in ACTIONS:
             best = max(
                 STRATEGIES,
-                key=lambda s: mean(by[(scenario, action, s, "goal_directed")]["trials"],
-                                   "performance"),
+                key=lambda s: mean(
+                    by[(scenario, action, s, "goal_directed")]["trials"], "performance"
+                ),
             )
             perf = mean(by[(scenario, action, best, "goal_directed")]["trials"], "performance")
             target = TARGETS[scenario][action]
@@ -173,10 +184,14 @@ def render(rows: list[dict], seeds: int, wall_s: float) -> str:
                 f"| {scenario} | {action} | {best} | {100 * perf:.1f} % | {100 * target:.0f} % "
                 f"| {'yes' if perf >= target else f'NO (−{100 * (target - perf):.1f} pp)'} |"
             )
-    lines += ["", "## Where the lost particles went (sum over seeds, goal-directed trees)", "",
-              "| scenario | action | strategy | lost | beyond r_s of every node | near an obstacle "
-              "| pushed off | off by a wrong edge (skim) | other (left on the surface) |",
-              "|---|---|---|---|---|---|---|---|---|"]
+    lines += [
+        "",
+        "## Where the lost particles went (sum over seeds, goal-directed trees)",
+        "",
+        "| scenario | action | strategy | lost | beyond r_s of every node | near an obstacle "
+        "| pushed off | off by a wrong edge (skim) | other (left on the surface) |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
     for scenario in SCENARIOS:
         for action in ACTIONS:
             for strategy in STRATEGIES:

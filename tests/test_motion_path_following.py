@@ -112,9 +112,7 @@ def test_without_an_obstacle_the_default_yaw_is_kept(tmp_path):
     _assert_follows(ctx, surface, q_start, solution)
 
 
-def test_when_every_local_alternative_fails_the_global_method_solves_the_edge(
-    blocked, monkeypatch
-):
+def test_when_every_local_alternative_fails_the_global_method_solves_the_edge(blocked, monkeypatch):
     ctx, surface, offsets = blocked
     q_start = _start(ctx, surface, DEFAULT_YAW - math.pi / 2.0)
     tried = []

@@ -104,16 +104,26 @@ class ValidationReport:
 def build_report(
     violations: Iterable[Violation], max_tcp_deviation_m: float, configurations: int
 ) -> ValidationReport:
-    """The report of all violations found: counted completely, listed up to the cap."""
+    """The report of all violations found: counted completely, listed up to the cap.
+
+    The list holds one entry per point, kind and joint — the worst (largest value)
+    — so the samples interpolated within one interval do not crowd out the rest.
+    """
     order = {kind: i for i, kind in enumerate(VIOLATION_KINDS)}
     found = sorted(violations, key=lambda v: (v.index, order.get(v.kind, len(order))))
     counts = Counter(v.kind for v in found)
+    worst: dict[tuple, Violation] = {}
+    for v in found:
+        key = (v.index, v.kind, v.joint)
+        if key not in worst or abs(v.value) > abs(worst[key].value):
+            worst[key] = v
+    listed = list(worst.values())
     return ValidationReport(
         ok=not found,
         collisions=counts.get("collision", 0),
         limit_violations=sum(n for kind, n in counts.items() if kind in LIMIT_KINDS),
         max_tcp_deviation_m=float(max_tcp_deviation_m),
-        violations=tuple(found[:MAX_LISTED_VIOLATIONS]),
+        violations=tuple(listed[:MAX_LISTED_VIOLATIONS]),
         counts={kind: counts[kind] for kind in VIOLATION_KINDS if counts.get(kind)},
         configurations=configurations,
     )

@@ -1,0 +1,128 @@
+"""wipe plan (whole-body), wipe simulate and wipe validate on the chopping board."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from wipecli.cli import app
+from wipecli.trajectory import read_yaml, write_yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+TASK = ROOT / "tasks" / "chopping_board.yaml"
+PLAN_FILES = (
+    "trajectory.yaml", "trajectory.csv", "sdg.json", "particles.csv", "tool_path.csv",
+    "report.json", "report.md", "outcome.png",
+)  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def planned(tmp_path_factory):
+    out = tmp_path_factory.mktemp("plan")
+    result = CliRunner().invoke(app, ["plan", str(TASK), "-o", str(out), "--strategy", "grid"])
+    assert result.exit_code == 0, result.output
+    return out
+
+
+def _report(folder: Path) -> dict:
+    return json.loads((folder / "report.json").read_text())
+
+
+def test_plan_writes_every_file_and_a_valid_trajectory(planned):
+    for name in PLAN_FILES:
+        assert (planned / name).stat().st_size > 0, name
+    report = _report(planned)
+    assert report["mode"] == "whole-body"
+    assert report["validation"]["ok"] is True
+    assert report["metrics"]["execution_time_s"] > 0
+    action = report["actions"][0]
+    assert action["nodes"]["abandoned"] == 0
+    assert action["nodes"]["reached"] == action["nodes"]["valid"]
+    assert action["clusters"][0]["base_pose"]
+
+
+def test_contact_points_are_at_most_1_cm_apart_and_flags_agree_with_segments(planned):
+    trajectory = read_yaml(planned / "trajectory.yaml")
+    for segment in trajectory.segments:
+        if segment.kind == "contact":
+            xyz = trajectory.tool_path.xyz[segment.start : segment.end + 1]
+            assert np.all(np.linalg.norm(np.diff(xyz, axis=0), axis=1) <= 0.01 + 1e-6)
+            assert trajectory.tool_path.contact[segment.start : segment.end + 1].all()
+
+
+def test_simulate_reproduces_the_plans_performance_exactly(planned, tmp_path):
+    for name in ("trajectory.yaml", "trajectory.csv"):
+        out = tmp_path / name
+        result = CliRunner().invoke(
+            app, ["simulate", str(planned / name), "--task", str(TASK), "-o", str(out)]
+        )
+        assert result.exit_code == 0, result.output
+        replay, plan = _report(out), _report(planned)
+        assert replay["metrics"]["performance"] == plan["metrics"]["performance"]
+        assert replay["particles"] == plan["particles"]
+
+
+def test_validate_accepts_the_planned_trajectory(planned):
+    result = CliRunner().invoke(
+        app, ["validate", str(planned / "trajectory.yaml"), "--task", str(TASK)]
+    )
+    assert result.exit_code == 0, result.output
+
+
+def _inject(planned: Path, tmp_path: Path, change) -> tuple[Path, int]:  # noqa: ANN001
+    trajectory = read_yaml(planned / "trajectory.yaml")
+    contact = next(s for s in trajectory.segments if s.kind == "contact")
+    k = (contact.start + contact.end) // 2
+    positions = np.array(trajectory.positions)
+    change(positions, k, trajectory.joint_names)
+    faulty = dataclasses.replace(trajectory, positions=positions)
+    path = tmp_path / "faulty.yaml"
+    path.write_text(write_yaml(faulty))
+    return path, k
+
+
+def _shift(name: str, delta: float, to_end: bool = False):  # noqa: ANN202
+    """A fault: ``name`` moved by ``delta`` at point k (and after it, for a discontinuity)."""
+
+    def change(q: np.ndarray, k: int, names: tuple[str, ...]) -> None:
+        j = list(names).index(name)
+        q[k:, j] += delta if to_end else 0.0
+        if not to_end:
+            q[k, j] += delta
+
+    return change
+
+
+def _set(name: str, value: float):  # noqa: ANN202
+    def change(q: np.ndarray, k: int, names: tuple[str, ...]) -> None:
+        q[k, list(names).index(name)] = value
+
+    return change
+
+
+FAULTS = {
+    "joint-limit": (_set("arm_1_joint", 2.9), "position_limit"),
+    "velocity-spike": (_shift("arm_7_joint", 0.05), "velocity_limit"),
+    "discontinuity": (_shift("arm_4_joint", 0.3, to_end=True), "velocity_limit"),
+    "tcp-off-surface": (_shift("torso_lift_joint", 0.02), "tcp_deviation"),
+    "collision": (_shift("base_x", 0.35), "collision"),
+}
+
+
+@pytest.mark.parametrize("fault", FAULTS, ids=list(FAULTS))
+def test_validate_finds_each_injected_fault_at_its_point(planned, tmp_path, fault):
+    change, kind = FAULTS[fault]
+    path, k = _inject(planned, tmp_path, change)
+    result = CliRunner().invoke(app, ["validate", str(path), "--task", str(TASK), "--json"])
+    assert result.exit_code == 1, result.output
+    report = json.loads(result.stdout)
+    assert report["ok"] is False
+    hits = [v for v in report["violations"] if v["kind"] == kind]
+    assert hits, report["violations"][:5]
+    assert any(v["index"] in (k - 1, k) for v in hits), [v["index"] for v in hits]
+    assert f"point {hits[0]['index']}" in result.stderr
