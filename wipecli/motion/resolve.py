@@ -58,6 +58,7 @@ class ActionResolver:
         long_side: float,
         labels: dict[str, str],
         yaw: float,
+        keep_short: bool = False,
     ) -> None:
         self.ctx = ctx
         self.builder = builder
@@ -65,6 +66,7 @@ class ActionResolver:
         self.offsets = offsets
         self.long_side = long_side
         self.labels = labels
+        self.keep_short = keep_short
         self.allowed = frozenset(surface.body)
         self.motion = ActionMotion(yaw=yaw)
 
@@ -76,7 +78,7 @@ class ActionResolver:
 
     def _branch(self, sdg: Sdg, index: int, node_ids: list[int]) -> None:
         points = sdg.nodes[node_ids]
-        yaws = branch_yaws(points, self.long_side, self.motion.yaw)
+        yaws = branch_yaws(points, self.long_side, self.motion.yaw, keep_short=self.keep_short)
         i = 0
         while i < len(node_ids):
             run = self._touch_down(points[i], yaws[i] if i < len(yaws) else self.motion.yaw)

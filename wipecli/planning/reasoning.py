@@ -96,6 +96,7 @@ def reason(
         ideal = ideal_tool_path(
             sdg, surface, footprint, action=step.name, medium=grounded.medium.name,
             initial_yaw=float(footprint_yaw(x_axis[None, :])[0]),
+            keep_short=grounded.action.effect == "absorb",
         )  # fmt: skip
         if len(ideal):
             tcp_world = ideal.positions[-1]

@@ -79,7 +79,7 @@ def resolve_whole_body(task: Task, reasoned: Reasoned, setup: Setup, say: Progre
         labels = {"action": g.name, "medium": g.medium.name, "surface": action.surface.name}
         resolver = ActionResolver(
             ctx, builder, action.surface, yaw_offsets(g.tool), float(g.tool.area_of_effect[0]),
-            labels, yaw,
+            labels, yaw, keep_short=g.action.effect == "absorb",
         )  # fmt: skip
         motion = resolver.resolve(action.sdg)
         yaw = motion.yaw

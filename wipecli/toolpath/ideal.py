@@ -98,23 +98,29 @@ def _turn(start: float, end: float) -> np.ndarray:
     return np.linspace(start, end, n + 1)[1:]
 
 
-def branch_yaws(points: np.ndarray, long_side: float, initial: float) -> list[float]:
+def branch_yaws(
+    points: np.ndarray, long_side: float, initial: float, keep_short: bool = False
+) -> list[float]:
     """The footprint yaw on each edge of a branch (DESIGN §3, default tool yaw).
 
-    Every edge gets the default yaw (TCP ±y along the motion), so a push always
-    carries the medium to the leading long side, b/2 ahead of the TCP — the
-    distance the SDG's trees keep inside the surface. DESIGN §3 lets the tool
-    keep its yaw on an edge shorter than the long side; it does so only when
-    the turn would be below ``KEEP_YAW_RAD``, because a skewed footprint pushes
-    the medium further ahead, off the surface near its edges.
+    Pushing (collect, skim): every edge gets the default yaw (TCP ±y along the
+    motion), so a push always carries the medium to the leading long side, b/2
+    ahead of the TCP — the distance the SDG's trees keep inside the surface; the
+    tool keeps its yaw only when the turn would be below ``KEEP_YAW_RAD``, because
+    a skewed footprint pushes the medium further ahead, off the surface near its
+    edges. Absorbing (``keep_short``): the effect does not depend on the direction,
+    so on an edge shorter than the long side the tool keeps its current yaw, as
+    DESIGN §3 allows — turning in place costs execution time and absorbs nothing new.
     """
-    del long_side
     yaws: list[float] = []
     current = initial
     for i in range(len(points) - 1):
         delta = points[i + 1] - points[i]
-        if float(np.linalg.norm(delta)) > 0.0:
+        length = float(np.linalg.norm(delta))
+        if length > 0.0:
             target = default_yaw(delta, current)
+            if keep_short and i > 0 and length < long_side:
+                target = current
             if i == 0 or abs(target - current) >= KEEP_YAW_RAD:
                 current = target
         yaws.append(current)
@@ -129,6 +135,7 @@ def ideal_tool_path(
     action: str,
     medium: str,
     initial_yaw: float = 0.0,
+    keep_short: bool = False,
 ) -> ToolPath:
     """Execute ``sdg`` with the ideal tool pose: approach, sweep, retract per branch.
 
@@ -139,12 +146,14 @@ def ideal_tool_path(
         action: Label of the contact segments (``absorb``, ``collect``, ``skim``).
         medium: The medium the action works on.
         initial_yaw: The footprint yaw [rad] the tool starts with.
+        keep_short: Keep the yaw on edges shorter than the long side (absorbing, whose
+            effect does not depend on the direction; see :func:`branch_yaws`).
     """
     builder = _Builder(surface, action, medium)
     yaw = initial_yaw
     for index, branch in enumerate(sdg.branches):
         points = sdg.branch_points(branch)
-        yaws = branch_yaws(points, float(footprint[0]), yaw)
+        yaws = branch_yaws(points, float(footprint[0]), yaw, keep_short=keep_short)
         first_yaw = yaws[0] if yaws else yaw
         if builder.xy:
             last = builder.xy[-1]

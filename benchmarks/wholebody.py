@@ -1,0 +1,174 @@
+"""Benchmark of whole-body planning (issue 4) on the chopping board, TIAGo and Panda.
+
+    python benchmarks/wholebody.py [--seeds 5] [--robots tiago,panda]
+
+3 actions × 3 strategies × seeds 0..4 per robot: performance (and the Cartesian
+level of the same cell), Cartesian distance, computation time (stages 2–8),
+validation time, execution time and the validation verdict, beside the paper's
+Table 1; plus the peak memory of one `wipe plan` (a separate process). Writes
+benchmarks/results/wholebody.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from wipecli import load_task, plan  # noqa: E402
+from wipecli.evaluation import ACTIONS, GOAL_PREDICATE, TABLE_1  # noqa: E402
+from wipecli.task.schema import STRATEGIES  # noqa: E402
+
+TASKS = {"tiago": "chopping_board.yaml", "panda": "chopping_board_panda.yaml"}
+
+
+def run(robot: str, seeds: int) -> list[dict]:
+    base = load_task(ROOT / "tasks" / TASKS[robot])
+    medium = base.spec.media[0]
+    rows = []
+    for action in ACTIONS:
+        goal = f"({GOAL_PREDICATE[action]} {medium.name} {medium.surface})"
+        for strategy in STRATEGIES:
+            trials = []
+            for seed in range(seeds):
+                task = base.with_goal(goal).with_strategy(strategy).with_seed(seed)
+                cartesian = plan(task, cartesian=True)
+                body = plan(task)
+                trials.append(
+                    {
+                        "performance": body.performance,
+                        "cartesian_level": cartesian.performance,
+                        "distance": body.cartesian_distance_m,
+                        "computation": body.timings_s["computation"],
+                        "validation": body.timings_s["validation"],
+                        "execution": body.execution_time_s,
+                        "valid": body.validation.ok,
+                        "abandoned": sum(len(m.abandoned) for m in body.motions),
+                        "yaw_switches": body.motion_stats["yaw_switches"],
+                        "global_edges": body.motion_stats["global_edges"],
+                    }
+                )
+            rows.append({"robot": robot, "action": action, "strategy": strategy, "trials": trials})
+            print(
+                f"{robot} {action:8s} {strategy:5s} perf "
+                f"{np.mean([t['performance'] for t in trials]):.3f} exec "
+                f"{np.mean([t['execution'] for t in trials]):.1f} s valid "
+                f"{sum(t['valid'] for t in trials)}/{len(trials)}",
+                file=sys.stderr,
+            )
+    return rows
+
+
+def peak_memory_mb(task: Path) -> float:
+    """Peak resident memory [MB] of one `wipe plan` run in a child process."""
+    code = (
+        "import resource, sys; from wipecli.cli import app\n"
+        "try:\n    app(['plan', sys.argv[1], '-o', sys.argv[2], '--quiet'])\n"
+        "except SystemExit:\n    pass\n"
+        "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code, str(task), "/tmp/wipecli-benchmark-memory"],
+        capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    return int(out.stdout.strip().splitlines()[-1]) / 1024.0
+
+
+def mean(trials: list[dict], key: str) -> float:
+    return float(np.mean([t[key] for t in trials]))
+
+
+def render(rows: list[dict], seeds: int, wall_s: float, memory: dict[str, float]) -> str:
+    times = [t["computation"] for r in rows for t in r["trials"]]
+    lines = [
+        "# Whole-body planning on the chopping board vs the paper's Table 1",
+        "",
+        f"`python benchmarks/wholebody.py` — {platform.platform()}, {os.cpu_count()} cores, "
+        f"Python {platform.python_version()}; seeds 0..{seeds - 1}; {len(times)} whole-body "
+        f"plans (plus the Cartesian level of each) in {wall_s:.0f} s wall.",
+        "",
+        "Means over the seeds; the paper's values in brackets. *Cartesian* is the ideal-pose "
+        "performance of the same task and seed (`--cartesian`); comp. is the median of stages "
+        "2–8 per plan, valid. the median validation time.",
+        "",
+        "| robot | action | strategy | performance (paper) | Cartesian | Δ pp | Cart. dist. m "
+        "(paper) | comp. s (paper) | valid. s | exec. s (paper) | valid | abandoned | "
+        "yaw switches | global edges |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        trials = r["trials"]
+        paper = TABLE_1[("chopping_board", r["action"], r["strategy"])]
+        perf, cart = mean(trials, "performance"), mean(trials, "cartesian_level")
+        lines.append(
+            f"| {r['robot']} | {r['action']} | {r['strategy']} | {100 * perf:.1f} % "
+            f"({100 * paper.performance:.2f}) | {100 * cart:.1f} % | {100 * (perf - cart):+.1f} "
+            f"| {mean(trials, 'distance'):.2f} ({paper.cartesian_distance_m:.2f}) "
+            f"| {statistics.median(t['computation'] for t in trials):.2f} "
+            f"({paper.computation_time_s:.0f}) "
+            f"| {statistics.median(t['validation'] for t in trials):.2f} "
+            f"| {mean(trials, 'execution'):.1f} ({paper.execution_time_s:.1f}) "
+            f"| {sum(t['valid'] for t in trials)}/{len(trials)} "
+            f"| {sum(t['abandoned'] for t in trials)} | {sum(t['yaw_switches'] for t in trials)} "
+            f"| {sum(t['global_edges'] for t in trials)} |"
+        )
+    all_valid = all(t["valid"] for r in rows for t in r["trials"])
+    within = all(
+        abs(mean(r["trials"], "performance") - mean(r["trials"], "cartesian_level")) <= 0.03
+        for r in rows
+    )
+    faster = [
+        (r["robot"], r["action"], r["strategy"])
+        for r in rows
+        if mean(r["trials"], "execution")
+        > TABLE_1[("chopping_board", r["action"], r["strategy"])].execution_time_s
+    ]
+    lines += [
+        "",
+        "## Targets",
+        "",
+        f"- every plan validates: **{'yes' if all_valid else 'NO'}**",
+        f"- performance within 3 pp of the Cartesian level in every cell: "
+        f"**{'yes' if within else 'NO'}**",
+        f"- median computation time per plan: **{statistics.median(times):.2f} s** "
+        f"(target ≤ 2 s; max {max(times):.2f} s)",
+        f"- execution time at or below the paper's in every cell: "
+        f"**{'yes' if not faster else 'NO'}** ({len(faster)} of {len(rows)} cells above)",
+    ]
+    lines += [f"- peak memory of one `wipe plan` ({name}): **{mb:.0f} MB** (target < 1 GB)"
+              for name, mb in memory.items()]  # fmt: skip
+    return "\n".join(lines) + "\n"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--robots", default="tiago,panda")
+    parser.add_argument("--out", type=Path, default=ROOT / "benchmarks/results/wholebody.md")
+    args = parser.parse_args()
+    started = time.perf_counter()
+    rows = []
+    for robot in args.robots.split(","):
+        rows += run(robot, args.seeds)
+    wall = time.perf_counter() - started
+    memory = {
+        robot: peak_memory_mb(ROOT / "tasks" / TASKS[robot]) for robot in args.robots.split(",")
+    }
+    text = render(rows, args.seeds, wall, memory)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
