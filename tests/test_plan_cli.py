@@ -1,0 +1,109 @@
+"""wipe plan --cartesian on every shipped task: all files, determinism, exit codes."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from wipecli.cli import app
+
+ROOT = Path(__file__).resolve().parents[1]
+SHIPPED = sorted((ROOT / "tasks").glob("*.yaml")) + sorted(
+    (ROOT / "tasks" / "examples").glob("*.yaml")
+)
+CARTESIAN_FILES = (
+    "sdg.json", "particles.csv", "tool_path.csv", "report.json", "report.md", "outcome.png",
+)  # fmt: skip
+TIMING_FREE = ("sdg.json", "particles.csv", "tool_path.csv", "outcome.png")
+
+
+def _plan(task: Path, out: Path, *args: str):  # noqa: ANN202
+    return CliRunner().invoke(app, ["plan", str(task), "-o", str(out), "--cartesian", *args])
+
+
+def _without_timings(report: dict) -> dict:
+    report = json.loads(json.dumps(report))
+    report.pop("versions")
+    for key in ("computation_time_s", "validation_time_s", "setup_time_s"):
+        report["metrics"].pop(key)
+    return report
+
+
+@pytest.mark.parametrize("task", SHIPPED, ids=lambda p: p.stem)
+def test_check_and_cartesian_plan_of_every_shipped_task(task, tmp_path):
+    """Every shipped task checks, plans and writes all its files."""
+    assert CliRunner().invoke(app, ["check", str(task)]).exit_code == 0
+    result = _plan(task, tmp_path)
+    assert result.exit_code == 0, result.output
+    for name in CARTESIAN_FILES:
+        assert (tmp_path / name).stat().st_size > 0, name
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert report["mode"] == "cartesian" and report["ok"]
+    assert 0.0 < report["metrics"]["performance"] <= 1.0
+    particles = (tmp_path / "particles.csv").read_text().splitlines()
+    assert particles[0] == "medium,id,x0,y0,x,y,state"
+    assert len(particles) - 1 == sum(sum(c.values()) for c in report["particles"].values())
+
+
+@pytest.mark.parametrize("name", ["chopping_board", "table", "windshield"])
+def test_the_same_task_and_seed_give_the_same_files(name, tmp_path):
+    """Byte for byte, timing fields and versions aside."""
+    task = ROOT / "tasks" / f"{name}.yaml"
+    first, second = tmp_path / "a", tmp_path / "b"
+    for out in (first, second):
+        assert _plan(task, out, "--seed", "3", "--strategy", "rrt").exit_code == 0
+    for file in TIMING_FREE:
+        assert (first / file).read_bytes() == (second / file).read_bytes(), file
+    reports = [json.loads((out / "report.json").read_text()) for out in (first, second)]
+    assert _without_timings(reports[0]) == _without_timings(reports[1])
+
+
+def test_another_seed_gives_other_particles(tmp_path):
+    task = ROOT / "tasks" / "chopping_board.yaml"
+    for seed in ("1", "2"):
+        assert _plan(task, tmp_path / seed, "--seed", seed).exit_code == 0
+    one, two = ((tmp_path / s / "particles.csv").read_bytes() for s in ("1", "2"))
+    assert one != two
+
+
+def test_a_cartesian_run_removes_trajectory_files_of_an_earlier_run(tmp_path):
+    (tmp_path / "trajectory.yaml").write_text("old")
+    (tmp_path / "trajectory.csv").write_text("old")
+    assert _plan(ROOT / "tasks" / "chopping_board.yaml", tmp_path).exit_code == 0
+    assert not (tmp_path / "trajectory.yaml").exists()
+    assert not (tmp_path / "trajectory.csv").exists()
+
+
+def test_min_performance_above_the_result_exits_1_and_still_writes_the_report(tmp_path):
+    text = (ROOT / "tasks" / "chopping_board.yaml").read_text()
+    text = text.replace("../meshes/", str(ROOT / "meshes") + "/") + "min_performance: 1.0\n"
+    task = tmp_path / "task.yaml"
+    task.write_text(text)
+    result = _plan(task, tmp_path / "out", "--strategy", "kde")
+    assert result.exit_code == 1
+    report = json.loads((tmp_path / "out" / "report.json").read_text())
+    assert not report["ok"] and "min_performance" in report["problems"][0]
+
+
+def test_json_prints_the_report_on_stdout(tmp_path):
+    result = _plan(ROOT / "tasks" / "chopping_board.yaml", tmp_path, "--json", "--quiet")
+    assert result.exit_code == 0
+    assert json.loads(result.stdout) == json.loads((tmp_path / "report.json").read_text())
+
+
+def test_unknown_strategy_is_bad_input(tmp_path):
+    result = _plan(ROOT / "tasks" / "chopping_board.yaml", tmp_path, "--strategy", "spiral")
+    assert result.exit_code == 2
+    assert "spiral" in result.output and "kde" in result.output
+
+
+def test_auto_plans_all_three_strategies_and_keeps_the_best(tmp_path):
+    result = _plan(ROOT / "tasks" / "chopping_board.yaml", tmp_path, "--strategy", "auto")
+    assert result.exit_code == 0, result.output
+    report = json.loads((tmp_path / "report.json").read_text())
+    alternatives = report["alternatives"]
+    assert [a["strategy"] for a in alternatives] == ["grid", "rrt", "kde"]
+    assert report["metrics"]["performance"] == max(a["performance"] for a in alternatives)
