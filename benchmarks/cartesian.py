@@ -95,7 +95,7 @@ def run(seeds: int) -> list[dict]:
                     trials = []
                     for seed in range(seeds):
                         task = base.with_goal(goal).with_strategy(strategy).with_seed(seed)
-                        result = plan(with_tree(task, tree))
+                        result = plan(with_tree(task, tree), cartesian=True)
                         a = result.actions[0]
                         trials.append(
                             {

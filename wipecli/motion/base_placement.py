@@ -16,6 +16,7 @@ import numpy as np
 
 from wipecli.motion.context import MotionContext
 from wipecli.motion.path_following import tcp_target
+from wipecli.robot.model import RobotModel
 from wipecli.scene.surface import Surface
 
 RING_DISTANCES_M = (0.45, 0.55, 0.65, 0.75, 0.85)
@@ -135,7 +136,7 @@ SLOW_JOINT_HEIGHTS_M = (0.25, 0.35, 0.15, 0.30, 0.20, 0.10, 0.05, 0.0)
 """Torso heights tried for wiping, home height first [m] (clipped to the joint's limits)."""
 
 
-def slow_joints(robot_model) -> np.ndarray:  # noqa: ANN001
+def slow_joints(robot_model: RobotModel) -> np.ndarray:
     """Prismatic joints outside the base (TIAGo's torso: 0.07 m/s, 0.1 m/s²).
 
     They are held still while wiping: moving them makes every motion crawl.

@@ -13,7 +13,6 @@ import numpy as np
 
 from wipecli.actions.library import GroundedAction
 from wipecli.medium import (
-    SURFACE_EDGES,
     Particles,
     ParticleState,
     ToolSamples,
@@ -125,6 +124,3 @@ def replay_action(
 def state_counts(particles: Particles) -> dict[str, int]:
     """How many particles are on, absorbed and off."""
     return {state.name.lower(): particles.count(state) for state in ParticleState}
-
-
-__all__ = ["SURFACE_EDGES", "ActionOutcome", "contact_flags", "replay_action", "state_counts"]

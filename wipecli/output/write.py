@@ -18,14 +18,6 @@ from wipecli.report.markdown import markdown_report
 from wipecli.report.plot import outcome_png
 from wipecli.report.summary import report
 
-CARTESIAN_FILES = (
-    "sdg.json",
-    "particles.csv",
-    "tool_path.csv",
-    "report.json",
-    "report.md",
-    "outcome.png",
-)
 TRAJECTORY_FILES = ("trajectory.yaml", "trajectory.csv")
 
 

@@ -14,11 +14,11 @@ import time
 from dataclasses import replace
 
 from wipecli.outcome.replay import contact_flags
-from wipecli.outcome.spans import action_spans
+from wipecli.outcome.spans import ActionSpan, action_spans
 from wipecli.planning.outcome import predict
-from wipecli.planning.reasoning import Progress, reason
+from wipecli.planning.reasoning import Progress, Reasoned, reason
 from wipecli.planning.result import PlanResult
-from wipecli.planning.setup import prepare
+from wipecli.planning.setup import Setup, prepare
 from wipecli.task.schema import STRATEGIES
 from wipecli.task.task import Task
 from wipecli.toolpath.path import concatenate
@@ -70,7 +70,7 @@ def _rank(result: PlanResult) -> tuple:
     return (valid, result.performance, -tie, -result.cartesian_distance_m)
 
 
-def _plan(task: Task, strategy: str, cartesian: bool, setup, say: Progress) -> PlanResult:  # noqa: ANN001
+def _plan(task: Task, strategy: str, cartesian: bool, setup: Setup, say: Progress) -> PlanResult:
     clock = time.perf_counter()
     reasoned = reason(task, strategy, setup.scene, setup.tcp_home, say)
     timings = dict(setup.timings_s)
@@ -132,7 +132,7 @@ def _plan(task: Task, strategy: str, cartesian: bool, setup, say: Progress) -> P
     return replace(result, problems=tuple(problems))
 
 
-def _match_spans(reasoned, spans) -> list[tuple[int, int] | None]:  # noqa: ANN001
+def _match_spans(reasoned: Reasoned, spans: list[ActionSpan]) -> list[tuple[int, int] | None]:
     """Each reasoned action's [start, end] samples, taking the spans in plan order."""
     ranges: list[tuple[int, int] | None] = []
     queue = list(spans)

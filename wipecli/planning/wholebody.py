@@ -32,7 +32,7 @@ from wipecli.planning.setup import Setup
 from wipecli.robot.model import RobotModel
 from wipecli.scene import Surface
 from wipecli.task.task import Task
-from wipecli.timing import time_parameterize
+from wipecli.timing import TimedPath, time_parameterize
 from wipecli.toolpath.path import ToolPath
 from wipecli.trajectory import Trajectory, forward_tool_path, tcp_poses
 from wipecli.validation import ValidationReport, validate
@@ -148,8 +148,8 @@ def contact_with(poses: np.ndarray, surfaces: list[Surface]) -> np.ndarray:
 
 
 def _trajectory(
-    task: Task, reasoned: Reasoned, robot: RobotModel, path: JointPath, timed
-) -> Trajectory:  # noqa: ANN001
+    task: Task, reasoned: Reasoned, robot: RobotModel, path: JointPath, timed: TimedPath
+) -> Trajectory:
     poses = tcp_poses(robot, path.positions)
     contact = contact_with(poses, list(reasoned.scene.surfaces.values()))
     ref = np.where(contact[:, None] & np.isnan(path.ref), poses[:, :3, 3], path.ref)

@@ -133,7 +133,3 @@ def report(result: PlanResult) -> dict[str, Any]:
     if result.alternatives:
         data["alternatives"] = [dict(a) for a in result.alternatives]
     return data
-
-
-TIMING_KEYS = ("computation_time_s", "validation_time_s", "setup_time_s")
-"""Report fields that vary between identical runs (besides ``versions``)."""
