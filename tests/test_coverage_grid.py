@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from wipecli.coverage import CollisionSphere, CoverageInput, cover
-from wipecli.coverage.grid import cells, grid_points
+from wipecli.coverage.grid import SNAP_SUBDIVISIONS, cells, grid_points
 from wipecli.scene import Surface
 from wipecli.scene.objects import build_scene_object
 from wipecli.task.schema import PlannerSpec, SceneObjectSpec
@@ -78,8 +78,71 @@ def test_grid_ignores_the_particles_and_rejects_nodes_at_an_obstacle():
     first = cover(grid_input((0.40, 0.28), [box], rng.random((50, 2)) * 0.2), "grid")
     second = cover(grid_input((0.40, 0.28), [box], rng.random((80, 2)) * 0.2), "grid")
     np.testing.assert_array_equal(first.valid, second.valid)
-    assert first.generated == 35
     assert len(first.rejected) > 0 and set(first.rejected_by) == {"box"}
+    # every cell centre is either valid or rejected; rejected cells may add one moved node
+    on_centre = _is_centre(first.valid, grid_points((0.40, 0.28), R_S))
+    assert len(first.rejected) + on_centre.sum() == 35
     # the rejected nodes are the ones whose sphere reaches the box (a 3 cm half-width)
     distance = np.abs(first.rejected - (0.2, 0.14)).max(axis=1)
     assert np.all(distance < 0.03 + R_S)
+
+
+def _is_centre(points: np.ndarray, centres: np.ndarray) -> np.ndarray:
+    return np.linalg.norm(points[:, None] - centres[None], axis=2).min(axis=1) < 1e-12
+
+
+def _cell_index(xy: np.ndarray, size, spacing) -> np.ndarray:
+    n = [cells(s, spacing) for s in size]
+    ix = np.clip((xy[:, 0] // (size[0] / n[0])).astype(int), 0, n[0] - 1)
+    iy = np.clip((xy[:, 1] // (size[1] / n[1])).astype(int), 0, n[1] - 1)
+    return iy * n[0] + ix
+
+
+def test_a_blocked_cell_moves_its_node_to_the_nearest_free_point_of_the_cell():
+    """At most one valid node per cell; each is free; blocked cells next to free space keep one."""
+    size = (0.40, 0.28)
+    box = build_scene_object(
+        SceneObjectSpec(name="box", box=(0.06, 0.06, 0.1), pose={"xyz": (0.2, 0.14, 0.05)})
+    )
+    inp = grid_input(size, [box])
+    nodes = cover(inp, "grid")
+    index = _cell_index(nodes.valid, size, R_S)
+    assert len(np.unique(index)) == len(index)
+    assert inp.sphere.valid(nodes.valid).all()
+    centres = grid_points(size, R_S)
+    moved = nodes.valid[~_is_centre(nodes.valid, centres)]
+    assert len(moved) > 0
+    # a moved node lies in a rejected cell, nearer the box than any free centre could be
+    assert set(_cell_index(moved, size, R_S)) <= set(_cell_index(nodes.rejected, size, R_S))
+    free_centres = centres[inp.sphere.valid(centres)]
+    gap = lambda p: np.abs(p - (0.2, 0.14)).max(axis=1)  # noqa: E731
+    assert gap(moved).min() < gap(free_centres).min()
+    # and it is the nearest free sub-grid point to its cell centre
+    cell = np.array([s / cells(s, R_S) for s in size])
+    for point in moved:
+        centre = centres[_cell_index(point[None], size, R_S)[0]]
+        k = np.arange(SNAP_SUBDIVISIONS) + 0.5
+        fx, fy = np.meshgrid(k / SNAP_SUBDIVISIONS - 0.5, k / SNAP_SUBDIVISIONS - 0.5)
+        options = centre + np.column_stack([fx.ravel(), fy.ravel()]) * cell
+        options = options[inp.sphere.valid(options)]
+        best = np.linalg.norm(options - centre, axis=1).min()
+        assert np.linalg.norm(point - centre) == pytest.approx(best)
+
+
+def test_moved_grid_nodes_reach_particles_hugging_an_obstacle():
+    """Particles in the ring next to an obstacle that no free cell centre reaches are covered."""
+    size = (0.40, 0.28)
+    box = build_scene_object(
+        SceneObjectSpec(name="box", box=(0.06, 0.06, 0.1), pose={"xyz": (0.2, 0.14, 0.05)})
+    )
+    inp = grid_input(size, [box])
+    nodes = cover(inp, "grid")
+    centres = grid_points(size, R_S)
+    free_centres = centres[inp.sphere.valid(centres)]
+    angle = np.linspace(0.0, 2.0 * np.pi, 64, endpoint=False)
+    ring = (0.2, 0.14) + 0.05 * np.column_stack([np.cos(angle), np.sin(angle)])
+
+    def reached(points: np.ndarray) -> np.ndarray:
+        return np.linalg.norm(ring[:, None] - points[None], axis=2).min(axis=1) <= R_S
+
+    assert reached(nodes.valid).sum() > reached(free_centres).sum()

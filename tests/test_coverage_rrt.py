@@ -93,3 +93,21 @@ def test_a_fully_blocked_surface_gives_no_valid_node():
     nodes = cover(rrt_input((0.2, 0.2), [tall_box(0.1, 0.1, half=0.15)]), "rrt")
     assert len(nodes.valid) == 0
     assert nodes.rejected_by == ("box",)
+
+
+def test_sampling_biased_to_unexplored_space_covers_a_large_surface_better(monkeypatch):
+    """On a table-sized surface, 400 biased iterations leave fewer points beyond r_s of any node."""
+    import wipecli.coverage.rrt as rrt
+
+    size = (1.6, 0.9)
+    probe = np.stack(np.meshgrid(np.linspace(0, 1.6, 81), np.linspace(0, 0.9, 46)), -1)
+    probe = probe.reshape(-1, 2)
+
+    def uncovered(nodes) -> float:
+        d = np.linalg.norm(probe[:, None] - nodes.valid[None], axis=2).min(axis=1)
+        return float(np.mean(d > R_S))
+
+    biased = [uncovered(cover(rrt_input(size, seed=s), "rrt")) for s in range(3)]
+    monkeypatch.setattr(rrt, "REDRAWS", 1)
+    uniform = [uncovered(cover(rrt_input(size, seed=s), "rrt")) for s in range(3)]
+    assert np.mean(biased) < 0.5 * np.mean(uniform)

@@ -19,6 +19,13 @@ instead leaves a covering of radius q_delta, about 2/3 of GRID's node count
 on the chopping board.) A q_new whose node is free but whose edge is blocked
 is dropped, not recorded: its sphere touches nothing.
 
+Sampling is biased to the unexplored region, as the paper's "biased to
+explore uncovered regions" suggests: each iteration draws up to ``REDRAWS``
+uniform samples and takes as q_rand the first that lies farther than q_delta
+from every tree node (the first draw if none does). With plain uniform
+sampling most of the 400 iterations on the large table land in explored
+space and are skipped, leaving a quarter of the crumbs beyond every node.
+
 Only the nodes are returned, in the order they joined; as in the paper, the
 tree's edges are not used to derive wiping motions.
 """
@@ -39,6 +46,13 @@ MIN_SPACING = 0.7
 
 REJECTED_SPACING = 0.5
 """A blocked q_new within this fraction of q_delta of a recorded rejection is not recorded again."""
+
+REDRAWS = 32
+"""Draws per iteration: q_rand is the first of them farther than q_delta from every node.
+
+Measured on the table (seeds 0..4, absorb / collect / skim): 1 draw (plain
+uniform sampling) 73.5 / 61.1 / 64.1 %, 8 draws 83.8 / 62.1 / 71.9 %, 32 draws
+83.2 / 73.8 / 72.1 %."""
 
 _ROOT_BATCH = 256
 """Root candidates checked per collision call while searching outward from the centre."""
@@ -102,8 +116,9 @@ def rrt_nodes(inp: CoverageInput) -> CoverageNodes:
     count = 1
     min_gap2 = (MIN_SPACING * step) ** 2
     rejected_gap2 = (REJECTED_SPACING * step) ** 2
-    samples = inp.rng.random((iterations, 2)) * size
-    for q_rand in samples:
+    draws = inp.rng.random((iterations, REDRAWS, 2)) * size
+    for candidates in draws:
+        q_rand = _unexplored(candidates, nodes[:count], step)
         offsets = nodes[:count] - q_rand
         dist2 = np.einsum("ij,ij->i", offsets, offsets)
         near = int(np.argmin(dist2))
@@ -132,3 +147,10 @@ def rrt_nodes(inp: CoverageInput) -> CoverageNodes:
         rejected=np.asarray(rejected_xy, dtype=float).reshape(-1, 2),
         rejected_by=tuple(rejected_by),
     )
+
+
+def _unexplored(candidates: np.ndarray, nodes: np.ndarray, step: float) -> np.ndarray:
+    """The first candidate farther than ``step`` from every node, else the first candidate."""
+    offsets = candidates[:, None, :] - nodes[None, :, :]
+    far = np.einsum("ijk,ijk->ij", offsets, offsets).min(axis=1) > step * step
+    return candidates[int(np.argmax(far))] if far.any() else candidates[0]

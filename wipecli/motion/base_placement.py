@@ -16,6 +16,7 @@ import numpy as np
 
 from wipecli.motion.context import MotionContext
 from wipecli.motion.path_following import tcp_target
+from wipecli.motion.transit import transit
 from wipecli.robot.model import RobotModel
 from wipecli.scene.surface import Surface
 
@@ -55,18 +56,27 @@ def _wrap(angle: float) -> float:
 
 def place_base(
     ctx: MotionContext, targets: list[tuple[Surface, np.ndarray]], q_home: np.ndarray
-) -> tuple[float, float, float]:
-    """The base pose (x, y, yaw) for wiping all ``targets`` (surface, nodes) [m, rad].
+) -> tuple[tuple[float, float, float], list[tuple[str, list[np.ndarray]]]]:
+    """The base pose (x, y, yaw) for wiping ``targets`` and the drive there [m, rad].
+
+    Candidates are ranked by the reach band, then the best few whose pose and
+    whose drive from the start are collision-free by how many sampled nodes IK
+    reaches, then by the drive's duration. When no candidate can be driven to,
+    the base stays where it is (the report then lists the nodes it cannot reach).
 
     Args:
         ctx: The motion context (robot with a planar base).
         targets: Per wiping action its surface and SDG nodes (surface frame).
-        q_home: The home configuration at the start pose.
+        q_home: The configuration at the start pose.
+
+    Returns:
+        The pose and the drive as (segment kind, configurations) pieces.
     """
-    world = np.vstack([s.to_world(xy) for s, xy in targets if len(xy)])
     start = (float(q_home[0]), float(q_home[1]), float(q_home[2]))
-    if len(world) == 0:
-        return start
+    nodes = [s.to_world(xy) for s, xy in targets if len(xy)]
+    if not nodes:
+        return start, []
+    world = np.vstack(nodes)
     centre = world[:, :2].mean(axis=0)
     shoulder = _shoulder_offset(ctx, q_home)
     ranked = []
@@ -80,19 +90,59 @@ def place_base(
                 if score > 0.0:
                     ranked.append((-score, _drive_time(start, pose), pose))
     ranked.sort()
-    best: tuple[float, float, tuple[float, float, float]] | None = None
+    best = None
     checked = 0
-    for _, drive, pose in ranked:
+    for _, drive_s, pose in ranked:
         if checked >= IK_CANDIDATES:
             break
         q = _base_q(q_home, pose)
         if not ctx.free(q) or not ctx.free(_base_q(ctx.robot.stowed(), pose)):
             continue
+        drive = plan_drive(ctx, q_home, pose)
+        if drive is None:
+            continue
         checked += 1
-        reach = _ik_score(ctx, q, targets)
-        if best is None or (-reach, drive) < (best[0], best[1]):
-            best = (-reach, drive, pose)
-    return start if best is None else best[2]
+        key = (-_ik_score(ctx, q, targets), drive_s)
+        if best is None or key < best[0]:
+            best = (key, pose, drive)
+    if best is None:
+        return start, []
+    return best[1], best[2]
+
+
+def plan_drive(
+    ctx: MotionContext, q_start: np.ndarray, goal: tuple[float, float, float]
+) -> list[tuple[str, list[np.ndarray]]] | None:
+    """A collision-free differential-drive move to ``goal``, or None.
+
+    The arm is held as it is; if the robot would collide, the arm is stowed
+    first. Returns (segment kind, configurations) pieces: an optional arm
+    ``transit`` to the stowed posture, then the ``base`` moves.
+    """
+    start = (float(q_start[0]), float(q_start[1]), float(q_start[2]))
+    moves = base_moves(start, goal)
+    if not moves:
+        return []
+    for stow in (False, True):
+        pieces: list[tuple[str, list[np.ndarray]]] = []
+        q_prev = np.array(q_start)
+        if stow:
+            stowed = _base_q(ctx.robot.stowed(), start)
+            to_stowed = transit(ctx, q_prev, stowed)
+            if to_stowed is None:
+                continue
+            pieces.append(("transit", to_stowed))
+            q_prev = stowed
+        configurations = []
+        for pose in moves:
+            q = _base_q(q_prev, pose)
+            if not ctx.free(q) or not ctx.segment_free(q_prev, q):
+                break
+            configurations.append(q)
+            q_prev = q
+        else:
+            return [*pieces, ("base", configurations)]
+    return None
 
 
 def _shoulder_offset(ctx: MotionContext, q_home: np.ndarray) -> np.ndarray:

@@ -13,10 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from wipecli.errors import PlanningError
 from wipecli.medium import in_contact
 from wipecli.motion.base_placement import (
-    base_moves,
     choose_slow_joints,
     place_base,
     slow_joints,
@@ -63,7 +61,11 @@ def resolve_whole_body(task: Task, reasoned: Reasoned, setup: Setup, say: Progre
     targets = [(a.surface, a.sdg.nodes[list(a.sdg.coverage_ids)]) for a in reasoned.actions]
     if robot.robot_file.base_type == "planar" and reasoned.actions:
         say("base placement")
-        _drive(ctx, builder, place_base(ctx, targets, robot.home()))
+        pose, drive = place_base(ctx, targets, robot.home())
+        if not drive and pose != tuple(float(v) for v in robot.home()[:3]):
+            log.warning("no collision-free drive to a base pose: wiping from the start pose")
+        for kind, configurations in drive:
+            builder.add(kind, configurations)
     if reasoned.actions:
         posture = choose_slow_joints(ctx, builder.last, targets)
         if not np.array_equal(posture, builder.last):
@@ -98,42 +100,6 @@ def resolve_whole_body(task: Task, reasoned: Reasoned, setup: Setup, say: Progre
         "rrt_transits": ctx.stats.rrt_transits,
     }
     return WholeBody(trajectory, tuple(motions), stats)
-
-
-def _drive(ctx: MotionContext, builder: JointPathBuilder, goal: tuple[float, float, float]) -> None:
-    """Drive the base to ``goal``: turn, straight, turn, with the arm held (else stowed)."""
-    start = tuple(float(v) for v in builder.last[:3])
-    moves = base_moves(start, goal)  # type: ignore[arg-type]
-    if not moves:
-        return
-    for arm in (builder.last, ctx.robot.stowed()):
-        configurations = []
-        q_prev = np.array(builder.last)
-        if arm is not builder.last:
-            stowed = np.array(arm)
-            stowed[:3] = start
-            to_stowed = transit(ctx, q_prev, stowed)
-            if to_stowed is None:
-                continue
-            q_prev = stowed
-        ok = True
-        for pose in moves:
-            q = np.array(q_prev)
-            q[:3] = pose
-            if not ctx.free(q) or not ctx.segment_free(q_prev, q):
-                ok = False
-                break
-            configurations.append(q)
-            q_prev = q
-        if ok:
-            if arm is not builder.last:
-                builder.add("transit", to_stowed)
-            builder.add("base", configurations)
-            return
-    raise PlanningError(
-        f"the base cannot drive from {start} to {goal} without a collision (straight moves only; "
-        "base paths around obstacles come with base placement)"
-    )
 
 
 def contact_with(poses: np.ndarray, surfaces: list[Surface]) -> np.ndarray:

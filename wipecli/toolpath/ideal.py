@@ -2,7 +2,10 @@
 
 Each branch is approached from ``RETRACT_M`` above its first node, swept in
 contact along its edges, and left by retracting along the surface normal;
-between branches the tool transits at retract height. This is what
+between branches the tool transits at retract height. A pushing branch that
+ends at a junction stops b/2 short of it (:func:`branch_waypoints`), and the
+yaw is kept on short edges where DESIGN §3 allows it (:func:`branch_yaws`).
+This is what
 ``wipe plan --cartesian`` executes and the reference the whole-body stage follows.
 """
 
@@ -14,7 +17,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from wipecli.scene.surface import Surface
-from wipecli.sdg.graph import Sdg
+from wipecli.sdg.graph import Branch, Sdg
 from wipecli.toolpath.path import Segment, ToolPath
 
 RETRACT_M = 0.05
@@ -23,10 +26,17 @@ CONTACT_STEP_M = 0.01
 """Largest TCP step between samples in contact [m] (DESIGN §2.4)."""
 TURN_STEP_RAD = 0.1
 """Largest yaw step between samples of a turn in place [rad]."""
-import os
-
-KEEP_YAW_RAD = math.radians(float(os.environ.get("KEEPYAW", "5")))
+KEEP_YAW_RAD = math.radians(5.0)
 """Yaw changes below this are skipped: the tool keeps its yaw [rad]."""
+PUSH_KEEP_RAD = math.radians(30.0)
+"""Pushing, on an edge shorter than the long side: turns below this are skipped [rad].
+
+Turning in place by θ drops the ends of the pile on the leading face out of
+the footprint's sides, while a kept yaw carries the whole pile along (every
+particle on the leading boundary moves exactly as far as the footprint). A
+kept yaw pushes the medium further ahead than b/2, though, which the trees'
+sweep rule assumes. Measured (table, GRID, skim, seeds 0..4): 15° 78.9 %,
+30° 88.9 %, 45° 87.4 %, 60° 85.6 %, keeping every yaw 80.7 %."""
 TRANSIT_STEP_M = 0.02
 """Largest TCP step between samples off the surface [m]."""
 
@@ -99,19 +109,43 @@ def _turn(start: float, end: float) -> np.ndarray:
 
 
 def branch_yaws(
-    points: np.ndarray, long_side: float, initial: float, keep_short: bool = False
+    points: np.ndarray,
+    long_side: float,
+    initial: float,
+    keep_short: bool = False,
+    *,
+    short_side: float | None = None,
 ) -> list[float]:
     """The footprint yaw on each edge of a branch (DESIGN §3, default tool yaw).
 
-    Pushing (collect, skim): every edge gets the default yaw (TCP ±y along the
-    motion), so a push always carries the medium to the leading long side, b/2
-    ahead of the TCP — the distance the SDG's trees keep inside the surface; the
-    tool keeps its yaw only when the turn would be below ``KEEP_YAW_RAD``, because
-    a skewed footprint pushes the medium further ahead, off the surface near its
-    edges. Absorbing (``keep_short``): the effect does not depend on the direction,
-    so on an edge shorter than the long side the tool keeps its current yaw, as
-    DESIGN §3 allows — turning in place costs execution time and absorbs nothing new.
+    Every edge gets the default yaw (TCP ±y along the motion) unless it is
+    shorter than the long side, where DESIGN §3 lets the tool keep its current
+    yaw; the first edge always gets the default, and turns below
+    ``KEEP_YAW_RAD`` are always skipped. On a short edge the yaw is kept when
+
+    - pushing (collect, skim): the turn is below ``PUSH_KEEP_RAD``, so the pile
+      on the leading face is carried on rather than partly dropped by a turn in
+      place, while the medium stays about b/2 ahead of the TCP, the distance the
+      SDG's trees keep inside the surface;
+    - absorbing (``keep_short``): the kept footprint sweeps a path at least as
+      wide as the default, a·|cos φ| + b·|sin φ| ≥ a for a turn φ, i.e.
+      φ ≤ 2·atan(b / a) (70° for the sponge); absorbing does not depend on the
+      direction, and a turn in place costs execution time and absorbs nothing
+      new. Without ``short_side`` every short edge keeps the yaw.
+
+    Args:
+        points: (L, 2) the branch's waypoints [m].
+        long_side: The footprint's long side a [m].
+        initial: The yaw [rad] the tool has before the branch.
+        keep_short: Absorbing (see above) rather than pushing.
+        short_side: The footprint's short side b [m] (absorbing).
     """
+    if not keep_short:
+        keep_limit = PUSH_KEEP_RAD
+    elif short_side is None:
+        keep_limit = math.inf
+    else:
+        keep_limit = 2.0 * math.atan2(short_side, long_side)
     yaws: list[float] = []
     current = initial
     for i in range(len(points) - 1):
@@ -119,12 +153,33 @@ def branch_yaws(
         length = float(np.linalg.norm(delta))
         if length > 0.0:
             target = default_yaw(delta, current)
-            if keep_short and i > 0 and length < long_side:
-                target = current
-            if i == 0 or abs(target - current) >= KEEP_YAW_RAD:
+            turn = abs(target - current)
+            if i == 0 or (turn >= KEEP_YAW_RAD and (length >= long_side or turn >= keep_limit)):
                 current = target
         yaws.append(current)
     return yaws
+
+
+def branch_waypoints(sdg: Sdg, branch: Branch, footprint: Sequence[float]) -> np.ndarray:
+    """The TCP waypoints (L, 2) [m] of a branch in contact, surface frame.
+
+    The branch's nodes, except that a pushing branch (collect, skim) that ends
+    at a junction rather than at its goal stops b/2 short of the junction node
+    along its last edge (at most the whole edge, so it never backs up): the
+    pile it pushes sits on its footprint's leading face, b/2 ahead of the
+    TCP, so it is left centred on the junction node, where the branch swept
+    through that node later picks all of it up. Stopping at the node itself
+    would leave the pile b/2 beyond it, partly outside the later sweep's
+    footprint whenever the two branches meet at an angle.
+    """
+    points = sdg.branch_points(branch).copy()
+    if sdg.action == "absorb" or branch.goal is not None or len(points) < 2:
+        return points
+    delta = points[-1] - points[-2]
+    length = float(np.linalg.norm(delta))
+    if length > 0.0:
+        points[-1] = points[-1] - delta * (min(float(footprint[1]) / 2.0, length) / length)
+    return points
 
 
 def ideal_tool_path(
@@ -152,8 +207,10 @@ def ideal_tool_path(
     builder = _Builder(surface, action, medium)
     yaw = initial_yaw
     for index, branch in enumerate(sdg.branches):
-        points = sdg.branch_points(branch)
-        yaws = branch_yaws(points, float(footprint[0]), yaw, keep_short=keep_short)
+        points = branch_waypoints(sdg, branch, footprint)
+        yaws = branch_yaws(
+            points, float(footprint[0]), yaw, keep_short, short_side=float(footprint[1])
+        )
         first_yaw = yaws[0] if yaws else yaw
         if builder.xy:
             last = builder.xy[-1]

@@ -1,0 +1,123 @@
+"""The ideal tool path (DESIGN §3): default yaw, kept yaw on short edges, branch waypoints."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from test_sdg_scenes import make_surface
+
+from wipecli.medium import Particles
+from wipecli.medium.contact import ToolSamples, apply_tool_path
+from wipecli.outcome.replay import tool_samples
+from wipecli.sdg.graph import Branch, make_sdg
+from wipecli.toolpath.ideal import (
+    PUSH_KEEP_RAD,
+    branch_waypoints,
+    branch_yaws,
+    default_yaw,
+    ideal_tool_path,
+)
+
+SPONGE = (0.10, 0.07)
+
+
+def _turning(first: np.ndarray, angle: float, length: float) -> np.ndarray:
+    """Three waypoints: along ``first``, then turned by ``angle`` for ``length``."""
+    d1 = np.asarray(first, dtype=float)
+    d2 = np.array(
+        [
+            math.cos(angle) * d1[0] - math.sin(angle) * d1[1],
+            math.sin(angle) * d1[0] + math.cos(angle) * d1[1],
+        ]
+    )
+    start = np.array([0.2, 0.2])
+    return np.array([start, start + 0.06 * d1, start + 0.06 * d1 + length * d2])
+
+
+def test_first_edge_gets_the_default_yaw_with_tcp_y_along_the_motion():
+    yaws = branch_yaws(np.array([[0.0, 0.0], [0.05, 0.0]]), 0.10, initial=1.0)
+    assert yaws[0] == pytest.approx(default_yaw(np.array([1.0, 0.0]), 1.0))
+    direction = np.array([math.cos(yaws[0] + math.pi / 2), math.sin(yaws[0] + math.pi / 2)])
+    assert abs(direction @ (1.0, 0.0)) == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize(
+    ("angle_deg", "length", "kept"),
+    [(20.0, 0.06, True), (40.0, 0.06, False), (20.0, 0.15, False), (90.0, 0.06, False)],
+)
+def test_pushing_keeps_the_yaw_only_for_small_turns_on_short_edges(angle_deg, length, kept):
+    """Below PUSH_KEEP_RAD on an edge shorter than the long side the pile is carried on unturned."""
+    assert math.radians(20.0) < PUSH_KEEP_RAD < math.radians(40.0)
+    points = _turning(np.array([1.0, 0.0]), math.radians(angle_deg), length)
+    yaws = branch_yaws(points, SPONGE[0], 0.0)
+    assert (yaws[1] == yaws[0]) == kept
+
+
+@pytest.mark.parametrize(("angle_deg", "kept"), [(45.0, True), (65.0, True), (90.0, False)])
+def test_absorbing_keeps_the_yaw_while_the_swept_path_is_at_least_as_wide(angle_deg, kept):
+    """a·|cos φ| + b·|sin φ| ≥ a up to φ = 2·atan(b/a) ≈ 70° for the sponge."""
+    points = _turning(np.array([0.0, 1.0]), math.radians(angle_deg), 0.06)
+    yaws = branch_yaws(points, SPONGE[0], 0.0, keep_short=True, short_side=SPONGE[1])
+    assert (yaws[1] == yaws[0]) == kept
+    phi = math.radians(angle_deg)
+    wide = SPONGE[0] * abs(math.cos(phi)) + SPONGE[1] * abs(math.sin(phi)) >= SPONGE[0]
+    assert wide == kept
+
+
+def _tee():
+    """A goal at the bottom, a through branch from the top and a side branch at 45°."""
+    nodes = np.array(
+        [
+            [0.16, 0.34],  # 0 side leaf
+            [0.23, 0.27],  # 1
+            [0.30, 0.40],  # 2 through leaf
+            [0.30, 0.30],  # 3
+            [0.30, 0.20],  # 4 junction
+            [0.30, 0.10],  # 5 goal
+        ]
+    )
+    branches = [Branch((0, 1, 4)), Branch((2, 3, 4, 5), goal=5)]
+    return nodes, branches
+
+
+def test_a_branch_ending_at_a_junction_stops_half_the_short_side_before_it():
+    nodes, branches = _tee()
+    sdg = make_sdg("collect", nodes, ("coverage",) * 5 + ("goal",), branches)
+    side = branch_waypoints(sdg, sdg.branches[0], SPONGE)
+    last = nodes[4] - nodes[1]
+    np.testing.assert_allclose(side[:-1], nodes[[0, 1]])
+    np.testing.assert_allclose(side[-1], nodes[4] - last / np.linalg.norm(last) * SPONGE[1] / 2)
+    # the branch that ends at its goal, and every absorb branch, run node to node
+    np.testing.assert_allclose(branch_waypoints(sdg, sdg.branches[1], SPONGE), nodes[[2, 3, 4, 5]])
+    tour = make_sdg("absorb", nodes, ("coverage",) * 6, [Branch((0, 1, 4))])
+    np.testing.assert_allclose(branch_waypoints(tour, tour.branches[0], SPONGE), nodes[[0, 1, 4]])
+
+
+def test_a_last_edge_shorter_than_half_the_short_side_is_not_swept_backwards():
+    nodes = np.array([[0.2, 0.2], [0.2, 0.25], [0.2, 0.26], [0.2, 0.4]])
+    sdg = make_sdg("skim", nodes, ("coverage",) * 3 + ("virtual_goal",), [Branch((0, 1, 2))])
+    np.testing.assert_allclose(branch_waypoints(sdg, sdg.branches[0], SPONGE)[-1], nodes[1])
+
+
+def test_the_pile_of_a_junction_branch_reaches_the_goal():
+    """Replayed with the contact model, everything the side branch pushes ends at the goal."""
+    surface, _ = make_surface((0.6, 0.6), [], collect_goal=(0.30, 0.10))
+    nodes, branches = _tee()
+    sdg = make_sdg("collect", nodes, ("coverage",) * 5 + ("goal",), branches)
+    path = ideal_tool_path(sdg, surface, SPONGE, action="collect", medium="m")
+    samples: ToolSamples = tool_samples(path, surface)
+    # a band across the side branch's whole footprint width
+    d = (nodes[1] - nodes[0]) / np.linalg.norm(nodes[1] - nodes[0])
+    along, across = np.meshgrid(np.linspace(0.0, 1.0, 8), np.linspace(-0.045, 0.045, 7))
+    crumbs = (
+        nodes[0]
+        + along.reshape(-1, 1) * (nodes[1] - nodes[0])
+        + across.reshape(-1, 1) * np.array([-d[1], d[0]])
+    )
+    after, _ = apply_tool_path(
+        Particles.from_positions(crumbs), samples, SPONGE, "push", surface.size
+    )
+    r_s = math.hypot(*SPONGE) / 2
+    assert np.all(np.linalg.norm(after.xy - nodes[5], axis=1) <= r_s)
