@@ -21,6 +21,25 @@ CHECK_STEP_M = 0.01
 """TCP resolution at which straight joint-space moves are collision-checked (= validation's)."""
 
 
+REACH_SAMPLES = 2000
+"""Random configurations sampled once to bound the arm's reach."""
+
+
+def _reach_sphere(robot: RobotModel, movable: np.ndarray) -> tuple[str, float]:
+    """The first movable joint's frame and the TCP's largest distance from it [m] (+2 cm)."""
+    from wipecli.motion.kinematics import sample_configuration
+
+    first = robot.joint_names[int(np.flatnonzero(movable)[0])]
+    rng = np.random.default_rng(0)
+    q0 = robot.home()
+    radius = 0.0
+    for _ in range(REACH_SAMPLES):
+        q = sample_configuration(robot, rng, movable, q0)
+        tcp = robot.tcp_pose(q)[:3, 3]
+        radius = max(radius, float(np.linalg.norm(tcp - robot.frame_pose(q, first)[:3, 3])))
+    return first, radius + 0.02
+
+
 @dataclass
 class MotionStats:
     """Counters of one whole-body resolution, for the report."""
@@ -52,6 +71,21 @@ class MotionContext:
     movable: np.ndarray
     rng: np.random.Generator
     stats: MotionStats = field(default_factory=MotionStats)
+    _reach: tuple[str, float] | None = field(default=None, repr=False)
+
+    def out_of_reach(self, q: np.ndarray, position: np.ndarray) -> bool:
+        """Whether the TCP cannot reach ``position`` (world) from ``q``'s fixed joints.
+
+        A cheap necessary test before any IK: the distance from the first movable
+        joint must not exceed the farthest TCP distance seen over random
+        configurations of the movable joints (plus 2 cm), so unreachable nodes are
+        abandoned without an IK search.
+        """
+        if self._reach is None:
+            self._reach = _reach_sphere(self.robot, self.movable)
+        frame, radius = self._reach
+        shoulder = self.robot.frame_pose(q, frame)[:3, 3]
+        return float(np.linalg.norm(np.asarray(position) - shoulder)) > radius
 
     def ik(self, target: np.ndarray, q_init: np.ndarray) -> IkResult:
         """IK of a TCP pose warm-started at ``q_init`` (Eq. 7)."""

@@ -31,7 +31,7 @@ from wipecli.motion.path_following import (
 from wipecli.scene.surface import Surface
 from wipecli.toolpath.ideal import CONTACT_STEP_M
 
-SOLUTIONS_PER_YAW = 4
+SOLUTIONS_PER_YAW = 2
 """Distinct IK solutions seeded per yaw offset at the edge's first waypoint."""
 RECONNECT_COST = 100.0
 """Cost [rad] of lifting the tool off and approaching again, against joint-space length."""

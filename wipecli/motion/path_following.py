@@ -120,6 +120,9 @@ def follow_edge(
     """
     from wipecli.motion.ladder import solve_ladder
 
+    if ctx.out_of_reach(q_start, surface.to_world(b[None, :])[0]):
+        return None
+    end_reached = False
     for k, offset in enumerate(offsets):
         poses = edge_poses(a, b, yaw_start, nearest_turn(yaw_start, yaw_default + offset))
         path = follow_local(ctx, surface, allowed, q_start, poses)
@@ -127,8 +130,18 @@ def follow_edge(
             ctx.stats.local_edges += 1
             ctx.stats.yaw_switches += int(k > 0)
             return EdgeSolution(path, poses, float(offset), "local")
+        end_reached = end_reached or _has_ik(ctx, surface, q_start, b, float(poses.yaw[-1]))
+    if not end_reached:
+        return None  # no IK at the edge's end for any yaw: the caller abandons that node
     ctx.stats.global_edges += 1
     return solve_ladder(ctx, surface, allowed, q_start, a, b, yaw_start, yaw_default, offsets)
+
+
+def _has_ik(
+    ctx: MotionContext, surface: Surface, q: np.ndarray, xy: np.ndarray, yaw: float
+) -> bool:
+    """Whether IK warm-started at ``q`` reaches the pose at ``xy`` with ``yaw`` (no checks)."""
+    return ctx.ik(tcp_target(surface, xy, yaw), q).success
 
 
 def nearest_turn(current: float, target: float) -> float:

@@ -21,9 +21,13 @@ from wipecli.motion.path_following import follow_edge, nearest_turn, tcp_target
 from wipecli.motion.transit import normal_line, retract_heights, transit
 from wipecli.scene.surface import Surface
 from wipecli.sdg.graph import Sdg
-from wipecli.toolpath.ideal import RETRACT_M, branch_yaws
+from wipecli.toolpath.ideal import RETRACT_M, branch_waypoints, branch_yaws
 
 log = logging.getLogger(__name__)
+
+SEARCH_YAWS = 4
+"""Yaws, spread over the free DOF, at which a node no warm start reaches is searched
+with several distinct IK solutions before it is abandoned."""
 
 
 @dataclass
@@ -55,7 +59,7 @@ class ActionResolver:
         builder: JointPathBuilder,
         surface: Surface,
         offsets: np.ndarray,
-        long_side: float,
+        footprint: tuple[float, float],
         labels: dict[str, str],
         yaw: float,
         keep_short: bool = False,
@@ -64,7 +68,7 @@ class ActionResolver:
         self.builder = builder
         self.surface = surface
         self.offsets = offsets
-        self.long_side = long_side
+        self.footprint = footprint
         self.labels = labels
         self.keep_short = keep_short
         self.allowed = frozenset(surface.body)
@@ -73,12 +77,13 @@ class ActionResolver:
     def resolve(self, sdg: Sdg) -> ActionMotion:
         """Resolve every branch of ``sdg`` in order."""
         for index, branch in enumerate(sdg.branches):
-            self._branch(sdg, index, list(branch.node_ids))
+            points = branch_waypoints(sdg, branch, self.footprint)
+            self._branch(index, list(branch.node_ids), points)
         return self.motion
 
-    def _branch(self, sdg: Sdg, index: int, node_ids: list[int]) -> None:
-        points = sdg.nodes[node_ids]
-        yaws = branch_yaws(points, self.long_side, self.motion.yaw, keep_short=self.keep_short)
+    def _branch(self, index: int, node_ids: list[int], points: np.ndarray) -> None:
+        a, b = self.footprint
+        yaws = branch_yaws(points, a, self.motion.yaw, self.keep_short, short_side=b)
         i = 0
         while i < len(node_ids):
             run = self._touch_down(points[i], yaws[i] if i < len(yaws) else self.motion.yaw)
@@ -130,17 +135,27 @@ class ActionResolver:
     def _touch_down(self, xy: np.ndarray, yaw_default: float) -> _Run | None:
         """Solve a node in contact (free-DOF alternatives by |offset|) and approach it.
 
-        None when no alternative has an IK solution that can be approached.
+        Every yaw alternative is first tried warm-started from the current
+        configuration; only when none works are several distinct IK solutions
+        searched, for :data:`SEARCH_YAWS` yaws spread over the free DOF. None
+        when no IK solution can be approached: the node is abandoned.
         """
         start = self.builder.last
-        for offset in self.offsets:
-            yaw = nearest_turn(self.motion.yaw, yaw_default + offset)
+        if self.ctx.out_of_reach(start, self._world(xy)):
+            return None
+        yaws = [nearest_turn(self.motion.yaw, yaw_default + offset) for offset in self.offsets]
+        for yaw in yaws:
+            result = self.ctx.ik(tcp_target(self.surface, xy, yaw), start)
+            if result.success and self.ctx.free(result.q, self.allowed):
+                run = self._approach(np.array(result.q), xy, yaw)
+                if run is not None:
+                    return run
+        for yaw in yaws[:: max(1, len(yaws) // SEARCH_YAWS)]:
             q_contact = self.ctx.ik_free(tcp_target(self.surface, xy, yaw), start, self.allowed)
-            if q_contact is None:
-                continue
-            run = self._approach(q_contact, xy, yaw)
-            if run is not None:
-                return run
+            if q_contact is not None:
+                run = self._approach(q_contact, xy, yaw)
+                if run is not None:
+                    return run
         return None
 
     def _approach(self, q_contact: np.ndarray, xy: np.ndarray, yaw: float) -> _Run | None:

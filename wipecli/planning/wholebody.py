@@ -80,7 +80,8 @@ def resolve_whole_body(task: Task, reasoned: Reasoned, setup: Setup, say: Progre
         ctx.collision = setup.collision[g.tool.name]
         labels = {"action": g.name, "medium": g.medium.name, "surface": action.surface.name}
         resolver = ActionResolver(
-            ctx, builder, action.surface, yaw_offsets(g.tool), float(g.tool.area_of_effect[0]),
+            ctx, builder, action.surface, yaw_offsets(g.tool),
+            (float(g.tool.area_of_effect[0]), float(g.tool.area_of_effect[1])),
             labels, yaw, keep_short=g.action.effect == "absorb",
         )  # fmt: skip
         motion = resolver.resolve(action.sdg)
@@ -88,7 +89,8 @@ def resolve_whole_body(task: Task, reasoned: Reasoned, setup: Setup, say: Progre
         motions.append(motion)
     say("timing")
     path = builder.build()
-    timed = time_parameterize(path.positions, robot.velocity, robot.acceleration)
+    v_max, a_max = _drive_limits(robot, path)
+    timed = time_parameterize(path.positions, v_max, a_max)
     trajectory = _trajectory(task, reasoned, robot, path, timed)
     stats = {
         "ik_calls": ctx.stats.ik_calls,
@@ -100,6 +102,33 @@ def resolve_whole_body(task: Task, reasoned: Reasoned, setup: Setup, say: Progre
         "rrt_transits": ctx.stats.rrt_transits,
     }
     return WholeBody(trajectory, tuple(motions), stats)
+
+
+def _drive_limits(robot: RobotModel, path: JointPath) -> tuple[np.ndarray, np.ndarray]:
+    """Per-joint limits under which the base's straight drive respects its forward limits.
+
+    The base drives once, along one heading θ: giving base_x and base_y the
+    forward limits times |cos θ| and |sin θ| makes the norm of their velocity and
+    acceleration the forward ones (DESIGN §2.3). The base stands still otherwise.
+    """
+    v_max, a_max = np.array(robot.velocity), np.array(robot.acceleration)
+    if robot.joint_names[:2] != ("base_x", "base_y"):
+        return v_max, a_max
+    moves = [
+        np.diff(path.positions[max(s.start - 1, 0) : s.end + 1, :2], axis=0)
+        for s in path.segments
+        if s.kind == "base"
+    ]
+    steps = np.vstack([np.zeros((0, 2)), *moves])
+    steps = steps[np.linalg.norm(steps, axis=1) > 1e-9]
+    if len(steps) == 0:
+        return v_max, a_max
+    direction = np.abs(steps[0]) / np.linalg.norm(steps[0])
+    for i in (0, 1):
+        share = max(float(direction[i]), 1e-6)
+        v_max[i] *= share
+        a_max[i] *= share
+    return v_max, a_max
 
 
 def contact_with(poses: np.ndarray, surfaces: list[Surface]) -> np.ndarray:

@@ -129,6 +129,53 @@ def check_sideways_speed(traj: Trajectory, tolerance_mps: float = 1e-3) -> list[
     return found
 
 
+def check_base_speed(
+    traj: Trajectory, robot: RobotModel, tolerance: float = 0.01
+) -> list[Violation]:
+    """The planar base's forward speed and acceleration (the norm over base_x, base_y).
+
+    DESIGN §2.3 limits the base to 0.5 m/s and 1 m/s² forward or reverse; the
+    robot model keeps those figures as the limits of ``base_x`` and ``base_y``,
+    which per axis alone would let a diagonal drive go √2 times faster.
+    Checked on the divided differences of the positions.
+    """
+    if tuple(traj.joint_names[:3]) != BASE_JOINTS or len(traj) < 2:
+        return []
+    v_max = float(robot.velocity[0]) * (1.0 + tolerance)
+    a_max = float(robot.acceleration[0]) * (1.0 + tolerance)
+    dt = np.diff(traj.times)
+    vxy = np.diff(traj.positions[:, :2], axis=0) / np.where(dt > 0.0, dt, np.inf)[:, None]
+    speed = np.linalg.norm(vxy, axis=1)
+    found = [
+        Violation(
+            int(i),
+            "velocity_limit",
+            "base_x/base_y",
+            float(speed[i]),
+            v_max,
+            f"the base drives at {speed[i]:.6g} m/s (divided difference)",
+        )  # fmt: skip
+        for i in np.flatnonzero(speed > v_max)
+    ]
+    if len(dt) >= 2:
+        span = dt[1:] + dt[:-1]
+        accel = np.linalg.norm(2.0 * np.diff(vxy, axis=0), axis=1) / np.where(
+            span > 0, span, np.inf
+        )
+        found += [
+            Violation(
+                int(i) + 1,
+                "acceleration_limit",
+                "base_x/base_y",
+                float(accel[i]),
+                a_max,
+                f"the base accelerates at {accel[i]:.6g} m/s² (divided difference)",
+            )  # fmt: skip
+            for i in np.flatnonzero(accel > a_max)
+        ]
+    return found
+
+
 def _sideways(index: int, value: float, limit: float, what: str) -> Violation:
     return Violation(
         index, "sideways_speed", None, value, limit,

@@ -28,7 +28,12 @@ from wipecli.validation.dense import (
     interior_samples,
     subdivisions,
 )
-from wipecli.validation.limits import check_limits, check_sideways_speed, check_times
+from wipecli.validation.limits import (
+    check_base_speed,
+    check_limits,
+    check_sideways_speed,
+    check_times,
+)
 from wipecli.validation.report import ValidationReport, build_report
 
 logger = logging.getLogger(__name__)
@@ -98,6 +103,7 @@ def validate(
     found = check_times(traj)
     found += check_limits(traj, robot, tol.limit_relative)
     found += check_sideways_speed(traj, tol.sideways_speed_mps)
+    found += check_base_speed(traj, robot, tol.limit_relative)
 
     poses = tcp_poses(robot, traj.positions)
     tcp = poses[:, :3, 3]
