@@ -10,6 +10,7 @@ import json
 import logging
 import sys
 from collections.abc import Callable
+from contextlib import nullcontext
 from pathlib import Path
 from typing import Annotated, Any, TypeVar
 
@@ -84,11 +85,14 @@ def check(task: TaskArg, goal: GoalOpt = None, debug: Debug = False) -> None:
     """Validate a task file and print its summary and symbolic plan; plan nothing."""
 
     def work() -> None:
+        from wipecli.actions import ground
         from wipecli.symbolic import plan_symbolic
         from wipecli.task import load_task
 
         loaded = load_task(task, goal=goal)
         symbolic = plan_symbolic(loaded)
+        for step in symbolic.wiping_actions:
+            ground(loaded, step.name, step.args)
         _print_summary(loaded)
         stdout.print(f"\n[bold]Goal[/] ({symbolic.goal_source}): {symbolic.goal}", highlight=False)
         plan = Table(title="Symbolic plan", title_justify="left", show_edge=False)
@@ -151,7 +155,8 @@ def plan(
         from wipecli.task import load_task
 
         loaded = _configured(load_task(task, goal=goal), strategy, seed)
-        with stderr.status("planning", spinner="dots") as status:
+        status = nullcontext() if quiet else stderr.status("planning", spinner="dots")
+        with status:
             result = run_plan(
                 loaded,
                 cartesian=cartesian,
@@ -181,6 +186,8 @@ def _configured(loaded: Any, strategy: str | None, seed: int | None) -> Any:
             raise InputError(f"--strategy: unknown strategy '{strategy}'.", valid=choices)
         loaded = loaded.with_strategy(strategy)
     if seed is not None:
+        if seed < 0:
+            raise InputError(f"--seed must be a non-negative integer, got {seed}.")
         loaded = loaded.with_seed(seed)
     return loaded
 
@@ -264,6 +271,7 @@ def validate_command(
     trajectory: TrajectoryArg,
     task: TaskOpt,
     goal: GoalOpt = None,
+    seed: ReplaySeedOpt = None,
     json_output: JsonOpt = False,
     debug: Debug = False,
 ) -> None:
@@ -276,7 +284,7 @@ def validate_command(
         from wipecli.planning.replay import validate_file
         from wipecli.task import load_task
 
-        report = validate_file(trajectory, load_task(task, goal=goal))
+        report = validate_file(trajectory, load_task(task, goal=goal), seed=seed)
         data = report.to_json()
         if json_output:
             sys.stdout.write(json.dumps(data, indent=2) + "\n")

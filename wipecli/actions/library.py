@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
+from wipecli.errors import TaskFileError
 from wipecli.task.schema import MediumSpec, ToolSpec
 from wipecli.task.task import Task
 
@@ -58,6 +59,21 @@ def ground(task: Task, name: str, args: tuple[str, ...]) -> GroundedAction:
 
     Raises:
         KeyError: ``name`` is not a wiping action of the library.
+        TaskFileError: the surface lacks what the action needs (collect: a
+            ``collect_goal``; skim: ``skim_edges``).
     """
     tool, medium, surface = args
+    index = next(i for i, s in enumerate(task.spec.surfaces) if s.name == surface)
+    spec = task.spec.surfaces[index]
+    needs = {
+        "collect": ("collect_goal", spec.collect_goal),
+        "skim": ("skim_edges", spec.skim_edges),
+    }
+    if name in needs and not needs[name][1]:
+        key = needs[name][0]
+        raise TaskFileError(
+            f"{name} on surface '{surface}' needs '{key}', which the surface does not give",
+            file=task.file,
+            key_path=("surfaces", index, key),
+        )
     return GroundedAction(ACTIONS[name], task.tool(tool), task.medium(medium), surface)

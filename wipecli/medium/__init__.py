@@ -11,6 +11,7 @@ from wipecli.medium.contact import (
     apply_tool_path,
     footprint_yaw,
     in_contact,
+    in_contact_with_any,
 )
 from wipecli.medium.metrics import (
     SkimPerformance,
@@ -37,5 +38,6 @@ __all__ = [
     "collect_performance",
     "footprint_yaw",
     "in_contact",
+    "in_contact_with_any",
     "skim_performance",
 ]

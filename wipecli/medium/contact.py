@@ -9,6 +9,7 @@ only the particles of the medium the executing action manipulates.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Literal
 
@@ -52,6 +53,26 @@ def in_contact(tcp_positions_s: ArrayLike, tcp_z_axes_s: ArrayLike) -> np.ndarra
         raise ValueError("a TCP z axis has zero length")
     tilt = np.arctan2(lateral, -z[:, 2])
     return (np.abs(p[:, 2]) <= CONTACT_DISTANCE_M) & (tilt <= CONTACT_ANGLE_RAD)
+
+
+def in_contact_with_any(
+    positions_w: ArrayLike, z_axes_w: ArrayLike, surface_transforms: Iterable[np.ndarray]
+) -> np.ndarray:
+    """World-frame TCP samples in contact with any of the surfaces (4×4 world poses).
+
+    Args:
+        positions_w: (M, 3) TCP origins in the world frame [m].
+        z_axes_w: (M, 3) TCP +z axes in the world frame.
+        surface_transforms: World poses of the surface frames.
+    """
+    p = np.atleast_2d(np.asarray(positions_w, dtype=np.float64))
+    z = np.atleast_2d(np.asarray(z_axes_w, dtype=np.float64))
+    flags = np.zeros(len(p), dtype=bool)
+    for transform in surface_transforms:
+        rotation = np.asarray(transform, dtype=np.float64)[:3, :3]
+        origin = np.asarray(transform, dtype=np.float64)[:3, 3]
+        flags |= in_contact((p - origin) @ rotation, z @ rotation)
+    return flags
 
 
 def footprint_yaw(tcp_x_axes_s: ArrayLike) -> np.ndarray:

@@ -20,7 +20,7 @@ from wipecli.medium import (
     apply_tool_path,
     cartesian_distance,
     collect_performance,
-    in_contact,
+    in_contact_with_any,
     skim_performance,
 )
 from wipecli.scene.surface import Surface
@@ -64,13 +64,8 @@ def tool_samples(
 
 def contact_flags(path: ToolPath, surfaces: list[Surface]) -> np.ndarray:
     """Per sample, whether the geometry puts the TCP in contact with any of ``surfaces``."""
-    flags = np.zeros(len(path), dtype=bool)
-    for surface in surfaces:
-        to_surface = np.linalg.inv(surface.transform)
-        positions = path.positions @ to_surface[:3, :3].T + to_surface[:3, 3]
-        z_axes = path.rotations[:, :, 2] @ to_surface[:3, :3].T
-        flags |= in_contact(positions, z_axes)
-    return flags
+    transforms = [s.transform for s in surfaces]
+    return in_contact_with_any(path.positions, path.rotations[:, :, 2], transforms)
 
 
 def replay_action(

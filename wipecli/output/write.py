@@ -12,6 +12,7 @@ import os
 from pathlib import Path
 from typing import Any
 
+from wipecli.errors import InputError
 from wipecli.output.tables import particles_csv, sdg_json, tool_path_csv
 from wipecli.planning.result import PlanResult
 from wipecli.report.markdown import markdown_report
@@ -32,17 +33,19 @@ def write_files(out: Path, files: dict[str, bytes], remove: tuple[str, ...] = ()
     All contents are written to temporary names first; only when every one is
     on disk are they renamed into place.
     """
-    out.mkdir(parents=True, exist_ok=True)
     temporary: list[tuple[Path, Path]] = []
     try:
+        out.mkdir(parents=True, exist_ok=True)
         for name, content in files.items():
             final = out / name
             temp = out / f".{name}.{os.getpid()}.tmp"
             temp.write_bytes(content)
             temporary.append((temp, final))
-    except BaseException:
+    except BaseException as e:
         for temp, _ in temporary:
             temp.unlink(missing_ok=True)
+        if isinstance(e, OSError):
+            raise InputError(f"cannot write the output folder {out}: {e.strerror or e}") from e
         raise
     for temp, final in temporary:
         os.replace(temp, final)

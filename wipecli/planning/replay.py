@@ -29,6 +29,12 @@ def _load(
 ) -> tuple[Task, Trajectory]:
     """The trajectory and the task as it was planned (its goal and seed, or the overrides)."""
     trajectory = load_trajectory(path)
+    if trajectory.task is not None and trajectory.task != task.name:
+        raise TrajectoryFileError(
+            f"the trajectory is for task '{trajectory.task}', not '{task.name}'",
+            file=path,
+            key_path=("task",),
+        )
     if trajectory.robot is not None and trajectory.robot != task.robot.name:
         raise TrajectoryFileError(
             f"the trajectory is for robot '{trajectory.robot}', the task uses '{task.robot.name}'",
@@ -140,17 +146,24 @@ def simulate(path: Path | str, task: Task, *, seed: int | None = None) -> PlanRe
     )
 
 
-def validate_file(path: Path | str, task: Task) -> ValidationReport:
-    """Validate a trajectory file against the task's robot, scene and limits (``wipe validate``)."""
+def validate_file(path: Path | str, task: Task, *, seed: int | None = None) -> ValidationReport:
+    """Validate a trajectory file against the task's robot, scene and limits (``wipe validate``).
+
+    ``seed`` and the task's ``--goal`` override what the file records; the goal
+    decides which tool's geometry is checked.
+    """
     from wipecli.planning.wholebody import validate_trajectory
 
-    task, trajectory = _load(path, task, None, task.goal_override)
+    task, trajectory = _load(path, task, seed, task.goal_override)
     setup = prepare(task, whole_body=True)
     _check_joints(trajectory, setup, Path(path))
     symbolic = plan_symbolic(task)
     steps = symbolic.wiping_actions
     tool = steps[0].args[0] if steps else task.spec.tools[0].name
-    report, _ = validate_trajectory(trajectory, setup, tool)
+    try:
+        report, _ = validate_trajectory(trajectory, setup, tool)
+    except TrajectoryFileError as e:
+        raise TrajectoryFileError(e.message, file=path, key_path=e.key_path, valid=e.valid) from e
     return report
 
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from wipecli.medium import in_contact
+from wipecli.medium import in_contact_with_any
 from wipecli.motion.base_placement import (
     choose_slow_joints,
     place_base,
@@ -28,7 +28,6 @@ from wipecli.motion.transit import transit
 from wipecli.planning.reasoning import Progress, Reasoned
 from wipecli.planning.setup import Setup
 from wipecli.robot.model import RobotModel
-from wipecli.scene import Surface
 from wipecli.task.task import Task
 from wipecli.timing import TimedPath, time_parameterize
 from wipecli.toolpath.path import ToolPath
@@ -131,22 +130,12 @@ def _drive_limits(robot: RobotModel, path: JointPath) -> tuple[np.ndarray, np.nd
     return v_max, a_max
 
 
-def contact_with(poses: np.ndarray, surfaces: list[Surface]) -> np.ndarray:
-    """Per TCP pose (P, 4, 4, world) whether the geometry puts it in contact with a surface."""
-    flags = np.zeros(len(poses), dtype=bool)
-    for surface in surfaces:
-        to_surface = np.linalg.inv(surface.transform)
-        positions = poses[:, :3, 3] @ to_surface[:3, :3].T + to_surface[:3, 3]
-        z_axes = poses[:, :3, 2] @ to_surface[:3, :3].T
-        flags |= in_contact(positions, z_axes)
-    return flags
-
-
 def _trajectory(
     task: Task, reasoned: Reasoned, robot: RobotModel, path: JointPath, timed: TimedPath
 ) -> Trajectory:
     poses = tcp_poses(robot, path.positions)
-    contact = contact_with(poses, list(reasoned.scene.surfaces.values()))
+    transforms = [s.transform for s in reasoned.scene.surfaces.values()]
+    contact = in_contact_with_any(poses[:, :3, 3], poses[:, :3, 2], transforms)
     ref = np.where(contact[:, None] & np.isnan(path.ref), poses[:, :3, 3], path.ref)
     return Trajectory(
         robot=robot.robot_file.name,

@@ -8,7 +8,10 @@ from typing import Any
 from wipecli.outcome.replay import state_counts
 from wipecli.planning.result import ActionPlan, PlanResult
 
-_PACKAGES = ("wipecli", "numpy", "scipy", "python-fcl", "pin", "unified-planning", "up-pyperplan")
+_PACKAGES = (
+    "wipecli", "numpy", "scipy", "pin", "coal", "python-fcl", "trimesh", "toppra",
+    "unified-planning", "up-pyperplan",
+)  # fmt: skip
 
 
 def versions() -> dict[str, str]:
@@ -50,7 +53,7 @@ def _action(plan: ActionPlan, motion: Any | None, trajectory: Any | None) -> dic
         abandoned: list[int] = []
     else:
         reached = sorted(motion.reached & coverage)
-        abandoned = sorted(motion.abandoned & coverage)
+        abandoned = sorted((motion.abandoned - motion.reached) & coverage)
     entry["nodes"] = {
         "generated": plan.nodes.generated,
         "valid": len(plan.nodes.valid),

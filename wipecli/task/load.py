@@ -139,10 +139,10 @@ class _Checker:
                     )
         for i, tool in enumerate(spec.tools):
             if tool.mesh is not None:
-                self._file_exists(tool.mesh, ("tools", i, "mesh"))
+                self._mesh_readable(tool.mesh, ("tools", i, "mesh"))
         for i, obj in enumerate(spec.scene):
             if obj.mesh is not None:
-                self._file_exists(obj.mesh, ("scene", i, "mesh"))
+                self._mesh_readable(obj.mesh, ("scene", i, "mesh"))
         for key in ("domain", "problem"):
             if getattr(spec, key) is not None:
                 self._file_exists(getattr(spec, key), (key,))
@@ -171,6 +171,15 @@ class _Checker:
         path = (self.file.parent / relative).resolve()
         if not path.is_file():
             self.fail(f"file '{relative}' not found (looked for {path})", key_path)
+
+    def _mesh_readable(self, relative: str, key_path: KeyPath) -> None:
+        from wipecli.scene.objects import load_mesh
+
+        self._file_exists(relative, key_path)
+        try:
+            load_mesh((self.file.parent / relative).resolve())
+        except Exception as e:  # trimesh raises many kinds for files it cannot read
+            self.fail(f"'{relative}' is not a readable triangle mesh ({e})", key_path)
 
 
 def _load_robot(spec: TaskSpec, file: Path, doc: YamlDocument) -> RobotFile:

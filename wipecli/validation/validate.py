@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from wipecli.errors import TrajectoryFileError
+from wipecli.medium import in_contact_with_any
 from wipecli.robot.model import RobotModel
 from wipecli.trajectory.kinematics import tcp_poses
 from wipecli.trajectory.trajectory import Trajectory
@@ -112,6 +113,11 @@ def validate(
     tool_path = traj.tool_path
     if tool_path is not None:
         contact = np.asarray(tool_path.contact)
+    elif surfaces:
+        transforms = [np.asarray(f.transform) for f in surfaces.values()]
+        contact = in_contact_with_any(
+            poses[:, :3, 3], poses[:, :3, 2], transforms
+        )  # geometry decides
     else:
         contact = np.zeros(len(traj), dtype=bool)
         for s in traj.segments:
