@@ -47,19 +47,19 @@ for _tag, _pattern, _first in (
     _Loader.add_implicit_resolver(_tag, _pattern, list(_first))
 
 
-def _scalar(node: yaml.ScalarNode) -> Any:
-    value = node.value
-    if node.tag == _TAG_BOOL:
+def _convert(value: str, tag: str) -> Any:
+    """The value of a scalar whose tag is resolved."""
+    if tag == _TAG_BOOL:
         return value.lower() == "true"
-    if node.tag == _TAG_NULL:
+    if tag == _TAG_NULL:
         return None
-    if node.tag == _TAG_INT:
+    if tag == _TAG_INT:
         if value.startswith("0o"):
             return int(value[2:], 8)
         if value.startswith("0x"):
             return int(value[2:], 16)
         return int(value)
-    if node.tag == _TAG_FLOAT:
+    if tag == _TAG_FLOAT:
         lowered = value.lower()
         if lowered.endswith(".inf"):
             return -math.inf if lowered.startswith("-") else math.inf
@@ -67,6 +67,23 @@ def _scalar(node: yaml.ScalarNode) -> Any:
             return math.nan
         return float(value)
     return value
+
+
+def resolve_plain(text: str) -> Any:
+    """A plain (unquoted, untagged) scalar's value by the YAML 1.2 core schema."""
+    for tag, pattern in (
+        (_TAG_NULL, _NULL),
+        (_TAG_BOOL, _BOOL),
+        (_TAG_INT, _INT),
+        (_TAG_FLOAT, _FLOAT),
+    ):
+        if pattern.match(text):
+            return _convert(text, tag)
+    return text
+
+
+def _scalar(node: yaml.ScalarNode) -> Any:
+    return _convert(node.value, node.tag)
 
 
 class YamlDocument:

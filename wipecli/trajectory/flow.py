@@ -13,12 +13,11 @@ the caller falls back to the general reader, which also reports errors exactly.
 from __future__ import annotations
 
 import json
-import math
 import re
 from typing import Any
 
 from wipecli.errors import KeyPath
-from wipecli.yaml12 import YamlDocument
+from wipecli.yaml12 import YamlDocument, resolve_plain
 
 
 class NotFlowLayout(Exception):
@@ -34,34 +33,6 @@ _DOUBLE = re.compile(r'"(?:[^"\\]|\\.)*"')
 _SINGLE = re.compile(r"'(?:[^']|'')*'")
 _TOP = re.compile(r"([A-Za-z_][A-Za-z0-9_]*):(?:[ \t]+(.*))?$")
 _ITEM = re.compile(r"([ \t]*)-[ \t]+(.*)$")
-
-_INT = re.compile(r"[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+")
-_FLOAT = re.compile(rf"{_NUMBER}|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN)")
-_NULLS = {"~", "null", "Null", "NULL"}
-_BOOLS = {"true": True, "True": True, "TRUE": True, "false": False, "False": False}
-_BOOLS["FALSE"] = False
-
-
-def resolve_plain(text: str) -> Any:
-    """A plain scalar's value by the YAML 1.2 core schema (as :mod:`wipecli.yaml12`)."""
-    if text in _NULLS:
-        return None
-    if text in _BOOLS:
-        return _BOOLS[text]
-    if _INT.fullmatch(text):
-        if text.startswith("0o"):
-            return int(text[2:], 8)
-        if text.startswith("0x"):
-            return int(text[2:], 16)
-        return int(text)
-    if _FLOAT.fullmatch(text):
-        lowered = text.lower()
-        if lowered.endswith(".inf"):
-            return -math.inf if lowered.startswith("-") else math.inf
-        if lowered == ".nan":
-            return math.nan
-        return float(text)
-    return text
 
 
 class _Line:
