@@ -119,7 +119,9 @@ class MotionContext:
     def free(self, q: np.ndarray, allowed: frozenset[str] = frozenset()) -> bool:
         """Whether ``q`` is collision-free; the tool may touch the objects in ``allowed``."""
         self.stats.collision_checks += 1
-        return not self.collision.in_collision(q, allowed=allowed)
+        # the full check, as validation runs it: coal's stop-at-first query can miss a
+        # sub-millimetre overlap that the full one reports
+        return not self.collision.check(q, allowed=allowed)
 
     def step_ok(self, q_a: np.ndarray, q_b: np.ndarray) -> bool:
         """Whether the joint step a → b is at most :data:`MAX_JOINT_STEP_RAD` per joint."""

@@ -27,6 +27,8 @@ def normal_line(
         result = ctx.ik(tcp_target(surface, xy, yaw, float(height)), q)
         if not result.success or not ctx.step_ok(q, result.q) or not ctx.free(result.q, allowed):
             return None
+        if not ctx.segment_free(q, result.q, allowed):
+            return None
         q = np.array(result.q)
         path.append(q)
     return path
