@@ -114,8 +114,32 @@ def snap_into_cells(
     candidates = (centres[blocked][:, None, :] + offsets[None, :, :]).reshape(-1, 2)
     free = np.array([name is None for name in sphere.blocking(candidates)], dtype=bool)
     free = free.reshape(len(blocked), len(offsets))
-    return {
+    found = {
         i: candidates[k * len(offsets) + int(np.argmax(free[k]))]
         for k, i in enumerate(blocked)
         if free[k].any()
     }
+    import os
+    if os.environ.get("GRID_WIDE") != "1":
+        return found
+    rest = [i for i in blocked if i not in found]
+    if not rest:
+        return found
+    wide = (np.arange(2 * n) + 0.5) / n - 1.0
+    wx, wy = np.meshgrid(wide, wide, indexing="xy")
+    woff = np.column_stack([wx.ravel(), wy.ravel()]) * cell
+    woff = woff[np.argsort(np.linalg.norm(woff, axis=1), kind="stable")]
+    cand = (centres[rest][:, None, :] + woff[None, :, :]).reshape(-1, 2)
+    wfree = np.array([name is None for name in sphere.blocking(cand)], dtype=bool)
+    wfree = wfree.reshape(len(rest), len(woff))
+    existing = [centres[i] for i, name in enumerate(blocking) if name is None] + list(found.values())
+    min_gap = float(os.environ.get("GRID_GAP", "0.5")) * float(np.min(cell))
+    for k, i in enumerate(rest):
+        if not wfree[k].any():
+            continue
+        p = cand[k * len(woff) + int(np.argmax(wfree[k]))]
+        if min(float(np.linalg.norm(p - q)) for q in existing) < min_gap:
+            continue
+        found[i] = p
+        existing.append(p)
+    return found

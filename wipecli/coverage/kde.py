@@ -150,12 +150,57 @@ class _PeakSelection:
             self.rejected_by.append(blocker)
             self.score[best] = -np.inf
             self._fallback(point)
+        if self.limit == math.inf:
+            self._mop_up()
         return CoverageNodes(
             strategy=NAME,
             valid=np.asarray(self.valid, dtype=float).reshape(-1, 2),
             rejected=np.asarray(self.rejected, dtype=float).reshape(-1, 2),
             rejected_by=tuple(self.rejected_by),
         )
+
+    def _mop_up(self) -> None:
+        """Add free candidates near the particles no node reaches well (default M only)."""
+        import os
+        frac = float(os.environ.get("KDE_REACH", "0"))
+        if frac <= 0 or not len(self.particles):
+            return
+        reach = frac * self.radius
+        nodes = np.asarray(self.valid, dtype=float).reshape(-1, 2)
+        if len(nodes):
+            d = np.min(np.linalg.norm(self.particles[:, None] - nodes[None], axis=2), axis=1)
+            left = d > reach
+        else:
+            left = np.ones(len(self.particles), dtype=bool)
+        tried = np.zeros(len(self.candidates), dtype=bool)
+        while left.any():
+            rest = self.particles[left]
+            near = np.unique(np.concatenate([self._within(p, reach) for p in rest]))
+            near = near[~tried[near]]
+            if len(near) == 0:
+                return
+            off = self.candidates[near, None, :] - rest[None, :, :]
+            hits = (np.einsum("ijk,ijk->ij", off, off) <= reach * reach)
+            gain = hits.sum(axis=1)
+            order = np.lexsort((-self.k[near], -gain))
+            accepted = False
+            for start in range(0, len(order), FALLBACK_BATCH):
+                batch = near[order[start : start + FALLBACK_BATCH]]
+                blocking = self.sphere.blocking(self.candidates[batch])
+                free = np.array([name is None for name in blocking], dtype=bool)
+                tried[batch[~free]] = True
+                if free.any():
+                    pick = batch[int(np.argmax(free))]
+                    tried[pick] = True
+                    point = self.candidates[pick]
+                    self.valid.append(point.copy())
+                    off = self.particles - point
+                    self.uncovered &= np.einsum("ij,ij->i", off, off) > self.radius**2
+                    left &= np.einsum("ij,ij->i", off, off) > reach * reach
+                    accepted = True
+                    break
+            if not accepted:
+                return
 
     def _nearest_uncovered(self, point: np.ndarray) -> float:
         rest = self.particles[self.uncovered] - point

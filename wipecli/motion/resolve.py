@@ -11,13 +11,13 @@ follow splits the branch (lift off, transit, approach again).
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from wipecli.motion.context import MotionContext
 from wipecli.motion.joint_path import JointPathBuilder
-from wipecli.motion.path_following import follow_edge, nearest_turn, tcp_target
+from wipecli.motion.path_following import EdgePoses, follow_edge, nearest_turn, tcp_target
 from wipecli.motion.transit import normal_line, retract_heights, transit
 from wipecli.scene.surface import Surface
 from wipecli.sdg.graph import Sdg
@@ -104,15 +104,11 @@ class ActionResolver:
                     self._lift_off(run, index)
                     first = solution.configurations[0]
                     run = self._approach(first, points[i], float(solution.poses.yaw[0]))
-                    if run is None:
-                        solution = None
-                    else:
-                        solution = type(solution)(
-                            solution.configurations[1:],
-                            type(solution.poses)(solution.poses.xy[1:], solution.poses.yaw[1:]),
-                            solution.offset,
-                            solution.method,
-                        )
+                    poses = EdgePoses(solution.poses.xy[1:], solution.poses.yaw[1:])
+                    solution = None if run is None else replace(
+                        solution, configurations=solution.configurations[1:], poses=poses,
+                        reconnect=False,
+                    )  # fmt: skip
                 if solution is None:
                     break
                 run.configurations += solution.configurations
