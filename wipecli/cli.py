@@ -117,7 +117,12 @@ SeedOpt = Annotated[
     typer.Option("--seed", help="Set every medium's particle seed and the planner seed."),
 ]
 OutOpt = Annotated[
-    Path | None, typer.Option("-o", "--out", help="Output folder [default: out/<task name>/].")
+    Path | None,
+    typer.Option(
+        "-o",
+        "--out",
+        help="Output folder (default: out/<task name>/; for simulate out/<task name>/simulate/).",
+    ),
 ]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print the report as JSON on stdout.")]
 QuietOpt = Annotated[bool, typer.Option("--quiet", help="No progress or summary on stderr.")]
@@ -143,11 +148,10 @@ def plan(
 ) -> None:
     """Plan a task: symbolic plan, SDG, validated whole-body trajectory, predicted outcome.
 
-    Writes trajectory.yaml, trajectory.csv, sdg.json, particles.csv, tool_path.csv,
-    report.json, report.md and outcome.png into OUT (--cartesian: no trajectory).
-    Exits 1 when the trajectory fails validation, a wiping action never reaches the
-    surface, or the performance is below the task's min_performance.
-    """
+    Writes trajectory.yaml, trajectory.csv, sdg.json, particles.csv, tool_path.csv, report.json, report.md and outcome.png into OUT (--cartesian: no trajectory files).
+
+    Exits 1 when the trajectory fails validation, a wiping action never reaches the surface, or the performance is below the task's min_performance; the files are written all the same.
+    """  # noqa: E501
 
     def work() -> int:
         from wipecli.output.write import write_plan
@@ -245,10 +249,8 @@ def simulate(
 ) -> None:
     """Replay a trajectory over the task's particles and report the predicted outcome.
 
-    Forward kinematics of the trajectory's positions drives the contact model, as
-    `wipe plan` does for its own report. Writes report.json, report.md and
-    outcome.png into OUT [default: out/<task name>/simulate/].
-    """
+    Forward kinematics of the trajectory's positions drives the contact model, as `wipe plan` does for its own report. Writes report.json, report.md and outcome.png into OUT.
+    """  # noqa: E501
 
     def work() -> None:
         from wipecli.output.write import write_replay

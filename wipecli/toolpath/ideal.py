@@ -153,15 +153,6 @@ def branch_yaws(
         length = float(np.linalg.norm(delta))
         if length > 0.0:
             target = default_yaw(delta, current)
-            import os
-            if (
-                i == 0
-                and os.environ.get("LEAD_IN") == "1"
-                and not keep_short
-                and len(points) > 2
-                and length < long_side
-            ):
-                target = default_yaw(np.array([delta[1], -delta[0]]), current)
             turn = abs(target - current)
             if i == 0 or (turn >= KEEP_YAW_RAD and (length >= long_side or turn >= keep_limit)):
                 current = target
