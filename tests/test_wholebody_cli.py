@@ -126,3 +126,17 @@ def test_validate_finds_each_injected_fault_at_its_point(planned, tmp_path, faul
     assert hits, report["violations"][:5]
     assert any(v["index"] in (k - 1, k) for v in hits), [v["index"] for v in hits]
     assert f"point {hits[0]['index']}" in result.stderr
+
+
+def test_two_goals_with_a_tool_change_on_two_surfaces_plan_a_valid_trajectory(tmp_path):
+    """The breakfast example: absorb milk on the table, then collect crumbs on the board."""
+    task = ROOT / "tasks" / "examples" / "breakfast.yaml"
+    result = CliRunner().invoke(app, ["plan", str(task), "-o", str(tmp_path), "--quiet"])
+    assert result.exit_code == 0, result.output
+    report = _report(tmp_path)
+    assert report["validation"]["ok"] is True
+    assert [a["action"] for a in report["actions"]] == ["absorb", "collect"]
+    assert [a["tool"] for a in report["actions"]] == ["sponge", "brush"]
+    trajectory = read_yaml(tmp_path / "trajectory.yaml")
+    surfaces = {s.surface for s in trajectory.segments if s.kind == "contact"}
+    assert surfaces == {"table", "chopping_board"}

@@ -120,6 +120,7 @@ def snap_into_cells(
         if free[k].any()
     }
     import os
+
     if os.environ.get("GRID_WIDE") != "1":
         return found
     rest = [i for i in blocked if i not in found]
@@ -132,7 +133,9 @@ def snap_into_cells(
     cand = (centres[rest][:, None, :] + woff[None, :, :]).reshape(-1, 2)
     wfree = np.array([name is None for name in sphere.blocking(cand)], dtype=bool)
     wfree = wfree.reshape(len(rest), len(woff))
-    existing = [centres[i] for i, name in enumerate(blocking) if name is None] + list(found.values())
+    existing = [centres[i] for i, name in enumerate(blocking) if name is None] + list(
+        found.values()
+    )
     min_gap = float(os.environ.get("GRID_GAP", "0.5")) * float(np.min(cell))
     for k, i in enumerate(rest):
         if not wfree[k].any():

@@ -162,6 +162,7 @@ class _PeakSelection:
     def _mop_up(self) -> None:
         """Add free candidates near the particles no node reaches well (default M only)."""
         import os
+
         frac = float(os.environ.get("KDE_REACH", "0"))
         if frac <= 0 or not len(self.particles):
             return
@@ -180,7 +181,7 @@ class _PeakSelection:
             if len(near) == 0:
                 return
             off = self.candidates[near, None, :] - rest[None, :, :]
-            hits = (np.einsum("ijk,ijk->ij", off, off) <= reach * reach)
+            hits = np.einsum("ijk,ijk->ij", off, off) <= reach * reach
             gain = hits.sum(axis=1)
             order = np.lexsort((-self.k[near], -gain))
             accepted = False

@@ -13,6 +13,8 @@ import logging
 import time
 from dataclasses import replace
 
+import numpy as np
+
 from wipecli.outcome.replay import contact_flags
 from wipecli.outcome.spans import ActionSpan, action_spans
 from wipecli.planning.outcome import predict
@@ -21,7 +23,7 @@ from wipecli.planning.result import PlanResult
 from wipecli.planning.setup import Setup, prepare
 from wipecli.task.schema import STRATEGIES
 from wipecli.task.task import Task
-from wipecli.toolpath.path import concatenate
+from wipecli.toolpath.path import ToolPath, concatenate
 
 log = logging.getLogger(__name__)
 
@@ -117,7 +119,7 @@ def _plan(task: Task, strategy: str, cartesian: bool, setup: Setup, say: Progres
         scene=reasoned.scene,
         actions=actions,
         tool_path=tool_path,
-        contact=contact_flags(tool_path, list(reasoned.scene.surfaces.values())),
+        contact=_contact(tool_path, reasoned, extra.get("trajectory")),
         initial=dict(reasoned.initial),
         final=final,
         timings_s=timings,
@@ -130,6 +132,13 @@ def _plan(task: Task, strategy: str, cartesian: bool, setup: Setup, say: Progres
         )
     log.debug("planned %s with %s in %.3f s", task.name, strategy, timings["computation"])
     return replace(result, problems=tuple(problems))
+
+
+def _contact(tool_path: ToolPath, reasoned: Reasoned, trajectory: object | None) -> np.ndarray:
+    """The tool path's contact flags: the trajectory's own (per segment surface), else any."""
+    if trajectory is not None:
+        return np.array(trajectory.tool_path.contact)  # type: ignore[attr-defined]
+    return contact_flags(tool_path, list(reasoned.scene.surfaces.values()))
 
 
 def _match_spans(reasoned: Reasoned, spans: list[ActionSpan]) -> list[tuple[int, int] | None]:

@@ -28,9 +28,10 @@ from wipecli.motion.transit import transit
 from wipecli.planning.reasoning import Progress, Reasoned
 from wipecli.planning.setup import Setup
 from wipecli.robot.model import RobotModel
+from wipecli.scene import Surface
 from wipecli.task.task import Task
 from wipecli.timing import TimedPath, time_parameterize
-from wipecli.toolpath.path import ToolPath
+from wipecli.toolpath.path import Segment, ToolPath
 from wipecli.trajectory import Trajectory, forward_tool_path, tcp_poses
 from wipecli.validation import ValidationReport, validate
 
@@ -134,8 +135,7 @@ def _trajectory(
     task: Task, reasoned: Reasoned, robot: RobotModel, path: JointPath, timed: TimedPath
 ) -> Trajectory:
     poses = tcp_poses(robot, path.positions)
-    transforms = [s.transform for s in reasoned.scene.surfaces.values()]
-    contact = in_contact_with_any(poses[:, :3, 3], poses[:, :3, 2], transforms)
+    contact = segment_contact(poses, path.segments, reasoned.scene.surfaces)
     ref = np.where(contact[:, None] & np.isnan(path.ref), poses[:, :3, 3], path.ref)
     return Trajectory(
         robot=robot.robot_file.name,
@@ -151,6 +151,25 @@ def _trajectory(
         segments=path.segments,
         tool_path=forward_tool_path(robot, path.positions, contact, ref),
     )
+
+
+def segment_contact(
+    poses: np.ndarray, segments: tuple[Segment, ...], surfaces: dict[str, Surface]
+) -> np.ndarray:
+    """Per TCP pose whether it is in contact with its segment's surface (DESIGN §3).
+
+    The geometry decides; a point of a segment that names no surface (a base
+    move) is in contact if it touches any surface. This is the rule validation
+    checks the flags against.
+    """
+    everything = [s.transform for s in surfaces.values()]
+    flags = np.zeros(len(poses), dtype=bool)
+    for segment in segments:
+        span = slice(segment.start, segment.end + 1)
+        named = surfaces.get(segment.surface) if segment.surface else None
+        transforms = [named.transform] if named is not None else everything
+        flags[span] = in_contact_with_any(poses[span, :3, 3], poses[span, :3, 2], transforms)
+    return flags
 
 
 def trajectory_tool_path(robot: RobotModel, trajectory: Trajectory) -> ToolPath:
