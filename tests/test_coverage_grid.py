@@ -8,7 +8,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from wipecli.coverage import CollisionSphere, CoverageInput, cover
-from wipecli.coverage.grid import SNAP_SUBDIVISIONS, cells, grid_points
+from wipecli.coverage.grid import (
+    HUG_GAP,
+    HUG_WINDOW,
+    SNAP_SUBDIVISIONS,
+    cells,
+    grid_points,
+    snap_into_cells,
+)
 from wipecli.scene import Surface
 from wipecli.scene.objects import build_scene_object
 from wipecli.task.schema import PlannerSpec, SceneObjectSpec
@@ -146,3 +153,30 @@ def test_moved_grid_nodes_reach_particles_hugging_an_obstacle():
         return np.linalg.norm(ring[:, None] - points[None], axis=2).min(axis=1) <= R_S
 
     assert reached(nodes.valid).sum() > reached(free_centres).sum()
+
+
+def test_a_blocked_cell_without_a_free_point_takes_the_nearest_free_point_of_its_window():
+    """Cells wholly inside a rejection zone reach out for a node, never crowding another."""
+    size = (0.80, 0.60)
+    box = build_scene_object(
+        SceneObjectSpec(name="box", box=(0.3, 0.3, 0.1), pose={"xyz": (0.41, 0.3, 0.05)})
+    )
+    inp = grid_input(size, [box])
+    centres = grid_points(size, R_S)
+    blocking = inp.sphere.blocking(centres)
+    cell = np.array([s / cells(s, R_S) for s in size])
+    snapped = snap_into_cells(inp.sphere, centres, blocking, cell, size)
+    reached_out = {i: p for i, p in snapped.items() if _cell_index(p[None], size, R_S)[0] != i}
+    assert len(reached_out) > 0
+    nodes = cover(inp, "grid")
+    assert inp.sphere.valid(nodes.valid).all()
+    for i, point in reached_out.items():
+        assert blocking[i] is not None
+        assert (np.abs(point - centres[i]) <= HUG_WINDOW / 2 * cell).all()
+        assert ((point >= 0.0) & (point <= size)).all()
+        # no free sub-grid point of its own cell, at least half a cell from every other node
+        own = centres[i] + (np.random.default_rng(0).random((200, 2)) - 0.5) * cell
+        assert not inp.sphere.valid(own).any()
+        others = nodes.valid[np.linalg.norm(nodes.valid - point, axis=1) > 0]
+        assert np.linalg.norm(others - point, axis=1).min() >= HUG_GAP * cell.min()
+        assert any(np.array_equal(point, q) for q in nodes.valid)
