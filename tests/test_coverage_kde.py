@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from wipecli.coverage import CollisionSphere, CoverageInput, cover
-from wipecli.coverage.kde import REACH_FRACTION, density
+from wipecli.coverage.kde import density
 from wipecli.scene import Surface
 from wipecli.scene.objects import build_scene_object
 from wipecli.task.schema import PlannerSpec, SceneObjectSpec
@@ -55,7 +55,7 @@ def test_the_first_node_is_the_densest_of_two_clusters():
     rng = np.random.default_rng(4)
     big = (0.3, 0.2) + 0.01 * rng.standard_normal((150, 2))
     small = (0.1, 0.08) + 0.01 * rng.standard_normal((50, 2))
-    nodes = cover(kde_input((0.4, 0.28), np.vstack([small, big]), peaks=100), "kde")
+    nodes = cover(kde_input((0.4, 0.28), np.vstack([small, big])), "kde")
     assert len(nodes.valid) == 2
     assert np.linalg.norm(nodes.valid[0] - (0.3, 0.2)) < H
     assert np.linalg.norm(nodes.valid[1] - (0.1, 0.08)) < H
@@ -68,41 +68,14 @@ def test_the_first_node_is_the_densest_of_two_clusters():
     seed=st.integers(0, 1000),
 )
 def test_without_obstacles_every_particle_lies_within_r_s_of_a_node(size, count, seed):
-    """Peaks alone (M given) cover within r_s; the default M brings a node within r_s / 2."""
     particles = np.random.default_rng(seed).random((count, 2)) * size
-    peaks = cover(kde_input(size, particles, peaks=10_000), "kde")
-    assert gaps(particles, peaks.valid).max() <= R_S
-    assert len(peaks.rejected) == 0
+    nodes = cover(kde_input(size, particles), "kde")
+    assert gaps(particles, nodes.valid).max() <= R_S
+    assert len(nodes.rejected) == 0
     # peaks closer than r_s (less half a candidate cell, at most 7.1 mm) are merged
-    if len(peaks.valid) > 1:
-        d = np.linalg.norm(peaks.valid[:, None] - peaks.valid[None], axis=2)
-        assert d[np.triu_indices(len(peaks.valid), 1)].min() > R_S - 0.0071
-    full = cover(kde_input(size, particles), "kde")
-    np.testing.assert_array_equal(full.valid[: len(peaks.valid)], peaks.valid)
-    assert gaps(particles, full.valid).max() <= REACH_FRACTION * R_S
-
-
-def test_particles_beside_an_obstacle_get_a_node_within_half_r_s_where_one_is_free():
-    """A cluster straddling an obstacle's rejection boundary: the peak's fallback covers it
-    within r_s, the last pass adds nodes until every particle a free node can reach within
-    r_s / 2 has one."""
-    box = build_scene_object(
-        SceneObjectSpec(name="box", box=(0.06, 0.06, 0.1), pose={"xyz": (0.2, 0.14, 0.05)})
-    )
-    rng = np.random.default_rng(7)
-    particles = np.column_stack([rng.uniform(0.24, 0.30, 120), rng.uniform(0.08, 0.20, 120)])
-    inp = kde_input((0.4, 0.28), particles, [box])
-    peaks = cover(kde_input((0.4, 0.28), particles, [box], peaks=10_000), "kde")
-    full = cover(inp, "kde")
-    reach = REACH_FRACTION * R_S
-    assert inp.sphere.valid(full.valid).all()
-    # free points on a 4 mm lattice; those 8 mm (over a candidate cell's half-diagonal) in reach
-    xs, ys = np.meshgrid(np.arange(0.0, 0.4, 0.004), np.arange(0.0, 0.28, 0.004))
-    lattice = np.column_stack([xs.ravel(), ys.ravel()])
-    free = lattice[inp.sphere.valid(lattice)]
-    reachable = gaps(particles, free) <= reach - 0.008
-    assert (gaps(particles[reachable], peaks.valid) > reach).any()
-    assert (gaps(particles[reachable], full.valid) <= reach).all()
+    if len(nodes.valid) > 1:
+        d = np.linalg.norm(nodes.valid[:, None] - nodes.valid[None], axis=2)
+        assert d[np.triu_indices(len(nodes.valid), 1)].min() > R_S - 0.0071
 
 
 @settings(max_examples=15, deadline=None)

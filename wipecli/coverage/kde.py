@@ -32,11 +32,6 @@ when no candidate remains that could cover one of the rest (particles every
 free candidate of which is blocked or merged into another node, e.g. in the
 lee of an obstacle, stay uncovered). With ``peaks`` = M it also stops at M
 accepted nodes. Every step removes at least one candidate, so it terminates.
-With the default M, a last pass then adds free candidates for the particles
-that lie farther than ``REACH_FRACTION`` · r_s from every node (candidates
-merged into a node included), greedily, most such particles first: a
-particle within r_s of a node is not necessarily under its footprint, and
-those beside an obstacle (the bread heel) were left on the surface.
 Only the candidates actually selected (and their neighbourhoods when
 blocked) go through the collision check.
 """
@@ -59,16 +54,6 @@ _EPS_M = 1e-9
 
 FALLBACK_BATCH = 64
 """Candidates around a blocked peak checked per collision call."""
-
-REACH_FRACTION = 0.5
-"""After the peaks, particles farther than this fraction of r_s from every node get a node.
-
-Within r_s of a node is not within its footprint: the footprint (a x b)
-reaches r_s only at its corners. A disc of radius r_s / 2 lies inside it at
-every yaw when b >= a / √3 (the sponge: b/2 = 0.57 r_s), so a particle that
-close to a node is under the footprint however the tool turns there.
-Measured (seeds 0..4, default M): chopping board skim 94.3 → 96.8 %, collect
-93.2 → 96.8 %; table skim 67.8 → 81.1 %; windshield skim 94.2 → 95.3 %."""
 
 MAX_CELLS_PER_AXIS = 1000
 """Cap on the candidate grid's resolution (for a tiny bandwidth on a large surface)."""
@@ -165,56 +150,12 @@ class _PeakSelection:
             self.rejected_by.append(blocker)
             self.score[best] = -np.inf
             self._fallback(point)
-        if self.limit == math.inf:
-            self._mop_up()
         return CoverageNodes(
             strategy=NAME,
             valid=np.asarray(self.valid, dtype=float).reshape(-1, 2),
             rejected=np.asarray(self.rejected, dtype=float).reshape(-1, 2),
             rejected_by=tuple(self.rejected_by),
         )
-
-    def _mop_up(self) -> None:
-        """Add free candidates near the particles no node reaches well (default M only).
-
-        Greedy set cover over all candidates (merged ones included): the free
-        candidate with the most particles farther than ``REACH_FRACTION`` · r_s
-        from every node within that distance of it (then the highest K) is
-        accepted, until none is left or no free candidate reaches one of them.
-        """
-        if not len(self.particles):
-            return
-        reach = REACH_FRACTION * self.radius
-        nodes = np.asarray(self.valid, dtype=float).reshape(-1, 2)
-        left = np.ones(len(self.particles), dtype=bool)
-        for node in nodes:
-            left &= _farther(self.particles, node, reach)
-        tried = np.zeros(len(self.candidates), dtype=bool)
-        while left.any():
-            rest = self.particles[left]
-            near = np.unique(np.concatenate([self._within(p, reach) for p in rest]))
-            near = near[~tried[near]]
-            offsets = self.candidates[near, None, :] - rest[None, :, :]
-            gain = (np.einsum("ijk,ijk->ij", offsets, offsets) <= reach * reach).sum(axis=1)
-            options = near[np.lexsort((-self.k[near], -gain))]
-            point = self._first_free(options, tried)
-            if point is None:
-                return
-            self.valid.append(point.copy())
-            self.uncovered &= _farther(self.particles, point, self.radius)
-            left &= _farther(self.particles, point, reach)
-
-    def _first_free(self, options: np.ndarray, tried: np.ndarray) -> np.ndarray | None:
-        """The first free candidate of ``options``, checked in batches; marks the checked ones."""
-        for start in range(0, len(options), FALLBACK_BATCH):
-            batch = options[start : start + FALLBACK_BATCH]
-            free = np.array([name is None for name in self.sphere.blocking(self.candidates[batch])])
-            if free.any():
-                pick = batch[int(np.argmax(free))]
-                tried[batch[: int(np.argmax(free)) + 1]] = True
-                return self.candidates[pick]
-            tried[batch] = True
-        return None
 
     def _nearest_uncovered(self, point: np.ndarray) -> float:
         rest = self.particles[self.uncovered] - point
@@ -263,9 +204,3 @@ class _PeakSelection:
             if free.any():
                 self._accept(self.candidates[batch[np.argmax(free)]])
                 return
-
-
-def _farther(particles: np.ndarray, point: np.ndarray, radius: float) -> np.ndarray:
-    """Which particles lie farther than ``radius`` from ``point``."""
-    offsets = particles - point
-    return np.einsum("ij,ij->i", offsets, offsets) > radius * radius
