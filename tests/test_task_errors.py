@@ -177,3 +177,14 @@ def test_debug_shows_the_traceback(tmp_path):
     )
     assert run.returncode == 2
     assert "Traceback" in run.stderr
+
+
+def test_a_bad_goal_in_the_file_names_its_line(tmp_path):
+    text = (ROOT / "tasks" / "chopping_board.yaml").read_text()
+    text = text.replace("goal: (collected breadcrumbs", "goal: (collected crumbs")
+    line = next(i for i, row in enumerate(text.splitlines(), 1) if row.startswith("goal:"))
+    file = tmp_path / "task.yaml"
+    file.write_text(text.replace("../meshes/", str(ROOT / "meshes") + "/"))
+    result = _check(file)
+    assert result.exit_code == 2
+    assert f"task.yaml:{line}, key 'goal'" in result.output and "breadcrumbs" in result.output

@@ -34,11 +34,13 @@ class GoalOrigin:
         source: ``--goal``, ``problem`` or ``goal``.
         file: The file that holds it (the task file, or the ``problem:`` file).
         key_path: The key in the task file (``("goal",)``), if any.
+        line: The key's line in that file, where known.
     """
 
     source: GoalSource
     file: Path | None = None
     key_path: KeyPath = ()
+    line: int | None = None
 
     def error(
         self, message: str, valid: tuple[str, ...] = (), line: int | None = None
@@ -46,7 +48,11 @@ class GoalOrigin:
         """A :class:`GoalError` located at this origin."""
         prefix = "--goal: " if self.source == "--goal" else ""
         return GoalError(
-            prefix + message, file=self.file, key_path=self.key_path, line=line, valid=valid
+            prefix + message,
+            file=self.file,
+            key_path=self.key_path,
+            line=line if line is not None else self.line,
+            valid=valid,
         )
 
 

@@ -45,7 +45,9 @@ def plan_symbolic(task: Task) -> SymbolicPlan:
     Raises:
         GoalError: see :func:`solve_goal`.
     """
-    return solve_goal(task.spec, task.folder, task.goal_override, task.file)
+    return solve_goal(
+        task.spec, task.folder, task.goal_override, task.file, goal_line=task.line_of(("goal",))
+    )
 
 
 def solve_goal(
@@ -53,6 +55,8 @@ def solve_goal(
     folder: Path,
     goal_override: str | None = None,
     task_file: Path | None = None,
+    *,
+    goal_line: int | None = None,
 ) -> SymbolicPlan:
     """Find the symbolic plan for a task's goal with unified-planning's pyperplan engine.
 
@@ -61,6 +65,7 @@ def solve_goal(
         folder: The folder that ``domain:`` and ``problem:`` paths are relative to.
         goal_override: A goal that replaces the task's (``--goal``), PDDL syntax.
         task_file: The task file, named in error messages.
+        goal_line: The line of the task file's ``goal`` key, for its error messages.
 
     Returns:
         A shortest plan; among several, the one that follows the goal's order
@@ -84,7 +89,7 @@ def solve_goal(
         path = (folder / spec.problem).resolve()
         return _solve_problem_file(spec, path, task_file, domain, objects)
     elif spec.goal is not None:
-        origin = GoalOrigin("goal", task_file, ("goal",))
+        origin = GoalOrigin("goal", task_file, ("goal",), goal_line)
         goal = check_goal(parse_goal(spec.goal, origin), domain, objects, origin)
     else:
         raise GoalError(

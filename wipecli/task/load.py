@@ -43,7 +43,9 @@ def load_task(path: Path | str, goal: str | None = None) -> Task:
         raise _schema_error(e, file, document) from e
     _Checker(spec, file, document).check(goal)
     robot = _load_robot(spec, file, document)
-    return Task(spec=spec, file=file, robot=robot, goal_override=goal)
+    return Task(
+        spec=spec, file=file, robot=robot, goal_override=goal, key_lines=dict(document.lines)
+    )
 
 
 def _schema_error(error: pydantic.ValidationError, file: Path, doc: YamlDocument) -> TaskFileError:

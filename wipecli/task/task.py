@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from wipecli.errors import KeyPath
 from wipecli.task.schema import MediumSpec, SceneObjectSpec, SurfaceSpec, TaskSpec, ToolSpec
 
 if TYPE_CHECKING:
@@ -22,12 +24,18 @@ class Task:
         robot: The robot file that ``spec.robot.model`` names.
         goal_override: A goal given on the command line (``--goal``); it takes
             precedence over ``problem:`` and ``goal``.
+        key_lines: The line of each key of the file (for error messages).
     """
 
     spec: TaskSpec
     file: Path
     robot: RobotFile
     goal_override: str | None = None
+    key_lines: Mapping[KeyPath, int] = field(default_factory=dict, repr=False, compare=False)
+
+    def line_of(self, key_path: KeyPath) -> int | None:
+        """The line of a key of the task file, where the reader recorded it."""
+        return self.key_lines.get(tuple(key_path))
 
     @property
     def name(self) -> str:
