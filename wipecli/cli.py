@@ -291,10 +291,15 @@ def validate_command(
         if json_output:
             sys.stdout.write(json.dumps(data, indent=2) + "\n")
         verdict = "[green]valid[/]" if report.ok else "[bold red]INVALID[/]"
+        deviation = report.max_tcp_deviation_m
+        deviation_text = (
+            "TCP deviation not checked (the file has no SDG references)"
+            if deviation is None
+            else f"largest TCP deviation in contact {1000 * deviation:.1f} mm"
+        )
         stderr.print(
             f"{verdict}: {report.collisions} collisions, {report.limit_violations} limit "
-            f"violations, largest TCP deviation in contact "
-            f"{1000 * report.max_tcp_deviation_m:.1f} mm",
+            f"violations, {deviation_text}",
             highlight=False,
         )
         for v in report.violations:

@@ -13,6 +13,10 @@ def _num(value: float | None, unit: str) -> str:
     return "–" if value is None else f"{value:.2f} {unit}"
 
 
+def _mm(value: float | None) -> float | None:
+    return None if value is None else 1000.0 * value
+
+
 def markdown_report(data: dict[str, Any], picture: str = "outcome.png") -> str:
     """Render a report object (``report.json``'s content) as Markdown."""
     metrics = data["metrics"]
@@ -90,7 +94,7 @@ def markdown_report(data: dict[str, Any], picture: str = "outcome.png") -> str:
             "",
             f"{'valid' if validation['ok'] else 'INVALID'}: {validation['collisions']} "
             f"collisions, {validation['limit_violations']} limit violations, largest TCP "
-            f"deviation in contact {1000 * validation['max_tcp_deviation_m']:.1f} mm.",
+            f"deviation in contact {_num(_mm(validation['max_tcp_deviation_m']), 'mm')}.",
         ]
         for v in validation["violations"][:20]:
             lines.append(f"- point {v['index']}: {v['kind']} {v.get('detail', '')}")

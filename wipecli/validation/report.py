@@ -72,7 +72,8 @@ class ValidationReport:
             samples) in collision.
         limit_violations: Number of position, velocity, acceleration and sideways
             speed violations.
-        max_tcp_deviation_m: Largest TCP distance from its reference in contact [m].
+        max_tcp_deviation_m: Largest TCP distance from its reference in contact [m];
+            None when the trajectory carries no references (nothing to check).
         violations: The first :data:`MAX_LISTED_VIOLATIONS` violations by point index.
         counts: Number of violations per kind (complete).
         configurations: Number of configurations checked for collision (points plus
@@ -82,7 +83,7 @@ class ValidationReport:
     ok: bool
     collisions: int
     limit_violations: int
-    max_tcp_deviation_m: float
+    max_tcp_deviation_m: float | None
     violations: tuple[Violation, ...]
     counts: Mapping[str, int] = field(default_factory=dict)
     configurations: int = 0
@@ -102,7 +103,7 @@ class ValidationReport:
 
 
 def build_report(
-    violations: Iterable[Violation], max_tcp_deviation_m: float, configurations: int
+    violations: Iterable[Violation], max_tcp_deviation_m: float | None, configurations: int
 ) -> ValidationReport:
     """The report of all violations found: counted completely, listed up to the cap.
 
@@ -122,7 +123,7 @@ def build_report(
         ok=not found,
         collisions=counts.get("collision", 0),
         limit_violations=sum(n for kind, n in counts.items() if kind in LIMIT_KINDS),
-        max_tcp_deviation_m=float(max_tcp_deviation_m),
+        max_tcp_deviation_m=None if max_tcp_deviation_m is None else float(max_tcp_deviation_m),
         violations=tuple(listed[:MAX_LISTED_VIOLATIONS]),
         counts={kind: counts[kind] for kind in VIOLATION_KINDS if counts.get(kind)},
         configurations=configurations,

@@ -126,10 +126,11 @@ def validate(
     if collides is not None:
         collisions, configurations = check_collisions(collides, traj.positions, contact, samples)
         found += collisions
-    worst = 0.0
-    if tool_path is not None:
+    worst: float | None = None
+    if tool_path is not None and np.isfinite(np.asarray(tool_path.ref)).any():
         deviations, worst = check_tcp_deviation(robot, tcp, tool_path, samples, tol.tcp_deviation_m)
         found += deviations
+    if tool_path is not None:
         found += check_tool_path(tool_path, poses, tol.tool_path_m, tol.tool_path_rad)
         if surfaces:
             names = [None] * len(traj)
