@@ -94,8 +94,3 @@ def prepare(task: Task, whole_body: bool) -> Setup:
     plan_symbolic(task)  # imports unified-planning and caches the domain
     timings["planner_load"] = time.perf_counter() - started
     return Setup(scene, robot, dict(collision), timings)
-
-
-def clear_cache() -> None:
-    """Forget the cached models (tests that change files in place)."""
-    _CACHE.clear()
