@@ -16,6 +16,7 @@ from types import MappingProxyType
 import numpy as np
 from numpy.typing import ArrayLike
 
+from wipecli.spatial import quat_xyzw_to_matrix
 from wipecli.toolpath.path import SEGMENT_KINDS, Segment
 
 NANOSECONDS_PER_SECOND = 1_000_000_000
@@ -132,16 +133,7 @@ class TrajectoryToolPath:
 
     def rotations(self) -> np.ndarray:
         """(P, 3, 3) TCP orientations (columns: TCP x, y, z axes) of the quaternions."""
-        q = self.quat_xyzw / np.linalg.norm(self.quat_xyzw, axis=1, keepdims=True)
-        x, y, z, w = q.T
-        return np.stack(
-            [
-                np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], 1),
-                np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], 1),
-                np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], 1),
-            ],
-            axis=1,
-        )
+        return quat_xyzw_to_matrix(self.quat_xyzw).reshape(-1, 3, 3)
 
 
 @dataclass(frozen=True, eq=False)
