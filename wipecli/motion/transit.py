@@ -5,10 +5,16 @@ from __future__ import annotations
 import numpy as np
 
 from wipecli.motion.context import MotionContext
+from wipecli.motion.kinematics import max_joint_distance
 from wipecli.motion.path_following import tcp_target
 from wipecli.motion.rrt_connect import rrt_connect
 from wipecli.scene.surface import Surface
 from wipecli.toolpath.ideal import CONTACT_STEP_M, RETRACT_M
+
+NORMAL_STEP_RAD = 0.35
+"""Largest joint step between points of an approach or retract [rad]. Off the surface
+Algorithm 1's 0.1 rad does not apply; the straight move between the points is
+collision-checked as validation checks it."""
 
 
 def normal_line(
@@ -25,7 +31,8 @@ def normal_line(
     q = q_from
     for height in heights:
         result = ctx.ik(tcp_target(surface, xy, yaw, float(height)), q)
-        if not result.success or not ctx.step_ok(q, result.q) or not ctx.free(result.q, allowed):
+        jump = max_joint_distance(q, result.q)
+        if not result.success or jump > NORMAL_STEP_RAD or not ctx.free(result.q, allowed):
             return None
         if not ctx.segment_free(q, result.q, allowed):
             return None
