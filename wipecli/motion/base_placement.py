@@ -38,16 +38,15 @@ def _base_q(q: np.ndarray, pose: tuple[float, float, float]) -> np.ndarray:
 
 
 def _drive_time(a: tuple[float, float, float], b: tuple[float, float, float]) -> float:
-    """Turn, drive, turn duration estimate [s] at 1 rad/s and 0.5 m/s."""
-    dx, dy = b[0] - a[0], b[1] - a[1]
-    distance = math.hypot(dx, dy)
-    if distance < 1e-6:
-        return abs(_wrap(b[2] - a[2]))
-    heading = math.atan2(dy, dx)
-    best = math.inf
-    for h in (heading, heading + math.pi):
-        best = min(best, abs(_wrap(h - a[2])) + abs(_wrap(b[2] - h)))
-    return best + distance / 0.5
+    """Duration estimate [s] of the drive :func:`base_moves` makes, at 1 rad/s and 0.5 m/s."""
+    total, previous = 0.0, a
+    for pose in base_moves(a, b):
+        total += (
+            abs(pose[2] - previous[2])
+            + math.hypot(pose[0] - previous[0], pose[1] - previous[1]) / 0.5
+        )
+        previous = pose
+    return total
 
 
 def _wrap(angle: float) -> float:

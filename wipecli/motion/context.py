@@ -50,7 +50,6 @@ class MotionStats:
     yaw_switches: int = 0
     global_edges: int = 0
     split_edges: int = 0
-    abandoned_nodes: list[int] = field(default_factory=list)
     rrt_transits: int = 0
 
 

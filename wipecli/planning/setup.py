@@ -83,13 +83,15 @@ def prepare(task: Task, whole_body: bool) -> Setup:
     if whole_body:
         from wipecli.collision import ToolShape, build_collision_model
 
-        started = time.perf_counter()
         for tool in task.spec.tools:
             if tool.name not in collision:
-                collision[tool.name] = build_collision_model(
-                    robot, scene, ToolShape.from_task(task, tool.name)
-                )
-        timings["collision_filter"] = time.perf_counter() - started
+                started = time.perf_counter()
+                model = build_collision_model(robot, scene, ToolShape.from_task(task, tool.name))
+                spent = time.perf_counter() - started
+                # the pair filter (sampled once, then cached) apart from the geometry build
+                timings["collision_filter"] += model.self_filter.setup_time_s
+                timings["model_load"] += spent - model.self_filter.setup_time_s
+                collision[tool.name] = model
     started = time.perf_counter()
     plan_symbolic(task)  # imports unified-planning and caches the domain
     timings["planner_load"] = time.perf_counter() - started

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
@@ -92,16 +92,7 @@ def resolve_whole_body(task: Task, reasoned: Reasoned, setup: Setup, say: Progre
     v_max, a_max = _drive_limits(robot, path)
     timed = time_parameterize(path.positions, v_max, a_max)
     trajectory = _trajectory(task, reasoned, robot, path, timed)
-    stats = {
-        "ik_calls": ctx.stats.ik_calls,
-        "collision_checks": ctx.stats.collision_checks,
-        "local_edges": ctx.stats.local_edges,
-        "yaw_switches": ctx.stats.yaw_switches,
-        "global_edges": ctx.stats.global_edges,
-        "split_edges": ctx.stats.split_edges,
-        "rrt_transits": ctx.stats.rrt_transits,
-    }
-    return WholeBody(trajectory, tuple(motions), stats)
+    return WholeBody(trajectory, tuple(motions), asdict(ctx.stats))
 
 
 def _drive_limits(robot: RobotModel, path: JointPath) -> tuple[np.ndarray, np.ndarray]:
