@@ -55,15 +55,14 @@ def test_pushing_keeps_the_yaw_only_for_small_turns_on_short_edges(angle_deg, le
     assert (yaws[1] == yaws[0]) == kept
 
 
-@pytest.mark.parametrize(("angle_deg", "kept"), [(45.0, True), (65.0, True), (90.0, False)])
-def test_absorbing_keeps_the_yaw_while_the_swept_path_is_at_least_as_wide(angle_deg, kept):
-    """a·|cos φ| + b·|sin φ| ≥ a up to φ = 2·atan(b/a) ≈ 70° for the sponge."""
+@pytest.mark.parametrize("angle_deg", [45.0, 65.0, 90.0])
+def test_absorbing_keeps_the_yaw_on_every_short_edge(angle_deg):
+    """A sideways footprint still sweeps b > r_s wide; a turn in place absorbs nothing new."""
     points = _turning(np.array([0.0, 1.0]), math.radians(angle_deg), 0.06)
-    yaws = branch_yaws(points, SPONGE[0], 0.0, keep_short=True, short_side=SPONGE[1])
-    assert (yaws[1] == yaws[0]) == kept
-    phi = math.radians(angle_deg)
-    wide = SPONGE[0] * abs(math.cos(phi)) + SPONGE[1] * abs(math.sin(phi)) >= SPONGE[0]
-    assert wide == kept
+    assert branch_yaws(points, SPONGE[0], 0.0, keep_short=True)[1] == 0.0
+    long_edge = _turning(np.array([0.0, 1.0]), math.radians(angle_deg), 0.15)
+    turned = branch_yaws(long_edge, SPONGE[0], 0.0, keep_short=True)
+    assert abs(turned[1]) == pytest.approx(math.radians(angle_deg))
 
 
 def _tee():

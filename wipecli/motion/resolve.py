@@ -19,6 +19,7 @@ from wipecli.motion.context import MotionContext
 from wipecli.motion.joint_path import JointPathBuilder
 from wipecli.motion.path_following import EdgePoses, follow_edge, nearest_turn, tcp_target
 from wipecli.motion.transit import normal_line, retract_heights, transit
+from wipecli.motion.yaw_reference import branch_twin
 from wipecli.scene.surface import Surface
 from wipecli.sdg.graph import Sdg
 from wipecli.toolpath.ideal import RETRACT_M, branch_waypoints, branch_yaws
@@ -83,7 +84,8 @@ class ActionResolver:
 
     def _branch(self, index: int, node_ids: list[int], points: np.ndarray) -> None:
         a, b = self.footprint
-        yaws = branch_yaws(points, a, self.motion.yaw, self.keep_short, short_side=b)
+        yaws = branch_yaws(points, a, self.motion.yaw, self.keep_short)
+        yaws = branch_twin(self.ctx, self.surface, points, yaws, self.builder.last)
         i = 0
         while i < len(node_ids):
             run = self._touch_down(points[i], yaws[i] if i < len(yaws) else self.motion.yaw)

@@ -25,6 +25,7 @@ from wipecli.motion.joint_path import JointPath, JointPathBuilder
 from wipecli.motion.kinematics import movable_joints
 from wipecli.motion.resolve import ActionMotion, ActionResolver
 from wipecli.motion.transit import transit
+from wipecli.motion.yaw_reference import reference_yaw
 from wipecli.planning.reasoning import Progress, Reasoned
 from wipecli.planning.setup import Setup
 from wipecli.robot.model import RobotModel
@@ -79,6 +80,8 @@ def resolve_whole_body(task: Task, reasoned: Reasoned, setup: Setup, say: Progre
         say(f"{g.name} {g.medium.name}: whole-body path following")
         ctx.collision = setup.collision[g.tool.name]
         labels = {"action": g.name, "medium": g.medium.name, "surface": action.surface.name}
+        nodes = action.sdg.nodes[list(action.sdg.coverage_ids)]
+        yaw = reference_yaw(ctx, action.surface, nodes, builder.last, yaw)
         resolver = ActionResolver(
             ctx, builder, action.surface, yaw_offsets(g.tool),
             (float(g.tool.area_of_effect[0]), float(g.tool.area_of_effect[1])),

@@ -109,43 +109,36 @@ def _turn(start: float, end: float) -> np.ndarray:
 
 
 def branch_yaws(
-    points: np.ndarray,
-    long_side: float,
-    initial: float,
-    keep_short: bool = False,
-    *,
-    short_side: float | None = None,
+    points: np.ndarray, long_side: float, initial: float, keep_short: bool = False
 ) -> list[float]:
     """The footprint yaw on each edge of a branch (DESIGN §3, default tool yaw).
 
     Every edge gets the default yaw (TCP ±y along the motion) unless it is
     shorter than the long side, where DESIGN §3 lets the tool keep its current
     yaw; the first edge always gets the default, and turns below
-    ``KEEP_YAW_RAD`` are always skipped. On a short edge the yaw is kept when
+    ``KEEP_YAW_RAD`` are always skipped. On a short edge the yaw is kept
 
-    - pushing (collect, skim): the turn is below ``PUSH_KEEP_RAD``, so the pile
-      on the leading face is carried on rather than partly dropped by a turn in
-      place, while the medium stays about b/2 ahead of the TCP, the distance the
-      SDG's trees keep inside the surface;
-    - absorbing (``keep_short``): the kept footprint sweeps a path at least as
-      wide as the default, a·|cos φ| + b·|sin φ| ≥ a for a turn φ, i.e.
-      φ ≤ 2·atan(b / a) (70° for the sponge); absorbing does not depend on the
-      direction, and a turn in place costs execution time and absorbs nothing
-      new. Without ``short_side`` every short edge keeps the yaw.
+    - pushing (collect, skim): when the turn is below ``PUSH_KEEP_RAD``, so the
+      pile on the leading face is carried on rather than partly dropped by a turn
+      in place, while the medium stays about b/2 ahead of the TCP, the distance
+      the SDG's trees keep inside the surface;
+    - absorbing (``keep_short``): always. Absorbing does not depend on the
+      direction, and a footprint moving sideways still sweeps a path b wide,
+      wider than the coverage nodes' spacing r_s; a turn in place costs up to
+      2 s of execution time (90° at 1 rad/s and 2 rad/s²) and absorbs nothing
+      new. Measured on the chopping board (seeds 0..4, TIAGo): keeping the yaw
+      only for turns below 2·atan(b/a) ≈ 70°, where the kept footprint is at
+      least as wide as the default, gave GRID 98.3 % in 41.9 s; keeping it on
+      every short edge 97.2 % in 17.0 s (RRT 95.5 → 94.7 %, 26.5 → 16.7 s; KDE
+      97.1 → 96.6 %, 21.5 → 15.8 s).
 
     Args:
         points: (L, 2) the branch's waypoints [m].
         long_side: The footprint's long side a [m].
         initial: The yaw [rad] the tool has before the branch.
         keep_short: Absorbing (see above) rather than pushing.
-        short_side: The footprint's short side b [m] (absorbing).
     """
-    if not keep_short:
-        keep_limit = PUSH_KEEP_RAD
-    elif short_side is None:
-        keep_limit = math.inf
-    else:
-        keep_limit = 2.0 * math.atan2(short_side, long_side)
+    keep_limit = math.inf if keep_short else PUSH_KEEP_RAD
     yaws: list[float] = []
     current = initial
     for i in range(len(points) - 1):
@@ -208,9 +201,7 @@ def ideal_tool_path(
     yaw = initial_yaw
     for index, branch in enumerate(sdg.branches):
         points = branch_waypoints(sdg, branch, footprint)
-        yaws = branch_yaws(
-            points, float(footprint[0]), yaw, keep_short, short_side=float(footprint[1])
-        )
+        yaws = branch_yaws(points, float(footprint[0]), yaw, keep_short)
         first_yaw = yaws[0] if yaws else yaw
         if builder.xy:
             last = builder.xy[-1]
