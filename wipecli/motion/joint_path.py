@@ -8,6 +8,15 @@ import numpy as np
 
 from wipecli.toolpath.path import Segment
 
+FREE_STEP = 0.02
+"""Largest joint step between points off the surface [rad or m].
+
+Between points the trajectory is linear in joint space and validation checks the
+divided differences of the points (DESIGN §2.4, §3). A long straight move stored
+as one step would pass those checks while its velocity jumps at both ends; split
+into short steps, the time law has to ramp its velocity up and down within the
+acceleration limits, as the robot will."""
+
 
 @dataclass(frozen=True)
 class JointPath:
@@ -53,16 +62,29 @@ class JointPathBuilder:
     ) -> None:
         """Append ``configurations`` as one segment of ``kind`` (labels: action, medium, ...).
 
-        Segments run back to back: the first also owns the start point 0.
+        Segments run back to back: the first also owns the start point 0. Off the
+        surface (every kind but ``contact``) straight moves are split into steps of
+        at most :data:`FREE_STEP`.
         """
         if not configurations:
             return
         start = len(self._q) if self._segments else 0
         for i, q in enumerate(configurations):
-            self._q.append(np.array(q, dtype=float))
+            q = np.array(q, dtype=float)
+            if kind != "contact":
+                self._fill_towards(q)
+            self._q.append(q)
             ref = refs[i] if refs is not None else None
             self._ref.append(np.full(3, np.nan) if ref is None else np.asarray(ref, dtype=float))
         self._segments.append(Segment(kind, start, len(self._q) - 1, **labels))  # type: ignore[arg-type]
+
+    def _fill_towards(self, q: np.ndarray) -> None:
+        """Points on the straight move from the last point to ``q``, ≤ FREE_STEP apart."""
+        last = self._q[-1]
+        n = int(np.ceil(float(np.max(np.abs(q - last), initial=0.0)) / FREE_STEP - 1e-9))
+        for t in np.arange(1, n) / max(n, 1):
+            self._q.append(last + (q - last) * t)
+            self._ref.append(np.full(3, np.nan))
 
     def build(self) -> JointPath:
         """The joint path; a path of only its start point gets one ``transit`` segment."""

@@ -1,0 +1,52 @@
+"""The joint path before timing: segments back to back, long moves off the surface split."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from wipecli.motion.joint_path import FREE_STEP, JointPathBuilder
+from wipecli.timing import time_parameterize
+
+V = np.array([1.0, 1.0])
+A = np.array([2.0, 2.0])
+
+
+def test_a_long_move_off_the_surface_is_split_into_short_steps_and_ends_where_asked():
+    builder = JointPathBuilder(np.zeros(2))
+    builder.add("transit", [np.array([1.0, -0.5])], action="collect")
+    path = builder.build()
+    steps = np.abs(np.diff(path.positions, axis=0))
+    assert np.all(steps.max(axis=1) <= FREE_STEP + 1e-12)
+    assert np.array_equal(path.positions[-1], [1.0, -0.5])
+    along = path.positions[:, 0] * -0.5 - path.positions[:, 1] * 1.0
+    assert np.allclose(along, 0.0)  # every point on the straight move
+    assert [(s.kind, s.start, s.end) for s in path.segments] == [("transit", 0, len(path) - 1)]
+    assert np.all(np.isnan(path.ref))
+
+
+def test_contact_points_are_kept_as_given_with_their_references():
+    builder = JointPathBuilder(np.zeros(2))
+    builder.add("approach", [np.array([0.01, 0.0])])
+    contact = [np.array([0.05, 0.0]), np.array([0.09, 0.0])]
+    refs = [np.array([1.0, 2.0, 3.0]), np.array([1.0, 2.5, 3.0])]
+    builder.add("contact", contact, refs, action="absorb")
+    path = builder.build()
+    assert len(path) == 4
+    contact_segment = path.segments[1]
+    assert (contact_segment.kind, contact_segment.start, contact_segment.end) == ("contact", 2, 3)
+    assert np.array_equal(path.ref[2:], refs)
+
+
+def test_a_split_move_takes_the_time_the_limits_really_allow():
+    """1 rad at 1 rad/s and 2 rad/s², from rest to rest: the trapezoid's 1.5 s.
+
+    Stored as one step the same move would pass the divided-difference checks in
+    about 1 s, its velocity jumping from 0 to 1 rad/s at the start.
+    """
+    builder = JointPathBuilder(np.zeros(2))
+    builder.add("transit", [np.array([1.0, 0.0])])
+    split = time_parameterize(builder.build().positions, V, A)
+    assert split.duration == pytest.approx(1.5, rel=0.03)
+    single = time_parameterize(np.array([[0.0, 0.0], [1.0, 0.0]]), V, A)
+    assert single.duration < 1.1
