@@ -53,6 +53,14 @@ class JointPathBuilder:
         """The configuration the path ends at so far."""
         return self._q[-1]
 
+    @property
+    def arriving(self) -> tuple[str, np.ndarray] | None:
+        """The last segment's kind and the point before :attr:`last` (the direction the
+        path arrives in), or None before any segment."""
+        if not self._segments or len(self._q) < 2:
+            return None
+        return self._segments[-1].kind, self._q[-2]
+
     def add(
         self,
         kind: str,

@@ -18,7 +18,7 @@ import numpy as np
 from wipecli.motion.context import MotionContext
 from wipecli.motion.joint_path import JointPathBuilder
 from wipecli.motion.path_following import EdgePoses, follow_edge, nearest_turn, tcp_target
-from wipecli.motion.transit import normal_line, retract_heights, transit
+from wipecli.motion.transit import normal_line, retract_heights, smooth_transit, transit
 from wipecli.motion.yaw_reference import branch_twin
 from wipecli.scene.surface import Surface
 from wipecli.sdg.graph import Sdg
@@ -162,7 +162,15 @@ class ActionResolver:
         if up is None:
             return None
         approach = up[::-1]
-        path = transit(self.ctx, self.builder.last, approach[0])
+        path = None
+        arriving = self.builder.arriving
+        if arriving is not None and arriving[0] == "retract" and len(approach) > 1:
+            # straight on from the retract into the approach, without stopping at either
+            path = smooth_transit(
+                self.ctx, arriving[1], self.builder.last, approach[0], approach[1]
+            )
+        if path is None:
+            path = transit(self.ctx, self.builder.last, approach[0])
         if path is None:
             return None
         self.builder.add("transit", path, **self.labels)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from wipecli.motion.context import MotionContext
+from wipecli.motion.joint_path import FREE_STEP
 from wipecli.motion.kinematics import max_joint_distance
 from wipecli.motion.path_following import tcp_target
 from wipecli.motion.rrt_connect import rrt_connect
@@ -62,3 +63,58 @@ def transit(ctx: MotionContext, q_from: np.ndarray, q_to: np.ndarray) -> list[np
 
     path = rrt_connect(ctx.robot, q_from, q_to, ctx.movable, free, ctx.rng)
     return None if path is None else [np.array(q) for q in path[1:]]
+
+
+BLEND_FRACTION = 1.0 / 3.0
+"""Control points of a smooth transit lie this fraction of the move's joint-space length
+beyond its ends, along the retract and approach directions."""
+
+
+def smooth_transit(
+    ctx: MotionContext,
+    q_before: np.ndarray,
+    q_from: np.ndarray,
+    q_to: np.ndarray,
+    q_after: np.ndarray,
+) -> list[np.ndarray] | None:
+    """A transit that carries the retract's motion on into the approach's (``q_from`` excluded).
+
+    The retract (ending ``q_before`` → ``q_from``) and the approach (starting
+    ``q_to`` → ``q_after``) are straight moves along the surface normal. Joined by
+    a straight transit, the path has a corner at each end, where the robot must
+    come (nearly) to rest. Here the transit is the cubic Bézier curve in joint
+    space that leaves ``q_from`` along the retract's direction and arrives at
+    ``q_to`` along the approach's, so the time law may keep moving through both
+    ends; the retract and the approach themselves are unchanged. Sampled at
+    ≤ :data:`~wipecli.motion.joint_path.FREE_STEP` and checked as validation
+    checks it; None when the curve leaves the joint limits or collides (the
+    caller falls back to :func:`transit`).
+    """
+    q_from, q_to = np.asarray(q_from, dtype=float), np.asarray(q_to, dtype=float)
+    leave = _unit(q_from - np.asarray(q_before, dtype=float))
+    arrive = _unit(np.asarray(q_after, dtype=float) - q_to)
+    reach = BLEND_FRACTION * float(np.linalg.norm(q_to - q_from))
+    if leave is None or arrive is None or reach <= 0.0:
+        return None
+    c1, c2 = q_from + reach * leave, q_to - reach * arrive
+    bound = 3.0 * reach + float(np.linalg.norm(c2 - c1))  # the control polygon's length
+    n = max(2, int(np.ceil(bound / FREE_STEP)))
+    t = (np.arange(1, n + 1) / n)[:, None]
+    curve = (
+        (1 - t) ** 3 * q_from + 3 * (1 - t) ** 2 * t * c1 + 3 * (1 - t) * t**2 * c2 + t**3 * q_to
+    )
+    curve[-1] = q_to
+    robot = ctx.robot
+    if not all(robot.within_limits(q) for q in curve):
+        return None
+    previous = q_from
+    for q in curve:
+        if not ctx.free(q) or not ctx.segment_free(previous, q):
+            return None
+        previous = q
+    return [np.array(q) for q in curve]
+
+
+def _unit(v: np.ndarray) -> np.ndarray | None:
+    norm = float(np.linalg.norm(v))
+    return None if norm < 1e-9 else v / norm
