@@ -20,6 +20,8 @@ from test_sdg_scenes import (
 )
 
 from wipecli.sdg import TREES, build_skim
+from wipecli.sdg.skim import goal_stations
+from wipecli.sdg.trees import keeps_medium_on
 
 trees = st.sampled_from(TREES)
 LINE = {"-y": (1, 0.0), "+y": (1, None), "-x": (0, 0.0), "+x": (0, None)}
@@ -83,7 +85,7 @@ def test_skim_is_deterministic(scene, tree):
 
 
 def test_virtual_goals_cover_the_edge_and_blocked_ones_are_dropped():
-    """Goals on −y are at most the long side apart; one under an obstacle is dropped, recorded."""
+    """Goals on −y at the nodes' feet, at most the long side apart; one under an obstacle goes."""
     surface, sphere = make_surface((0.6, 0.3), [("cylinder", 0.3, 0.0, 0.04, 0.1)])
     nodes = grid(surface.size, R_S)
     nodes = nodes[sphere.valid(nodes)]
@@ -91,8 +93,41 @@ def test_virtual_goals_cover_the_edge_and_blocked_ones_are_dropped():
     xs = np.sort(sdg.nodes[list(sdg.goal_ids), 0])
     dropped = [xy for xy, _ in sdg.blocked_goals]
     all_x = np.sort(np.concatenate([xs, [x for x, _ in dropped]]))
-    assert len(all_x) == 6 and np.allclose(np.diff(all_x), 0.10)
+    long_side = max(FOOTPRINT)
+    assert np.all(np.diff(all_x) <= long_side + 1e-9)
+    assert all_x[0] <= long_side / 2 + 1e-9 and all_x[-1] >= 0.6 - long_side / 2 - 1e-9
+    # every node of the row nearest the edge has a goal within half the long side of its foot
+    front = nodes[np.isclose(nodes[:, 1], nodes[:, 1].min())]
+    assert all(np.min(np.abs(all_x - x)) <= long_side / 2 + 1e-9 for x in front[:, 0])
     assert dropped and all(abs(x - 0.3) < 0.1 for x, _ in dropped)
+    check_skim(sdg, surface, sphere)
+
+
+def test_goal_stations_take_the_feet_merge_close_ones_and_fill_the_gaps():
+    # no feet: evenly spaced, as many as the spacing needs
+    assert np.allclose(goal_stations(0.4, np.array([]), 0.1, 0.05), [0.05, 0.15, 0.25, 0.35])
+    # feet farther apart than the merge distance each get a goal
+    feet = np.array([0.03, 0.09, 0.15, 0.21])
+    assert np.allclose(goal_stations(0.24, feet, 0.1, 0.05), feet)
+    # a foot within the merge distance of an earlier (nearer) node's goal shares it
+    assert np.allclose(goal_stations(0.1, np.array([0.05, 0.08]), 0.1, 0.05), [0.05])
+    # one foot in the middle of a long edge: filled to the corners, gaps ≤ spacing
+    stations = goal_stations(0.4, np.array([0.2]), 0.1, 0.05)
+    assert 0.2 in stations
+    assert np.all(np.diff(stations) <= 0.1 + 1e-12)
+    assert stations[0] <= 0.05 + 1e-12 and stations[-1] >= 0.35 - 1e-12
+
+
+def test_a_column_beside_an_allowed_edge_runs_straight_off_it():
+    """On a grid the root paths run straight across the edge, one branch per column."""
+    surface, sphere = make_surface((0.3, 0.25), [], skim_edges=("-y",))
+    nodes = grid(surface.size, 0.06, margin=0.03)
+    sdg = build_skim(nodes, surface, sphere, np.zeros(2), footprint=FOOTPRINT)
+    columns = np.unique(np.round(nodes[:, 0], 9))
+    assert len(sdg.branches) == len(columns)
+    for b in sdg.branches:
+        xs = sdg.nodes[list(b.node_ids), 0]
+        assert np.allclose(xs, xs[0]) and b.goal == b.node_ids[-1]
     check_skim(sdg, surface, sphere)
 
 
@@ -135,3 +170,14 @@ def test_trees_are_ordered_along_the_edge_from_the_start():
         sdg = build_skim(nodes, surface, sphere, start, footprint=FOOTPRINT)
         xs = [sdg.nodes[b.goal, 0] for b in sdg.branches if b.goal is not None]
         assert xs == sorted(xs, reverse=not increasing)
+
+
+def test_the_sweep_rule_lets_a_push_reach_over_an_allowed_edge_only():
+    """Into a node 3 cm from −y the leading face reaches over the edge: fine when −y is open."""
+    points = np.array([[0.20, 0.09], [0.20, 0.03], [0.03, 0.15], [0.09, 0.15]])
+    child, parent = np.array([0, 3]), np.array([1, 2])  # down towards −y; left towards −x
+    no_exit = np.zeros(len(points), dtype=bool)
+    closed = keeps_medium_on(points, (0.4, 0.3), FOOTPRINT, no_exit)
+    assert not closed(child, parent).any()
+    open_y = keeps_medium_on(points, (0.4, 0.3), FOOTPRINT, no_exit, ("-y",))
+    assert open_y(child, parent).tolist() == [True, False]

@@ -36,6 +36,7 @@ def keeps_medium_on(
     size: tuple[float, float],
     footprint: tuple[float, float],
     exits: np.ndarray,
+    open_edges: tuple[str, ...] = (),
 ) -> SweepRule:
     """A sweep rule: what the footprint pushes stays on the surface, except at a goal.
 
@@ -44,7 +45,9 @@ def keeps_medium_on(
     child → parent is allowed when, at the parent, every point of the leading
     face that a particle on the surface can be pushed to lies on the surface
     (checked at a few lateral offsets across the face), or when the parent is a
-    node in ``exits`` (a skim goal on an allowed edge is meant to push the medium off). This
+    node in ``exits`` (a skim goal on an allowed edge is meant to push the medium off).
+    Beyond an edge in ``open_edges`` (skim's allowed edges) a leading face may lie
+    anywhere: what it pushes there leaves the surface the way the task wants. This
     keeps collect and skim from pushing the medium off the wrong edge.
     """
     sx, sy = size
@@ -55,6 +58,15 @@ def keeps_medium_on(
     def on_surface(xy: np.ndarray) -> np.ndarray:
         return (xy[..., 0] >= 0.0) & (xy[..., 0] <= sx) & (xy[..., 1] >= 0.0) & (xy[..., 1] <= sy)
 
+    def inside_or_out_through_open(xy: np.ndarray) -> np.ndarray:
+        """Within every bound whose edge is not open (beyond an open edge is fine)."""
+        x, y = xy[..., 0], xy[..., 1]
+        ok = np.ones(x.shape, dtype=bool)
+        for edge, beyond in (("-x", x < 0.0), ("+x", x > sx), ("-y", y < 0.0), ("+y", y > sy)):
+            if edge not in open_edges:
+                ok &= ~beyond
+        return ok
+
     def rule(child: np.ndarray, parent: np.ndarray) -> np.ndarray:
         delta = points[parent] - points[child]
         length = np.maximum(np.linalg.norm(delta, axis=1), 1e-12)
@@ -64,7 +76,7 @@ def keeps_medium_on(
         front = centre + d[:, None, :] * (b / 2.0)
         source = centre[:, :, None, :] + d[:, None, None, :] * along[None, None, :, None]
         fed = on_surface(source).any(axis=2)  # (E,5): particles can be pushed to that point
-        safe = ~fed | on_surface(front)
+        safe = ~fed | inside_or_out_through_open(front)
         return safe.all(axis=1) | exits[parent]
 
     return rule
