@@ -120,3 +120,11 @@ def test_the_pile_of_a_junction_branch_reaches_the_goal():
     )
     r_s = math.hypot(*SPONGE) / 2
     assert np.all(np.linalg.norm(after.xy - nodes[5], axis=1) <= r_s)
+
+
+def test_a_tool_already_down_may_keep_its_yaw_on_a_short_first_edge():
+    """Absorbing after touching down at an alternative yaw: no turn back to the default."""
+    points = np.array([[0.0, 0.0], [0.06, 0.0], [0.12, 0.0]])
+    assert branch_yaws(points, SPONGE[0], 0.7, keep_short=True, first_default=False) == [0.7, 0.7]
+    down = branch_yaws(points, SPONGE[0], 0.7, keep_short=True)
+    assert down[0] == pytest.approx(default_yaw(np.array([1.0, 0.0]), 0.7))

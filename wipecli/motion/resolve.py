@@ -94,6 +94,9 @@ class ActionResolver:
                 i += 1
                 continue
             self.motion.reached.add(node_ids[i])
+            if self.keep_short and abs(run.yaw - yaws[min(i, len(yaws) - 1)]) > 1e-9:
+                # absorbing came down at an alternative yaw: keep it where the rule allows
+                yaws[i:] = branch_yaws(points[i:], a, run.yaw, self.keep_short, first_default=False)
             q = run.configurations[-1]
             while i < len(node_ids) - 1:
                 solution = follow_edge(
@@ -133,28 +136,35 @@ class ActionResolver:
     def _touch_down(self, xy: np.ndarray, yaw_default: float) -> _Run | None:
         """Solve a node in contact (free-DOF alternatives by |offset|) and approach it.
 
-        Every yaw alternative is first tried warm-started from the current
-        configuration; only when none works are several distinct IK solutions
-        searched, for :data:`SEARCH_YAWS` yaws spread over the free DOF. None
-        when no IK solution can be approached: the node is abandoned.
+        The default yaw is tried warm-started from the current configuration and
+        then with several distinct IK solutions; the alternatives are tried
+        warm-started; only when none works are distinct solutions searched for
+        :data:`SEARCH_YAWS` more yaws spread over the free DOF. None when no IK
+        solution can be approached: the node is abandoned.
         """
         start = self.builder.last
         if self.ctx.out_of_reach(start, self._world(xy)):
             return None
         yaws = [nearest_turn(self.motion.yaw, yaw_default + offset) for offset in self.offsets]
-        for yaw in yaws:
+        searched = yaws[:1] + yaws[1 :: max(1, len(yaws) // SEARCH_YAWS)]
+        for k, yaw in enumerate(yaws):
             result = self.ctx.ik(tcp_target(self.surface, xy, yaw), start)
             if result.success and self.ctx.free(result.q, self.allowed):
                 run = self._approach(np.array(result.q), xy, yaw)
                 if run is not None:
                     return run
-        for yaw in yaws[:: max(1, len(yaws) // SEARCH_YAWS)]:
-            q_contact = self.ctx.ik_free(tcp_target(self.surface, xy, yaw), start, self.allowed)
-            if q_contact is not None:
-                run = self._approach(q_contact, xy, yaw)
-                if run is not None:
-                    return run
+            if k == 0 and (run := self._search(xy, yaw, start)) is not None:
+                return run
+        for yaw in searched[1:]:
+            if (run := self._search(xy, yaw, start)) is not None:
+                return run
         return None
+
+    def _search(self, xy: np.ndarray, yaw: float, start: np.ndarray) -> _Run | None:
+        """Approach ``xy`` at ``yaw`` through a collision-free IK solution other than the
+        warm start's, or None."""
+        q_contact = self.ctx.ik_free(tcp_target(self.surface, xy, yaw), start, self.allowed)
+        return None if q_contact is None else self._approach(q_contact, xy, yaw)
 
     def _approach(self, q_contact: np.ndarray, xy: np.ndarray, yaw: float) -> _Run | None:
         """Transit above ``q_contact`` and approach it along the normal; None if impossible."""

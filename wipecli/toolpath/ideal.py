@@ -109,13 +109,19 @@ def _turn(start: float, end: float) -> np.ndarray:
 
 
 def branch_yaws(
-    points: np.ndarray, long_side: float, initial: float, keep_short: bool = False
+    points: np.ndarray,
+    long_side: float,
+    initial: float,
+    keep_short: bool = False,
+    *,
+    first_default: bool = True,
 ) -> list[float]:
     """The footprint yaw on each edge of a branch (DESIGN §3, default tool yaw).
 
     Every edge gets the default yaw (TCP ±y along the motion) unless it is
     shorter than the long side, where DESIGN §3 lets the tool keep its current
-    yaw; the first edge always gets the default, and turns below
+    yaw; the first edge always gets the default (unless ``first_default`` is
+    False: the tool is already down at ``initial``), and turns below
     ``KEEP_YAW_RAD`` are always skipped. On a short edge the yaw is kept
 
     - pushing (collect, skim): when the turn is below ``PUSH_KEEP_RAD``, so the
@@ -137,6 +143,8 @@ def branch_yaws(
         long_side: The footprint's long side a [m].
         initial: The yaw [rad] the tool has before the branch.
         keep_short: Absorbing (see above) rather than pushing.
+        first_default: Whether the first edge must take the default yaw (the tool
+            comes down on it) or is judged like the others (it is in contact already).
     """
     keep_limit = math.inf if keep_short else PUSH_KEEP_RAD
     yaws: list[float] = []
@@ -147,7 +155,8 @@ def branch_yaws(
         if length > 0.0:
             target = default_yaw(delta, current)
             turn = abs(target - current)
-            if i == 0 or (turn >= KEEP_YAW_RAD and (length >= long_side or turn >= keep_limit)):
+            forced = i == 0 and first_default
+            if forced or (turn >= KEEP_YAW_RAD and (length >= long_side or turn >= keep_limit)):
                 current = target
         yaws.append(current)
     return yaws
