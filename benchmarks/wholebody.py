@@ -56,6 +56,7 @@ def run(robot: str, seeds: int) -> list[dict]:
                         "abandoned": sum(len(m.abandoned) for m in body.motions),
                         "yaw_switches": body.motion_stats["yaw_switches"],
                         "global_edges": body.motion_stats["global_edges"],
+                        **time_shares(body.trajectory),
                     }
                 )
             rows.append({"robot": robot, "action": action, "strategy": strategy, "trials": trials})
@@ -67,6 +68,26 @@ def run(robot: str, seeds: int) -> list[dict]:
                 file=sys.stderr,
             )
     return rows
+
+
+KINDS = ("base", "transit", "approach", "contact", "retract")
+TURN_STEP_M = 0.002
+"""A contact step moving the TCP less than this is a turn in place [m]."""
+
+
+def time_shares(trajectory) -> dict[str, float]:  # noqa: ANN001
+    """Seconds per segment kind, contact branches, and the contact seconds spent turning."""
+    t, xyz = trajectory.times, trajectory.tool_path.xyz
+    shares = dict.fromkeys(KINDS, 0.0)
+    turning, branches = 0.0, 0
+    for segment in trajectory.segments:
+        first = max(segment.start - 1, 0)
+        shares[segment.kind] += float(t[segment.end] - t[first])
+        if segment.kind == "contact":
+            branches += 1
+            steps = np.linalg.norm(np.diff(xyz[first : segment.end + 1], axis=0), axis=1)
+            turning += float(np.diff(t[first : segment.end + 1])[steps < TURN_STEP_M].sum())
+    return {**{f"t_{k}": v for k, v in shares.items()}, "turning": turning, "branches": branches}
 
 
 def peak_memory_mb(task: Path) -> float:
@@ -147,6 +168,31 @@ def render(rows: list[dict], seeds: int, wall_s: float, memory: dict[str, float]
     ]
     lines += [f"- peak memory of one `wipe plan` ({name}): **{mb:.0f} MB** (target < 1 GB)"
               for name, mb in memory.items()]  # fmt: skip
+    lines += [
+        "",
+        "## Where the execution time goes",
+        "",
+        "Mean seconds per plan by segment kind; *branches* is the number of contact runs "
+        "(each one touch-down, sweep and lift-off), *turning* the contact seconds spent "
+        "turning the tool in place at a node.",
+        "",
+        "| robot | action | strategy | exec. s (paper) | base | transit | approach | contact "
+        "(turning) | retract | branches |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        trials = r["trials"]
+        paper = TABLE_1[("chopping_board", r["action"], r["strategy"])]
+        lines.append(
+            f"| {r['robot']} | {r['action']} | {r['strategy']} "
+            f"| {mean(trials, 'execution'):.1f} ({paper.execution_time_s:.1f}) "
+            + " ".join(
+                f"| {mean(trials, 't_' + k):.1f}"
+                + (f" ({mean(trials, 'turning'):.1f})" if k == "contact" else "")
+                for k in KINDS
+            )
+            + f" | {mean(trials, 'branches'):.1f} |"
+        )
     return "\n".join(lines) + "\n"
 
 
