@@ -94,7 +94,7 @@ class ActionResolver:
                 i += 1
                 continue
             self.motion.reached.add(node_ids[i])
-            if self.keep_short and abs(run.yaw - yaws[min(i, len(yaws) - 1)]) > 1e-9:
+            if self.keep_short and i < len(yaws) and abs(run.yaw - yaws[i]) > 1e-9:
                 # absorbing came down at an alternative yaw: keep it where the rule allows
                 yaws[i:] = branch_yaws(points[i:], a, run.yaw, self.keep_short, first_default=False)
             q = run.configurations[-1]

@@ -1,0 +1,62 @@
+"""Resolving an action's branches: touch-down, sweep, lift-off, and the moves between."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from wipecli.collision import ToolShape, build_collision_model
+from wipecli.motion.context import MotionContext
+from wipecli.motion.free_dof import yaw_offsets
+from wipecli.motion.joint_path import FREE_STEP, JointPathBuilder
+from wipecli.motion.kinematics import movable_joints
+from wipecli.motion.resolve import ActionResolver
+from wipecli.robot import load_robot_model
+from wipecli.scene import build_scene
+from wipecli.sdg.graph import Branch, make_sdg
+from wipecli.task import load_task
+
+ROOT = Path(__file__).resolve().parents[1]
+BASE_POSE = [0.117, -0.023, -0.35]  # where base placement puts TIAGo for the board
+
+
+@pytest.fixture(scope="module")
+def board():
+    task = load_task(ROOT / "tasks" / "chopping_board.yaml")
+    scene = build_scene(task)
+    robot = load_robot_model(task.robot, base_pose=BASE_POSE)
+    collision = build_collision_model(robot, scene, ToolShape.from_task(task, "sponge"))
+    ctx = MotionContext(robot, collision, movable_joints(robot), np.random.default_rng(0))
+    return ctx, scene.surfaces["chopping_board"], yaw_offsets(task.tool("sponge"))
+
+
+def _resolve(board, action: str, points: np.ndarray, branches: list[tuple[int, ...]]):  # noqa: ANN001, ANN202
+    ctx, surface, offsets = board
+    builder = JointPathBuilder(ctx.robot.home())
+    resolver = ActionResolver(
+        ctx, builder, surface, offsets, (0.10, 0.07), {"action": action}, math.radians(225.0),
+        keep_short=action == "absorb",
+    )  # fmt: skip
+    sdg = make_sdg(action, points, ("coverage",) * len(points), [Branch(b) for b in branches])
+    return resolver.resolve(sdg), builder.build()
+
+
+def test_a_single_node_branch_touches_down_and_lifts_off(board):
+    motion, path = _resolve(board, "absorb", np.array([[0.20, 0.14]]), [(0,)])
+    assert motion.reached == {0} and not motion.abandoned
+    assert [s.kind for s in path.segments] == ["transit", "approach", "contact", "retract"]
+
+
+def test_branches_are_joined_by_retract_transit_approach_in_short_steps(board):
+    points = np.array([[0.15, 0.12], [0.15, 0.06], [0.30, 0.12], [0.30, 0.06]])
+    motion, path = _resolve(board, "collect", points, [(0, 1), (2, 3)])
+    assert motion.reached == {0, 1, 2, 3}
+    kinds = [s.kind for s in path.segments]
+    assert kinds == ["transit", "approach", "contact", "retract"] * 2
+    for segment in path.segments:
+        if segment.kind != "contact":
+            steps = np.abs(np.diff(path.positions[segment.start : segment.end + 1], axis=0))
+            assert steps.max() <= FREE_STEP + 1e-9
