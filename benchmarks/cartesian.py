@@ -184,6 +184,23 @@ def render(rows: list[dict], seeds: int, wall_s: float) -> str:
                 f"| {scenario} | {action} | {best} | {100 * perf:.1f} % | {100 * target:.0f} % "
                 f"| {'yes' if perf >= target else f'NO (−{100 * (target - perf):.1f} pp)'} |"
             )
+    below = [
+        (scenario, action, strategy)
+        for scenario in SCENARIOS
+        for action in ACTIONS
+        for strategy in STRATEGIES
+        if mean(by[(scenario, action, strategy, "goal_directed")]["trials"], "performance")
+        < TABLE_1[(scenario, action, strategy)].performance
+    ]
+    lines += ["", f"Cells below the paper's performance: **{len(below)}** of 27."]
+    for scenario, action, strategy in below:
+        trials = by[(scenario, action, strategy, "goal_directed")]["trials"]
+        gap = TABLE_1[(scenario, action, strategy)].performance - mean(trials, "performance")
+        seeds_text = ", ".join(f"{100 * t['performance']:.1f}" for t in trials)
+        lines.append(
+            f"- {scenario} {action} {strategy}: −{100 * gap:.1f} pp (per seed: {seeds_text} %); "
+            "the lost particles are broken down below."
+        )
     lines += [
         "",
         "## Where the lost particles went (sum over seeds, goal-directed trees)",
