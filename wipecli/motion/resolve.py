@@ -139,22 +139,30 @@ class ActionResolver:
         The default yaw is tried warm-started from the current configuration and
         then with several distinct IK solutions; the alternatives are tried
         warm-started; only when none works are distinct solutions searched for
-        :data:`SEARCH_YAWS` more yaws spread over the free DOF. None when no IK
-        solution can be approached: the node is abandoned.
+        :data:`SEARCH_YAWS` more yaws spread over the free DOF, unless no yaw had an
+        IK solution at all and random restarts find none either (the node is out
+        of reach). None when no IK solution can be approached: the node is abandoned.
         """
         start = self.builder.last
         if self.ctx.out_of_reach(start, self._world(xy)):
             return None
         yaws = [nearest_turn(self.motion.yaw, yaw_default + offset) for offset in self.offsets]
         searched = yaws[:1] + yaws[1 :: max(1, len(yaws) // SEARCH_YAWS)]
+        solved = False
         for k, yaw in enumerate(yaws):
             result = self.ctx.ik(tcp_target(self.surface, xy, yaw), start)
+            solved = solved or result.success
             if result.success and self.ctx.free(result.q, self.allowed):
                 run = self._approach(np.array(result.q), xy, yaw)
                 if run is not None:
                     return run
             if k == 0 and (run := self._search(xy, yaw, start)) is not None:
                 return run
+        if (
+            not solved
+            and not self.ctx.ik_cold(tcp_target(self.surface, xy, yaws[0]), start).success
+        ):
+            return None  # no yaw reaches the node, warm or from random starts: out of reach
         for yaw in searched[1:]:
             if (run := self._search(xy, yaw, start)) is not None:
                 return run
