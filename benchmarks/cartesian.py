@@ -192,7 +192,8 @@ def render(rows: list[dict], seeds: int, wall_s: float) -> str:
         if mean(by[(scenario, action, strategy, "goal_directed")]["trials"], "performance")
         < TABLE_1[(scenario, action, strategy)].performance
     ]
-    lines += ["", f"Cells below the paper's performance: **{len(below)}** of 27."]
+    cells = len(SCENARIOS) * len(ACTIONS) * len(STRATEGIES)
+    lines += ["", f"Cells below the paper's performance: **{len(below)}** of {cells}."]
     for scenario, action, strategy in below:
         trials = by[(scenario, action, strategy, "goal_directed")]["trials"]
         gap = TABLE_1[(scenario, action, strategy)].performance - mean(trials, "performance")

@@ -15,3 +15,28 @@ EXAMPLES = sorted((TASKS / "examples").glob("*.yaml"))
 @pytest.fixture
 def root() -> Path:
     return ROOT
+
+
+BOARD_BASE_POSE = [0.117, -0.023, -0.35]
+"""Where base placement puts TIAGo for the chopping board."""
+
+
+@pytest.fixture(scope="module")
+def board():
+    """TIAGo at its chopping-board base pose: motion context, the board, the sponge's offsets."""
+    import numpy as np
+
+    from wipecli.collision import ToolShape, build_collision_model
+    from wipecli.motion.context import MotionContext
+    from wipecli.motion.free_dof import yaw_offsets
+    from wipecli.motion.kinematics import movable_joints
+    from wipecli.robot import load_robot_model
+    from wipecli.scene import build_scene
+    from wipecli.task import load_task
+
+    task = load_task(TASKS / "chopping_board.yaml")
+    scene = build_scene(task)
+    robot = load_robot_model(task.robot, base_pose=BOARD_BASE_POSE)
+    collision = build_collision_model(robot, scene, ToolShape.from_task(task, "sponge"))
+    ctx = MotionContext(robot, collision, movable_joints(robot), np.random.default_rng(0))
+    return ctx, scene.surfaces["chopping_board"], yaw_offsets(task.tool("sponge"))

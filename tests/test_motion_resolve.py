@@ -3,34 +3,12 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
-import pytest
 
-from wipecli.collision import ToolShape, build_collision_model
-from wipecli.motion.context import MotionContext
-from wipecli.motion.free_dof import yaw_offsets
 from wipecli.motion.joint_path import FREE_STEP, JointPathBuilder
-from wipecli.motion.kinematics import movable_joints
 from wipecli.motion.resolve import ActionResolver
-from wipecli.robot import load_robot_model
-from wipecli.scene import build_scene
 from wipecli.sdg.graph import Branch, make_sdg
-from wipecli.task import load_task
-
-ROOT = Path(__file__).resolve().parents[1]
-BASE_POSE = [0.117, -0.023, -0.35]  # where base placement puts TIAGo for the board
-
-
-@pytest.fixture(scope="module")
-def board():
-    task = load_task(ROOT / "tasks" / "chopping_board.yaml")
-    scene = build_scene(task)
-    robot = load_robot_model(task.robot, base_pose=BASE_POSE)
-    collision = build_collision_model(robot, scene, ToolShape.from_task(task, "sponge"))
-    ctx = MotionContext(robot, collision, movable_joints(robot), np.random.default_rng(0))
-    return ctx, scene.surfaces["chopping_board"], yaw_offsets(task.tool("sponge"))
 
 
 def _resolve(board, action: str, points: np.ndarray, branches: list[tuple[int, ...]]):  # noqa: ANN001, ANN202

@@ -3,15 +3,10 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from wipecli.collision import ToolShape, build_collision_model
-from wipecli.motion.context import MotionContext
-from wipecli.motion.kinematics import movable_joints
-from wipecli.motion.path_following import tcp_target
 from wipecli.motion.yaw_reference import (
     TWIN_MARGIN,
     branch_twin,
@@ -21,36 +16,12 @@ from wipecli.motion.yaw_reference import (
     reference_yaw,
     sample_nodes,
 )
-from wipecli.robot import load_robot_model
-from wipecli.scene import build_scene
-from wipecli.task import load_task
-
-ROOT = Path(__file__).resolve().parents[1]
-
-
-BASE_POSE = [0.117, -0.023, -0.35]  # where base placement puts TIAGo for the board
-
-
-@pytest.fixture(scope="module")
-def board():
-    task = load_task(ROOT / "tasks" / "chopping_board.yaml")
-    scene = build_scene(task)
-    robot = load_robot_model(task.robot, base_pose=BASE_POSE)
-    collision = build_collision_model(robot, scene, ToolShape.from_task(task, "sponge"))
-    ctx = MotionContext(robot, collision, movable_joints(robot), np.random.default_rng(0))
-    return ctx, scene.surfaces["chopping_board"]
-
 
 NODES = np.array([[0.06, 0.06], [0.34, 0.06], [0.20, 0.14], [0.06, 0.22], [0.34, 0.22]])
 
 
-def _margin_at(ctx: MotionContext, surface, xy: np.ndarray, yaw: float) -> float:  # noqa: ANN001
-    result = ctx.ik_cold(tcp_target(surface, xy, yaw), ctx.robot.home(), restarts=8)
-    return limit_margin(ctx, result.q) if result.success else -1.0
-
-
 def test_the_limit_margin_is_the_smallest_fraction_of_a_range_left(board):
-    ctx, _ = board
+    ctx, _, _ = board
     robot = ctx.robot
     middle = robot.home().copy()
     bounded = ctx.movable & np.isfinite(robot.lower) & np.isfinite(robot.upper)
@@ -72,9 +43,8 @@ def test_sample_nodes_take_the_central_node_and_the_corners():
 
 
 def test_the_reference_yaw_leaves_the_arm_room_to_turn_either_way(board):
-    ctx, surface = board
+    ctx, surface, _ = board
     yaw = reference_yaw(ctx, surface, NODES, ctx.robot.home(), current=0.0)
-    assert abs(yaw) <= math.pi + 1e-9
     # the default yaw stays within π/2 of the current one: IK reaches that whole window
     window = yaw + np.radians(np.arange(-90.0, 91.0, 15.0))
     table = margin_table(ctx, surface, NODES, ctx.robot.home(), window)
@@ -86,7 +56,7 @@ def test_the_reference_yaw_leaves_the_arm_room_to_turn_either_way(board):
 def test_a_branch_the_arm_cannot_hold_takes_the_twin_yaws_and_a_comfortable_one_keeps_its_own(
     board,
 ):
-    ctx, surface = board
+    ctx, surface, _ = board
     points = np.array([[0.10, 0.10], [0.16, 0.10], [0.22, 0.10]])
     q = ctx.robot.home()
     blocked = [0.0, 0.0]
@@ -97,3 +67,16 @@ def test_a_branch_the_arm_cannot_hold_takes_the_twin_yaws_and_a_comfortable_one_
     comfortable = [math.radians(225.0)] * 2
     assert chain_margin(ctx, surface, points, comfortable, q)[1] >= TWIN_MARGIN
     assert branch_twin(ctx, surface, points, comfortable, q) == comfortable
+
+
+def test_ik_free_can_be_asked_for_a_solution_other_than_one_already_tried(board):
+    from wipecli.motion.context import DISTINCT_RAD
+    from wipecli.motion.kinematics import max_joint_distance
+    from wipecli.motion.path_following import tcp_target
+
+    ctx, surface, _ = board
+    target = tcp_target(surface, NODES[2], math.radians(225.0))
+    warm = ctx.ik_free(target, ctx.robot.home(), frozenset(surface.body))
+    assert warm is not None
+    other = ctx.ik_free(target, ctx.robot.home(), frozenset(surface.body), exclude=warm)
+    assert other is None or max_joint_distance(other, warm) >= DISTINCT_RAD

@@ -20,7 +20,7 @@ from test_sdg_scenes import (
 )
 
 from wipecli.sdg import TREES, build_skim
-from wipecli.sdg.skim import goal_stations
+from wipecli.sdg.skim import goal_stations, virtual_goals
 from wipecli.sdg.trees import keeps_medium_on
 
 trees = st.sampled_from(TREES)
@@ -181,3 +181,14 @@ def test_the_sweep_rule_lets_a_push_reach_over_an_allowed_edge_only():
     assert not closed(child, parent).any()
     open_y = keeps_medium_on(points, (0.4, 0.3), FOOTPRINT, no_exit, ("-y",))
     assert open_y(child, parent).tolist() == [True, False]
+
+
+def test_virtual_goals_per_edge_take_the_feet_of_the_nodes_nearest_it():
+    nodes = np.array([[0.05, 0.20], [0.20, 0.03], [0.36, 0.15]])  # nearest −x, −y, +x
+    goals, edges, _ = virtual_goals((0.4, 0.3), ("-y", "-x", "+x"), 0.10, nodes, merge=0.05)
+    on = {e: goals[[k for k, name in enumerate(edges) if name == e]] for e in set(edges)}
+    assert any(np.allclose(g, [0.0, 0.20]) for g in on["-x"])
+    assert any(np.allclose(g, [0.20, 0.0]) for g in on["-y"])
+    assert any(np.allclose(g, [0.4, 0.15]) for g in on["+x"])
+    empty = virtual_goals((0.4, 0.3), (), 0.10, nodes, merge=0.05)
+    assert empty[0].shape == (0, 2) and empty[1] == [] and len(empty[2]) == 0

@@ -17,6 +17,8 @@ CHECK_STEP_RAD = 0.01
 """Joint resolution at which straight joint-space moves are collision-checked (= validation's)."""
 IK_ALTERNATIVES = 6
 """Distinct IK solutions tried when the warm-started one collides."""
+DISTINCT_RAD = 0.1
+"""IK solutions closer than this (largest joint difference) count as the same one."""
 CHECK_STEP_M = 0.01
 """TCP resolution at which straight joint-space moves are collision-checked (= validation's)."""
 
@@ -97,20 +99,29 @@ class MotionContext:
         return solve_ik(self.robot, target, q_init, self.movable, restarts=restarts, rng=self.rng)
 
     def ik_free(
-        self, target: np.ndarray, q_init: np.ndarray, allowed: frozenset[str] = frozenset()
+        self,
+        target: np.ndarray,
+        q_init: np.ndarray,
+        allowed: frozenset[str] = frozenset(),
+        exclude: np.ndarray | None = None,
     ) -> np.ndarray | None:
         """A collision-free IK solution of ``target``: the warm start's, else another one.
 
         Tries the solution warm-started at ``q_init``, then distinct solutions from
         random seeds (:func:`~wipecli.motion.ik.ik_solutions`); None if all collide.
+        With ``exclude`` (a solution the caller has tried already) the warm start is
+        skipped, and so is every solution within :data:`DISTINCT_RAD` of ``exclude``.
         """
-        result = self.ik(target, q_init)
-        if result.success and self.free(result.q, allowed):
-            return np.array(result.q)
+        if exclude is None:
+            result = self.ik(target, q_init)
+            if result.success and self.free(result.q, allowed):
+                return np.array(result.q)
         self.stats.ik_calls += IK_ALTERNATIVES
         for other in ik_solutions(
             self.robot, target, [q_init], self.movable, rng=self.rng, count=IK_ALTERNATIVES
         ):
+            if exclude is not None and max_joint_distance(other.q, exclude) < DISTINCT_RAD:
+                continue
             if self.free(other.q, allowed):
                 return np.array(other.q)
         return None

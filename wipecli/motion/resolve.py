@@ -94,7 +94,11 @@ class ActionResolver:
                 i += 1
                 continue
             self.motion.reached.add(node_ids[i])
-            if self.keep_short and i < len(yaws) and abs(run.yaw - yaws[i]) > 1e-9:
+            if (
+                self.keep_short
+                and i < len(yaws)
+                and abs(nearest_turn(run.yaw, yaws[i]) - run.yaw) > 1e-9
+            ):
                 # absorbing came down at an alternative yaw: keep it where the rule allows
                 yaws[i:] = branch_yaws(points[i:], a, run.yaw, self.keep_short, first_default=False)
             q = run.configurations[-1]
@@ -139,39 +143,42 @@ class ActionResolver:
         The default yaw is tried warm-started from the current configuration and
         then with several distinct IK solutions; the alternatives are tried
         warm-started; only when none works are distinct solutions searched for
-        :data:`SEARCH_YAWS` more yaws spread over the free DOF, unless no yaw had an
-        IK solution at all and random restarts find none either (the node is out
-        of reach). None when no IK solution can be approached: the node is abandoned.
+        :data:`SEARCH_YAWS` more yaws spread over the free DOF (a yaw is skipped when
+        no yaw had a warm solution and random restarts find none at it either: out
+        of reach there). None when no IK solution can be approached: the node is
+        abandoned.
         """
         start = self.builder.last
         if self.ctx.out_of_reach(start, self._world(xy)):
             return None
         yaws = [nearest_turn(self.motion.yaw, yaw_default + offset) for offset in self.offsets]
-        searched = yaws[:1] + yaws[1 :: max(1, len(yaws) // SEARCH_YAWS)]
-        solved = False
+        searched = list(range(0, len(yaws), max(1, len(yaws) // SEARCH_YAWS)))
+        warm: list[np.ndarray | None] = []
         for k, yaw in enumerate(yaws):
             result = self.ctx.ik(tcp_target(self.surface, xy, yaw), start)
-            solved = solved or result.success
+            warm.append(np.array(result.q) if result.success else None)
             if result.success and self.ctx.free(result.q, self.allowed):
                 run = self._approach(np.array(result.q), xy, yaw)
                 if run is not None:
                     return run
-            if k == 0 and (run := self._search(xy, yaw, start)) is not None:
+            if k == 0 and (run := self._search(xy, yaw, start, warm[0])) is not None:
                 return run
-        if (
-            not solved
-            and not self.ctx.ik_cold(tcp_target(self.surface, xy, yaws[0]), start).success
-        ):
-            return None  # no yaw reaches the node, warm or from random starts: out of reach
-        for yaw in searched[1:]:
-            if (run := self._search(xy, yaw, start)) is not None:
+        reached = any(q is not None for q in warm)
+        for k in searched[1:]:
+            target = tcp_target(self.surface, xy, yaws[k])
+            if not reached and not self.ctx.ik_cold(target, start, restarts=2).success:
+                continue  # neither warm nor from random starts: not at this yaw
+            if (run := self._search(xy, yaws[k], start, warm[k])) is not None:
                 return run
         return None
 
-    def _search(self, xy: np.ndarray, yaw: float, start: np.ndarray) -> _Run | None:
-        """Approach ``xy`` at ``yaw`` through a collision-free IK solution other than the
-        warm start's, or None."""
-        q_contact = self.ctx.ik_free(tcp_target(self.surface, xy, yaw), start, self.allowed)
+    def _search(
+        self, xy: np.ndarray, yaw: float, start: np.ndarray, tried: np.ndarray | None
+    ) -> _Run | None:
+        """Approach ``xy`` at ``yaw`` through a collision-free IK solution other than
+        ``tried`` (the warm start's, when it had one), or None."""
+        target = tcp_target(self.surface, xy, yaw)
+        q_contact = self.ctx.ik_free(target, start, self.allowed, exclude=tried)
         return None if q_contact is None else self._approach(q_contact, xy, yaw)
 
     def _approach(self, q_contact: np.ndarray, xy: np.ndarray, yaw: float) -> _Run | None:

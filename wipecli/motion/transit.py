@@ -97,8 +97,10 @@ def smooth_transit(
     if leave is None or arrive is None or reach <= 0.0:
         return None
     c1, c2 = q_from + reach * leave, q_to - reach * arrive
-    bound = 3.0 * reach + float(np.linalg.norm(c2 - c1))  # the control polygon's length
-    n = max(2, int(np.ceil(bound / FREE_STEP)))
+    # |B'(t)| ≤ 3 · the longest leg of the control polygon, so n samples at equal t are
+    # at most that / n apart
+    longest = max(reach, float(np.linalg.norm(c2 - c1)))
+    n = max(2, int(np.ceil(3.0 * longest / FREE_STEP)))
     t = (np.arange(1, n + 1) / n)[:, None]
     curve = (
         (1 - t) ** 3 * q_from + 3 * (1 - t) ** 2 * t * c1 + 3 * (1 - t) * t**2 * c2 + t**3 * q_to

@@ -128,9 +128,11 @@ def virtual_goals(
         the boundary counter-clockwise from the corner (0, 0) [m].
     """
     sx, sy = size
+    if not edges:
+        return np.zeros((0, 2)), [], np.zeros(0)
     points = np.zeros((0, 2)) if nodes is None else np.asarray(nodes, dtype=float).reshape(-1, 2)
     offsets = np.array([_edge_coordinates(e, points, size)[1] for e in edges]).reshape(
-        len(edges), -1
+        len(edges), len(points)
     )
     nearest = np.argmin(offsets, axis=0) if len(points) else np.zeros(0, dtype=int)
     xy: list[tuple[float, float]] = []

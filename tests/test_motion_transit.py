@@ -1,0 +1,62 @@
+"""The smooth transit between a retract and an approach (a cubic curve in joint space)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from wipecli.motion.joint_path import FREE_STEP
+from wipecli.motion.transit import smooth_transit
+
+
+@dataclass
+class _Robot:
+    lower: np.ndarray
+    upper: np.ndarray
+
+    def within_limits(self, q: np.ndarray) -> bool:
+        return bool(np.all(q >= self.lower) and np.all(q <= self.upper))
+
+
+@dataclass
+class _Context:
+    """Just what smooth_transit asks of a MotionContext: limits and collision checks."""
+
+    robot: _Robot
+    blocked: list[tuple[np.ndarray, float]] = field(default_factory=list)  # (centre, radius)
+
+    def free(self, q: np.ndarray, allowed: frozenset[str] = frozenset()) -> bool:
+        return all(np.linalg.norm(q - c) > r for c, r in self.blocked)
+
+    def segment_free(self, a: np.ndarray, b: np.ndarray, allowed: frozenset[str] = frozenset()):  # noqa: ANN201
+        return all(self.free(a + (b - a) * t) for t in np.linspace(0.0, 1.0, 20))
+
+
+WIDE = _Robot(np.full(3, -5.0), np.full(3, 5.0))
+BEFORE, FROM = np.array([0.0, 0.0, 0.0]), np.array([0.0, 0.0, 0.1])  # the retract rises in q3
+TO, AFTER = np.array([1.0, 0.5, 0.1]), np.array([1.0, 0.5, 0.0])  # the approach descends
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v)
+
+
+def test_the_curve_ends_where_asked_leaving_and_arriving_along_the_normal_moves():
+    curve = np.array(smooth_transit(_Context(WIDE), BEFORE, FROM, TO, AFTER))
+    assert np.array_equal(curve[-1], TO)
+    steps = np.diff(np.vstack([FROM, curve]), axis=0)
+    assert np.abs(steps).max() <= FREE_STEP + 1e-12
+    # tangent to the retract at its start and to the approach at its end
+    assert _unit(steps[0]) @ _unit(FROM - BEFORE) > 0.99
+    assert _unit(steps[-1]) @ _unit(AFTER - TO) > 0.99
+    # it rises above the retract's top before it turns (the corner is rounded upwards)
+    assert curve[:, 2].max() > FROM[2]
+
+
+def test_no_curve_through_an_obstacle_beyond_the_limits_or_for_no_move():
+    middle = 0.5 * (FROM + TO) + np.array([0.0, 0.0, 0.1])
+    assert smooth_transit(_Context(WIDE, [(middle, 0.2)]), BEFORE, FROM, TO, AFTER) is None
+    low_roof = _Robot(np.full(3, -5.0), np.array([5.0, 5.0, 0.12]))
+    assert smooth_transit(_Context(low_roof), BEFORE, FROM, TO, AFTER) is None
+    assert smooth_transit(_Context(WIDE), BEFORE, FROM, FROM, BEFORE) is None
