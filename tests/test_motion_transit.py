@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 
 import numpy as np
+from conftest import TASKS
 
 from wipecli.motion.joint_path import FREE_STEP
-from wipecli.motion.transit import smooth_transit
+from wipecli.motion.path_following import tcp_target
+from wipecli.motion.transit import normal_line, retract_heights, smooth_transit, stays_on_normal
 
 
 @dataclass
@@ -60,3 +63,45 @@ def test_no_curve_through_an_obstacle_beyond_the_limits_or_for_no_move():
     low_roof = _Robot(np.full(3, -5.0), np.array([5.0, 5.0, 0.12]))
     assert smooth_transit(_Context(low_roof), BEFORE, FROM, TO, AFTER) is None
     assert smooth_transit(_Context(WIDE), BEFORE, FROM, FROM, BEFORE) is None
+
+
+@dataclass
+class _StepLimitedIk:
+    """IK that only reaches heights within 6 mm of the current one (q = [height])."""
+
+    surface: object
+
+    def ik(self, target: np.ndarray, q: np.ndarray):  # noqa: ANN201
+        height = float(self.surface.to_surface(target[:3, 3][None, :])[0, 2])
+        return SimpleNamespace(success=abs(height - q[0]) <= 0.006, q=np.array([height]))
+
+    def free(self, q: np.ndarray, allowed: frozenset[str] = frozenset()) -> bool:
+        return True
+
+    def segment_free(self, a: np.ndarray, b: np.ndarray, allowed: frozenset[str] = frozenset()):  # noqa: ANN201
+        return True
+
+
+def _board_surface():  # noqa: ANN202
+    from wipecli.scene import build_scene
+    from wipecli.task import load_task
+
+    return build_scene(load_task(TASKS / "chopping_board.yaml")).surfaces["chopping_board"]
+
+
+def test_a_normal_line_step_the_ik_cannot_make_is_halved():
+    surface = _board_surface()
+    ctx, xy = _StepLimitedIk(surface), np.array([0.2, 0.1])
+    line = normal_line(ctx, surface, frozenset(), np.zeros(1), xy, 0.0, np.array([0.01, 0.02]))
+    assert [round(float(q[0]), 4) for q in line] == [0.005, 0.01, 0.015, 0.02]
+    # two halvings at most: a 3 cm step would need three
+    assert normal_line(ctx, surface, frozenset(), np.zeros(1), xy, 0.0, np.array([0.03])) is None
+
+
+def test_a_lift_to_a_far_ik_branch_does_not_count_as_along_the_normal(board):
+    ctx, surface, _ = board
+    xy = np.array([0.20, 0.14])
+    q = ctx.ik_free(tcp_target(surface, xy, 3.93), ctx.robot.home(), frozenset(surface.body))
+    up = normal_line(ctx, surface, frozenset(), q, xy, 3.93, retract_heights())
+    assert up is not None and stays_on_normal(ctx, surface, q, up[-1], xy)
+    assert not stays_on_normal(ctx, surface, q, ctx.robot.home(), xy)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -104,6 +105,7 @@ class MotionContext:
         q_init: np.ndarray,
         allowed: frozenset[str] = frozenset(),
         exclude: np.ndarray | None = None,
+        accept: Callable[[np.ndarray], bool] | None = None,
     ) -> np.ndarray | None:
         """A collision-free IK solution of ``target``: the warm start's, else another one.
 
@@ -111,10 +113,15 @@ class MotionContext:
         random seeds (:func:`~wipecli.motion.ik.ik_solutions`); None if all collide.
         With ``exclude`` (a solution the caller has tried already) the warm start is
         skipped, and so is every solution within :data:`DISTINCT_RAD` of ``exclude``.
+        ``accept`` is a further test a solution must pass.
         """
+
+        def usable(q: np.ndarray) -> bool:
+            return self.free(q, allowed) and (accept is None or accept(q))
+
         if exclude is None:
             result = self.ik(target, q_init)
-            if result.success and self.free(result.q, allowed):
+            if result.success and usable(result.q):
                 return np.array(result.q)
         self.stats.ik_calls += IK_ALTERNATIVES
         for other in ik_solutions(
@@ -122,7 +129,7 @@ class MotionContext:
         ):
             if exclude is not None and max_joint_distance(other.q, exclude) < DISTINCT_RAD:
                 continue
-            if self.free(other.q, allowed):
+            if usable(other.q):
                 return np.array(other.q)
         return None
 

@@ -18,7 +18,13 @@ import numpy as np
 from wipecli.motion.context import MotionContext
 from wipecli.motion.joint_path import JointPathBuilder
 from wipecli.motion.path_following import EdgePoses, follow_edge, nearest_turn, tcp_target
-from wipecli.motion.transit import normal_line, retract_heights, smooth_transit, transit
+from wipecli.motion.transit import (
+    normal_line,
+    retract_heights,
+    smooth_transit,
+    stays_on_normal,
+    transit,
+)
 from wipecli.motion.yaw_reference import branch_twin
 from wipecli.scene.surface import Surface
 from wipecli.sdg.graph import Sdg
@@ -211,9 +217,17 @@ class ActionResolver:
             self.ctx, self.surface, frozenset(), last, run.xy, run.yaw, retract_heights()
         )
         if up is None:
-            # the IK along the normal got stuck: lift straight to a fresh solution on top
-            top = self.ctx.ik_free(tcp_target(self.surface, run.xy, run.yaw, RETRACT_M), last)
-            if top is not None and self.ctx.segment_free(last, top, self.allowed):
+            # the IK along the normal got stuck: lift straight to a fresh solution on top,
+            # one the straight move reaches along the normal (a far IK branch would drag
+            # the tool across the surface)
+            def lifts(q: np.ndarray) -> bool:
+                return stays_on_normal(
+                    self.ctx, self.surface, last, q, run.xy
+                ) and self.ctx.segment_free(last, q, self.allowed)
+
+            target = tcp_target(self.surface, run.xy, run.yaw, RETRACT_M)
+            top = self.ctx.ik_free(target, last, accept=lifts)
+            if top is not None:
                 up = [top]
         if up is None:
             log.warning("no retract from branch %d; the transit leaves from the surface", branch)

@@ -18,6 +18,12 @@ Algorithm 1's 0.1 rad does not apply; the straight move between the points is
 collision-checked as validation checks it."""
 
 
+NORMAL_SPLITS = 2
+"""Times a step of the normal line that IK cannot make is halved before giving up."""
+NORMAL_TOLERANCE_M = 0.01
+"""How far [m] a straight joint move off the surface may take the TCP from the normal."""
+
+
 def normal_line(
     ctx: MotionContext,
     surface: Surface,
@@ -27,19 +33,63 @@ def normal_line(
     yaw: float,
     heights: np.ndarray,
 ) -> list[np.ndarray] | None:
-    """Configurations moving the TCP along the surface normal over ``xy`` through ``heights``."""
+    """Configurations moving the TCP along the surface normal over ``xy`` through ``heights``.
+
+    ``q_from`` is at height 0 (or wherever the line starts, below ``heights[0]``). A
+    step IK cannot make within :data:`NORMAL_STEP_RAD` (it stalls at a joint limit, or
+    jumps) is halved, up to :data:`NORMAL_SPLITS` times. None if it still fails or
+    anything collides.
+    """
     path: list[np.ndarray] = []
-    q = q_from
+    q, previous = q_from, 0.0
     for height in heights:
-        result = ctx.ik(tcp_target(surface, xy, yaw, float(height)), q)
-        jump = max_joint_distance(q, result.q)
-        if not result.success or jump > NORMAL_STEP_RAD or not ctx.free(result.q, allowed):
+        reached = _normal_step(ctx, surface, allowed, q, xy, yaw, previous, float(height))
+        if reached is None:
             return None
-        if not ctx.segment_free(q, result.q, allowed):
-            return None
-        q = np.array(result.q)
-        path.append(q)
+        path += reached
+        q, previous = reached[-1], float(height)
     return path
+
+
+def _normal_step(
+    ctx: MotionContext,
+    surface: Surface,
+    allowed: frozenset[str],
+    q: np.ndarray,
+    xy: np.ndarray,
+    yaw: float,
+    low: float,
+    high: float,
+    splits: int = NORMAL_SPLITS,
+) -> list[np.ndarray] | None:
+    """The configurations from height ``low`` (at ``q``) to ``high``, halving on failure."""
+    result = ctx.ik(tcp_target(surface, xy, yaw, high), q)
+    if result.success and max_joint_distance(q, result.q) <= NORMAL_STEP_RAD:
+        if ctx.free(result.q, allowed) and ctx.segment_free(q, result.q, allowed):
+            return [np.array(result.q)]
+        return None  # a collision: halving the step does not move the obstacle
+    if splits == 0:
+        return None
+    middle = 0.5 * (low + high)
+    first = _normal_step(ctx, surface, allowed, q, xy, yaw, low, middle, splits - 1)
+    if first is None:
+        return None
+    rest = _normal_step(ctx, surface, allowed, first[-1], xy, yaw, middle, high, splits - 1)
+    return None if rest is None else first + rest
+
+
+def stays_on_normal(
+    ctx: MotionContext, surface: Surface, q_from: np.ndarray, q_to: np.ndarray, xy: np.ndarray
+) -> bool:
+    """Whether the straight joint move keeps the TCP within :data:`NORMAL_TOLERANCE_M` of
+    the normal over ``xy`` and never below the surface (checked at ≤ FREE_STEP)."""
+    n = max(1, int(np.ceil(max_joint_distance(q_from, q_to) / FREE_STEP)))
+    for t in np.arange(1, n + 1) / n:
+        tcp = ctx.robot.tcp_pose(q_from + (q_to - q_from) * t)[:3, 3]
+        local = surface.to_surface(tcp[None, :])[0]
+        if np.linalg.norm(local[:2] - xy) > NORMAL_TOLERANCE_M or local[2] < -1e-3:
+            return False
+    return True
 
 
 def retract_heights() -> np.ndarray:
