@@ -105,3 +105,15 @@ def test_a_lift_to_a_far_ik_branch_does_not_count_as_along_the_normal(board):
     up = normal_line(ctx, surface, frozenset(), q, xy, 3.93, retract_heights())
     assert up is not None and stays_on_normal(ctx, surface, q, up[-1], xy)
     assert not stays_on_normal(ctx, surface, q, ctx.robot.home(), xy)
+
+
+def test_a_retract_may_turn_the_tool_on_the_way_up(board):
+    ctx, surface, _ = board
+    xy = np.array([0.20, 0.14])
+    q = ctx.ik_free(tcp_target(surface, xy, 3.93), ctx.robot.home(), frozenset(surface.body))
+    up = normal_line(ctx, surface, frozenset(), q, xy, 3.93, retract_heights(), turn=0.5)
+    assert up is not None
+    top = ctx.robot.tcp_pose(up[-1])
+    expected = tcp_target(surface, xy, 3.93 + 0.5, float(retract_heights()[-1]))
+    assert np.allclose(top[:3, 3], expected[:3, 3], atol=1e-3)
+    assert np.allclose(top[:3, :3], expected[:3, :3], atol=1e-2)

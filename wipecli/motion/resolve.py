@@ -213,9 +213,15 @@ class ActionResolver:
         """Add the contact run and retract from its last pose."""
         self.builder.add("contact", run.configurations, run.refs, branch=branch, **self.labels)
         last = run.configurations[-1]
-        up = normal_line(
-            self.ctx, self.surface, frozenset(), last, run.xy, run.yaw, retract_heights()
-        )
+        up = None
+        for offset in self.offsets:
+            # straight up, else turning the tool on the way (it is off the surface then)
+            up = normal_line(
+                self.ctx, self.surface, frozenset(), last, run.xy, run.yaw, retract_heights(),
+                turn=float(offset),
+            )  # fmt: skip
+            if up is not None:
+                break
         if up is None:
             # the IK along the normal got stuck: lift straight to a fresh solution on top,
             # one the straight move reaches along the normal (a far IK branch would drag

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from wipecli.motion.context import MotionContext
@@ -32,18 +34,25 @@ def normal_line(
     xy: np.ndarray,
     yaw: float,
     heights: np.ndarray,
+    turn: float = 0.0,
 ) -> list[np.ndarray] | None:
     """Configurations moving the TCP along the surface normal over ``xy`` through ``heights``.
 
-    ``q_from`` is at height 0 (or wherever the line starts, below ``heights[0]``). A
-    step IK cannot make within :data:`NORMAL_STEP_RAD` (it stalls at a joint limit, or
-    jumps) is halved, up to :data:`NORMAL_SPLITS` times. None if it still fails or
-    anything collides.
+    ``q_from`` is at height 0 with footprint yaw ``yaw``; the yaw turns by ``turn``
+    [rad] in proportion to the height on the way up (off the surface the tool may
+    turn). A step IK cannot make within :data:`NORMAL_STEP_RAD` (it stalls at a joint
+    limit, or jumps) is halved, up to :data:`NORMAL_SPLITS` times. None if it still
+    fails or anything collides.
     """
+    top = float(heights[-1]) if len(heights) else 1.0
+
+    def pose(height: float) -> np.ndarray:
+        return tcp_target(surface, xy, yaw + turn * height / top, height)
+
     path: list[np.ndarray] = []
     q, previous = q_from, 0.0
     for height in heights:
-        reached = _normal_step(ctx, surface, allowed, q, xy, yaw, previous, float(height))
+        reached = _normal_step(ctx, allowed, q, pose, previous, float(height))
         if reached is None:
             return None
         path += reached
@@ -53,17 +62,15 @@ def normal_line(
 
 def _normal_step(
     ctx: MotionContext,
-    surface: Surface,
     allowed: frozenset[str],
     q: np.ndarray,
-    xy: np.ndarray,
-    yaw: float,
+    pose: Callable[[float], np.ndarray],
     low: float,
     high: float,
     splits: int = NORMAL_SPLITS,
 ) -> list[np.ndarray] | None:
     """The configurations from height ``low`` (at ``q``) to ``high``, halving on failure."""
-    result = ctx.ik(tcp_target(surface, xy, yaw, high), q)
+    result = ctx.ik(pose(high), q)
     if result.success and max_joint_distance(q, result.q) <= NORMAL_STEP_RAD:
         if ctx.free(result.q, allowed) and ctx.segment_free(q, result.q, allowed):
             return [np.array(result.q)]
@@ -71,10 +78,10 @@ def _normal_step(
     if splits == 0:
         return None
     middle = 0.5 * (low + high)
-    first = _normal_step(ctx, surface, allowed, q, xy, yaw, low, middle, splits - 1)
+    first = _normal_step(ctx, allowed, q, pose, low, middle, splits - 1)
     if first is None:
         return None
-    rest = _normal_step(ctx, surface, allowed, first[-1], xy, yaw, middle, high, splits - 1)
+    rest = _normal_step(ctx, allowed, first[-1], pose, middle, high, splits - 1)
     return None if rest is None else first + rest
 
 
