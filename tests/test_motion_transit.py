@@ -117,3 +117,7 @@ def test_a_retract_may_turn_the_tool_on_the_way_up(board):
     expected = tcp_target(surface, xy, 3.93 + 0.5, float(retract_heights()[-1]))
     assert np.allclose(top[:3, 3], expected[:3, 3], atol=1e-3)
     assert np.allclose(top[:3, :3], expected[:3, :3], atol=1e-2)
+    # the first centimetre is a pure lift: the sponge turns only once clear of the board
+    first = ctx.robot.tcp_pose(up[0])
+    lifted = tcp_target(surface, xy, 3.93, float(retract_heights()[0]))
+    assert np.allclose(first[:3, :3], lifted[:3, :3], atol=1e-2)

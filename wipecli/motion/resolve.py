@@ -213,7 +213,7 @@ class ActionResolver:
         """Add the contact run and retract from its last pose."""
         self.builder.add("contact", run.configurations, run.refs, branch=branch, **self.labels)
         last = run.configurations[-1]
-        up = None
+        up, turned = None, 0.0
         for offset in self.offsets:
             # straight up, else turning the tool on the way (it is off the surface then)
             up = normal_line(
@@ -221,6 +221,7 @@ class ActionResolver:
                 turn=float(offset),
             )  # fmt: skip
             if up is not None:
+                turned = float(offset)
                 break
         if up is None:
             # the IK along the normal got stuck: lift straight to a fresh solution on top,
@@ -239,4 +240,4 @@ class ActionResolver:
             log.warning("no retract from branch %d; the transit leaves from the surface", branch)
         else:
             self.builder.add("retract", up, **self.labels)
-        self.motion.yaw = run.yaw
+        self.motion.yaw = run.yaw + turned

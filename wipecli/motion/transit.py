@@ -38,16 +38,18 @@ def normal_line(
 ) -> list[np.ndarray] | None:
     """Configurations moving the TCP along the surface normal over ``xy`` through ``heights``.
 
-    ``q_from`` is at height 0 with footprint yaw ``yaw``; the yaw turns by ``turn``
-    [rad] in proportion to the height on the way up (off the surface the tool may
-    turn). A step IK cannot make within :data:`NORMAL_STEP_RAD` (it stalls at a joint
-    limit, or jumps) is halved, up to :data:`NORMAL_SPLITS` times. None if it still
-    fails or anything collides.
+    ``q_from`` is at height 0 with footprint yaw ``yaw``. Above the first height the
+    yaw turns by ``turn`` [rad] in proportion to the height (clear of the surface the
+    tool may turn; the first step is a pure lift). A step IK cannot make within
+    :data:`NORMAL_STEP_RAD` (it stalls at a joint limit, or jumps) is halved, up to
+    :data:`NORMAL_SPLITS` times. None if it still fails or anything collides.
     """
-    top = float(heights[-1]) if len(heights) else 1.0
+    first = float(heights[0]) if len(heights) else 0.0
+    rise = float(heights[-1]) - first if len(heights) else 0.0
 
     def pose(height: float) -> np.ndarray:
-        return tcp_target(surface, xy, yaw + turn * height / top, height)
+        share = 1.0 if rise <= 0.0 else min(max((height - first) / rise, 0.0), 1.0)
+        return tcp_target(surface, xy, yaw + turn * share, height)
 
     path: list[np.ndarray] = []
     q, previous = q_from, 0.0
