@@ -125,10 +125,9 @@ class MotionContext:
                 return np.array(result.q)
         self.stats.ik_calls += IK_ALTERNATIVES
         for other in ik_solutions(
-            self.robot, target, [q_init], self.movable, rng=self.rng, count=IK_ALTERNATIVES
-        ):
-            if exclude is not None and max_joint_distance(other.q, exclude) < DISTINCT_RAD:
-                continue
+            self.robot, target, [q_init], self.movable, rng=self.rng, count=IK_ALTERNATIVES,
+            min_distance_rad=DISTINCT_RAD, known=() if exclude is None else (exclude,),
+        ):  # fmt: skip
             if usable(other.q):
                 return np.array(other.q)
         return None

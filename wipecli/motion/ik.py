@@ -185,13 +185,14 @@ def ik_solutions(
     count: int = 8,
     attempts: int | None = None,
     min_distance_rad: float = 0.1,
+    known: Sequence[np.ndarray] = (),
     options: IkOptions = DEFAULT_OPTIONS,
 ) -> tuple[IkResult, ...]:
     """Several distinct IK solutions (Eq. 7) of one target, for global (ladder-graph) search.
 
     Starts from each of ``q_seeds`` in turn, then from random seeds within the limits;
     a solution closer than ``min_distance_rad`` (max-norm over the movable joints) to
-    one already found is dropped.
+    one already found, or to one of ``known`` (solutions the caller has), is dropped.
 
     Args:
         robot: The robot model.
@@ -203,6 +204,7 @@ def ik_solutions(
         count: Solutions wanted at most.
         attempts: Starts tried at most, seeds included; default ``len(q_seeds) + 4 * count``.
         min_distance_rad: Solutions at least this far apart, max-norm [rad or m].
+        known: Configurations the solutions must also be that far from.
         options: Tolerances and gains.
 
     Returns:
@@ -217,6 +219,7 @@ def ik_solutions(
     mask = setup.weight > 0
     budget = attempts if attempts is not None else len(seeds) + 4 * count
     found: list[IkResult] = []
+    taken = [np.asarray(k, dtype=float)[mask] for k in known]
     for attempt in range(budget):
         if len(found) >= count:
             break
@@ -228,9 +231,10 @@ def ik_solutions(
             )
         result = _descend(robot, setup, p_des, r_des, start, start.copy(), options)
         if result.success and all(
-            max_joint_distance(result.q[mask], other.q[mask]) >= min_distance_rad for other in found
+            max_joint_distance(result.q[mask], other) >= min_distance_rad for other in taken
         ):
             found.append(result)
+            taken.append(result.q[mask])
     return tuple(found)
 
 

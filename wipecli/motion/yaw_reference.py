@@ -16,6 +16,7 @@ import math
 import numpy as np
 
 from wipecli.motion.context import MotionContext
+from wipecli.motion.kinematics import active_joints
 from wipecli.motion.path_following import nearest_turn, tcp_target
 from wipecli.scene.surface import Surface
 
@@ -39,14 +40,12 @@ def sample_nodes(nodes: np.ndarray) -> np.ndarray:
 
 def limit_margin(ctx: MotionContext, q: np.ndarray) -> float:
     """The smallest distance of a movable joint from its limits, as a fraction of its range."""
-    robot = ctx.robot
-    lower, upper = robot.lower[ctx.movable], robot.upper[ctx.movable]
-    bounded = np.isfinite(lower) & np.isfinite(upper) & (upper > lower)
-    values = np.asarray(q)[ctx.movable][bounded]
-    span = (upper - lower)[bounded]
-    if len(values) == 0:
+    setup = active_joints(ctx.robot, ctx.movable)
+    bounded = setup.half > 0.0
+    if not bounded.any():
         return 1.0
-    return float(np.min(np.minimum(values - lower[bounded], upper[bounded] - values) / span))
+    slack = setup.half - np.abs(np.asarray(q) - setup.middle)
+    return float(np.min(slack[bounded] * setup.inv_half[bounded]) / 2.0)
 
 
 def margin_table(
