@@ -57,6 +57,16 @@ def test_the_curve_ends_where_asked_leaving_and_arriving_along_the_normal_moves(
     assert curve[:, 2].max() > FROM[2]
 
 
+def test_without_a_retract_before_it_the_curve_starts_from_rest_and_arrives_along_the_approach():
+    curve = np.array(smooth_transit(_Context(WIDE), None, FROM, TO, AFTER))
+    assert np.array_equal(curve[-1], TO)
+    steps = np.linalg.norm(np.diff(np.vstack([FROM, curve]), axis=0), axis=1)
+    assert np.abs(np.diff(np.vstack([FROM, curve]), axis=0)).max() <= FREE_STEP + 1e-12
+    # no velocity to carry on at the start: the curve creeps away from FROM
+    assert steps[0] < 0.25 * steps.mean()
+    assert _unit(curve[-1] - curve[-2]) @ _unit(AFTER - TO) > 0.99
+
+
 def test_no_curve_through_an_obstacle_beyond_the_limits_or_for_no_move():
     middle = 0.5 * (FROM + TO) + np.array([0.0, 0.0, 0.1])
     assert smooth_transit(_Context(WIDE, [(middle, 0.2)]), BEFORE, FROM, TO, AFTER) is None

@@ -195,11 +195,10 @@ class ActionResolver:
         approach = up[::-1]
         path = None
         arriving = self.builder.arriving
-        if arriving is not None and arriving[0] == "retract" and len(approach) > 1:
-            # straight on from the retract into the approach, without stopping at either
-            path = smooth_transit(
-                self.ctx, arriving[1], self.builder.last, approach[0], approach[1]
-            )
+        if len(approach) > 1:
+            # straight on into the approach (and from a retract), without stopping at either
+            before = arriving[1] if arriving is not None and arriving[0] == "retract" else None
+            path = smooth_transit(self.ctx, before, self.builder.last, approach[0], approach[1])
         if path is None:
             path = transit(self.ctx, self.builder.last, approach[0])
         if path is None:

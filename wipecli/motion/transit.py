@@ -131,7 +131,7 @@ beyond its ends, along the retract and approach directions."""
 
 def smooth_transit(
     ctx: MotionContext,
-    q_before: np.ndarray,
+    q_before: np.ndarray | None,
     q_from: np.ndarray,
     q_to: np.ndarray,
     q_after: np.ndarray,
@@ -144,13 +144,16 @@ def smooth_transit(
     come (nearly) to rest. Here the transit is the cubic Bézier curve in joint
     space that leaves ``q_from`` along the retract's direction and arrives at
     ``q_to`` along the approach's, so the time law may keep moving through both
-    ends; the retract and the approach themselves are unchanged. Sampled at
+    ends; the retract and the approach themselves are unchanged. With
+    ``q_before`` None (no retract before it, e.g. the first approach) the curve
+    leaves ``q_from`` from rest and only its arrival is carried on. Sampled at
     ≤ :data:`~wipecli.motion.joint_path.FREE_STEP` and checked as validation
     checks it; None when the curve leaves the joint limits or collides (the
     caller falls back to :func:`transit`).
     """
     q_from, q_to = np.asarray(q_from, dtype=float), np.asarray(q_to, dtype=float)
-    leave = _unit(q_from - np.asarray(q_before, dtype=float))
+    rest = np.zeros_like(q_from)
+    leave = rest if q_before is None else _unit(q_from - np.asarray(q_before, dtype=float))
     arrive = _unit(np.asarray(q_after, dtype=float) - q_to)
     reach = BLEND_FRACTION * float(np.linalg.norm(q_to - q_from))
     if leave is None or arrive is None or reach <= 0.0:
