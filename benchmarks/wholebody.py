@@ -27,6 +27,7 @@ sys.path.insert(0, str(ROOT))
 
 from wipecli import load_task, plan  # noqa: E402
 from wipecli.evaluation import ACTIONS, GOAL_PREDICATE, TABLE_1  # noqa: E402
+from wipecli.robot import load_robot_file, load_robot_model  # noqa: E402
 from wipecli.task.schema import STRATEGIES  # noqa: E402
 
 TASKS = {"tiago": "chopping_board.yaml", "panda": "chopping_board_panda.yaml"}
@@ -34,6 +35,7 @@ TASKS = {"tiago": "chopping_board.yaml", "panda": "chopping_board_panda.yaml"}
 
 def run(robot: str, seeds: int) -> list[dict]:
     base = load_task(ROOT / "tasks" / TASKS[robot])
+    robot_model = load_robot_model(load_robot_file(base.spec.robot.model))
     medium = base.spec.media[0]
     rows = []
     for action in ACTIONS:
@@ -56,7 +58,9 @@ def run(robot: str, seeds: int) -> list[dict]:
                         "abandoned": sum(len(m.abandoned) for m in body.motions),
                         "yaw_switches": body.motion_stats["yaw_switches"],
                         "global_edges": body.motion_stats["global_edges"],
-                        **time_shares(body.trajectory),
+                        **time_shares(
+                            body.trajectory, robot_model.velocity, robot_model.acceleration
+                        ),
                     }
                 )
             rows.append({"robot": robot, "action": action, "strategy": strategy, "trials": trials})
@@ -75,11 +79,51 @@ TURN_STEP_M = 0.002
 """A contact step moving the TCP less than this is a turn in place [m]."""
 
 
-def time_shares(trajectory) -> dict[str, float]:  # noqa: ANN001
-    """Seconds per segment kind, contact branches, and the contact seconds spent turning."""
-    t, xyz = trajectory.times, trajectory.tool_path.xyz
+def shortest_move_s(
+    distance: np.ndarray, v0: np.ndarray, v1: np.ndarray, v_max: np.ndarray, a_max: np.ndarray
+) -> float:
+    """A lower bound [s] on moving every joint its ``distance``, leaving at a speed of at
+    most ``v0`` and arriving at most ``v1``, under its velocity and acceleration limits.
+
+    Per joint, the boundary speeds are taken in the most helpful direction (along the
+    move): accelerate to a peak speed (capped at ``v_max``), then decelerate. Where the
+    distance is too short to go from one boundary speed to the other, the fastest move
+    leaves at √(lo² + 2ad) and only decelerates to lo = min(v0, v1) (or the mirror
+    image), which takes (√(lo² + 2ad) − lo) / a.
+    """
+    d, a = np.abs(distance), a_max
+    v0, v1 = np.minimum(np.abs(v0), v_max), np.minimum(np.abs(v1), v_max)
+    peak = np.sqrt(a * d + 0.5 * (v0**2 + v1**2))
+    direct = (2.0 * peak - v0 - v1) / a
+    cruise = d - (2.0 * v_max**2 - v0**2 - v1**2) / (2.0 * a)
+    capped = (2.0 * v_max - v0 - v1) / a + cruise / v_max
+    t = np.where(peak <= v_max, direct, capped)
+    low = np.minimum(v0, v1)
+    short = (np.sqrt(low**2 + 2.0 * a * d) - low) / a
+    t = np.where(a * d >= 0.5 * np.abs(v0**2 - v1**2), t, short)
+    return float(t.max(initial=0.0))
+
+
+def _speed_at(q: np.ndarray, t: np.ndarray, i: int) -> np.ndarray:
+    """Per joint, the larger |velocity| of the two segments meeting at point ``i``."""
+    speeds = [
+        np.abs(q[j + 1] - q[j]) / (t[j + 1] - t[j]) for j in (i - 1, i) if 0 <= j < len(q) - 1
+    ]
+    return np.max(speeds, axis=0)
+
+
+def time_shares(trajectory, v_max: np.ndarray, a_max: np.ndarray) -> dict[str, float]:  # noqa: ANN001
+    """Seconds per segment kind, contact branches, the contact seconds spent turning, and
+    the branch changes' seconds beside their bound.
+
+    A branch change runs from one contact run's last point to the next one's first; no
+    path between those two configurations, leaving and arriving no faster than this
+    trajectory does there, takes less than :func:`shortest_move_s`.
+    """
+    t, xyz, q = trajectory.times, trajectory.tool_path.xyz, trajectory.positions
     shares = dict.fromkeys(KINDS, 0.0)
     turning, branches = 0.0, 0
+    change, bound, last_end = 0.0, 0.0, None
     for segment in trajectory.segments:
         first = max(segment.start - 1, 0)
         shares[segment.kind] += float(t[segment.end] - t[first])
@@ -87,7 +131,23 @@ def time_shares(trajectory) -> dict[str, float]:  # noqa: ANN001
             branches += 1
             steps = np.linalg.norm(np.diff(xyz[first : segment.end + 1], axis=0), axis=1)
             turning += float(np.diff(t[first : segment.end + 1])[steps < TURN_STEP_M].sum())
-    return {**{f"t_{k}": v for k, v in shares.items()}, "turning": turning, "branches": branches}
+            if last_end is not None:
+                change += float(t[segment.start] - t[last_end])
+                bound += shortest_move_s(
+                    q[segment.start] - q[last_end],
+                    _speed_at(q, t, last_end),
+                    _speed_at(q, t, segment.start),
+                    v_max,
+                    a_max,
+                )
+            last_end = segment.end
+    return {
+        **{f"t_{k}": v for k, v in shares.items()},
+        "turning": turning,
+        "branches": branches,
+        "change": change,
+        "change_bound": bound,
+    }
 
 
 def peak_memory_mb(task: Path) -> float:
@@ -148,7 +208,7 @@ def render(rows: list[dict], seeds: int, wall_s: float, memory: dict[str, float]
         abs(mean(r["trials"], "performance") - mean(r["trials"], "cartesian_level")) <= 0.03
         for r in rows
     )
-    faster = [
+    slower = [
         (r["robot"], r["action"], r["strategy"])
         for r in rows
         if mean(r["trials"], "execution")
@@ -164,7 +224,7 @@ def render(rows: list[dict], seeds: int, wall_s: float, memory: dict[str, float]
         f"- median computation time per plan: **{statistics.median(times):.2f} s** "
         f"(target ≤ 2 s; max {max(times):.2f} s)",
         f"- execution time at or below the paper's in every cell: "
-        f"**{'yes' if not faster else 'NO'}** ({len(faster)} of {len(rows)} cells above)",
+        f"**{'yes' if not slower else 'NO'}** ({len(slower)} of {len(rows)} cells above)",
     ]
     lines += [f"- peak memory of one `wipe plan` ({name}): **{mb:.0f} MB** (target < 1 GB)"
               for name, mb in memory.items()]  # fmt: skip
@@ -174,11 +234,15 @@ def render(rows: list[dict], seeds: int, wall_s: float, memory: dict[str, float]
         "",
         "Mean seconds per plan by segment kind; *branches* is the number of contact runs "
         "(each one touch-down, sweep and lift-off), *turning* the contact seconds spent "
-        "turning the tool in place at a node.",
+        "turning the tool in place at a node. *Branch changes* is the time from each "
+        "contact run's last point to the next one's first (retract, transit, approach and "
+        "any base move), and in brackets a lower bound: no path between the same two "
+        "configurations, leaving and arriving at most as fast as this one, moves every "
+        "joint that far in less time under its limits.",
         "",
         "| robot | action | strategy | exec. s (paper) | base | transit | approach | contact "
-        "(turning) | retract | branches |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "(turning) | retract | branches | branch changes (bound) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         trials = r["trials"]
@@ -191,7 +255,8 @@ def render(rows: list[dict], seeds: int, wall_s: float, memory: dict[str, float]
                 + (f" ({mean(trials, 'turning'):.1f})" if k == "contact" else "")
                 for k in KINDS
             )
-            + f" | {mean(trials, 'branches'):.1f} |"
+            + f" | {mean(trials, 'branches'):.1f} "
+            f"| {mean(trials, 'change'):.1f} ({mean(trials, 'change_bound'):.1f}) |"
         )
     return "\n".join(lines) + "\n"
 
