@@ -105,7 +105,7 @@ def valid(robot):
     return build_trajectory(robot)
 
 
-def no_collision(q: np.ndarray, in_contact: bool) -> list[str]:
+def no_collision(q: np.ndarray, index: int, in_contact: bool) -> list[str]:
     return []
 
 
@@ -161,7 +161,7 @@ def test_a_collision_at_a_point_and_inside_an_interval_is_reported(robot, valid)
     target = traj.positions[k]
     calls = []
 
-    def collides(q: np.ndarray, in_contact: bool) -> list[str]:
+    def collides(q: np.ndarray, index: int, in_contact: bool) -> list[str]:
         calls.append(in_contact)
         return ["arm_7_link-table"] if np.array_equal(q, target) else []
 
@@ -176,7 +176,7 @@ def test_a_collision_at_a_point_and_inside_an_interval_is_reported(robot, valid)
     jumped = with_positions(traj, q)
     low, high = q[k, _joint(robot, "arm_3_joint")], q[k + 1, _joint(robot, "arm_3_joint")]
 
-    def inside(q: np.ndarray, in_contact: bool) -> list[str]:
+    def inside(q: np.ndarray, index: int, in_contact: bool) -> list[str]:
         return ["arm_3_link-torso"] if low + 0.1 < q[_joint(robot, "arm_3_joint")] < high else []
 
     report = validate(jumped, robot, inside)
@@ -242,7 +242,7 @@ def test_non_increasing_times_are_reported(robot, valid) -> None:
 def test_the_list_is_capped_and_the_counts_are_complete(robot, valid) -> None:
     traj, _ = valid
 
-    def always(q: np.ndarray, in_contact: bool) -> list[str]:
+    def always(q: np.ndarray, index: int, in_contact: bool) -> list[str]:
         return ["a-b"]
 
     report = validate(traj, robot, always)
@@ -257,3 +257,40 @@ def test_a_trajectory_for_other_joints_is_an_input_error(robot, valid) -> None:
     other = dataclasses.replace(traj, joint_names=tuple(f"j{i}" for i in range(robot.nq)))
     with pytest.raises(TrajectoryFileError, match="joint_names"):
         validate(other, robot)
+
+
+def test_each_point_is_checked_with_its_actions_tool_and_surface_body() -> None:
+    """Two actions with a tool change: the points up to the first action's last segment
+    hold the sponge, from the next action's first (labelled) segment on the brush; in
+    contact only the segment's surface body may be touched."""
+    from types import SimpleNamespace
+
+    from wipecli.planning.wholebody import _per_point
+    from wipecli.toolpath.path import Segment
+
+    absorb = {"action": "absorb", "medium": "milk", "surface": "table"}
+    collect = {"action": "collect", "medium": "crumbs", "surface": "board"}
+    segments = (
+        Segment("base", 0, 2),
+        Segment("transit", 3, 5, **absorb),
+        Segment("contact", 6, 8, **absorb),
+        Segment("retract", 9, 9, **absorb),
+        Segment("transit", 10, 12, **collect),
+        Segment("contact", 13, 15, **collect),
+        Segment("retract", 16, 17, **collect),
+        Segment("transit", 18, 19),
+    )
+    trajectory = SimpleNamespace(positions=np.zeros((20, 3)), segments=segments)
+    surfaces = {
+        "table": SimpleNamespace(body=("table",)),
+        "board": SimpleNamespace(body=("board",)),
+    }
+    setup = SimpleNamespace(scene=SimpleNamespace(surfaces=surfaces))
+    tools = {("absorb", "milk", "table"): "sponge", ("collect", "crumbs", "board"): "brush"}
+    held, bodies = _per_point(trajectory, setup, tools, "default")
+    assert held == ["sponge"] * 10 + ["brush"] * 10
+    assert all(bodies[i] == {"table"} for i in range(3, 10))
+    assert all(bodies[i] == {"board"} for i in range(10, 18))
+    assert bodies[0] == bodies[19] == {"table", "board"}  # no surface named: any surface body
+    held, _ = _per_point(trajectory, setup, {}, "default")
+    assert held == ["default"] * 20

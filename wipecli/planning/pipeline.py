@@ -94,9 +94,13 @@ def _plan(task: Task, strategy: str, cartesian: bool, setup: Setup, say: Progres
         body = resolve_whole_body(task, reasoned, setup, say)
         timings["computation"] = time.perf_counter() - clock
         say("validation")
-        first_tool = reasoned.actions[0].grounded.tool.name if reasoned.actions else None
-        tool = first_tool or task.spec.tools[0].name
-        validation, timings["validation"] = validate_trajectory(body.trajectory, setup, tool)
+        tools = {
+            (a.grounded.name, a.grounded.medium.name, a.surface.name): a.grounded.tool.name
+            for a in reasoned.actions
+        }
+        validation, timings["validation"] = validate_trajectory(
+            body.trajectory, setup, tools, task.spec.tools[0].name
+        )
         tool_path = trajectory_tool_path(setup.robot, body.trajectory)
         spans = action_spans(body.trajectory.segments)
         ranges = _match_spans(reasoned, spans)

@@ -149,8 +149,8 @@ def simulate(path: Path | str, task: Task, *, seed: int | None = None) -> PlanRe
 def validate_file(path: Path | str, task: Task, *, seed: int | None = None) -> ValidationReport:
     """Validate a trajectory file against the task's robot, scene and limits (``wipe validate``).
 
-    ``seed`` and the task's ``--goal`` override what the file records; the goal
-    decides which tool's geometry is checked.
+    ``seed`` and the task's ``--goal`` override what the file records; the goal's
+    symbolic plan decides which tool's geometry each action's points are checked with.
     """
     from wipecli.planning.wholebody import validate_trajectory
 
@@ -158,10 +158,9 @@ def validate_file(path: Path | str, task: Task, *, seed: int | None = None) -> V
     setup = prepare(task, whole_body=True)
     _check_joints(trajectory, setup, Path(path))
     symbolic = plan_symbolic(task)
-    steps = symbolic.wiping_actions
-    tool = steps[0].args[0] if steps else task.spec.tools[0].name
+    tools = {(s.name, s.args[1], s.args[2]): s.args[0] for s in symbolic.wiping_actions}
     try:
-        report, _ = validate_trajectory(trajectory, setup, tool)
+        report, _ = validate_trajectory(trajectory, setup, tools, task.spec.tools[0].name)
     except TrajectoryFileError as e:
         raise TrajectoryFileError(e.message, file=path, key_path=e.key_path, valid=e.valid) from e
     return report

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import logging
 import time
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -173,17 +174,56 @@ def trajectory_tool_path(robot: RobotModel, trajectory: Trajectory) -> ToolPath:
     return ToolPath(poses[:, :3, 3].copy(), poses[:, :3, :3].copy(), ref, trajectory.segments)
 
 
-def validate_trajectory(
-    trajectory: Trajectory, setup: Setup, tool: str
-) -> tuple[ValidationReport, float]:
-    """Stage 9 on ``trajectory`` with the tool's collision model: (report, time [s])."""
-    started = time.perf_counter()
-    collision = setup.collision[tool]
-    bodies = frozenset(b for s in setup.scene.surfaces.values() for b in s.body)
+ActionKey = tuple[str, str, str]
+"""A wiping action as its segments label it: (action, medium, surface)."""
 
-    def collides(q: np.ndarray, contact: bool) -> list[str]:
-        allowed = bodies if contact else frozenset()
-        return [f"{c.a} / {c.b}" for c in collision.check(q, allowed=allowed)]
+
+def validate_trajectory(
+    trajectory: Trajectory, setup: Setup, tools: Mapping[ActionKey, str], default_tool: str
+) -> tuple[ValidationReport, float]:
+    """Stage 9 on ``trajectory``: (report, time [s]).
+
+    Each point is checked with the collision model of the tool its action holds
+    (``tools`` maps a segment's labels to the tool; a point outside every action
+    belongs to the next action, whose tool the robot carries there, or after the
+    last to the last; ``default_tool`` without any), and in contact the tool may
+    touch only the body of the surface its segment wipes (DESIGN §3) — any
+    surface's body where a segment names none.
+    """
+    started = time.perf_counter()
+    tool_at, bodies_at = _per_point(trajectory, setup, tools, default_tool)
+
+    def collides(q: np.ndarray, index: int, contact: bool) -> list[str]:
+        allowed = bodies_at[index] if contact else frozenset()
+        found = setup.collision[tool_at[index]].check(q, allowed=allowed)
+        return [f"{c.a} / {c.b}" for c in found]
 
     report = validate(trajectory, setup.robot, collides, setup.scene.surfaces)
     return report, time.perf_counter() - started
+
+
+def _per_point(
+    trajectory: Trajectory, setup: Setup, tools: Mapping[ActionKey, str], default_tool: str
+) -> tuple[list[str], list[frozenset[str]]]:
+    """Per stored point: the tool held and the bodies the tool may touch in contact."""
+    surfaces = setup.scene.surfaces
+    every_body = frozenset(b for s in surfaces.values() for b in s.body)
+    count = len(trajectory.positions)
+    tool_at: list[str | None] = [None] * count
+    bodies_at = [every_body] * count
+    for segment in trajectory.segments:
+        key = (segment.action, segment.medium, segment.surface)
+        points = range(segment.start, segment.end + 1)
+        if key in tools:
+            for i in points:
+                tool_at[i] = tools[key]  # type: ignore[index]
+        if segment.surface in surfaces:
+            for i in points:
+                bodies_at[i] = frozenset(surfaces[segment.surface].body)
+    following = None
+    for i in range(count - 1, -1, -1):  # unlabelled points carry the next action's tool
+        following = tool_at[i] or following
+        tool_at[i] = following
+    last = next((t for t in reversed(tool_at) if t is not None), None)
+    held = [t or last or default_tool for t in tool_at]
+    return held, bodies_at

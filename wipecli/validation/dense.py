@@ -22,9 +22,11 @@ from wipecli.trajectory.kinematics import tcp_poses
 from wipecli.trajectory.trajectory import TrajectoryToolPath
 from wipecli.validation.report import Violation
 
-CollisionCheck = Callable[[np.ndarray, bool], list[str]]
-"""``collides(q, in_contact)``: names of colliding body pairs at q; the tool touching
-the surface's body is allowed when ``in_contact``."""
+CollisionCheck = Callable[[np.ndarray, int, bool], list[str]]
+"""``collides(q, index, in_contact)``: names of colliding body pairs at q, a configuration
+at stored point ``index`` or on the move from it to the next (so the check can use the
+tool held and the surface wiped there); the tool touching that surface's body is allowed
+when ``in_contact``."""
 
 _CEIL_SLACK = 1e-9  # a step of exactly 1 cm or 0.01 rad needs no extra subdivision
 
@@ -81,15 +83,15 @@ def check_collisions(
     """
     found: list[Violation] = []
     for i, q in enumerate(positions):
-        pairs = collides(q, bool(contact[i]))
+        pairs = collides(q, i, bool(contact[i]))
         if pairs:
             found.append(_collision(i, pairs, f"at point {i}"))
     interval, t, qs = samples
     touching = contact[interval] | contact[np.minimum(interval + 1, len(contact) - 1)]
     for j in range(len(interval)):
-        pairs = collides(qs[j], bool(touching[j]))
+        i = int(interval[j])
+        pairs = collides(qs[j], i, bool(touching[j]))
         if pairs:
-            i = int(interval[j])
             found.append(_collision(i, pairs, f"at {t[j]:.3f} of the way from {i} to {i + 1}"))
     return found, len(positions) + len(interval)
 

@@ -85,8 +85,9 @@ def validate(
     Args:
         traj: The trajectory; ``joint_names`` must be the robot's.
         robot: The model it was planned for (locked joints as the trajectory's).
-        collides: ``collides(q, in_contact) -> colliding pair names``; collisions are
-            not checked if None.
+        collides: ``collides(q, index, in_contact) -> colliding pair names``
+            (:data:`~wipecli.validation.dense.CollisionCheck`); collisions are not
+            checked if None.
         surfaces: The task's surfaces by name (``wipecli.scene.Surface`` or anything
             with a ``transform``); contact flags are not checked if None or empty.
         tolerances: The bounds; DESIGN §3's by default.
