@@ -107,3 +107,11 @@ def test_auto_plans_all_three_strategies_and_keeps_the_best(tmp_path):
     alternatives = report["alternatives"]
     assert [a["strategy"] for a in alternatives] == ["grid", "rrt", "kde"]
     assert report["metrics"]["performance"] == max(a["performance"] for a in alternatives)
+
+
+def test_a_folder_in_the_way_of_an_output_file_is_bad_input_and_nothing_is_written(tmp_path):
+    (tmp_path / "report.json").mkdir()
+    result = _plan(ROOT / "tasks" / "chopping_board.yaml", tmp_path, "--quiet")
+    assert result.exit_code == 2
+    assert "report.json" in result.output and "Traceback" not in result.output
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["report.json"]  # no .tmp, no files

@@ -238,7 +238,7 @@ def test_nan_position_is_rejected_with_its_key_path(tmp_path: Path) -> None:
     lines[i] = lines[i][:start] + ", ".join(values[1:]) + lines[i][body_end + 1 :]
     path = tmp_path / "nan.yaml"
     path.write_text("\n".join(lines) + "\n")
-    with pytest.raises(TrajectoryFileError, match="must be finite") as info:
+    with pytest.raises(TrajectoryFileError, match="must be a finite float") as info:
         read_yaml(path)
     assert info.value.key_path == ("points", 2, "positions", 0)
     assert info.value.line == i + 1
@@ -288,3 +288,25 @@ def test_three_thousand_points_write_and_read_quickly(tmp_path: Path) -> None:
     read = time.perf_counter()
     assert_same(traj, back)
     assert written - start < 2.0 and read - written < 2.0
+
+
+def test_integers_too_large_for_a_float_or_a_ros_time_are_rejected_with_their_key_path(
+    tmp_path: Path,
+) -> None:
+    lines = _valid_lines()
+    i = _line_of(lines, "- {positions", 2)
+    start = lines[i].index("positions: [") + len("positions: [")
+    end = lines[i].index(",", start)
+    huge = lines[:i] + [lines[i][:start] + "1" + "0" * 400 + lines[i][end:]] + lines[i + 1 :]
+    path = tmp_path / "huge.yaml"
+    path.write_text("\n".join(huge) + "\n")
+    with pytest.raises(TrajectoryFileError, match="integer of 401 digits") as info:
+        read_yaml(path)
+    assert info.value.key_path == ("points", 2, "positions", 0)
+    start = lines[i].index("sec: ") + len("sec: ")
+    end = min(lines[i].index(",", start), lines[i].index("}", start))
+    late = lines[:i] + [lines[i][:start] + str(2**31) + lines[i][end:]] + lines[i + 1 :]
+    path.write_text("\n".join(late) + "\n")
+    with pytest.raises(TrajectoryFileError, match="at most 2147483647") as info:
+        read_yaml(path)
+    assert info.value.key_path == ("points", 2, "time_from_start", "sec")

@@ -38,6 +38,8 @@ def write_files(out: Path, files: dict[str, bytes], remove: tuple[str, ...] = ()
         out.mkdir(parents=True, exist_ok=True)
         for name, content in files.items():
             final = out / name
+            if final.is_dir():
+                raise InputError(f"cannot write {final}: a folder of that name is in the way")
             temp = out / f".{name}.{os.getpid()}.tmp"
             temp.write_bytes(content)
             temporary.append((temp, final))
@@ -47,8 +49,13 @@ def write_files(out: Path, files: dict[str, bytes], remove: tuple[str, ...] = ()
         if isinstance(e, OSError):
             raise InputError(f"cannot write the output folder {out}: {e.strerror or e}") from e
         raise
-    for temp, final in temporary:
-        os.replace(temp, final)
+    try:
+        for temp, final in temporary:
+            os.replace(temp, final)
+    except OSError as e:
+        for temp, _ in temporary:
+            temp.unlink(missing_ok=True)
+        raise InputError(f"cannot write the output folder {out}: {e.strerror or e}") from e
     for name in remove:
         (out / name).unlink(missing_ok=True)
     return [final for _, final in temporary]

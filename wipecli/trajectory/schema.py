@@ -23,6 +23,9 @@ from wipecli.trajectory.trajectory import (
 )
 from wipecli.yaml12 import YamlDocument
 
+MAX_SECONDS = 2**31 - 1
+"""``time_from_start.sec`` is an int32 in ROS's builtin_interfaces/Duration."""
+
 FORMAT = "wipecli-trajectory/1"
 TOP_KEYS = (
     "format", "robot", "task", "goal", "seed", "joint_names", "locked_positions",
@@ -65,11 +68,19 @@ class _Reader:
             self.fail(f"expected a string, got {_kind(value)}", key_path)
         return value
 
-    def integer(self, value: Any, key_path: KeyPath, minimum: int | None = None) -> int:
+    def integer(
+        self,
+        value: Any,
+        key_path: KeyPath,
+        minimum: int | None = None,
+        maximum: int | None = None,
+    ) -> int:
         if type(value) is not int:
             self.fail(f"expected an integer, got {_kind(value)}", key_path)
         if minimum is not None and value < minimum:
-            self.fail(f"must be at least {minimum}, got {value}", key_path)
+            self.fail(f"must be at least {minimum}, got {_shown(value)}", key_path)
+        if maximum is not None and value > maximum:
+            self.fail(f"must be at most {maximum}, got {_shown(value)}", key_path)
         return value
 
     def numbers(self, value: Any, key_path: KeyPath, count: int) -> list[float]:
@@ -77,13 +88,30 @@ class _Reader:
             self.fail(f"expected a list of {count} numbers, got {_kind(value)}", key_path)
         if len(value) != count:
             self.fail(f"has {len(value)} values, expected {count}", key_path)
-        if not set(map(type, value)) <= _NUMERIC or not all(map(math.isfinite, value)):
+        if not set(map(type, value)) <= _NUMERIC or not all(map(_finite, value)):
             for i, x in enumerate(value):
                 if type(x) not in _NUMERIC:
                     self.fail(f"expected a number, got {_kind(x)}", key_path + (i,))
-                if not math.isfinite(x):
-                    self.fail(f"must be finite, got {x}", key_path + (i,))
+                if not _finite(x):
+                    shown = (
+                        x if isinstance(x, float) else f"an integer of {len(str(abs(x)))} digits"
+                    )
+                    self.fail(f"must be a finite float, got {shown}", key_path + (i,))
         return value
+
+
+def _shown(x: float) -> str:
+    """``x`` for a message; an integer too long to read by its number of digits."""
+    digits = len(str(abs(x))) if isinstance(x, int) else 0
+    return f"an integer of {digits} digits" if digits > 30 else str(x)
+
+
+def _finite(x: float) -> bool:
+    """Whether ``x`` is finite as a float (an integer too large for one is not)."""
+    try:
+        return math.isfinite(x)
+    except OverflowError:
+        return False
 
 
 def _kind(value: Any) -> str:
@@ -217,7 +245,7 @@ def _time(r: _Reader, value: Any, key_path: KeyPath) -> tuple[int, int]:
     nanosec = r.integer(stamp["nanosec"], key_path + ("nanosec",), 0)
     if nanosec >= NANOSECONDS_PER_SECOND:
         r.fail(f"must be below {NANOSECONDS_PER_SECOND}, got {nanosec}", key_path + ("nanosec",))
-    return r.integer(stamp["sec"], key_path + ("sec",), 0), nanosec
+    return r.integer(stamp["sec"], key_path + ("sec",), 0, MAX_SECONDS), nanosec
 
 
 def _segments(r: _Reader, value: Any, count: int) -> tuple[Segment, ...]:
