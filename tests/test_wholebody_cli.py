@@ -140,3 +140,13 @@ def test_two_goals_with_a_tool_change_on_two_surfaces_plan_a_valid_trajectory(tm
     trajectory = read_yaml(tmp_path / "trajectory.yaml")
     surfaces = {s.surface for s in trajectory.segments if s.kind == "contact"}
     assert surfaces == {"table", "chopping_board"}
+
+
+@pytest.mark.parametrize("command", ["simulate", "validate"])
+def test_a_negative_seed_is_bad_input_that_names_the_option(planned, tmp_path, command):
+    args = [command, str(planned / "trajectory.yaml"), "--task", str(TASK), "--seed", "-1"]
+    if command == "simulate":
+        args += ["-o", str(tmp_path)]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 2
+    assert "--seed" in result.output and "Traceback" not in result.output

@@ -189,11 +189,18 @@ def _configured(loaded: Any, strategy: str | None, seed: int | None) -> Any:
         if strategy not in choices:
             raise InputError(f"--strategy: unknown strategy '{strategy}'.", valid=choices)
         loaded = loaded.with_strategy(strategy)
-    if seed is not None:
-        if seed < 0:
-            raise InputError(f"--seed must be a non-negative integer, got {seed}.")
+    if _checked_seed(seed) is not None:
         loaded = loaded.with_seed(seed)
     return loaded
+
+
+def _checked_seed(seed: int | None) -> int | None:
+    """``--seed`` as given; an InputError (exit 2) if it is negative."""
+    from wipecli.errors import InputError
+
+    if seed is not None and seed < 0:
+        raise InputError(f"--seed must be a non-negative integer, got {seed}.")
+    return seed
 
 
 def _print_plan(data: dict[str, Any], folder: Path) -> None:
@@ -258,7 +265,7 @@ def simulate(
         from wipecli.task import load_task
 
         loaded = load_task(task, goal=goal)
-        result = run_simulate(trajectory, loaded, seed=seed)
+        result = run_simulate(trajectory, loaded, seed=_checked_seed(seed))
         folder = out if out is not None else Path("out") / loaded.name / "simulate"
         data, _ = write_replay(result, folder)
         if json_output:
@@ -286,7 +293,7 @@ def validate_command(
         from wipecli.planning.replay import validate_file
         from wipecli.task import load_task
 
-        report = validate_file(trajectory, load_task(task, goal=goal), seed=seed)
+        report = validate_file(trajectory, load_task(task, goal=goal), seed=_checked_seed(seed))
         data = report.to_json()
         if json_output:
             sys.stdout.write(json.dumps(data, indent=2) + "\n")

@@ -141,7 +141,7 @@ def trajectory_from_document(document: YamlDocument, file: Path) -> Trajectory:
     meta = {key: r.text(data.get(key), (key,)) for key in ("robot", "task", "goal")}
     seed = data.get("seed")
     if seed is not None:
-        r.integer(seed, ("seed",))
+        r.integer(seed, ("seed",), 0)
     if "joint_names" not in data:
         r.fail("missing key 'joint_names'", ())
     names = r.list(data["joint_names"], ("joint_names",))
