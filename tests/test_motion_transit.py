@@ -131,3 +131,60 @@ def test_a_retract_may_turn_the_tool_on_the_way_up(board):
     first = ctx.robot.tcp_pose(up[0])
     lifted = tcp_target(surface, xy, 3.93, float(retract_heights()[0]))
     assert np.allclose(first[:3, :3], lifted[:3, :3], atol=1e-2)
+
+
+@dataclass
+class _LeaningArm:
+    """An arm that can raise the TCP only while moving it in +x: h ≤ slope · (x − x0).
+
+    q is the TCP position in the surface frame; the tool keeps its orientation.
+    """
+
+    surface: object
+    x0: float
+    slope: float
+
+    def __post_init__(self) -> None:
+        self.robot = SimpleNamespace(tcp_pose=self._pose)
+
+    def _pose(self, q: np.ndarray) -> np.ndarray:
+        pose = np.eye(4)
+        pose[:3, 3] = self.surface.to_world(np.asarray(q[:2])[None, :], np.array([q[2]]))[0]
+        return pose
+
+    def ik(self, target: np.ndarray, q: np.ndarray):  # noqa: ANN201
+        local = self.surface.to_surface(target[:3, 3][None, :])[0]
+        reachable = local[2] <= self.slope * max(local[0] - self.x0, 0.0) + 1e-9
+        return SimpleNamespace(success=bool(reachable), q=local)
+
+    def free(self, q: np.ndarray, allowed: frozenset[str] = frozenset()) -> bool:
+        return True
+
+    def segment_free(self, a: np.ndarray, b: np.ndarray, allowed: frozenset[str] = frozenset()):  # noqa: ANN201
+        return True
+
+
+def _slanted(slope: float):  # noqa: ANN202
+    from wipecli.motion.resolve import SLANT_M, ActionResolver
+
+    surface = _board_surface()
+    xy = np.array([0.20, 0.10])
+    arm = _LeaningArm(surface, x0=float(xy[0]), slope=slope)
+    resolver = ActionResolver(arm, None, surface, np.zeros(1), (0.10, 0.07), {}, 0.0)  # type: ignore[arg-type]
+    return resolver._slanted_retract(np.array([*xy, 0.0]), xy, 0.0), xy, SLANT_M
+
+
+def test_an_arm_that_cannot_rise_straight_leans_off_the_normal_for_the_first_centimetre():
+    up, xy, slant = _slanted(slope=10.0)  # rising 1 cm needs 1 mm of +x, the rest none more
+    assert up is not None and len(up) == len(retract_heights())
+    assert np.isclose(up[0][2], retract_heights()[0]) and 0.0 < up[0][0] - xy[0] <= slant + 1e-9
+    assert np.isclose(up[-1][2], retract_heights()[-1])
+    assert all(np.allclose(q[:2], up[0][:2]) for q in up)  # then straight up
+
+
+def test_an_arm_that_can_only_rise_a_centimetre_gets_a_short_retract():
+    up, xy, slant = _slanted(slope=1.5)  # 8 mm of +x allow 12 mm of height, not 2 cm
+    assert up is not None and len(up) == 1
+    assert np.isclose(up[0][2], retract_heights()[0]) and up[0][0] > xy[0]
+    assert np.linalg.norm(up[0][:2] - xy) <= slant + 1e-9
+    assert _slanted(slope=0.5)[0] is None  # it cannot rise even a centimetre

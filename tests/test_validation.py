@@ -294,3 +294,19 @@ def test_each_point_is_checked_with_its_actions_tool_and_surface_body() -> None:
     assert bodies[0] == bodies[19] == {"table", "board"}  # no surface named: any surface body
     held, _ = _per_point(trajectory, setup, {}, "default")
     assert held == ["default"] * 20
+
+
+def test_a_point_in_contact_outside_a_contact_run_follows_the_node_it_lands_on_or_leaves():
+    """Approach and retract points within 5 mm of the surface get the nearest contact
+    run's end as their reference, so validation sees how far they stray from it."""
+    from wipecli.planning.wholebody import _contact_refs
+
+    nan = [np.nan] * 3
+    ref = np.array([nan, [1.0] * 3, [2.0] * 3, nan, nan, nan, nan, [3.0] * 3, nan])
+    contact = np.array([True, True, True, True, False, False, True, True, True])
+    tcp = np.arange(27.0).reshape(9, 3)
+    out = _contact_refs(ref, contact, tcp)
+    assert out[[0, 1, 2, 3, 6, 7, 8], 0].tolist() == [1.0, 1.0, 2.0, 2.0, 3.0, 3.0, 3.0]
+    assert np.isnan(out[[4, 5]]).all()  # not in contact: no reference
+    alone = _contact_refs(np.full((3, 3), np.nan), np.array([False, True, False]), tcp[:3])
+    assert np.array_equal(alone[1], tcp[1]) and np.isnan(alone[[0, 2]]).all()

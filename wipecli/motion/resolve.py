@@ -17,8 +17,10 @@ import numpy as np
 
 from wipecli.motion.context import MotionContext
 from wipecli.motion.joint_path import JointPathBuilder
+from wipecli.motion.kinematics import max_joint_distance
 from wipecli.motion.path_following import EdgePoses, follow_edge, nearest_turn, tcp_target
 from wipecli.motion.transit import (
+    NORMAL_STEP_RAD,
     normal_line,
     retract_heights,
     smooth_transit,
@@ -32,6 +34,10 @@ from wipecli.toolpath.ideal import RETRACT_M, branch_waypoints, branch_yaws
 
 log = logging.getLogger(__name__)
 
+SLANT_M = 0.008
+"""How far [m] the first centimetre of a slanted retract may lean off the normal."""
+SLANT_DIRECTIONS = 8
+"""Directions tried for a slanted retract."""
 SEARCH_YAWS = 4
 """Yaws, spread over the free DOF, at which a node no warm start reaches is searched
 with several distinct IK solutions before it is abandoned."""
@@ -211,32 +217,76 @@ class ActionResolver:
     def _lift_off(self, run: _Run, branch: int) -> None:
         """Add the contact run and retract from its last pose."""
         self.builder.add("contact", run.configurations, run.refs, branch=branch, **self.labels)
-        last = run.configurations[-1]
-        up, turned = None, 0.0
-        for offset in self.offsets:
-            # straight up, else turning the tool on the way (it is off the surface then)
-            up = normal_line(
-                self.ctx, self.surface, frozenset(), last, run.xy, run.yaw, retract_heights(),
-                turn=float(offset),
-            )  # fmt: skip
-            if up is not None:
-                turned = float(offset)
-                break
-        if up is None:
-            # the IK along the normal got stuck: lift straight to a fresh solution on top,
-            # one the straight move reaches along the normal (a far IK branch would drag
-            # the tool across the surface)
-            def lifts(q: np.ndarray) -> bool:
-                return stays_on_normal(
-                    self.ctx, self.surface, last, q, run.xy
-                ) and self.ctx.segment_free(last, q, self.allowed)
-
-            target = tcp_target(self.surface, run.xy, run.yaw, RETRACT_M)
-            top = self.ctx.ik_free(target, last, accept=lifts)
-            if top is not None:
-                up = [top]
+        up, turned = self._retract(run.configurations[-1], run.xy, run.yaw)
         if up is None:
             log.warning("no retract from branch %d; the transit leaves from the surface", branch)
         else:
             self.builder.add("retract", up, **self.labels)
         self.motion.yaw = run.yaw + turned
+
+    def _retract(
+        self, last: np.ndarray, xy: np.ndarray, yaw: float
+    ) -> tuple[list[np.ndarray] | None, float]:
+        """The retract from ``last`` (TCP on the surface at ``xy``, ``yaw``) and the turn
+        it makes on the way up [rad]; None if the arm cannot rise there."""
+        for offset in self.offsets:
+            # straight up, else turning the tool on the way (it is off the surface then)
+            up = normal_line(
+                self.ctx, self.surface, frozenset(), last, xy, yaw, retract_heights(),
+                turn=float(offset),
+            )  # fmt: skip
+            if up is not None:
+                return up, float(offset)
+
+        # the IK along the normal got stuck: lift straight to a fresh solution on top,
+        # one the straight move reaches along the normal (a far IK branch would drag
+        # the tool across the surface)
+        def lifts(q: np.ndarray) -> bool:
+            return stays_on_normal(self.ctx, self.surface, last, q, xy) and self.ctx.segment_free(
+                last, q, self.allowed
+            )
+
+        target = tcp_target(self.surface, xy, yaw, RETRACT_M)
+        top = self.ctx.ik_free(target, last, accept=lifts)
+        if top is not None:
+            return [top], 0.0
+        return self._slanted_retract(last, xy, yaw), 0.0
+
+    def _slanted_retract(
+        self, last: np.ndarray, xy: np.ndarray, yaw: float
+    ) -> list[np.ndarray] | None:
+        """A retract whose first centimetre leans up to :data:`SLANT_M` off the normal.
+
+        At a joint limit the arm may be unable to rise straight up (a Panda with its
+        elbow folded to the limit over the board's near edge), yet able to rise while
+        the TCP shifts a few millimetres sideways; from there the retract continues
+        along the normal. The tool stays within 1 cm of the node it lifts off from
+        while it is near the surface, the tolerance validation allows in contact.
+        Where the arm cannot rise beyond that first centimetre at all, the retract
+        ends there, clear of the surface, and the transit goes on from it.
+        """
+        first = float(retract_heights()[0])
+        short: list[np.ndarray] | None = None
+        for angle in np.arange(SLANT_DIRECTIONS) * (2.0 * np.pi / SLANT_DIRECTIONS):
+            shifted = xy + SLANT_M * np.array([np.cos(angle), np.sin(angle)])
+            result = self.ctx.ik(tcp_target(self.surface, shifted, yaw, first), last)
+            if not result.success or max_joint_distance(last, result.q) > NORMAL_STEP_RAD:
+                continue
+            q = np.array(result.q)
+            if not (
+                self.ctx.free(q)
+                and self.ctx.segment_free(last, q, self.allowed)
+                and stays_on_normal(self.ctx, self.surface, last, q, xy)
+            ):
+                continue
+            rest = normal_line(
+                self.ctx, self.surface, frozenset(), q, shifted, yaw, retract_heights()[1:],
+            )  # fmt: skip
+            if rest is not None:
+                return [q, *rest]
+            short = short or [q]
+        if short is not None:
+            log.warning(
+                "the arm cannot rise further than %.0f mm here: a short retract", 1e3 * first
+            )
+        return short

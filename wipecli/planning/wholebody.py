@@ -126,12 +126,39 @@ def _drive_limits(robot: RobotModel, path: JointPath) -> tuple[np.ndarray, np.nd
     return v_max, a_max
 
 
+def _contact_refs(ref: np.ndarray, contact: np.ndarray, tcp: np.ndarray) -> np.ndarray:
+    """The SDG point (P, 3) each point in contact follows, NaN elsewhere.
+
+    Points of a contact run carry their own. A point that the geometry puts in
+    contact outside one (the last millimetres of an approach or the first of a
+    retract, where the tool is within 5 mm of the surface) follows the nearest
+    contact run's end point by index: the node it lands on or lifts off from. So
+    validation measures how far such a point strays from that node. Only
+    without any contact run does a point follow its own TCP.
+    """
+    out = np.where(contact[:, None], ref, np.nan)
+    known = np.flatnonzero(~np.isnan(ref[:, 0]))
+    missing = np.flatnonzero(contact & np.isnan(ref[:, 0]))
+    if len(missing) == 0:
+        return out
+    if len(known) == 0:
+        out[missing] = tcp[missing]
+        return out
+    after = np.clip(np.searchsorted(known, missing), 0, len(known) - 1)
+    before = np.clip(after - 1, 0, len(known) - 1)
+    nearer = np.where(
+        np.abs(known[before] - missing) <= np.abs(known[after] - missing), before, after
+    )
+    out[missing] = ref[known[nearer]]
+    return out
+
+
 def _trajectory(
     task: Task, reasoned: Reasoned, robot: RobotModel, path: JointPath, timed: TimedPath
 ) -> Trajectory:
     poses = tcp_poses(robot, path.positions)
     contact = segment_contact(poses, path.segments, reasoned.scene.surfaces)
-    ref = np.where(contact[:, None] & np.isnan(path.ref), poses[:, :3, 3], path.ref)
+    ref = _contact_refs(path.ref, contact, poses[:, :3, 3])
     return Trajectory(
         robot=robot.robot_file.name,
         task=task.name,
