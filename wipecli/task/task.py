@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from wipecli.errors import KeyPath
-from wipecli.task.schema import MediumSpec, SceneObjectSpec, SurfaceSpec, TaskSpec, ToolSpec
+from wipecli.task.schema import MediumSpec, SurfaceSpec, TaskSpec, ToolSpec
 
 if TYPE_CHECKING:
     from wipecli.robot.robot_file import RobotFile
@@ -57,9 +57,6 @@ class Task:
 
     def medium(self, name: str) -> MediumSpec:
         return next(m for m in self.spec.media if m.name == name)
-
-    def scene_object(self, name: str) -> SceneObjectSpec:
-        return next(o for o in self.spec.scene if o.name == name)
 
     @property
     def seed(self) -> int:

@@ -45,15 +45,6 @@ class ToolPath:
     def __len__(self) -> int:
         return len(self.positions)
 
-    @property
-    def planned_contact(self) -> np.ndarray:
-        """Which samples lie in a contact segment."""
-        flags = np.zeros(len(self), dtype=bool)
-        for segment in self.segments:
-            if segment.kind == "contact":
-                flags[segment.start : segment.end + 1] = True
-        return flags
-
 
 def concatenate(paths: list[ToolPath]) -> ToolPath:
     """One tool path of several, in order; segment indices are shifted accordingly."""
