@@ -121,6 +121,15 @@ def test_the_unmodified_base_task_is_valid(tmp_path):
     assert result.exit_code == 0, result.output
 
 
+def test_an_integer_too_long_to_read_names_its_key_and_line(tmp_path):
+    text = _task_file(tmp_path, [(("planner", "seed"), 7)]).read_text()
+    file = tmp_path / "task.yaml"
+    file.write_text(text.replace("seed: 7", "seed: " + "9" * 5000))
+    result = _check(file)
+    assert result.exit_code == 2 and "Traceback" not in result.output
+    assert "planner.seed" in result.output and "too long to read" in result.output
+
+
 def test_malformed_yaml_names_file_and_line(tmp_path):
     file = tmp_path / "task.yaml"
     file.write_text("name: x\ntools: [\n  {name: a\nsurfaces: []\n")

@@ -300,13 +300,23 @@ def test_integers_too_large_for_a_float_or_a_ros_time_are_rejected_with_their_ke
     huge = lines[:i] + [lines[i][:start] + "1" + "0" * 400 + lines[i][end:]] + lines[i + 1 :]
     path = tmp_path / "huge.yaml"
     path.write_text("\n".join(huge) + "\n")
-    with pytest.raises(TrajectoryFileError, match="integer of 401 digits") as info:
+    with pytest.raises(TrajectoryFileError, match="integer of about 401 digits") as info:
         read_yaml(path)
     assert info.value.key_path == ("points", 2, "positions", 0)
+    # beyond Python's 4300-digit limit for printing or parsing integers
+    hexed = lines[:i] + [lines[i][:start] + "0x" + "f" * 5000 + lines[i][end:]] + lines[i + 1 :]
+    path.write_text("\n".join(hexed) + "\n")
+    with pytest.raises(TrajectoryFileError, match="integer of about 6021 digits"):
+        read_yaml(path)
     start = lines[i].index("sec: ") + len("sec: ")
     end = min(lines[i].index(",", start), lines[i].index("}", start))
     late = lines[:i] + [lines[i][:start] + str(2**31) + lines[i][end:]] + lines[i + 1 :]
     path.write_text("\n".join(late) + "\n")
     with pytest.raises(TrajectoryFileError, match="at most 2147483647") as info:
+        read_yaml(path)
+    assert info.value.key_path == ("points", 2, "time_from_start", "sec")
+    later = lines[:i] + [lines[i][:start] + "9" * 5000 + lines[i][end:]] + lines[i + 1 :]
+    path.write_text("\n".join(later) + "\n")
+    with pytest.raises(TrajectoryFileError, match="too long to read") as info:
         read_yaml(path)
     assert info.value.key_path == ("points", 2, "time_from_start", "sec")

@@ -294,6 +294,12 @@ def test_each_point_is_checked_with_its_actions_tool_and_surface_body() -> None:
     assert bodies[0] == bodies[19] == {"table", "board"}  # no surface named: any surface body
     held, _ = _per_point(trajectory, setup, {}, "default")
     assert held == ["default"] * 20
+    # a CSV file labels segments by their action alone
+    bare = tuple(Segment(s.kind, s.start, s.end, action=s.action) for s in segments)
+    held, bodies = _per_point(SimpleNamespace(positions=trajectory.positions, segments=bare),
+                              setup, tools, "default")  # fmt: skip
+    assert held == ["sponge"] * 10 + ["brush"] * 10
+    assert bodies[7] == {"table", "board"}
 
 
 def test_a_point_in_contact_outside_a_contact_run_follows_the_node_it_lands_on_or_leaves():

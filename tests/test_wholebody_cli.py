@@ -140,6 +140,33 @@ def test_two_goals_with_a_tool_change_on_two_surfaces_plan_a_valid_trajectory(tm
     trajectory = read_yaml(tmp_path / "trajectory.yaml")
     surfaces = {s.surface for s in trajectory.segments if s.kind == "contact"}
     assert surfaces == {"table", "chopping_board"}
+    # the CSV names only its contact segments' actions: validation labels the rest
+    # from the plan, so each point is checked against its own surface and tool
+    for name in ("trajectory.yaml", "trajectory.csv"):
+        args = ["validate", str(tmp_path / name), "--task", str(task)]
+        result = CliRunner().invoke(app, args)
+        assert result.exit_code == 0, (name, result.output)
+
+
+def test_a_csv_files_segments_are_labelled_like_the_plans(tmp_path):
+    from wipecli.planning.replay import _labelled
+    from wipecli.symbolic import plan_symbolic
+    from wipecli.task import load_task
+    from wipecli.trajectory import read_csv
+
+    task_file = ROOT / "tasks" / "examples" / "breakfast.yaml"
+    result = CliRunner().invoke(app, ["plan", str(task_file), "-o", str(tmp_path), "--quiet"])
+    assert result.exit_code == 0, result.output
+    task = load_task(task_file)
+    planned = read_yaml(tmp_path / "trajectory.yaml")
+    csv = read_csv(tmp_path / "trajectory.csv")
+    assert all(s.surface is None for s in csv.segments)
+    labelled = _labelled(csv, task, plan_symbolic(task), tmp_path / "trajectory.csv")
+    for mine, theirs in zip(labelled.segments, planned.segments, strict=True):
+        if theirs.action is not None:  # the planner leaves the first base move unlabelled
+            assert (mine.action, mine.medium, mine.surface) == (
+                theirs.action, theirs.medium, theirs.surface,
+            ), (mine, theirs)  # fmt: skip
 
 
 @pytest.mark.parametrize("command", ["simulate", "validate"])

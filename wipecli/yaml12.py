@@ -141,7 +141,15 @@ def _build(
             key_path=path,
             line=node.start_mark.line + 1,
         )
-    return _scalar(node)
+    try:
+        return _scalar(node)
+    except ValueError as e:  # an integer beyond Python's digit limit for conversion
+        raise error(
+            f"the number is too long to read ({len(node.value)} characters)",
+            file=file,
+            key_path=path,
+            line=node.start_mark.line + 1,
+        ) from e
 
 
 def load_yaml(path: Path, error: type[InputError] = TaskFileError) -> YamlDocument:

@@ -281,6 +281,7 @@ class ActionResolver:
                 continue
             rest = normal_line(
                 self.ctx, self.surface, frozenset(), q, shifted, yaw, retract_heights()[1:],
+                start=first,
             )  # fmt: skip
             if rest is not None:
                 return [q, *rest]

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
 
+from wipecli.medium.contact import CONTACT_DISTANCE_M
 from wipecli.motion.context import MotionContext
 from wipecli.motion.joint_path import FREE_STEP
 from wipecli.motion.kinematics import max_joint_distance
@@ -35,10 +37,11 @@ def normal_line(
     yaw: float,
     heights: np.ndarray,
     turn: float = 0.0,
+    start: float = 0.0,
 ) -> list[np.ndarray] | None:
     """Configurations moving the TCP along the surface normal over ``xy`` through ``heights``.
 
-    ``q_from`` is at height 0 with footprint yaw ``yaw``. Above the first height the
+    ``q_from`` is at height ``start`` [m] with footprint yaw ``yaw``. Above the first height the
     yaw turns by ``turn`` [rad] in proportion to the height (clear of the surface the
     tool may turn; the first step is a pure lift). A step IK cannot make within
     :data:`NORMAL_STEP_RAD` (it stalls at a joint limit, or jumps) is halved, up to
@@ -52,7 +55,7 @@ def normal_line(
         return tcp_target(surface, xy, yaw + turn * share, height)
 
     path: list[np.ndarray] = []
-    q, previous = q_from, 0.0
+    q, previous = q_from, float(start)
     for height in heights:
         reached = _normal_step(ctx, allowed, q, pose, previous, float(height))
         if reached is None:
@@ -91,12 +94,19 @@ def stays_on_normal(
     ctx: MotionContext, surface: Surface, q_from: np.ndarray, q_to: np.ndarray, xy: np.ndarray
 ) -> bool:
     """Whether the straight joint move keeps the TCP within :data:`NORMAL_TOLERANCE_M` of
-    the normal over ``xy`` and never below the surface (checked at ≤ FREE_STEP)."""
+    the normal over ``xy`` and never below the surface (checked at ≤ FREE_STEP).
+
+    Within contact distance of the surface the TCP counts as in contact, and validation
+    measures its distance from the node itself: there that distance is held to the
+    tolerance too."""
     n = max(1, int(np.ceil(max_joint_distance(q_from, q_to) / FREE_STEP)))
     for t in np.arange(1, n + 1) / n:
         tcp = ctx.robot.tcp_pose(q_from + (q_to - q_from) * t)[:3, 3]
         local = surface.to_surface(tcp[None, :])[0]
-        if np.linalg.norm(local[:2] - xy) > NORMAL_TOLERANCE_M or local[2] < -1e-3:
+        off = float(np.linalg.norm(local[:2] - xy))
+        if off > NORMAL_TOLERANCE_M or local[2] < -1e-3:
+            return False
+        if local[2] <= CONTACT_DISTANCE_M and math.hypot(off, local[2]) > NORMAL_TOLERANCE_M:
             return False
     return True
 

@@ -7,6 +7,7 @@ own outcome, so a planned trajectory reproduces its reported performance.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -158,12 +159,50 @@ def validate_file(path: Path | str, task: Task, *, seed: int | None = None) -> V
     setup = prepare(task, whole_body=True)
     _check_joints(trajectory, setup, Path(path))
     symbolic = plan_symbolic(task)
+    trajectory = _labelled(trajectory, task, symbolic, Path(path))
     tools = {(s.name, s.args[1], s.args[2]): s.args[0] for s in symbolic.wiping_actions}
+    default = next(iter(tools.values()), task.spec.tools[0].name)
     try:
-        report, _ = validate_trajectory(trajectory, setup, tools, task.spec.tools[0].name)
+        report, _ = validate_trajectory(trajectory, setup, tools, default)
     except TrajectoryFileError as e:
         raise TrajectoryFileError(e.message, file=path, key_path=e.key_path, valid=e.valid) from e
     return report
+
+
+def _labelled(trajectory: Trajectory, task: Task, symbolic: SymbolicPlan, file: Path) -> Trajectory:
+    """A file whose segments name no surface (a CSV file, DESIGN §2.4), labelled by the plan.
+
+    Each run of contact segments of one action is the plan's next step of that
+    action (as the replay matches them). A retract after a run takes that run's
+    labels, as the planner labels it; any other segment outside the runs (the
+    transit and approach to a run, a base move) takes the next run's, and after
+    the last run the last run's.
+    Validation then checks each point against the surface and with the tool of
+    its step, as it does for a YAML file.
+    """
+    segments = trajectory.segments
+    if any(s.surface is not None for s in segments):
+        return trajectory
+    spans = action_spans(segments)
+    if not spans:
+        return trajectory
+    steps = _grounded(task, symbolic, spans, file)
+    labelled = []
+    for segment in segments:
+        within = [k for k, span in enumerate(spans) if span.start <= segment.start <= span.end]
+        before = [k for k, span in enumerate(spans) if span.end < segment.start]
+        after = [k for k, span in enumerate(spans) if span.start > segment.end]
+        if within:
+            k = within[0]
+        elif segment.kind == "retract" and before:
+            k = before[-1]  # the lift-off from the run it follows
+        else:
+            k = after[0] if after else len(spans) - 1
+        step = steps[k]
+        labelled.append(
+            replace(segment, action=step.name, medium=step.medium.name, surface=step.surface)
+        )
+    return replace(trajectory, segments=tuple(labelled))
 
 
 def _check_joints(trajectory: Trajectory, setup: Setup, file: Path) -> None:

@@ -211,9 +211,11 @@ def validate_trajectory(
     """Stage 9 on ``trajectory``: (report, time [s]).
 
     Each point is checked with the collision model of the tool its action holds
-    (``tools`` maps a segment's labels to the tool; a point outside every action
-    belongs to the next action, whose tool the robot carries there, or after the
-    last to the last; ``default_tool`` without any), and in contact the tool may
+    (``tools`` maps a segment's labels to the tool, in plan order; a segment
+    labelled by its action alone, as in a CSV file, takes the first such action's;
+    a point in no action's segment belongs to the next action, whose tool the
+    robot carries there, or after the last to the last; ``default_tool`` without
+    any), and in contact the tool may
     touch only the body of the surface its segment wipes (DESIGN §3) — any
     surface's body where a segment names none.
     """
@@ -238,12 +240,17 @@ def _per_point(
     count = len(trajectory.positions)
     tool_at: list[str | None] = [None] * count
     bodies_at = [every_body] * count
+    by_action: dict[str, str] = {}
+    for (action, _, _), tool in tools.items():
+        by_action.setdefault(action, tool)
     for segment in trajectory.segments:
         key = (segment.action, segment.medium, segment.surface)
         points = range(segment.start, segment.end + 1)
-        if key in tools:
+        # a CSV file labels segments by action only: the plan's first such action then
+        tool = tools.get(key) or by_action.get(segment.action)  # type: ignore[arg-type]
+        if tool is not None:
             for i in points:
-                tool_at[i] = tools[key]  # type: ignore[index]
+                tool_at[i] = tool
         if segment.surface in surfaces:
             for i in points:
                 bodies_at[i] = frozenset(surfaces[segment.surface].body)

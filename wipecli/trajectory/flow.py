@@ -144,6 +144,8 @@ def _strip_comment(line: str) -> str:
 
 _LIST = r"(\[[^\[\]{}]*\])"
 _S = r"[ \t]*"
+_MAX_STAMP_DIGITS = 18
+"""Digits a ``sec`` or ``nanosec`` may have here (an int64 has 19)."""
 _POINT = re.compile(
     rf"\{{{_S}positions:{_S}{_LIST},{_S}velocities:{_S}{_LIST},{_S}accelerations:{_S}{_LIST},"
     rf"{_S}time_from_start:{_S}\{{{_S}sec:{_S}([0-9]+),{_S}nanosec:{_S}([0-9]+){_S}\}}{_S}\}}"
@@ -178,6 +180,8 @@ class _Items:
                 ("positions", "velocities", "accelerations"), m.groups()[:3], strict=True
             ):
                 self._later(item, key, body)
+            if max(len(m.group(4)), len(m.group(5))) > _MAX_STAMP_DIGITS:
+                raise NotFlowLayout  # far beyond a ROS time: the general reader reports it
             item["time_from_start"] = {"sec": int(m.group(4)), "nanosec": int(m.group(5))}
             return item
         m = _TOOL.fullmatch(text)

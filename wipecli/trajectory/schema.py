@@ -93,17 +93,16 @@ class _Reader:
                 if type(x) not in _NUMERIC:
                     self.fail(f"expected a number, got {_kind(x)}", key_path + (i,))
                 if not _finite(x):
-                    shown = (
-                        x if isinstance(x, float) else f"an integer of {len(str(abs(x)))} digits"
-                    )
-                    self.fail(f"must be a finite float, got {shown}", key_path + (i,))
+                    self.fail(f"must be a finite float, got {_shown(x)}", key_path + (i,))
         return value
 
 
 def _shown(x: float) -> str:
     """``x`` for a message; an integer too long to read by its number of digits."""
-    digits = len(str(abs(x))) if isinstance(x, int) else 0
-    return f"an integer of {digits} digits" if digits > 30 else str(x)
+    if isinstance(x, int) and abs(x) >= 10**30:
+        # str() of a long enough integer raises: count its digits from its bits
+        return f"an integer of about {int(abs(x).bit_length() * math.log10(2)) + 1} digits"
+    return str(x)
 
 
 def _finite(x: float) -> bool:
