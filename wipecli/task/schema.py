@@ -25,9 +25,14 @@ def _finite(value: float) -> float:
     return value
 
 
-Finite = Annotated[float, AfterValidator(_finite)]
-Positive = Annotated[float, Field(gt=0), AfterValidator(_finite)]
-Fraction = Annotated[float, Field(ge=0, le=1)]
+# strict: a YAML boolean or string is no number (pydantic would read `true` as 1 and
+# '0.03' as 0.03); an integer is a number
+Finite = Annotated[float, Field(strict=True), AfterValidator(_finite)]
+Positive = Annotated[float, Field(gt=0, strict=True), AfterValidator(_finite)]
+Fraction = Annotated[float, Field(ge=0, le=1, strict=True)]
+Count = Annotated[int, Field(ge=0, strict=True)]
+"""A whole number ≥ 0 (a YAML integer, not a float, boolean or string)."""
+Seed = Count
 Name = Annotated[
     str,
     Field(
@@ -120,12 +125,12 @@ class SurfaceSpec(_Strict):
 class ParticlesSpec(_Strict):
     """How the medium's particles are placed: generated, or read from a CSV file."""
 
-    count: Annotated[int, Field(ge=0)] | None = None
+    count: Count | None = None
     distribution: Literal["uniform", "clusters"] = "uniform"
-    clusters: Annotated[int, Field(ge=1)] = 3
+    clusters: Annotated[int, Field(ge=1, strict=True)] = 3
     sigma: Positive = 0.03
     uniform_fraction: Fraction = 0.0
-    seed: int = 0
+    seed: Seed = 0
     file: str | None = Field(None, description="CSV with columns x,y in the surface frame")
 
     @model_validator(mode="after")
@@ -176,13 +181,13 @@ class GridOptions(_Strict):
 
 
 class RrtOptions(_Strict):
-    iterations: Annotated[int, Field(ge=1)] = 400
+    iterations: Annotated[int, Field(ge=1, strict=True)] = 400
     step: Positive | None = Field(None, description="expansion step q_delta [m]; default r_s")
 
 
 class KdeOptions(_Strict):
     bandwidth: Positive = Field(0.03, description="kernel bandwidth h [m] (Eq. 3)")
-    peaks: Annotated[int, Field(ge=1)] | None = Field(
+    peaks: Annotated[int, Field(ge=1, strict=True)] | None = Field(
         None, description="number M of peaks kept; default: as many as cover the medium"
     )
 
@@ -191,7 +196,7 @@ class PlannerSpec(_Strict):
     """Coverage strategy and its options; ``seed`` seeds the RRT."""
 
     strategy: Strategy = "kde"
-    seed: int = 0
+    seed: Seed = 0
     tree: Literal["goal_directed", "shortest_path", "mst"] = Field(
         "goal_directed",
         description=(
