@@ -39,6 +39,7 @@ CASES = [
         ["tools[0].colour", "area_of_effect"],
     ),
     ("wrong-type", [(("surfaces", 0, "size"), "big")], ["surfaces[0].size"]),
+    ("short-list", [(("surfaces", 0, "size"), [0.4])], ["surfaces[0].size'", "too few values"]),
     (
         "negative-size",
         [(("surfaces", 0, "size", 0), -0.4)],

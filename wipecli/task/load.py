@@ -56,6 +56,10 @@ def _schema_error(error: pydantic.ValidationError, file: Path, doc: YamlDocument
     if first["type"] == "extra_forbidden":
         message = f"unknown key '{key_path[-1]}'"
         valid = sorted(_fields_at(key_path[:-1]))
+    elif first["type"] == "missing" and isinstance(key_path[-1], int):
+        # a fixed-length list (a tuple) that is too short: name the list, not an index
+        message = f"too few values: expected at least {key_path[-1] + 1}"
+        key_path = key_path[:-1]
     elif first["type"] == "missing":
         message = f"missing required key '{key_path[-1]}'"
     elif first["type"] in ("model_type", "dict_type"):
