@@ -162,8 +162,12 @@ def smooth_transit(
     caller falls back to :func:`transit`).
     """
     q_from, q_to = np.asarray(q_from, dtype=float), np.asarray(q_to, dtype=float)
-    rest = np.zeros_like(q_from)
-    leave = rest if q_before is None else _unit(q_from - np.asarray(q_before, dtype=float))
+    # from rest (no retract before it): a zero tangent, so the first control point is q_from
+    leave = (
+        np.zeros_like(q_from)
+        if q_before is None
+        else _unit(q_from - np.asarray(q_before, dtype=float))
+    )
     arrive = _unit(np.asarray(q_after, dtype=float) - q_to)
     reach = BLEND_FRACTION * float(np.linalg.norm(q_to - q_from))
     if leave is None or arrive is None or reach <= 0.0:

@@ -98,9 +98,8 @@ def _plan(task: Task, strategy: str, cartesian: bool, setup: Setup, say: Progres
             (a.grounded.name, a.grounded.medium.name, a.surface.name): a.grounded.tool.name
             for a in reasoned.actions
         }
-        default = next(iter(tools.values()), task.spec.tools[0].name)
         validation, timings["validation"] = validate_trajectory(
-            body.trajectory, setup, tools, default
+            body.trajectory, setup, tools, task.spec.tools[0].name
         )
         tool_path = trajectory_tool_path(setup.robot, body.trajectory)
         spans = action_spans(body.trajectory.segments)

@@ -161,9 +161,8 @@ def validate_file(path: Path | str, task: Task, *, seed: int | None = None) -> V
     symbolic = plan_symbolic(task)
     trajectory = _labelled(trajectory, task, symbolic, Path(path))
     tools = {(s.name, s.args[1], s.args[2]): s.args[0] for s in symbolic.wiping_actions}
-    default = next(iter(tools.values()), task.spec.tools[0].name)
     try:
-        report, _ = validate_trajectory(trajectory, setup, tools, default)
+        report, _ = validate_trajectory(trajectory, setup, tools, task.spec.tools[0].name)
     except TrajectoryFileError as e:
         raise TrajectoryFileError(e.message, file=path, key_path=e.key_path, valid=e.valid) from e
     return report

@@ -206,7 +206,7 @@ ActionKey = tuple[str, str, str]
 
 
 def validate_trajectory(
-    trajectory: Trajectory, setup: Setup, tools: Mapping[ActionKey, str], default_tool: str
+    trajectory: Trajectory, setup: Setup, tools: Mapping[ActionKey, str], fallback_tool: str
 ) -> tuple[ValidationReport, float]:
     """Stage 9 on ``trajectory``: (report, time [s]).
 
@@ -214,12 +214,14 @@ def validate_trajectory(
     (``tools`` maps a segment's labels to the tool, in plan order; a segment
     labelled by its action alone, as in a CSV file, takes the first such action's;
     a point in no action's segment belongs to the next action, whose tool the
-    robot carries there, or after the last to the last; ``default_tool`` without
-    any), and in contact the tool may
+    robot carries there, or after the last to the last; without any, the plan's
+    first tool, and ``fallback_tool`` for a plan without actions), and in contact
+    the tool may
     touch only the body of the surface its segment wipes (DESIGN §3) — any
     surface's body where a segment names none.
     """
     started = time.perf_counter()
+    default_tool = next(iter(tools.values()), fallback_tool)
     tool_at, bodies_at = _per_point(trajectory, setup, tools, default_tool)
 
     def collides(q: np.ndarray, index: int, contact: bool) -> list[str]:
