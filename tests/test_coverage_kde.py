@@ -14,6 +14,7 @@ from wipecli.task.schema import PlannerSpec, SceneObjectSpec
 
 SPONGE = (0.10, 0.07)
 R_S = float(np.hypot(*SPONGE)) / 2.0
+C_R = min(SPONGE) / 2.0  # the footprint's inscribed circle: what a node covers
 H = 0.03
 
 
@@ -53,8 +54,9 @@ def test_a_tight_cluster_gives_one_node_at_its_centre():
 
 def test_the_first_node_is_the_densest_of_two_clusters():
     rng = np.random.default_rng(4)
-    big = (0.3, 0.2) + 0.01 * rng.standard_normal((150, 2))
-    small = (0.1, 0.08) + 0.01 * rng.standard_normal((50, 2))
+    # each cluster fits within c_r of its centre
+    big = (0.3, 0.2) + 0.006 * rng.standard_normal((150, 2))
+    small = (0.1, 0.08) + 0.006 * rng.standard_normal((50, 2))
     nodes = cover(kde_input((0.4, 0.28), np.vstack([small, big])), "kde")
     assert len(nodes.valid) == 2
     assert np.linalg.norm(nodes.valid[0] - (0.3, 0.2)) < H
@@ -76,6 +78,20 @@ def test_without_obstacles_every_particle_lies_within_r_s_of_a_node(size, count,
     if len(nodes.valid) > 1:
         d = np.linalg.norm(nodes.valid[:, None] - nodes.valid[None], axis=2)
         assert d[np.triu_indices(len(nodes.valid), 1)].min() > R_S - 0.0071
+
+
+def test_a_node_covers_the_footprints_inscribed_circle_not_r_s():
+    """Particles between c_r and r_s of the densest peak get a node of their own: a node
+    covers only what lies inside the footprint whatever the yaw it is swept with."""
+    rng = np.random.default_rng(3)
+    cluster = (0.2, 0.14) + 0.004 * rng.standard_normal((100, 2))
+    ring = (0.2, 0.14) + 0.05 * np.array([[1.0, 0.0], [0.0, 1.0], [-0.7, -0.7]])
+    particles = np.vstack([cluster, ring])
+    nodes = cover(kde_input((0.4, 0.28), particles), "kde")
+    assert np.linalg.norm(nodes.valid[0] - (0.2, 0.14)) < 0.01
+    assert gaps(ring, nodes.valid[:1]).min() > C_R  # beyond the first node's cover ...
+    assert len(nodes.valid) == 4  # ... so each ring particle got a node of its own
+    assert gaps(particles, nodes.valid).max() <= C_R
 
 
 @settings(max_examples=15, deadline=None)

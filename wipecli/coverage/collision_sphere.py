@@ -27,13 +27,15 @@ class CollisionSphere:
     Args:
         surface: The surface the nodes lie on.
         obstacles: The obstacles of that surface (``Scene.obstacles_of``).
-        area_of_effect: The tool's footprint (a, b) [m]; d_s = ‖(a, b)‖.
+        area_of_effect: The tool's footprint (a, b) [m]; d_s = ‖(a, b)‖. Kept as
+            ``area_of_effect`` for the strategies that cover by the footprint (KDE).
     """
 
     def __init__(
         self, surface: Surface, obstacles: Sequence[SceneObject], area_of_effect: Sequence[float]
     ) -> None:
         self.surface = surface
+        self.area_of_effect = (float(area_of_effect[0]), float(area_of_effect[1]))
         self.diameter = float(math.hypot(*area_of_effect))
         self.radius = self.diameter / 2.0
         self.height = self.radius + CLEARANCE_M

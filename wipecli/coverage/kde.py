@@ -9,31 +9,41 @@ candidate grid over the surface at spacing min(h / 3, r_s / 4). The Gaussian
 kernel is separable, so K on the grid is one matrix product of the per-axis
 kernels — exact, and cheap even for the 1.6 x 0.9 m table.
 
+A particle counts as covered by a node when it lies within c_r = min(a, b) / 2
+of it, the footprint's inscribed circle: inside the footprint whatever the
+yaw the tool sweeps the node with. (Covering by r_s, the circle through the
+footprint's corners, left the particles between b/2 and r_s of a node to the
+edges' sweeps; near obstacles and edges many of them were missed — measured
+at the Cartesian level, seeds 0..4: chopping board skim 94.8 → 96.2 %, table
+collect 61.5 → 75.9 %, table skim 67.8 → 86.7 %, windshield skim
+94.5 → 98.0 %, absorb −0.1 to +1.9 pp, for paths 6–28 % longer.)
+
 Peaks are selected greedily, highest K first:
 
-- A candidate with no not-yet-covered particle within r_s is skipped (it
+- A candidate with no not-yet-covered particle within c_r is skipped (it
   would add a node that covers nothing new), and so is every candidate closer
-  to it than its nearest uncovered particle's distance minus r_s.
+  to it than its nearest uncovered particle's distance minus c_r.
 - A free candidate (collision sphere valid) is accepted; the particles within
-  r_s of it count as covered and the candidates within r_s - c/2 of it are
+  c_r of it count as covered and the candidates within r_s - c/2 of it are
   suppressed (the paper's "peaks closer than r_s are merged"; c is the
   candidate cell's diagonal, so the cell holding a particle just beyond r_s
   of every node is never suppressed and no particle is stranded by the grid).
 - A blocked candidate is recorded as rejected with its obstacle. Since a
   rejected peak next to an obstacle would leave its particles uncovered, the
-  best free candidate within r_s of it (highest K among the free, not
+  best free candidate within c_r of it (highest K among the free, not
   suppressed candidates there that cover a new particle) is accepted
   instead, if there is one. The blocked candidates found on the way are
   removed, so no candidate is checked twice.
 
 Default M (``options.kde.peaks`` is None): as many peaks as cover the medium —
-selection stops when every particle lies within r_s of an accepted node, or
-when no candidate remains that could cover one of the rest (particles every
-free candidate of which is blocked or merged into another node, e.g. in the
-lee of an obstacle, stay uncovered). With ``peaks`` = M it also stops at M
-accepted nodes. Every step removes at least one candidate, so it terminates.
-Only the candidates actually selected (and their neighbourhoods when
-blocked) go through the collision check.
+selection stops when every particle is covered, or when no candidate remains
+that could cover one of the rest: a particle whose every candidate within c_r
+is merged into a node lies within r_s of that node, and particles every free
+candidate of which is blocked (e.g. in the lee of an obstacle) stay
+uncovered. Without obstacles, then, every particle lies within r_s of a node.
+With ``peaks`` = M it also stops at M accepted nodes. Every step removes at
+least one candidate, so it terminates. Only the candidates actually selected
+(and their neighbourhoods when blocked) go through the collision check.
 """
 
 from __future__ import annotations
@@ -105,6 +115,7 @@ class _PeakSelection:
     def __init__(self, inp: CoverageInput) -> None:
         self.sphere: CollisionSphere = inp.sphere
         self.radius = inp.sphere.radius
+        self.cover = min(inp.sphere.area_of_effect) / 2.0
         self.limit = inp.options.kde.peaks or math.inf
         h = inp.options.kde.bandwidth
         xs, ys = candidate_axes(inp.size, min(h / 3.0, self.radius / 4.0))
@@ -115,9 +126,9 @@ class _PeakSelection:
         gx, gy = np.meshgrid(xs, ys, indexing="xy")
         self.candidates = np.column_stack([gx.ravel(), gy.ravel()])
         self.k = density(self.particles, xs, ys, h).ravel()
-        # candidates farther than r_s from every particle can cover nothing: their K is below
+        # candidates farther than c_r from every particle can cover nothing: their K is below
         # this bound; the cell of each particle stays a candidate even if K underflows
-        floor = 0.5 * math.exp(-((self.radius / h) ** 2)) / max(1, len(self.particles))
+        floor = 0.5 * math.exp(-((self.cover / h) ** 2)) / max(1, len(self.particles))
         self.score = np.where(self.k > floor, self.k, -np.inf)
         if len(self.particles):
             cell = inp.size / (len(xs), len(ys))
@@ -137,9 +148,9 @@ class _PeakSelection:
                 break
             point = self.candidates[best]
             gap = self._nearest_uncovered(point)
-            if gap > self.radius:
+            if gap > self.cover:
                 # by the triangle inequality no candidate this close to it covers one either
-                self._suppress(point, gap - self.radius - _EPS_M)
+                self._suppress(point, gap - self.cover - _EPS_M)
                 self.score[best] = -np.inf
                 continue
             blocker = self.sphere.blocking(point)[0]
@@ -179,21 +190,21 @@ class _PeakSelection:
         self.valid.append(point.copy())
         self._suppress(point, self.merge)
         offsets = self.particles - point
-        self.uncovered &= np.einsum("ij,ij->i", offsets, offsets) > self.radius**2
+        self.uncovered &= np.einsum("ij,ij->i", offsets, offsets) > self.cover**2
 
     def _fallback(self, peak: np.ndarray) -> None:
-        """Accept the best free candidate within r_s of a blocked peak; drop the blocked ones.
+        """Accept the best free candidate within c_r of a blocked peak; drop the blocked ones.
 
         Only candidates that would cover a new particle are checked, best K first,
         ``FALLBACK_BATCH`` per collision call, until one is free.
         """
-        around = self._within(peak, self.radius)
+        around = self._within(peak, self.cover)
         around = around[self.score[around] > -np.inf]
         if len(around) == 0:
             return
         rest = self.particles[self.uncovered]
         offsets = self.candidates[around, None, :] - rest[None, :, :]
-        useful = (np.einsum("ijk,ijk->ij", offsets, offsets) <= self.radius**2).any(axis=1)
+        useful = (np.einsum("ijk,ijk->ij", offsets, offsets) <= self.cover**2).any(axis=1)
         options = around[useful]
         options = options[np.argsort(-self.k[options], kind="stable")]
         for start in range(0, len(options), FALLBACK_BATCH):
