@@ -8,9 +8,16 @@ from types import SimpleNamespace
 import numpy as np
 from conftest import TASKS
 
-from wipecli.motion.joint_path import FREE_STEP
+from wipecli.motion.joint_path import FREE_STEP, straight_fill
 from wipecli.motion.path_following import tcp_target
-from wipecli.motion.transit import normal_line, retract_heights, smooth_transit, stays_on_normal
+from wipecli.motion.transit import (
+    clear_of,
+    normal_line,
+    retract_heights,
+    smooth_transit,
+    stays_on_normal,
+    transit,
+)
 
 
 @dataclass
@@ -73,6 +80,44 @@ def test_no_curve_through_an_obstacle_beyond_the_limits_or_for_no_move():
     low_roof = _Robot(np.full(3, -5.0), np.array([5.0, 5.0, 0.12]))
     assert smooth_transit(_Context(low_roof), BEFORE, FROM, TO, AFTER) is None
     assert smooth_transit(_Context(WIDE), BEFORE, FROM, FROM, BEFORE) is None
+
+
+def test_no_curve_whose_points_the_geometry_would_count_as_contact():
+    """``clear`` stands for "not within 5 mm of a surface plane, facing it": a curve
+    dipping into a forbidden band of q3 is refused, whatever its collisions."""
+    curve = np.array(smooth_transit(_Context(WIDE), BEFORE, FROM, TO, AFTER))
+    lowest = float(curve[:, 2].min())
+    assert smooth_transit(
+        _Context(WIDE), BEFORE, FROM, TO, AFTER, clear=lambda q: q[2] > lowest + 1e-6
+    ) is None  # fmt: skip
+    kept = smooth_transit(_Context(WIDE), BEFORE, FROM, TO, AFTER, clear=lambda q: q[2] > -1.0)
+    assert np.array_equal(np.array(kept), curve)
+
+
+def test_transit_points_in_contact_by_the_geometry_are_refused(board):
+    ctx, surface, _ = board
+    clear = clear_of(ctx, [surface])
+    xy = np.array([0.20, 0.14])
+    q = ctx.ik_free(tcp_target(surface, xy, 3.93), ctx.robot.home(), frozenset(surface.body))
+    up = normal_line(ctx, surface, frozenset(), q, xy, 3.93, retract_heights())
+    assert not clear(q) and clear(up[-1])
+    # between two tops above the board the straight move is clear; where the points it
+    # would store are refused (a column around its middle), the transit goes round them
+    other = ctx.ik_free(tcp_target(surface, np.array([0.30, 0.10]), 3.93, 0.05), up[-1])
+    straight = transit(ctx, up[-1], other, clear)
+    assert len(straight) == 1 and np.array_equal(straight[0], other)
+
+    def tcp(q: np.ndarray) -> np.ndarray:
+        return ctx.robot.tcp_pose(q)[:3, 3]
+
+    middle = 0.5 * (tcp(up[-1]) + tcp(other))
+    outside = lambda q: float(np.linalg.norm((tcp(q) - middle)[:2])) > 0.03  # noqa: E731
+    assert not all(outside(p) for p in straight_fill(up[-1], other))
+    path = transit(ctx, up[-1], other, outside)
+    assert path is not None and len(path) > 1 and np.array_equal(path[-1], other)
+    starts = [up[-1], *path[:-1]]
+    stored = [p for a, b in zip(starts, path, strict=True) for p in straight_fill(a, b)]
+    assert all(outside(p) for p in stored + path)
 
 
 @dataclass

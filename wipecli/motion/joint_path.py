@@ -18,6 +18,15 @@ into short steps, the time law has to ramp its velocity up and down within the
 acceleration limits, as the robot will."""
 
 
+def straight_fill(q_from: np.ndarray, q_to: np.ndarray) -> np.ndarray:
+    """The points a path off the surface stores strictly between ``q_from`` and ``q_to``:
+    the straight move in steps of at most :data:`FREE_STEP` (none when it is one step)."""
+    q_from, q_to = np.asarray(q_from, dtype=float), np.asarray(q_to, dtype=float)
+    n = int(np.ceil(float(np.max(np.abs(q_to - q_from), initial=0.0)) / FREE_STEP - 1e-9))
+    t = np.arange(1, n) / max(n, 1)
+    return q_from + (q_to - q_from) * t[:, None]
+
+
 @dataclass(frozen=True)
 class JointPath:
     """Configurations of the robot along a plan, linear in joint space between them.
@@ -88,10 +97,8 @@ class JointPathBuilder:
 
     def _fill_towards(self, q: np.ndarray) -> None:
         """Points on the straight move from the last point to ``q``, ≤ FREE_STEP apart."""
-        last = self._q[-1]
-        n = int(np.ceil(float(np.max(np.abs(q - last), initial=0.0)) / FREE_STEP - 1e-9))
-        for t in np.arange(1, n) / max(n, 1):
-            self._q.append(last + (q - last) * t)
+        for point in straight_fill(self._q[-1], q):
+            self._q.append(point)
             self._ref.append(np.full(3, np.nan))
 
     def build(self) -> JointPath:

@@ -21,6 +21,7 @@ from wipecli.motion.kinematics import max_joint_distance
 from wipecli.motion.path_following import EdgePoses, follow_edge, nearest_turn, tcp_target
 from wipecli.motion.transit import (
     NORMAL_STEP_RAD,
+    clear_of,
     normal_line,
     retract_heights,
     smooth_transit,
@@ -85,6 +86,7 @@ class ActionResolver:
         self.labels = labels
         self.keep_short = keep_short
         self.allowed = frozenset(surface.body)
+        self.clear = clear_of(ctx, [surface])
         self.motion = ActionMotion(yaw=yaw)
 
     def resolve(self, sdg: Sdg) -> ActionMotion:
@@ -204,9 +206,11 @@ class ActionResolver:
         if len(approach) > 1:
             # straight on into the approach (and from a retract), without stopping at either
             before = arriving[1] if arriving is not None and arriving[0] == "retract" else None
-            path = smooth_transit(self.ctx, before, self.builder.last, approach[0], approach[1])
+            path = smooth_transit(
+                self.ctx, before, self.builder.last, approach[0], approach[1], self.clear
+            )
         if path is None:
-            path = transit(self.ctx, self.builder.last, approach[0])
+            path = transit(self.ctx, self.builder.last, approach[0], self.clear)
         if path is None:
             return None
         self.builder.add("transit", path, **self.labels)

@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from wipecli.medium.contact import CONTACT_DISTANCE_M
+from wipecli.medium.contact import CONTACT_DISTANCE_M, in_contact
 from wipecli.motion.context import MotionContext
-from wipecli.motion.joint_path import FREE_STEP
+from wipecli.motion.joint_path import FREE_STEP, straight_fill
 from wipecli.motion.kinematics import max_joint_distance
 from wipecli.motion.path_following import tcp_target
 from wipecli.motion.rrt_connect import rrt_connect
@@ -117,18 +117,53 @@ def retract_heights() -> np.ndarray:
     return np.arange(1, n + 1) * (RETRACT_M / n)
 
 
-def transit(ctx: MotionContext, q_from: np.ndarray, q_to: np.ndarray) -> list[np.ndarray] | None:
+Clearance = Callable[[np.ndarray], bool]
+"""Whether a configuration off the surface keeps the tool out of contact (:func:`clear_of`)."""
+
+
+def clear_of(ctx: MotionContext, surfaces: Sequence[Surface]) -> Clearance:
+    """Whether a configuration keeps the TCP out of contact with every one of ``surfaces``.
+
+    Contact is geometric (DESIGN §3): the TCP within 5 mm of a surface's unbounded
+    plane, facing it. A transit point that passes through a plane so (beside the
+    surface, e.g. under a windshield's lower edge) would be a contact point of the
+    trajectory, far from anything it could follow, and validation rejects it.
+    """
+    frames = [(s.transform[:3, :3], s.transform[:3, 3]) for s in surfaces]
+
+    def clear(q: np.ndarray) -> bool:
+        pose = ctx.robot.tcp_pose(q)
+        return not any(
+            in_contact(((pose[:3, 3] - origin) @ rotation)[None], (pose[:3, 2] @ rotation)[None])[0]
+            for rotation, origin in frames
+        )
+
+    return clear
+
+
+def _stored_clear(clear: Clearance | None, q_from: np.ndarray, q_to: np.ndarray) -> bool:
+    """Whether the points the path stores for the straight move q_from → q_to (its fill
+    and ``q_to``) all pass ``clear``."""
+    if clear is None:
+        return True
+    return all(clear(q) for q in straight_fill(q_from, q_to)) and clear(np.asarray(q_to))
+
+
+def transit(
+    ctx: MotionContext, q_from: np.ndarray, q_to: np.ndarray, clear: Clearance | None = None
+) -> list[np.ndarray] | None:
     """A collision-free joint-space path from ``q_from`` to ``q_to`` (``q_from`` excluded).
 
     The straight move when it is free, else a joint-space RRT-Connect over the
-    joints IK may move; every straight piece is checked as validation checks it.
+    joints IK may move; every straight piece is checked as validation checks it,
+    and each point the path stores passes ``clear`` (if given).
     """
-    if ctx.segment_free(q_from, q_to):
+    if ctx.segment_free(q_from, q_to) and _stored_clear(clear, q_from, q_to):
         return [np.array(q_to)]
     ctx.stats.rrt_transits += 1
 
     def free(a: np.ndarray, b: np.ndarray) -> bool:
-        return ctx.free(b) and ctx.segment_free(a, b)
+        return ctx.free(b) and ctx.segment_free(a, b) and _stored_clear(clear, a, b)
 
     path = rrt_connect(ctx.robot, q_from, q_to, ctx.movable, free, ctx.rng)
     return None if path is None else [np.array(q) for q in path[1:]]
@@ -145,6 +180,7 @@ def smooth_transit(
     q_from: np.ndarray,
     q_to: np.ndarray,
     q_after: np.ndarray,
+    clear: Clearance | None = None,
 ) -> list[np.ndarray] | None:
     """A transit that carries the retract's motion on into the approach's (``q_from`` excluded).
 
@@ -158,8 +194,8 @@ def smooth_transit(
     ``q_before`` None (no retract before it, e.g. the first approach) the curve
     leaves ``q_from`` from rest and only its arrival is carried on. Sampled at
     ≤ :data:`~wipecli.motion.joint_path.FREE_STEP` and checked as validation
-    checks it; None when the curve leaves the joint limits or collides (the
-    caller falls back to :func:`transit`).
+    checks it; None when the curve leaves the joint limits, collides or comes into
+    contact by ``clear`` (the caller falls back to :func:`transit`).
     """
     q_from, q_to = np.asarray(q_from, dtype=float), np.asarray(q_to, dtype=float)
     # from rest (no retract before it): a zero tangent, so the first control point is q_from
@@ -188,6 +224,8 @@ def smooth_transit(
     previous = q_from
     for q in curve:
         if not ctx.free(q) or not ctx.segment_free(previous, q):
+            return None
+        if not _stored_clear(clear, previous, q):
             return None
         previous = q
     return [np.array(q) for q in curve]

@@ -25,7 +25,7 @@ from wipecli.motion.free_dof import yaw_offsets
 from wipecli.motion.joint_path import JointPath, JointPathBuilder
 from wipecli.motion.kinematics import movable_joints
 from wipecli.motion.resolve import ActionMotion, ActionResolver
-from wipecli.motion.transit import transit
+from wipecli.motion.transit import clear_of, transit
 from wipecli.motion.yaw_reference import reference_yaw
 from wipecli.planning.reasoning import Progress, Reasoned
 from wipecli.planning.setup import Setup
@@ -71,7 +71,8 @@ def resolve_whole_body(task: Task, reasoned: Reasoned, setup: Setup, say: Progre
     if reasoned.actions:
         posture = choose_slow_joints(ctx, builder.last, targets)
         if not np.array_equal(posture, builder.last):
-            lift = transit(ctx, builder.last, posture)
+            # unlabelled: its points must be clear of every surface (DESIGN §3 Contact)
+            lift = transit(ctx, builder.last, posture, clear_of(ctx, [s for s, _ in targets]))
             if lift is not None:
                 builder.add("transit", lift)
     motions = []
