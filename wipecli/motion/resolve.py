@@ -203,14 +203,17 @@ class ActionResolver:
         approach = up[::-1]
         path = None
         arriving = self.builder.arriving
+        # no stored transit point may touch the surface, unless the transit leaves from it
+        # (no retract was possible): then validation holds its first points to the node
+        clear = self.clear if self.clear(self.builder.last) else None
         if len(approach) > 1:
             # straight on into the approach (and from a retract), without stopping at either
             before = arriving[1] if arriving is not None and arriving[0] == "retract" else None
             path = smooth_transit(
-                self.ctx, before, self.builder.last, approach[0], approach[1], self.clear
+                self.ctx, before, self.builder.last, approach[0], approach[1], clear
             )
         if path is None:
-            path = transit(self.ctx, self.builder.last, approach[0], self.clear)
+            path = transit(self.ctx, self.builder.last, approach[0], clear)
         if path is None:
             return None
         self.builder.add("transit", path, **self.labels)
