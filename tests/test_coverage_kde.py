@@ -18,11 +18,11 @@ C_R = min(SPONGE) / 2.0  # the footprint's inscribed circle: what a node covers
 H = 0.03
 
 
-def kde_input(size, particles, objects=(), **kde_options) -> CoverageInput:
+def kde_input(size, particles, objects=(), footprint=SPONGE, **kde_options) -> CoverageInput:
     surface = Surface("s", np.eye(4), size, (), None, (), tuple(o.name for o in objects), {})
     return CoverageInput(
         surface,
-        CollisionSphere(surface, list(objects), SPONGE),
+        CollisionSphere(surface, list(objects), footprint),
         particles,
         PlannerSpec(kde=kde_options),
         np.random.default_rng(0),
@@ -63,21 +63,28 @@ def test_the_first_node_is_the_densest_of_two_clusters():
     assert np.linalg.norm(nodes.valid[1] - (0.1, 0.08)) < H
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(
     size=st.tuples(st.floats(0.1, 1.0), st.floats(0.1, 0.8)),
     count=st.integers(1, 300),
     seed=st.integers(0, 1000),
+    footprint=st.sampled_from([SPONGE, (0.10, 0.01), (0.30, 0.02), (0.04, 0.04)]),
+    bandwidth=st.sampled_from([0.03, 0.2]),
 )
-def test_without_obstacles_every_particle_lies_within_r_s_of_a_node(size, count, seed):
+def test_without_obstacles_every_particle_lies_within_r_s_of_a_node(
+    size, count, seed, footprint, bandwidth
+):
     particles = np.random.default_rng(seed).random((count, 2)) * size
-    nodes = cover(kde_input(size, particles), "kde")
-    assert gaps(particles, nodes.valid).max() <= R_S
+    nodes = cover(kde_input(size, particles, footprint=footprint, bandwidth=bandwidth), "kde")
+    r_s = float(np.hypot(*footprint)) / 2.0
+    assert len(nodes.valid) > 0
+    assert gaps(particles, nodes.valid).max() <= r_s
     assert len(nodes.rejected) == 0
-    # peaks closer than r_s (less half a candidate cell, at most 7.1 mm) are merged
+    # peaks closer than r_s (less half a candidate cell's diagonal) are merged
+    half_cell = min(bandwidth / 3.0, r_s / 4.0, min(footprint) / 2.0) / np.sqrt(2.0)
     if len(nodes.valid) > 1:
         d = np.linalg.norm(nodes.valid[:, None] - nodes.valid[None], axis=2)
-        assert d[np.triu_indices(len(nodes.valid), 1)].min() > R_S - 0.0071
+        assert d[np.triu_indices(len(nodes.valid), 1)].min() > r_s - half_cell
 
 
 def test_a_node_covers_the_footprints_inscribed_circle_not_r_s():

@@ -86,10 +86,9 @@ def test_no_curve_whose_points_the_geometry_would_count_as_contact():
     """``clear`` stands for "not within 5 mm of a surface plane, facing it": a curve
     dipping into a forbidden band of q3 is refused, whatever its collisions."""
     curve = np.array(smooth_transit(_Context(WIDE), BEFORE, FROM, TO, AFTER))
-    lowest = float(curve[:, 2].min())
-    assert smooth_transit(
-        _Context(WIDE), BEFORE, FROM, TO, AFTER, clear=lambda q: q[2] > lowest + 1e-6
-    ) is None  # fmt: skip
+    assert np.any((curve[:-1, 0] > 0.4) & (curve[:-1, 0] < 0.6))  # the band is mid-curve
+    band = lambda q: not 0.4 < q[0] < 0.6  # noqa: E731
+    assert band(TO) and smooth_transit(_Context(WIDE), BEFORE, FROM, TO, AFTER, band) is None
     kept = smooth_transit(_Context(WIDE), BEFORE, FROM, TO, AFTER, clear=lambda q: q[2] > -1.0)
     assert np.array_equal(np.array(kept), curve)
 
@@ -101,6 +100,8 @@ def test_transit_points_in_contact_by_the_geometry_are_refused(board):
     q = ctx.ik_free(tcp_target(surface, xy, 3.93), ctx.robot.home(), frozenset(surface.body))
     up = normal_line(ctx, surface, frozenset(), q, xy, 3.93, retract_heights())
     assert not clear(q) and clear(up[-1])
+    # no transit may end in contact (the planner does not check its own goal)
+    assert transit(ctx, up[-1], q, clear) is None
     # between two tops above the board the straight move is clear; where the points it
     # would store are refused (a column around its middle), the transit goes round them
     other = ctx.ik_free(tcp_target(surface, np.array([0.30, 0.10]), 3.93, 0.05), up[-1])
@@ -233,3 +234,22 @@ def test_an_arm_that_can_only_rise_a_centimetre_gets_a_short_retract():
     assert np.isclose(up[0][2], retract_heights()[0]) and up[0][0] > xy[0]
     assert np.linalg.norm(up[0][:2] - xy) <= slant + 1e-9
     assert _slanted(slope=0.5)[0] is None  # it cannot rise even a centimetre
+
+
+def test_a_transit_leaving_from_the_surface_may_touch_it_only_where_it_lifts_off(board):
+    from wipecli.motion.resolve import LIFT_OFF_M, ActionResolver
+
+    ctx, surface, offsets = board
+    resolver = ActionResolver(ctx, None, surface, offsets, (0.10, 0.07), {}, 3.93)  # type: ignore[arg-type]
+    on = {}
+    for xy in ((0.20, 0.14), (0.30, 0.10)):
+        target = tcp_target(surface, np.array(xy), 3.93)
+        on[xy] = ctx.ik_free(target, ctx.robot.home(), frozenset(surface.body))
+    q, elsewhere = on[(0.20, 0.14)], on[(0.30, 0.10)]
+    assert resolver._transit_clearance(q) is not resolver.clear
+    clearance = resolver._transit_clearance(q)
+    assert clearance(q) and not clearance(elsewhere)  # both touch the board
+    nearby = ctx.ik_free(tcp_target(surface, np.array([0.20 + 0.8 * LIFT_OFF_M, 0.14]), 3.93), q)
+    assert clearance(nearby) and not resolver.clear(nearby)
+    top = normal_line(ctx, surface, frozenset(), q, np.array([0.20, 0.14]), 3.93, retract_heights())
+    assert resolver._transit_clearance(top[-1]) is resolver.clear  # off the surface: no exemption

@@ -5,9 +5,10 @@ The density of the N particles P_i,
     K(x) = (1/N) sum_i exp(-||P_i - x||^2 / h^2)            (Eq. 3)
 
 with bandwidth h = ``options.kde.bandwidth``, is evaluated on a cell-centred
-candidate grid over the surface at spacing min(h / 3, r_s / 4). The Gaussian
-kernel is separable, so K on the grid is one matrix product of the per-axis
-kernels — exact, and cheap even for the 1.6 x 0.9 m table.
+candidate grid over the surface at spacing min(h / 3, r_s / 4, c_r) (c_r
+below). The Gaussian kernel is separable, so K on the grid is one matrix
+product of the per-axis kernels — exact, and cheap even for the 1.6 x 0.9 m
+table.
 
 A particle counts as covered by a node when it lies within c_r = min(a, b) / 2
 of it, the footprint's inscribed circle: inside the footprint whatever the
@@ -26,8 +27,8 @@ Peaks are selected greedily, highest K first:
 - A free candidate (collision sphere valid) is accepted; the particles within
   c_r of it count as covered and the candidates within r_s - c/2 of it are
   suppressed (the paper's "peaks closer than r_s are merged"; c is the
-  candidate cell's diagonal, so the cell holding a particle just beyond r_s
-  of every node is never suppressed and no particle is stranded by the grid).
+  candidate cell's diagonal, so the cell holding a particle beyond r_s of
+  every node is never suppressed).
 - A blocked candidate is recorded as rejected with its obstacle. Since a
   rejected peak next to an obstacle would leave its particles uncovered, the
   best free candidate within c_r of it (highest K among the free, not
@@ -37,13 +38,16 @@ Peaks are selected greedily, highest K first:
 
 Default M (``options.kde.peaks`` is None): as many peaks as cover the medium —
 selection stops when every particle is covered, or when no candidate remains
-that could cover one of the rest: a particle whose every candidate within c_r
-is merged into a node lies within r_s of that node, and particles every free
-candidate of which is blocked (e.g. in the lee of an obstacle) stay
-uncovered. Without obstacles, then, every particle lies within r_s of a node.
-With ``peaks`` = M it also stops at M accepted nodes. Every step removes at
-least one candidate, so it terminates. Only the candidates actually selected
-(and their neighbourhoods when blocked) go through the collision check.
+that could cover one of the rest. Each particle has a candidate within c/2 <
+c_r of it, its own cell's centre (while the grid is not capped at
+``MAX_CELLS_PER_AXIS``); a covering candidate is removed only by being
+merged, so an uncovered particle whose cell was merged into a node lies within
+r_s of that node, and particles every free candidate of which is blocked (e.g.
+in the lee of an obstacle) stay uncovered. Without obstacles, then, every
+particle lies within r_s of a node. With ``peaks`` = M it also stops at M
+accepted nodes. Every step removes at least one candidate, so it terminates.
+Only the candidates actually selected (and their neighbourhoods when blocked)
+go through the collision check.
 """
 
 from __future__ import annotations
@@ -118,7 +122,9 @@ class _PeakSelection:
         self.cover = min(inp.sphere.area_of_effect) / 2.0
         self.limit = inp.options.kde.peaks or math.inf
         h = inp.options.kde.bandwidth
-        xs, ys = candidate_axes(inp.size, min(h / 3.0, self.radius / 4.0))
+        # a cell's half diagonal (≤ spacing / √2) stays below c_r: every particle has a
+        # candidate within c_r, its own cell's centre
+        xs, ys = candidate_axes(inp.size, min(h / 3.0, self.radius / 4.0, self.cover))
         cell_diagonal = math.hypot(inp.size[0] / len(xs), inp.size[1] / len(ys))
         self.merge = max(0.0, self.radius - cell_diagonal / 2.0)
         self.particles = inp.particles_xy

@@ -16,7 +16,7 @@ import numpy as np
 
 from wipecli.motion.context import MotionContext
 from wipecli.motion.path_following import tcp_target
-from wipecli.motion.transit import transit
+from wipecli.motion.transit import Clearance, path_clear, transit
 from wipecli.robot.model import RobotModel
 from wipecli.scene.surface import Surface
 
@@ -54,7 +54,10 @@ def _wrap(angle: float) -> float:
 
 
 def place_base(
-    ctx: MotionContext, targets: list[tuple[Surface, np.ndarray]], q_home: np.ndarray
+    ctx: MotionContext,
+    targets: list[tuple[Surface, np.ndarray]],
+    q_home: np.ndarray,
+    clear: Clearance | None = None,
 ) -> tuple[tuple[float, float, float], list[tuple[str, list[np.ndarray]]]]:
     """The base pose (x, y, yaw) for wiping ``targets`` and the drive there [m, rad].
 
@@ -67,6 +70,7 @@ def place_base(
         ctx: The motion context (robot with a planar base).
         targets: Per wiping action its surface and SDG nodes (surface frame).
         q_home: The configuration at the start pose.
+        clear: What every point of the drive must pass (:func:`plan_drive`).
 
     Returns:
         The pose and the drive as (segment kind, configurations) pieces.
@@ -97,7 +101,7 @@ def place_base(
         q = _base_q(q_home, pose)
         if not ctx.free(q) or not ctx.free(_base_q(ctx.robot.stowed(), pose)):
             continue
-        drive = plan_drive(ctx, q_home, pose)
+        drive = plan_drive(ctx, q_home, pose, clear)
         if drive is None:
             continue
         checked += 1
@@ -110,13 +114,18 @@ def place_base(
 
 
 def plan_drive(
-    ctx: MotionContext, q_start: np.ndarray, goal: tuple[float, float, float]
+    ctx: MotionContext,
+    q_start: np.ndarray,
+    goal: tuple[float, float, float],
+    clear: Clearance | None = None,
 ) -> list[tuple[str, list[np.ndarray]]] | None:
     """A collision-free differential-drive move to ``goal``, or None.
 
     The arm is held as it is; if the robot would collide, the arm is stowed
     first. Returns (segment kind, configurations) pieces: an optional arm
-    ``transit`` to the stowed posture, then the ``base`` moves.
+    ``transit`` to the stowed posture, then the ``base`` moves. Every point the
+    path stores passes ``clear`` (if given; these segments name no surface, so
+    the tool must be out of contact with all of them).
     """
     start = (float(q_start[0]), float(q_start[1]), float(q_start[2]))
     moves = base_moves(start, goal)
@@ -127,7 +136,7 @@ def plan_drive(
         q_prev = np.array(q_start)
         if stow:
             stowed = _base_q(ctx.robot.stowed(), start)
-            to_stowed = transit(ctx, q_prev, stowed)
+            to_stowed = transit(ctx, q_prev, stowed, clear)
             if to_stowed is None:
                 continue
             pieces.append(("transit", to_stowed))
@@ -135,7 +144,7 @@ def plan_drive(
         configurations = []
         for pose in moves:
             q = _base_q(q_prev, pose)
-            if not ctx.free(q) or not ctx.segment_free(q_prev, q):
+            if not (ctx.free(q) and ctx.segment_free(q_prev, q) and path_clear(clear, q_prev, q)):
                 break
             configurations.append(q)
             q_prev = q

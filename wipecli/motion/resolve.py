@@ -21,6 +21,7 @@ from wipecli.motion.kinematics import max_joint_distance
 from wipecli.motion.path_following import EdgePoses, follow_edge, nearest_turn, tcp_target
 from wipecli.motion.transit import (
     NORMAL_STEP_RAD,
+    Clearance,
     clear_of,
     normal_line,
     retract_heights,
@@ -39,6 +40,9 @@ SLANT_M = 0.008
 """How far [m] the first centimetre of a slanted retract may lean off the normal."""
 SLANT_DIRECTIONS = 8
 """Directions tried for a slanted retract."""
+LIFT_OFF_M = 0.005
+"""How far [m] from where it lifts off a transit that leaves from the surface may touch
+it: half the 1 cm that validation allows such points from their node."""
 SEARCH_YAWS = 4
 """Yaws, spread over the free DOF, at which a node no warm start reaches is searched
 with several distinct IK solutions before it is abandoned."""
@@ -203,9 +207,7 @@ class ActionResolver:
         approach = up[::-1]
         path = None
         arriving = self.builder.arriving
-        # no stored transit point may touch the surface, unless the transit leaves from it
-        # (no retract was possible): then validation holds its first points to the node
-        clear = self.clear if self.clear(self.builder.last) else None
+        clear = self._transit_clearance(self.builder.last)
         if len(approach) > 1:
             # straight on into the approach (and from a retract), without stopping at either
             before = arriving[1] if arriving is not None and arriving[0] == "retract" else None
@@ -220,6 +222,23 @@ class ActionResolver:
         self.builder.add("approach", approach[1:], **self.labels)
         self.motion.yaw = yaw
         return _Run([q_contact], [self._world(xy)], yaw, np.asarray(xy))
+
+    def _transit_clearance(self, q_from: np.ndarray) -> Clearance:
+        """What each stored point of a transit from ``q_from`` must pass.
+
+        Out of contact with the surface — except, for a transit that leaves from the
+        surface itself (no retract was possible), the points still within
+        :data:`LIFT_OFF_M` of where it lifts off: validation holds those to that node.
+        """
+        if self.clear(q_from):
+            return self.clear
+        lift_off = self.ctx.robot.tcp_pose(q_from)[:3, 3]
+
+        def clear(q: np.ndarray) -> bool:
+            near = np.linalg.norm(self.ctx.robot.tcp_pose(q)[:3, 3] - lift_off) <= LIFT_OFF_M
+            return bool(near) or self.clear(q)
+
+        return clear
 
     def _lift_off(self, run: _Run, branch: int) -> None:
         """Add the contact run and retract from its last pose."""

@@ -141,7 +141,7 @@ def clear_of(ctx: MotionContext, surfaces: Sequence[Surface]) -> Clearance:
     return clear
 
 
-def _stored_clear(clear: Clearance | None, q_from: np.ndarray, q_to: np.ndarray) -> bool:
+def path_clear(clear: Clearance | None, q_from: np.ndarray, q_to: np.ndarray) -> bool:
     """Whether the points the path stores for the straight move q_from → q_to (its fill
     and ``q_to``) all pass ``clear``."""
     if clear is None:
@@ -158,12 +158,14 @@ def transit(
     joints IK may move; every straight piece is checked as validation checks it,
     and each point the path stores passes ``clear`` (if given).
     """
-    if ctx.segment_free(q_from, q_to) and _stored_clear(clear, q_from, q_to):
+    if clear is not None and not clear(np.asarray(q_to)):
+        return None  # the planner's roots are not checked: no path can end there
+    if ctx.segment_free(q_from, q_to) and path_clear(clear, q_from, q_to):
         return [np.array(q_to)]
     ctx.stats.rrt_transits += 1
 
     def free(a: np.ndarray, b: np.ndarray) -> bool:
-        return ctx.free(b) and ctx.segment_free(a, b) and _stored_clear(clear, a, b)
+        return ctx.free(b) and ctx.segment_free(a, b) and path_clear(clear, a, b)
 
     path = rrt_connect(ctx.robot, q_from, q_to, ctx.movable, free, ctx.rng)
     return None if path is None else [np.array(q) for q in path[1:]]
@@ -225,7 +227,7 @@ def smooth_transit(
     for q in curve:
         if not ctx.free(q) or not ctx.segment_free(previous, q):
             return None
-        if not _stored_clear(clear, previous, q):
+        if not path_clear(clear, previous, q):
             return None
         previous = q
     return [np.array(q) for q in curve]

@@ -61,9 +61,11 @@ def resolve_whole_body(task: Task, reasoned: Reasoned, setup: Setup, say: Progre
     )
     builder = JointPathBuilder(robot.home())
     targets = [(a.surface, a.sdg.nodes[list(a.sdg.coverage_ids)]) for a in reasoned.actions]
+    # points of segments that name no surface must be out of contact with every one
+    everywhere = clear_of(ctx, list(setup.scene.surfaces.values()))
     if robot.robot_file.base_type == "planar" and reasoned.actions:
         say("base placement")
-        pose, drive = place_base(ctx, targets, robot.home())
+        pose, drive = place_base(ctx, targets, robot.home(), everywhere)
         if not drive and pose != tuple(float(v) for v in robot.home()[:3]):
             log.warning("no collision-free drive to a base pose: wiping from the start pose")
         for kind, configurations in drive:
@@ -71,8 +73,7 @@ def resolve_whole_body(task: Task, reasoned: Reasoned, setup: Setup, say: Progre
     if reasoned.actions:
         posture = choose_slow_joints(ctx, builder.last, targets)
         if not np.array_equal(posture, builder.last):
-            # unlabelled: its points must be clear of every surface (DESIGN §3 Contact)
-            lift = transit(ctx, builder.last, posture, clear_of(ctx, [s for s, _ in targets]))
+            lift = transit(ctx, builder.last, posture, everywhere)
             if lift is not None:
                 builder.add("transit", lift)
     motions = []
