@@ -45,11 +45,11 @@ def test_first_edge_gets_the_default_yaw_with_tcp_y_along_the_motion():
 
 @pytest.mark.parametrize(
     ("angle_deg", "length", "kept"),
-    [(20.0, 0.06, True), (40.0, 0.06, False), (20.0, 0.15, False), (90.0, 0.06, False)],
+    [(40.0, 0.06, True), (50.0, 0.06, False), (40.0, 0.15, False), (90.0, 0.06, False)],
 )
 def test_pushing_keeps_the_yaw_only_for_small_turns_on_short_edges(angle_deg, length, kept):
     """Below PUSH_KEEP_RAD on an edge shorter than the long side the pile is carried on unturned."""
-    assert math.radians(20.0) < PUSH_KEEP_RAD < math.radians(40.0)
+    assert math.radians(40.0) < PUSH_KEEP_RAD < math.radians(50.0)
     points = _turning(np.array([1.0, 0.0]), math.radians(angle_deg), length)
     yaws = branch_yaws(points, SPONGE[0], 0.0)
     assert (yaws[1] == yaws[0]) == kept

@@ -28,15 +28,21 @@ TURN_STEP_RAD = 0.1
 """Largest yaw step between samples of a turn in place [rad]."""
 KEEP_YAW_RAD = math.radians(5.0)
 """Yaw changes below this are skipped: the tool keeps its yaw [rad]."""
-PUSH_KEEP_RAD = math.radians(30.0)
+PUSH_KEEP_RAD = math.radians(45.0)
 """Pushing, on an edge shorter than the long side: turns below this are skipped [rad].
 
 Turning in place by θ drops the ends of the pile on the leading face out of
 the footprint's sides, while a kept yaw carries the whole pile along (every
 particle on the leading boundary moves exactly as far as the footprint). A
 kept yaw pushes the medium further ahead than b/2, though, which the trees'
-sweep rule assumes. Measured (table, GRID, skim, seeds 0..4): 15° 78.9 %,
-30° 88.9 %, 45° 87.4 %, 60° 85.6 %, keeping every yaw 80.7 %."""
+sweep rule assumes, and a turn in place costs execution time (up to 2 s for
+90° at 1 rad/s and 2 rad/s²). Measured (``benchmarks/cartesian.py`` and
+``benchmarks/wholebody.py``, seeds 0..4): 45° against 30° moves every
+Cartesian cell by −1.3 to +1.1 pp (collect and skim on seeds 0..14: −0.9 to
++1.3 pp) and
+shortens TIAGo's collect RRT 40.9 → 39.5 s, skim RRT 36.7 → 35.0 s, skim KDE
+40.7 → 36.6 s and the Panda's skim KDE 49.1 → 45.3 s; 60° drops windshield
+collect GRID from 99.0 to 53.1 % and table skim KDE from 86.7 to 76.2 %."""
 TRANSIT_STEP_M = 0.02
 """Largest TCP step between samples off the surface [m]."""
 
