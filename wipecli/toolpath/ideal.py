@@ -39,10 +39,10 @@ sweep rule assumes, and a turn in place costs execution time (up to 2 s for
 90° at 1 rad/s and 2 rad/s²). Measured (``benchmarks/cartesian.py`` and
 ``benchmarks/wholebody.py``, seeds 0..4): 45° against 30° moves every
 Cartesian cell by −1.3 to +1.1 pp (collect and skim on seeds 0..14: −0.9 to
-+1.3 pp) and
-shortens TIAGo's collect RRT 40.9 → 39.5 s, skim RRT 36.7 → 35.0 s, skim KDE
-40.7 → 36.6 s and the Panda's skim KDE 49.1 → 45.3 s; 60° drops windshield
-collect GRID from 99.0 to 53.1 % and table skim KDE from 86.7 to 76.2 %."""
++1.3 pp) and shortens TIAGo's collect RRT 40.9 → 39.5 s, skim RRT 36.7 →
+35.0 s, skim KDE 40.7 → 36.6 s and the Panda's skim KDE 49.1 → 45.3 s; 60°
+drops windshield collect GRID from 99.0 to 53.1 % and table skim KDE from
+86.7 to 76.2 %."""
 TRANSIT_STEP_M = 0.02
 """Largest TCP step between samples off the surface [m]."""
 
