@@ -20,10 +20,16 @@ def test_every_stored_point_of_a_drive_passes_the_clearance(board):
             points += [*straight_fill(points[-1], q), q]
     reached = points[-1][:3]
     assert np.allclose(reached, goal)
-    # a clearance that the drive's own points fail, half-way there: no drive
-    half_x = 0.5 * (float(start[0]) + goal[0])
-    assert any(q[0] < half_x for q in points)
-    assert plan_drive(ctx, start, goal, clear=lambda q: q[0] >= half_x) is None
+    # a clearance that only points strictly inside one of the drive's moves fail (a band
+    # of base x around that move's middle): no drive, so the fill points are checked
+    ends = [start] + [q for _, configurations in drive for q in configurations]
+    a, b = max(
+        zip(ends[:-1], ends[1:], strict=True), key=lambda ab: abs(float(ab[1][0] - ab[0][0]))
+    )
+    middle, half = 0.5 * float(a[0] + b[0]), 0.1 * abs(float(b[0] - a[0]))
+    band = lambda q: abs(float(q[0]) - middle) > half  # noqa: E731
+    assert all(band(q) for q in ends) and not all(band(q) for q in points)
+    assert plan_drive(ctx, start, goal, clear=band) is None
     again = plan_drive(ctx, start, goal, clear=lambda q: True)
     assert [k for k, _ in again] == [k for k, _ in drive]
     for (_, a), (_, b) in zip(again, drive, strict=True):

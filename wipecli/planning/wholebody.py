@@ -74,7 +74,11 @@ def resolve_whole_body(task: Task, reasoned: Reasoned, setup: Setup, say: Progre
         posture = choose_slow_joints(ctx, builder.last, targets)
         if not np.array_equal(posture, builder.last):
             lift = transit(ctx, builder.last, posture, everywhere)
-            if lift is not None:
+            if lift is None:
+                log.warning(
+                    "no collision-free move of the slow joints to their wiping values: they stay"
+                )
+            else:
                 builder.add("transit", lift)
     motions = []
     yaw = 0.0

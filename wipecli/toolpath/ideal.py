@@ -41,8 +41,9 @@ sweep rule assumes, and a turn in place costs execution time (up to 2 s for
 Cartesian cell by −1.3 to +1.1 pp (collect and skim on seeds 0..14: −0.9 to
 +1.3 pp) and shortens TIAGo's collect RRT 40.9 → 39.5 s, skim RRT 36.7 →
 35.0 s, skim KDE 40.7 → 36.6 s and the Panda's skim KDE 49.1 → 45.3 s; 60°
-drops windshield collect GRID from 99.0 to 53.1 % and table skim KDE from
-86.7 to 76.2 %."""
+(against 30°) drops windshield collect GRID from 99.0 to 53.1 % and table
+skim KDE from 86.7 to 76.2 %. GRID's axis-to-diagonal turns lie within 0.6°
+of 45°; 44° and 46° give the same GRID cells."""
 TRANSIT_STEP_M = 0.02
 """Largest TCP step between samples off the surface [m]."""
 
@@ -132,8 +133,9 @@ def branch_yaws(
 
     - pushing (collect, skim): when the turn is below ``PUSH_KEEP_RAD``, so the
       pile on the leading face is carried on rather than partly dropped by a turn
-      in place, while the medium stays about b/2 ahead of the TCP, the distance
-      the SDG's trees keep inside the surface;
+      in place, while the medium stays at most (b/2) / cos θ ahead of the TCP
+      (1.4 · b/2 at 45°), near the b/2 that the SDG's trees keep inside the
+      surface;
     - absorbing (``keep_short``): always. Absorbing does not depend on the
       direction, and a footprint moving sideways still sweeps a path b wide,
       wider than the coverage nodes' spacing r_s; a turn in place costs up to
