@@ -12,10 +12,12 @@ boundary line, so the leading half of the footprint lies beyond the edge and
 pushes the medium off (P_g, Eq. 6); on its way it may pass nodes whose leading
 face already reaches over the allowed edge.
 
-Measured on the chopping board (seeds 0..4; evenly spaced goals → goals at the
-feet and sweeps allowed over the allowed edge): skim GRID 96.4 → 96.4 %, RRT
-89.5 → 92.8 %, KDE 94.3 → 94.8 % at the Cartesian level; TIAGo's execution time
-GRID 51.7 → 26.5 s, RRT 47.4 → 36.7 s, KDE 38.7 → 33.0 s.
+Measured on the chopping board when this was introduced (seeds 0..4; evenly
+spaced goals → goals at the feet and sweeps allowed over the allowed edge;
+before KDE covered by the footprint's inscribed circle and the pushing yaw
+keep went to 45°): skim GRID 96.4 → 96.4 %, RRT 89.5 → 92.8 %, KDE 94.3 →
+94.8 % at the Cartesian level; TIAGo's execution time GRID 51.7 → 26.5 s, RRT
+47.4 → 36.7 s, KDE 38.7 → 33.0 s.
 """
 
 from __future__ import annotations
