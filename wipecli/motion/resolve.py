@@ -18,6 +18,7 @@ import numpy as np
 from wipecli.motion.context import MotionContext
 from wipecli.motion.joint_path import JointPathBuilder
 from wipecli.motion.kinematics import max_joint_distance
+from wipecli.motion.look_ahead import touch_down_solution
 from wipecli.motion.path_following import EdgePoses, follow_edge, nearest_turn, tcp_target
 from wipecli.motion.transit import (
     NORMAL_STEP_RAD,
@@ -106,7 +107,9 @@ class ActionResolver:
         yaws = branch_twin(self.ctx, self.surface, points, yaws, self.builder.last)
         i = 0
         while i < len(node_ids):
-            run = self._touch_down(points[i], yaws[i] if i < len(yaws) else self.motion.yaw)
+            run = self._look_ahead(points, yaws) if i == 0 else None
+            if run is None:
+                run = self._touch_down(points[i], yaws[i] if i < len(yaws) else self.motion.yaw)
             if run is None:
                 self.motion.abandoned.add(node_ids[i])
                 i += 1
@@ -154,6 +157,19 @@ class ActionResolver:
 
     def _world(self, xy: np.ndarray) -> np.ndarray:
         return self.surface.to_world(np.asarray(xy)[None, :])[0]
+
+    def _look_ahead(self, points: np.ndarray, yaws: list[float]) -> _Run | None:
+        """Touch the branch down in the IK solution the look-ahead prefers to the warm
+        start's (:mod:`~wipecli.motion.look_ahead`); None to leave it to
+        :meth:`_touch_down`."""
+        if len(points) < 2 or self.ctx.out_of_reach(self.builder.last, self._world(points[0])):
+            return None
+        yaw = nearest_turn(self.motion.yaw, yaws[0])
+        q = touch_down_solution(
+            self.ctx, self.surface, self.allowed, self.builder.last, points, yaws, yaw,
+            tour=self.keep_short,
+        )  # fmt: skip
+        return None if q is None else self._approach(q, points[0], yaw)
 
     def _touch_down(self, xy: np.ndarray, yaw_default: float) -> _Run | None:
         """Solve a node in contact (free-DOF alternatives by |offset|) and approach it.

@@ -1,0 +1,71 @@
+"""Look-ahead: which IK solution a branch touches down in."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from wipecli.motion import look_ahead
+from wipecli.motion.look_ahead import Outlook, outlook, touch_down_solution
+from wipecli.motion.path_following import tcp_target
+
+YAW = 3.93
+BRANCH = np.array([[0.15, 0.10], [0.21, 0.10], [0.27, 0.12]])
+
+
+def test_a_branch_the_arm_holds_has_no_failures_and_a_margin(board):
+    ctx, surface, _ = board
+    q = ctx.ik_free(tcp_target(surface, BRANCH[0], YAW), ctx.robot.home(), frozenset(surface.body))
+    seen = outlook(ctx, surface, frozenset(surface.body), q, BRANCH, [YAW, YAW], YAW)
+    assert seen.failures == 0 and 0.0 < seen.margin <= 0.5
+
+
+def test_poses_out_of_reach_count_as_failures(board):
+    ctx, surface, _ = board
+    q = ctx.ik_free(tcp_target(surface, BRANCH[0], YAW), ctx.robot.home(), frozenset(surface.body))
+    far = np.array([BRANCH[0], [BRANCH[0][0], 1.5]])  # 1.4 m across the table: out of reach
+    seen = outlook(ctx, surface, frozenset(surface.body), q, far, [YAW], YAW)
+    assert seen.failures > 50
+
+
+@pytest.fixture
+def scripted(monkeypatch):
+    """Candidates 0 (the warm start), 1, 2 with the outlooks the test scripts."""
+    script: dict[int, Outlook] = {}
+    ctx = SimpleNamespace(
+        ik=lambda target, q: SimpleNamespace(success=True, q=np.zeros(1)),
+        free=lambda q, allowed=frozenset(): True,
+        robot=None, movable=None, rng=None, stats=SimpleNamespace(ik_calls=0),
+    )  # fmt: skip
+    others = [SimpleNamespace(q=np.full(1, k)) for k in (1, 2)]
+    monkeypatch.setattr(look_ahead, "ik_solutions", lambda *a, **k: others)
+    monkeypatch.setattr(look_ahead, "tcp_target", lambda *a, **k: np.eye(4))
+    monkeypatch.setattr(look_ahead, "outlook", lambda c, s, al, q, *rest: script[int(q[0])])
+
+    def choose(tour: bool) -> int | None:
+        q = touch_down_solution(ctx, None, frozenset(), np.zeros(1), BRANCH, [0.0, 0.0], 0.0, tour)
+        return None if q is None else int(q[0])
+
+    return script, choose
+
+
+def test_a_pushing_branch_keeps_the_warm_start_unless_it_fails(scripted):
+    script, choose = scripted
+    script.update({0: Outlook(0, 0.01), 1: Outlook(0, 0.30), 2: Outlook(0, 0.20)})
+    assert choose(tour=False) is None  # no failure: the nearest solution, whatever its margin
+    script[0] = Outlook(4, 0.30)
+    assert choose(tour=False) == 1  # fewer failures; the first of equals
+    script.update({1: Outlook(5, 0.3), 2: Outlook(4, 0.4)})
+    assert choose(tour=False) is None  # nothing fails less than the warm start
+
+
+def test_a_tour_takes_the_fewest_failures_then_the_largest_margin(scripted):
+    script, choose = scripted
+    script.update({0: Outlook(0, 0.01), 1: Outlook(0, 0.30), 2: Outlook(0, 0.20)})
+    assert choose(tour=True) == 1
+    script.update({1: Outlook(1, 0.45)})
+    assert choose(tour=True) == 2
+    script.update({0: Outlook(0, 0.25)})
+    assert choose(tour=True) is None  # the warm start is best

@@ -1,0 +1,144 @@
+"""Look-ahead: the IK solution a branch touches down in (Sec. 5.1, Algorithm 1).
+
+Algorithm 1 follows a branch from the configuration it touched down in, and
+the warm-started IK solution of the first node is the one nearest the arm's
+current pose. It may also be the one that runs into a joint limit half-way
+along the branch. The global method then has to lift the tool off and come
+down again in another IK branch: a retract, a transit and an approach more.
+On a Panda absorbing a whole board in one tour this cost one seed 7 s.
+
+:func:`touch_down_solution` follows the branch ahead, with Algorithm 1's
+validity rules and the default yaws only (:func:`outlook`), from the warm start
+and from further distinct IK solutions of the first node, and says which one
+to touch down in:
+
+- for a pushing branch (collect, skim: short, many per action) the warm
+  start, unless the look-ahead fails somewhere along it and another
+  solution fails less often;
+- for an absorbing tour (one long branch per action) the solution that
+  fails least often and then stays farthest from the joint limits,
+  since the tour's whole joint route follows from where it starts and the
+  transit to it is paid once.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from wipecli.motion.context import MotionContext
+from wipecli.motion.ik import ik_solutions
+from wipecli.motion.path_following import edge_poses, nearest_turn, tcp_target
+from wipecli.motion.yaw_reference import limit_margin
+from wipecli.scene.surface import Surface
+
+SOLUTIONS = 6
+"""Distinct IK solutions of the first node weighed besides the warm start's."""
+DISTINCT_RAD = 0.3
+"""Solutions at least this far apart (max-norm over the movable joints) [rad]."""
+
+
+@dataclass(frozen=True)
+class Outlook:
+    """How a branch's local following goes from one start configuration.
+
+    Attributes:
+        failures: Tool poses along the branch that the arm cannot reach from the last.
+        margin: The smallest joint-limit margin along the way (fraction of a range).
+    """
+
+    failures: int
+    margin: float
+
+    def key(self, tour: bool) -> tuple[float, ...]:
+        """Sort key, best first: fewest failures, then (for a tour) the largest margin."""
+        return (self.failures, -self.margin) if tour else (self.failures,)
+
+
+def outlook(
+    ctx: MotionContext,
+    surface: Surface,
+    allowed: frozenset[str],
+    q: np.ndarray,
+    points: np.ndarray,
+    yaws: list[float],
+    yaw: float,
+) -> Outlook:
+    """Follow the branch ``points`` from ``q`` (at ``points[0]``, footprint ``yaw``).
+
+    Every tool pose Algorithm 1 would follow at the default yaws
+    (:func:`~wipecli.motion.path_following.edge_poses`: turns in place, then the
+    sweep at ≤ 1 cm) is solved by IK warm-started at the last pose reached; a pose
+    fails when IK does, a joint steps more than 0.1 rad or anything collides, and
+    the look-ahead goes on from the last pose reached. (The local method would
+    stop at the first failure; counting every one tells a near miss from a
+    branch the arm cannot hold at all.)
+    """
+    failures, margin = 0, limit_margin(ctx, q)
+    for k in range(len(points) - 1):
+        target_yaw = nearest_turn(yaw, yaws[k])
+        poses = edge_poses(points[k], points[k + 1], yaw, target_yaw)
+        yaw = target_yaw
+        for target in poses.targets(surface):
+            result = ctx.ik(target, q)
+            if (
+                not result.success
+                or not ctx.step_ok(q, result.q)
+                or not ctx.free(result.q, allowed)
+            ):
+                failures += 1
+                continue
+            q = np.array(result.q)
+            margin = min(margin, limit_margin(ctx, q))
+    return Outlook(failures, margin)
+
+
+def touch_down_solution(
+    ctx: MotionContext,
+    surface: Surface,
+    allowed: frozenset[str],
+    start: np.ndarray,
+    points: np.ndarray,
+    yaws: list[float],
+    yaw: float,
+    tour: bool,
+) -> np.ndarray | None:
+    """The IK solution to touch the branch down in, or None to keep the warm start's.
+
+    Args:
+        ctx: The motion context.
+        surface: The surface wiped.
+        allowed: Bodies the tool may touch in contact.
+        start: The arm's configuration before the branch (the warm start).
+        points: (L, 2) the branch's waypoints [m], L ≥ 2.
+        yaws: The default yaw of each edge [rad].
+        yaw: The footprint yaw the tool comes down with [rad].
+        tour: An absorbing tour (see the module docstring) rather than a pushing branch.
+
+    Returns:
+        A collision-free configuration at ``points[0]`` other than the warm start's,
+        when the look-ahead prefers it; None otherwise (also when the warm start has
+        no IK solution there: the caller's own search handles that).
+    """
+    target = tcp_target(surface, points[0], yaw)
+    warm = ctx.ik(target, start)
+    if not warm.success or not ctx.free(warm.q, allowed):
+        return None
+    own = outlook(ctx, surface, allowed, np.array(warm.q), points, yaws, yaw)
+    if not tour and own.failures == 0:
+        return None
+    best, best_key = None, own.key(tour)
+    others = ik_solutions(
+        ctx.robot, target, [start], ctx.movable, rng=ctx.rng, count=SOLUTIONS,
+        min_distance_rad=DISTINCT_RAD, known=(warm.q,),
+    )  # fmt: skip
+    ctx.stats.ik_calls += SOLUTIONS
+    for other in others:
+        q = np.array(other.q)
+        if not ctx.free(q, allowed):
+            continue
+        key = outlook(ctx, surface, allowed, q, points, yaws, yaw).key(tour)
+        if key < best_key:
+            best, best_key = q, key
+    return best
