@@ -8,10 +8,13 @@ import numpy as np
 import pytest
 
 from wipecli.motion import look_ahead
+from wipecli.motion.joint_path import JointPathBuilder
 from wipecli.motion.look_ahead import Outlook, outlook, touch_down_solution
 from wipecli.motion.path_following import tcp_target
+from wipecli.motion.yaw_reference import limit_margin
 
 YAW = 3.93
+TAU = 2.0 * np.pi
 BRANCH = np.array([[0.15, 0.10], [0.21, 0.10], [0.27, 0.12]])
 
 
@@ -20,6 +23,13 @@ def test_a_branch_the_arm_holds_has_no_failures_and_a_margin(board):
     q = ctx.ik_free(tcp_target(surface, BRANCH[0], YAW), ctx.robot.home(), frozenset(surface.body))
     seen = outlook(ctx, surface, frozenset(surface.body), q, BRANCH, [YAW, YAW], YAW)
     assert seen.failures == 0 and 0.0 < seen.margin <= 0.5
+    # the margin is the smallest along the way, not the start's
+    across = np.array([BRANCH[0], [0.35, 0.25]])
+    far = outlook(ctx, surface, frozenset(surface.body), q, across, [YAW], YAW)
+    assert far.failures == 0 and far.margin < limit_margin(ctx, q)
+    # yaws a whole turn apart are the same footprint: no turn in place is simulated
+    wrapped = outlook(ctx, surface, frozenset(surface.body), q, BRANCH, [YAW + TAU] * 2, YAW)
+    assert wrapped == seen
 
 
 def test_poses_out_of_reach_count_as_failures(board):
@@ -34,9 +44,10 @@ def test_poses_out_of_reach_count_as_failures(board):
 def scripted(monkeypatch):
     """Candidates 0 (the warm start), 1, 2 with the outlooks the test scripts."""
     script: dict[int, Outlook] = {}
+    colliding: set[int] = set()
     ctx = SimpleNamespace(
         ik=lambda target, q: SimpleNamespace(success=True, q=np.zeros(1)),
-        free=lambda q, allowed=frozenset(): True,
+        free=lambda q, allowed=frozenset(): int(q[0]) not in colliding,
         robot=None, movable=None, rng=None, stats=SimpleNamespace(ik_calls=0),
     )  # fmt: skip
     others = [SimpleNamespace(q=np.full(1, k)) for k in (1, 2)]
@@ -48,11 +59,11 @@ def scripted(monkeypatch):
         q = touch_down_solution(ctx, None, frozenset(), np.zeros(1), BRANCH, [0.0, 0.0], 0.0, tour)
         return None if q is None else int(q[0])
 
-    return script, choose
+    return script, choose, colliding
 
 
 def test_a_pushing_branch_keeps_the_warm_start_unless_it_fails(scripted):
-    script, choose = scripted
+    script, choose, _ = scripted
     script.update({0: Outlook(0, 0.01), 1: Outlook(0, 0.30), 2: Outlook(0, 0.20)})
     assert choose(tour=False) is None  # no failure: the nearest solution, whatever its margin
     script[0] = Outlook(4, 0.30)
@@ -62,10 +73,39 @@ def test_a_pushing_branch_keeps_the_warm_start_unless_it_fails(scripted):
 
 
 def test_a_tour_takes_the_fewest_failures_then_the_largest_margin(scripted):
-    script, choose = scripted
+    script, choose, colliding = scripted
     script.update({0: Outlook(0, 0.01), 1: Outlook(0, 0.30), 2: Outlook(0, 0.20)})
     assert choose(tour=True) == 1
+    colliding.add(1)
+    assert choose(tour=True) == 2  # a colliding solution is never touched down in
+    colliding.clear()
     script.update({1: Outlook(1, 0.45)})
     assert choose(tour=True) == 2
     script.update({0: Outlook(0, 0.25)})
     assert choose(tour=True) is None  # the warm start is best
+
+
+@pytest.mark.parametrize("keep_short", [True, False])
+def test_the_resolver_touches_down_where_the_look_ahead_says(board, monkeypatch, keep_short):
+    from wipecli.motion import resolve
+
+    ctx, surface, offsets = board
+    asked, chosen = [], []
+
+    def pick(ctx, surface, allowed, start, points, yaws, yaw, tour):  # noqa: ANN001, ANN202
+        asked.append(tour)
+        # another IK branch than the warm start's: a cold solution from a far seed
+        q = ctx.ik_free(tcp_target(surface, points[0], yaw), start, allowed, exclude=start)
+        chosen.append(q)
+        return q
+
+    monkeypatch.setattr(resolve, "touch_down_solution", pick)
+    builder = JointPathBuilder(ctx.robot.home())
+    resolver = resolve.ActionResolver(
+        ctx, builder, surface, offsets, (0.10, 0.07), {}, YAW, keep_short=keep_short
+    )
+    resolver._branch(0, [0, 1, 2], BRANCH)
+    path = builder.build()
+    contact = next(s for s in path.segments if s.kind == "contact")
+    assert asked == [keep_short]
+    assert np.array_equal(path.positions[contact.start], chosen[0])

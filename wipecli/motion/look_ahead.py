@@ -7,8 +7,9 @@ along the branch. The global method then has to lift the tool off and come
 down again in another IK branch: a retract, a transit and an approach more.
 On a Panda absorbing a whole board in one tour this cost one seed 7 s.
 
-:func:`touch_down_solution` follows the branch ahead, with Algorithm 1's
-validity rules and the default yaws only (:func:`outlook`), from the warm start
+:func:`touch_down_solution` follows the branch ahead, pose by pose with
+Algorithm 1's validity rules at the yaws it tries first (:func:`outlook`), from
+the warm start
 and from further distinct IK solutions of the first node, and says which one
 to touch down in:
 
@@ -35,8 +36,9 @@ from wipecli.scene.surface import Surface
 
 SOLUTIONS = 6
 """Distinct IK solutions of the first node weighed besides the warm start's."""
-DISTINCT_RAD = 0.3
-"""Solutions at least this far apart (max-norm over the movable joints) [rad]."""
+SOLUTION_SPACING_RAD = 0.3
+"""The solutions weighed are at least this far apart (max-norm over the movable joints)
+[rad]: distinct IK branches, not the same one twice."""
 
 
 @dataclass(frozen=True)
@@ -67,13 +69,25 @@ def outlook(
 ) -> Outlook:
     """Follow the branch ``points`` from ``q`` (at ``points[0]``, footprint ``yaw``).
 
-    Every tool pose Algorithm 1 would follow at the default yaws
+    Every tool pose Algorithm 1 would follow at the given yaws
     (:func:`~wipecli.motion.path_following.edge_poses`: turns in place, then the
     sweep at ≤ 1 cm) is solved by IK warm-started at the last pose reached; a pose
-    fails when IK does, a joint steps more than 0.1 rad or anything collides, and
-    the look-ahead goes on from the last pose reached. (The local method would
-    stop at the first failure; counting every one tells a near miss from a
-    branch the arm cannot hold at all.)
+    fails when IK does, a joint steps more than 0.1 rad or the pose collides (the
+    motion between two poses is not checked here), and the look-ahead goes on from
+    the last pose reached. The local method would stop at the first failure;
+    counting every one tells a near miss from a branch the arm cannot hold at all.
+
+    Args:
+        ctx: The motion context.
+        surface: The surface wiped.
+        allowed: Bodies the tool may touch in contact.
+        q: The configuration at ``points[0]``.
+        points: (L, 2) the branch's waypoints [m].
+        yaws: The yaw of each edge [rad] (turned the short way from the last).
+        yaw: The footprint yaw at ``points[0]`` [rad].
+
+    Returns:
+        The failures and the smallest joint-limit margin along the branch.
     """
     failures, margin = 0, limit_margin(ctx, q)
     for k in range(len(points) - 1):
@@ -112,7 +126,7 @@ def touch_down_solution(
         allowed: Bodies the tool may touch in contact.
         start: The arm's configuration before the branch (the warm start).
         points: (L, 2) the branch's waypoints [m], L ≥ 2.
-        yaws: The default yaw of each edge [rad].
+        yaws: The yaw of each edge that Algorithm 1 tries first [rad].
         yaw: The footprint yaw the tool comes down with [rad].
         tour: An absorbing tour (see the module docstring) rather than a pushing branch.
 
@@ -131,7 +145,7 @@ def touch_down_solution(
     best, best_key = None, own.key(tour)
     others = ik_solutions(
         ctx.robot, target, [start], ctx.movable, rng=ctx.rng, count=SOLUTIONS,
-        min_distance_rad=DISTINCT_RAD, known=(warm.q,),
+        min_distance_rad=SOLUTION_SPACING_RAD, known=(warm.q,),
     )  # fmt: skip
     ctx.stats.ik_calls += SOLUTIONS
     for other in others:

@@ -1,8 +1,10 @@
 """Whole-body resolution of an action's SDG into joint motion (Sec. 5.1, DESIGN §1 stage 7).
 
 Branches are resolved in the SDG's order (collect and skim leaf → root). For
-each branch the first node is solved by IK from the current configuration,
-the tool approaches it along the surface normal, every edge is followed with
+each branch the first node is solved by IK from the current configuration (or
+in the IK solution a look-ahead along the branch prefers,
+:mod:`~wipecli.motion.look_ahead`), the tool approaches it along the surface
+normal, every edge is followed with
 Algorithm 1 (:func:`~wipecli.motion.path_following.follow_edge`), and the tool
 retracts. A node without any IK solution is abandoned; an edge no method can
 follow splits the branch (lift off, transit, approach again).
@@ -164,9 +166,11 @@ class ActionResolver:
         :meth:`_touch_down`."""
         if len(points) < 2 or self.ctx.out_of_reach(self.builder.last, self._world(points[0])):
             return None
-        yaw = nearest_turn(self.motion.yaw, yaws[0])
+        # the first yaw Algorithm 1 tries: the default, or the free DOF's nearest to it
+        first = [y + float(self.offsets[0]) for y in yaws]
+        yaw = nearest_turn(self.motion.yaw, first[0])
         q = touch_down_solution(
-            self.ctx, self.surface, self.allowed, self.builder.last, points, yaws, yaw,
+            self.ctx, self.surface, self.allowed, self.builder.last, points, first, yaw,
             tour=self.keep_short,
         )  # fmt: skip
         return None if q is None else self._approach(q, points[0], yaw)
