@@ -5,13 +5,13 @@ the warm-started IK solution of the first node is the one nearest the arm's
 current pose. It may also be the one that runs into a joint limit half-way
 along the branch. The global method then has to lift the tool off and come
 down again in another IK branch: a retract, a transit and an approach more.
-On a Panda absorbing a whole board in one tour this cost one seed 7 s.
+On a Panda absorbing the whole chopping board in one tour this cost one
+seed 7 s (joint 6 at its limit on the near row).
 
 :func:`touch_down_solution` follows the branch ahead, pose by pose with
 Algorithm 1's validity rules at the yaws it tries first (:func:`outlook`), from
-the warm start
-and from further distinct IK solutions of the first node, and says which one
-to touch down in:
+the warm start and from further distinct IK solutions of the first node, and
+says which one to touch down in:
 
 - for a pushing branch (collect, skim: short, many per action) the warm
   start, unless the look-ahead fails somewhere along it and another
