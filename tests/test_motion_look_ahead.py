@@ -62,10 +62,12 @@ def scripted(monkeypatch):
     return script, choose, colliding
 
 
-def test_a_pushing_branch_keeps_the_warm_start_unless_it_fails(scripted):
+def test_a_pushing_branch_keeps_the_warm_start_unless_it_fails_or_nears_a_limit(scripted):
     script, choose, _ = scripted
-    script.update({0: Outlook(0, 0.01), 1: Outlook(0, 0.30), 2: Outlook(0, 0.20)})
-    assert choose(tour=False) is None  # no failure: the nearest solution, whatever its margin
+    script.update({0: Outlook(0, 0.05), 1: Outlook(0, 0.30), 2: Outlook(0, 0.20)})
+    assert choose(tour=False) is None  # no failure, 2 % kept: the nearest solution
+    script[0] = Outlook(0, 0.01)
+    assert choose(tour=False) == 1  # near a limit: the first that keeps 2 % (not the most)
     script[0] = Outlook(4, 0.30)
     assert choose(tour=False) == 1  # fewer failures; the first of equals
     script.update({1: Outlook(5, 0.3), 2: Outlook(4, 0.4)})

@@ -14,8 +14,12 @@ the warm start and from further distinct IK solutions of the first node, and
 says which one to touch down in:
 
 - for a pushing branch (collect, skim: short, many per action) the warm
-  start, unless the look-ahead fails somewhere along it and another
-  solution fails less often;
+  start, unless the look-ahead fails somewhere along it or comes within
+  ``TWIN_MARGIN`` (2 % of a joint's range) of a limit, and another solution
+  does better on that: fewer failures, or as few with that margin kept (a
+  Panda whose elbow is folded near joint 4's limit over the board's near
+  edge otherwise starts branches it can hardly rise from: its retracts then
+  go through a fresh IK solution, a long joint motion);
 - for an absorbing tour (one long branch per action) the solution that
   fails least often and then stays farthest from the joint limits,
   since the tour's whole joint route follows from where it starts and the
@@ -31,7 +35,7 @@ import numpy as np
 from wipecli.motion.context import MotionContext
 from wipecli.motion.ik import ik_solutions
 from wipecli.motion.path_following import edge_poses, nearest_turn, tcp_target
-from wipecli.motion.yaw_reference import limit_margin
+from wipecli.motion.yaw_reference import TWIN_MARGIN, limit_margin
 from wipecli.scene.surface import Surface
 
 SOLUTIONS = 6
@@ -54,8 +58,11 @@ class Outlook:
     margin: float
 
     def key(self, tour: bool) -> tuple[float, ...]:
-        """Sort key, best first: fewest failures, then (for a tour) the largest margin."""
-        return (self.failures, -self.margin) if tour else (self.failures,)
+        """Sort key, best first: fewest failures, then the largest margin (for a pushing
+        branch only up to :data:`~wipecli.motion.yaw_reference.TWIN_MARGIN`)."""
+        if tour:
+            return (self.failures, -self.margin)
+        return (self.failures, -min(self.margin, TWIN_MARGIN))
 
 
 def outlook(
@@ -140,7 +147,7 @@ def touch_down_solution(
     if not warm.success or not ctx.free(warm.q, allowed):
         return None
     own = outlook(ctx, surface, allowed, np.array(warm.q), points, yaws, yaw)
-    if not tour and own.failures == 0:
+    if not tour and own.failures == 0 and own.margin >= TWIN_MARGIN:
         return None
     best, best_key = None, own.key(tour)
     others = ik_solutions(
