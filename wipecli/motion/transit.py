@@ -7,7 +7,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from wipecli.medium.contact import CONTACT_DISTANCE_M, in_contact
+from wipecli.medium.contact import CONTACT_DISTANCE_M, in_contact_with_any
 from wipecli.motion.context import MotionContext
 from wipecli.motion.joint_path import FREE_STEP, straight_fill
 from wipecli.motion.kinematics import max_joint_distance
@@ -129,14 +129,11 @@ def clear_of(ctx: MotionContext, surfaces: Sequence[Surface]) -> Clearance:
     surface, e.g. under a windshield's lower edge) would be a contact point of the
     trajectory, far from anything it could follow, and validation rejects it.
     """
-    frames = [(s.transform[:3, :3], s.transform[:3, 3]) for s in surfaces]
+    transforms = [s.transform for s in surfaces]
 
     def clear(q: np.ndarray) -> bool:
         pose = ctx.robot.tcp_pose(q)
-        return not any(
-            in_contact(((pose[:3, 3] - origin) @ rotation)[None], (pose[:3, 2] @ rotation)[None])[0]
-            for rotation, origin in frames
-        )
+        return not in_contact_with_any(pose[None, :3, 3], pose[None, :3, 2], transforms)[0]
 
     return clear
 

@@ -222,9 +222,8 @@ def validate_trajectory(
     a point in no action's segment belongs to the next action, whose tool the
     robot carries there, or after the last to the last; without any, the plan's
     first tool, and ``fallback_tool`` for a plan without actions), and in contact
-    the tool may
-    touch only the body of the surface its segment wipes (DESIGN §3) — any
-    surface's body where a segment names none.
+    the tool may touch only the body of the surface its segment wipes (DESIGN §3) —
+    any surface's body where a segment names none.
     """
     started = time.perf_counter()
     default_tool = next(iter(tools.values()), fallback_tool)
