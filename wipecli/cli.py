@@ -85,15 +85,11 @@ def check(task: TaskArg, goal: GoalOpt = None, debug: Debug = False) -> None:
     """Validate a task file and print its summary and symbolic plan; plan nothing."""
 
     def work() -> None:
-        from wipecli.actions import ground
-        from wipecli.symbolic import plan_symbolic
-        from wipecli.task import load_task
+        from wipecli.planning.check import check_task
 
-        loaded = load_task(task, goal=goal)
-        symbolic = plan_symbolic(loaded)
-        for step in symbolic.wiping_actions:
-            ground(loaded, step.name, step.args)
-        _print_summary(loaded)
+        checked = check_task(task, goal)
+        symbolic = checked.symbolic
+        _print_summary(checked)
         stdout.print(f"\n[bold]Goal[/] ({symbolic.goal_source}): {symbolic.goal}", highlight=False)
         plan = Table(title="Symbolic plan", title_justify="left", show_edge=False)
         plan.add_column("#", justify="right")
@@ -335,12 +331,9 @@ def _add_row(table: Table, *cells: str) -> None:
     table.add_row(*(escape(cell) for cell in cells))
 
 
-def _print_summary(task: Any) -> None:
-    from wipecli.planning.particles import initial_particles
-    from wipecli.scene import build_scene
-
+def _print_summary(checked: Any) -> None:
+    task = checked.task
     spec = task.spec
-    scene = build_scene(task)
     stdout.print(f"[bold]Task[/] {spec.name}  ({task.file})", highlight=False)
     robot = task.robot
     stdout.print(
@@ -383,7 +376,7 @@ def _print_summary(task: Any) -> None:
             m.name,
             m.kind,
             m.surface,
-            f"{len(initial_particles(task, m.name, scene.surfaces[m.surface]))} ({source})",
+            f"{checked.particle_counts[m.name]} ({source})",
         )
     obstacles = Table(title="Scene objects", title_justify="left", show_edge=False)
     for column in ("name", "shape", "position [m]", "role"):
@@ -395,11 +388,8 @@ def _print_summary(task: Any) -> None:
             shape = f"cylinder r {obj.cylinder.radius} h {obj.cylinder.height}"
         else:
             shape = f"mesh {obj.mesh}"
-        roles = [f"carries {s.name}" for s in scene.surfaces.values() if obj.name in s.body]
-        roles += [
-            f"obstacle to {s.name}" for s in scene.surfaces.values() if obj.name in s.obstacles
-        ]
-        _add_row(obstacles, obj.name, shape, str(list(obj.pose.xyz)), ", ".join(roles) or "-")
+        roles = ", ".join(checked.roles[obj.name]) or "-"
+        _add_row(obstacles, obj.name, shape, str(list(obj.pose.xyz)), roles)
     for table in (tools, surfaces, media, obstacles):
         stdout.print()
         stdout.print(table)

@@ -23,7 +23,8 @@ sub-grid), unless a node already lies within half a cell of that point: where
 the rejection boundary runs just outside such cells, the nodes of the free
 cells beyond can lie up to a cell from it, and the crumbs in between (in the
 pockets between close obstacles) were out of every footprint's reach.
-Measured (table, GRID, seeds 0..4): skim 88.9 → 90.6 %, collect 89.2 →
+Measured when this was introduced (table, GRID, seeds 0..4; today's figures are
+in ``benchmarks/results/cartesian.md``): skim 88.9 → 90.6 %, collect 89.2 →
 89.3 %, absorb 95.0 → 95.5 %; a window of two cells (one cell each way)
 reached only 89.8 % on skim, three and four cells the same 90.6 %.
 """

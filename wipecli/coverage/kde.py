@@ -15,9 +15,10 @@ of it, the footprint's inscribed circle: inside the footprint whatever the
 yaw the tool sweeps the node with. (Covering by r_s, the circle through the
 footprint's corners, left the particles between b/2 and r_s of a node to the
 edges' sweeps; near obstacles and edges many of them were missed — measured
-at the Cartesian level, seeds 0..4: chopping board skim 94.8 → 96.2 %, table
-collect 61.5 → 75.9 %, table skim 67.8 → 86.7 %, windshield skim
-94.5 → 98.0 %, absorb −0.1 to +1.9 pp, for paths 6–28 % longer.)
+at the Cartesian level when this was introduced, seeds 0..4: chopping board
+skim 94.8 → 96.2 %, table collect 61.5 → 75.9 %, table skim 67.8 → 86.7 %,
+windshield skim 94.5 → 98.0 %, absorb −0.1 to +1.9 pp, for paths 6–28 %
+longer.)
 
 Peaks are selected greedily, highest K first:
 

@@ -50,7 +50,8 @@ REJECTED_SPACING = 0.5
 REDRAWS = 32
 """Draws per iteration: q_rand is the first of them farther than q_delta from every node.
 
-Measured on the table (seeds 0..4, absorb / collect / skim): 1 draw (plain
+Measured on the table when this was chosen (seeds 0..4, absorb / collect / skim;
+today's figures are in ``benchmarks/results/cartesian.md``): 1 draw (plain
 uniform sampling) 73.5 / 61.1 / 64.1 %, 8 draws 83.8 / 62.1 / 71.9 %, 32 draws
 83.2 / 73.8 / 72.1 %."""
 

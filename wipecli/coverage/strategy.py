@@ -2,7 +2,9 @@
 
 A strategy is a plain function ``CoverageInput -> CoverageNodes``. The
 registry :data:`wipecli.coverage.COVERAGE` maps its name (``grid``, ``rrt``,
-``kde``) to it, so a new strategy is one module and one registry entry.
+``kde``) to it. A new strategy is one module and its registry entry here, plus
+its name in the task file's schema (``Strategy`` and ``STRATEGIES`` in
+:mod:`wipecli.task.schema`) and, if it takes options, a section of ``planner``.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""One base pose per task and the differential-drive move to it (issue 4, until capability maps).
+"""One base pose per task and the differential-drive move to it (until capability maps).
 
 A simple reachability heuristic: candidate poses on rings around the SDG
 nodes, facing them; those where the robot (held or stowed arm) collides are

@@ -1,8 +1,10 @@
 """Joint-space pieces of the IK (Sec. 5.1, Eq. 7): DOF masks, seeds, the damped step.
 
 The inverse kinematics (:mod:`wipecli.motion.ik`) moves only the joints a mask allows:
-in contact TIAGo's base stands still (DESIGN §2.3), so its base joints are frozen and
-the torso and arm resolve the 6-D tool pose. pinocchio is imported inside functions.
+in contact TIAGo's base stands still (DESIGN §2.3), so its base joints are frozen; the
+torso is held at the height set before wiping (too slow to follow the path, see
+:mod:`~wipecli.planning.wholebody`), so the 7-DOF arm resolves the 6-D tool pose.
+pinocchio is imported inside functions.
 """
 
 from __future__ import annotations

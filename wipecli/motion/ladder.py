@@ -2,13 +2,17 @@
 
 When Algorithm 1's local method fails on an edge for every yaw alternative
 (Sec. 5.1), the edge is solved globally in the spirit of Huaman & Stilman and
-Descartes: at every waypoint of the sweep, every discretised yaw offset and
-several IK solutions per yaw form the rungs of a ladder; consecutive rungs of
-the same yaw are linked when the joint step is at most 0.1 rad; the shortest
-joint-space path through the ladder is found by dynamic programming. The
-search is complete over that discretisation. A path whose first rung the
-current configuration reaches by turning in place continues in contact;
-otherwise the tool lifts off and approaches the first rung again (``reconnect``).
+Descartes, one discretised yaw offset at a time (by increasing |offset|). At the
+edge's first waypoint the rungs are the configuration the current one reaches by
+turning in place and :data:`SOLUTIONS_PER_YAW` further distinct IK solutions;
+from each, IK warm-started along the waypoints gives a chain, so every later
+waypoint has one rung per chain. Consecutive rungs of any two chains are linked
+when no joint moves more than 0.1 rad, and the shortest joint-space path through
+the ladder is found by dynamic programming. The search is complete over these
+chains, not over every IK solution at every waypoint. A path whose first rung
+the current configuration reaches by turning in place continues in contact (the
+first such yaw is kept); otherwise the tool lifts off and approaches the first
+rung again (``reconnect``), the cheapest over the yaws.
 """
 
 from __future__ import annotations

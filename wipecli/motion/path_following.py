@@ -115,7 +115,8 @@ def follow_edge(
         b: End node [m].
         yaw_start: Footprint yaw at node a [rad].
         yaw_default: The edge's default yaw (DESIGN §3) [rad].
-        offsets: Free-DOF yaw offsets in the order to try (:func:`yaw_offsets`).
+        offsets: Free-DOF yaw offsets in the order to try
+            (:func:`~wipecli.motion.free_dof.yaw_offsets`).
 
     Returns:
         The edge's joint path, or None when even the global method finds none.
@@ -134,7 +135,7 @@ def follow_edge(
             return EdgeSolution(path, poses, float(offset), "local")
         end_reached = end_reached or _has_ik(ctx, surface, q_start, b, float(poses.yaw[-1]))
     if not end_reached:
-        return None  # no IK at the edge's end for any yaw: the caller abandons that node
+        return None  # no IK at b for any yaw: the caller splits the branch and touches down anew
     ctx.stats.global_edges += 1
     return solve_ladder(ctx, surface, allowed, q_start, a, b, yaw_start, yaw_default, offsets)
 

@@ -3,7 +3,7 @@
 DESIGN §3 excludes imports, model loading and one-time caches (the collision-pair
 filter, the capability map) from the computation time and reports them apart.
 Models are cached per task file, so repeated plans (seeds, strategies, the
-evaluation) load them once.
+benchmarks) load them once.
 """
 
 from __future__ import annotations

@@ -2,9 +2,11 @@
 
 All branches are directed towards the single goal node so the medium ends
 within r_s of it (Eq. 5). The paper builds an MST over edges of at most
-l_max = d_s; by default a shortest-path tree over the same edges is used
-instead, whose root paths approach the goal (DESIGN §3 "Trees for collect and
-skim"); ``tree="mst"`` selects the paper's plain MST.
+l_max = d_s; by default a spanning tree over goal-directed weights on the same
+edges is used instead, whose root paths approach the goal (DESIGN §3 "Trees for
+collect and skim", :func:`~wipecli.sdg.trees.goal_weighted_forest`);
+``tree="mst"`` selects the paper's plain MST, ``tree="shortest_path"`` a
+shortest-path tree.
 """
 
 from __future__ import annotations
@@ -47,7 +49,8 @@ def build_collect(
         sphere: The tool's collision sphere; l_max = d_s.
         start_xy: Where the tool starts (x, y) in the surface frame [m]; the
             subtrees around the goal are swept starting from its side.
-        tree: ``goal_directed`` (shortest-path tree) or ``mst`` (plain MST).
+        tree: ``goal_directed`` (spanning tree over goal-directed weights),
+            ``shortest_path`` or ``mst`` (plain MST).
         footprint: The tool's area of effect (a, b) [m]; the medium is pushed to the
             leading face b/2 ahead of the TCP, which must stay on the surface.
 

@@ -176,7 +176,8 @@ def build_skim(
         surface: The surface; its ``skim_edges`` are the allowed edges.
         sphere: The tool's collision sphere; l_max = d_s.
         start_xy: Where the tool starts (x, y) in the surface frame [m].
-        tree: ``goal_directed`` (shortest-path forest) or ``mst`` (Prim forest).
+        tree: ``goal_directed`` (spanning forest over goal-directed weights),
+            ``shortest_path`` or ``mst`` (plain Prim forest).
         footprint: The tool's area of effect (a, b) [m]; goals are at most
             max(a, b) apart. Without it, d_s / √2 (never more than the long side).
 

@@ -1,9 +1,11 @@
 """Trees rooted at goal nodes for collect and skim (Eq. 5–6, Sec. 4; DESIGN §3).
 
-``goal_directed`` grows a shortest-path forest from the roots (multi-source
-Dijkstra, edge weight = length), so every root path approaches its goal;
-``mst`` grows the paper's plain minimum spanning forest (multi-root Prim).
-Both run over the same free candidate edges (≤ l_max). A component that no
+``goal_directed`` (the default) grows a minimum spanning forest from the roots
+(multi-root Prim) over goal-directed weights: an edge costs more the less it
+brings the tool towards its goal, so root paths run towards the goal;
+``shortest_path`` grows a shortest-path forest (multi-source Dijkstra, edge
+weight = length); ``mst`` grows the paper's plain minimum spanning forest.
+All three run over the same free candidate edges (≤ l_max). A component that no
 such edge reaches is joined by its shortest free edge of any length (a long
 edge); what no free edge reaches at all is reported, never dropped.
 """

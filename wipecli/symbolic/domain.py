@@ -91,7 +91,7 @@ def load_domain(path: Path, task_file: Path | None = None, key_path: KeyPath = (
 
 @functools.lru_cache(maxsize=8)
 def _parse_domain(path: Path, text: str) -> DomainInfo:
-    # Parsing with pyparsing costs ~0.1 s; `wipe evaluate` plans the same domain
+    # Parsing with pyparsing costs ~0.1 s; the benchmarks plan the same domain
     # many times. The cached value is only ever cloned, never changed.
     from wipecli.symbolic.engine import parse_error, quiet, reader
 

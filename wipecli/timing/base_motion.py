@@ -14,8 +14,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-BASE_JOINTS = ("base_x", "base_y", "base_yaw")
-"""Names of a planar base's joints in a trajectory (DESIGN §2.4)."""
+from wipecli.robot.model import BASE_JOINTS
 
 
 def sideways_speed(

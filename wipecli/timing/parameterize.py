@@ -16,12 +16,13 @@ Two methods (:class:`TimingMethod`), both finished by the same discrete post-pas
   the piecewise-linear divided differences exceed what the smooth spline respected.
 
 ``DISCRETE`` is the default because it was never slower and is ~10× faster to
-compute (``benchmarks/timing.py``, 3 000 waypoints × 11 joints, TIAGo limits, 2-CPU
-Linux VM): smooth path 94.11 s in ~25 ms vs toppra + post-pass 94.11 s in ~400 ms
-(toppra's own spline law: 93.81 s, which the piecewise-linear checks reject by
-0.3 %); path with sharp corners 129.1 s in ~30–60 ms vs 138.6 s in ~450 ms — the
-spline overshoots at corners, which the linear path does not have. On 200 random
-jagged walks the discrete timing took 2–93 % (median 67 %) of toppra's.
+compute (``python benchmarks/timing.py``, 3 000 waypoints × 11 joints, TIAGo limits,
+2-CPU Linux VM, 2026-12-15): smooth path 94.11 s in ~6 ms vs toppra + post-pass
+94.11 s in ~145 ms (toppra's own spline law: 93.81 s, which the piecewise-linear
+checks reject by 0.3 %); path with sharp corners 129.1 s in ~13 ms vs 138.6 s in
+~150 ms — the spline overshoots at corners, which the linear path does not have.
+(When this was chosen, a one-off comparison on 200 random jagged walks, not kept
+as a script, had the discrete timing at 2–93 %, median 67 %, of toppra's.)
 """
 
 from __future__ import annotations

@@ -36,9 +36,9 @@ the footprint's sides, while a kept yaw carries the whole pile along (every
 particle on the leading boundary moves exactly as far as the footprint). A
 kept yaw pushes the medium further ahead than b/2, though, which the trees'
 sweep rule assumes, and a turn in place costs execution time (up to 2 s for
-90° at 1 rad/s and 2 rad/s²). Measured (``benchmarks/cartesian.py`` and
-``benchmarks/wholebody.py``, seeds 0..4): 45° against 30° moves every
-Cartesian cell by −1.3 to +1.1 pp (collect and skim on seeds 0..14: −0.9 to
+90° at 1 rad/s and 2 rad/s²). Measured when this was chosen
+(``benchmarks/cartesian.py`` and ``benchmarks/wholebody.py``, seeds 0..4): 45°
+against 30° moves every Cartesian cell by −1.3 to +1.1 pp (collect and skim on seeds 0..14: −0.9 to
 +1.3 pp) and shortens TIAGo's collect RRT 40.9 → 39.5 s, skim RRT 36.7 →
 35.0 s, skim KDE 40.7 → 36.6 s and the Panda's skim KDE 49.1 → 45.3 s; 60°
 (against 30°) drops windshield collect GRID from 99.0 to 53.1 % and table
