@@ -6,6 +6,7 @@ import time
 
 import numpy as np
 from hypothesis import given, settings
+from hypothesis import strategies as st
 from test_sdg_scenes import (
     D_S,
     FOOTPRINT,
@@ -15,6 +16,7 @@ from test_sdg_scenes import (
     grid,
     make_surface,
     scenes,
+    walled_scenes,
 )
 
 from wipecli.sdg import SDG_BUILDERS, build_absorb
@@ -34,7 +36,7 @@ def test_tour_visits_every_valid_node_exactly_once(scene):
 
 
 @settings(max_examples=30, deadline=None)
-@given(scenes())
+@given(st.one_of(scenes(), walled_scenes()))
 def test_no_swept_edge_crosses_an_obstacle_and_cuts_are_blocked(scene):
     """Swept edges are free; the tour is cut only where the move is blocked."""
     surface, sphere, nodes, start = scene
@@ -46,6 +48,20 @@ def test_no_swept_edge_crosses_an_obstacle_and_cuts_are_blocked(scene):
     for a, b in sdg.long_edges:
         assert np.linalg.norm(sdg.nodes[a] - sdg.nodes[b]) > D_S
         assert (a, b) in sdg.edges
+
+
+@settings(max_examples=15, deadline=None)
+@given(walled_scenes())
+def test_a_wall_cuts_the_tour_into_one_run_per_side(scene):
+    """No run crosses a wall taller than the sphere: the tour is cut where it must be."""
+    surface, sphere, nodes, start = scene
+    wall_y = float(surface.footprints["o0"][:, 1].mean())
+    sdg = build_absorb(nodes, surface, sphere, start)
+    sides = {bool(sdg.nodes[i][1] < wall_y) for b in sdg.branches for i in b.node_ids}
+    assert sides == {bool(y < wall_y) for y in nodes[:, 1]}
+    for b in sdg.branches:
+        assert len({bool(sdg.nodes[i][1] < wall_y) for i in b.node_ids}) == 1
+    assert len(sdg.branches) >= len(sides)
 
 
 @settings(max_examples=15, deadline=None)

@@ -17,9 +17,11 @@ from test_sdg_scenes import (
     make_surface,
     root_of,
     scenes,
+    walled_scenes,
 )
 
 from wipecli.sdg import TREES, build_collect
+from wipecli.sdg.edges import free_edges, node_blocking
 
 trees = st.sampled_from(TREES)
 
@@ -56,15 +58,29 @@ def test_collect_tree_invariants(scene, tree):
 
 
 @settings(max_examples=15, deadline=None)
-@given(scenes(), trees)
+@given(st.one_of(scenes(), walled_scenes()), trees)
 def test_disconnected_nodes_have_no_free_edge_to_the_tree(scene, tree):
     """A node is reported disconnected only if no free edge joins it to the connected nodes."""
     surface, sphere, nodes, start = scene
     sdg = build_collect(nodes, surface, sphere, start, tree)
-    connected = {i for b in sdg.branches for i in b.node_ids} or {len(sdg.nodes) - 1}
-    for i in sdg.disconnected[:5]:
-        for j in sorted(connected)[:40]:
-            assert sphere.edge_blocking(sdg.nodes[i], sdg.nodes[j]) is not None
+    connected = sorted({i for b in sdg.branches for i in b.node_ids} or {len(sdg.nodes) - 1})
+    pairs = np.array([(i, j) for i in sdg.disconnected for j in connected]).reshape(-1, 2)
+    if len(pairs):
+        pts = sdg.nodes
+        assert not free_edges(pts, pairs, sphere, ~node_blocking(pts, sphere)).any()
+
+
+@settings(max_examples=15, deadline=None)
+@given(walled_scenes(), trees)
+def test_the_far_side_of_a_wall_is_reported_disconnected(scene, tree):
+    """Behind a wall no edge reaches: exactly the nodes there are disconnected, none dropped."""
+    surface, sphere, nodes, start = scene
+    wall_y = float(surface.footprints["o0"][:, 1].mean())
+    goal_below = surface.collect_goal[1] < wall_y
+    sdg = build_collect(nodes, surface, sphere, start, tree)
+    far = {i for i in sdg.coverage_ids if (sdg.nodes[i][1] < wall_y) != goal_below}
+    assert set(sdg.disconnected) == far
+    assert_no_node_dropped(sdg)
 
 
 @settings(max_examples=15, deadline=None)

@@ -32,12 +32,19 @@ def make_surface(
     skim_edges: tuple[str, ...] = ("-y",),
     collect_goal: tuple[float, float] | None = None,
 ) -> tuple[Surface, CollisionSphere]:
-    """A surface with obstacles ``(kind, x, y, half_or_radius, height)`` standing on it."""
+    """A surface with obstacles ``(kind, x, y, half_or_radius, height)`` standing on it.
+
+    A ``wall`` is a box across the whole surface along x (and 5 cm beyond each side),
+    ``2 * half`` thick, centred at ``y`` (its ``x`` is ignored).
+    """
     objects = []
     for k, (kind, x, y, r, h) in enumerate(obstacles):
         pose = PoseSpec(xyz=(x, y, h / 2.0))
         if kind == "box":
             spec = SceneObjectSpec(name=f"o{k}", box=(2 * r, 2 * r, h), pose=pose)
+        elif kind == "wall":
+            pose = PoseSpec(xyz=(size[0] / 2.0, y, h / 2.0))
+            spec = SceneObjectSpec(name=f"o{k}", box=(size[0] + 0.1, 2 * r, h), pose=pose)
         else:
             spec = SceneObjectSpec(
                 name=f"o{k}", cylinder=CylinderSpec(radius=r, height=h), pose=pose
@@ -89,6 +96,26 @@ def scenes(draw: st.DrawFn) -> tuple[Surface, CollisionSphere, np.ndarray, np.nd
     keep = draw(st.lists(st.booleans(), min_size=len(nodes), max_size=len(nodes)))
     if not all(keep) and draw(st.booleans()):
         nodes = nodes[np.array(keep, dtype=bool)]
+    start = np.array([draw(st.floats(-0.5, 1.0)), draw(st.floats(-0.5, 1.0))])
+    return surface, sphere, nodes, start
+
+
+@st.composite
+def walled_scenes(draw: st.DrawFn) -> tuple[Surface, CollisionSphere, np.ndarray, np.ndarray]:
+    """A surface cut in two by a wall taller than the collision sphere, nodes on both sides.
+
+    No edge crosses the wall, so a tour must be cut there and a goal's tree cannot
+    reach the far side: the cases the blocking and disconnection checks are about.
+    """
+    size = (draw(st.floats(0.3, 0.6)), draw(st.floats(0.5, 0.8)))
+    wall_y = draw(st.floats(0.35, 0.65)) * size[1]
+    obstacles = [("wall", 0.0, wall_y, draw(st.floats(0.005, 0.03)), 0.3)]
+    goal_y = draw(st.sampled_from([0.05, size[1] - 0.05]))
+    goal = (draw(st.floats(0.05, size[0] - 0.05)), goal_y)
+    edges = tuple(e for e in EDGES if draw(st.booleans())) or ("-y",)
+    surface, sphere = make_surface(size, obstacles, edges, goal)
+    nodes = grid(size, draw(st.floats(0.6, 1.0)) * R_S)
+    nodes = nodes[sphere.valid(nodes)]
     start = np.array([draw(st.floats(-0.5, 1.0)), draw(st.floats(-0.5, 1.0))])
     return surface, sphere, nodes, start
 
