@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -137,30 +136,80 @@ def test_one_tool_for_both_goals_is_not_changed(tmp_path: Path) -> None:
     ]
 
 
-def test_plan_is_the_same_under_every_hash_seed(tmp_path: Path) -> None:
-    """pyperplan's choice among equal plans follows set order; ours must not."""
-    script = (
-        "from pathlib import Path; import test_symbolic as t\n"
-        "goal = '(and (absorbed water table) (collected breadcrumbs chopping_board))'\n"
-        "tools = [t._tool(n, ['liquid'], ['granular']) for n in ('rag', 'mop')]\n"
-        "spec = t._spec(goal, tools=tools)\n"
-        "print(t.solve_goal(spec, Path('.')))\n"
+def _canonical(spec: TaskSpec, witness: list[tuple[str, tuple[str, ...]]]) -> tuple[Any, ...]:
+    """What ``_first_shortest`` makes of ``witness``, a shortest plan the planner might return.
+
+    pyperplan's pick among equally short plans follows the hash seed, which
+    cannot be steered from inside a test; handing over each candidate as the
+    witness covers every pick it could make.
+    """
+    import unified_planning.shortcuts as up_shortcuts
+
+    from wipecli.symbolic import engine
+    from wipecli.symbolic.domain import load_domain, shipped_domain_file
+    from wipecli.symbolic.goal import GoalOrigin, check_goal, parse_goal
+    from wipecli.symbolic.order import step_order
+    from wipecli.symbolic.problem import task_objects
+
+    assert spec.goal is not None
+    objects = task_objects(spec)
+    domain = load_domain(shipped_domain_file())
+    goal = check_goal(
+        parse_goal(spec.goal, GoalOrigin("goal")), domain, objects, GoalOrigin("goal")
     )
-    outputs = set()
-    for seed in ("1", "2", "3"):
-        env = {**os.environ, "PYTHONHASHSEED": seed}
-        done = subprocess.run(
-            [sys.executable, "-c", script],
-            cwd=Path(__file__).parent,
-            env=env,
-            capture_output=True,
-            text=True,
-            check=True,
-        )
-        outputs.add(done.stdout.strip())
-    assert outputs == {
-        "grasp(rag), absorb(rag, water, table), collect(rag, breadcrumbs, chopping_board)"
-    }
+    order = step_order(goal, initial_facts(spec), domain, objects)
+    typed = [(name, objects.types[name.lower()]) for name in objects.names]
+    problem = engine.build_problem(domain.up_domain, spec.name, typed, initial_facts(spec), goal)
+    with (
+        engine.quiet(),
+        up_shortcuts.OneshotPlanner(name=engine.ENGINE, params=engine.ENGINE_PARAMS) as planner,
+        up_shortcuts.SequentialSimulator(problem) as simulator,
+    ):
+        return engine._first_shortest(problem, planner, simulator, list(witness), order)
+
+
+_BOTH = "(and (absorbed water table) (collected breadcrumbs chopping_board))"
+_BOTH_REVERSED = "(and (collected breadcrumbs chopping_board) (absorbed water table))"
+
+
+def _wipes(tool: str, first: str) -> list[tuple[str, tuple[str, ...]]]:
+    """One of the four 3-step plans of ``_BOTH`` with two tools that can do both wipes."""
+    absorb = ("absorb", (tool, "water", "table"))
+    collect = ("collect", (tool, "breadcrumbs", "chopping_board"))
+    return [("grasp", (tool,)), *((absorb, collect) if first == "absorb" else (collect, absorb))]
+
+
+_CANDIDATES = [_wipes(tool, first) for tool in ("rag", "mop") for first in ("absorb", "collect")]
+
+
+@pytest.mark.parametrize(
+    ("goal", "tool_order", "expected"),
+    [
+        (_BOTH, ("rag", "mop"), _wipes("rag", "absorb")),
+        (_BOTH, ("mop", "rag"), _wipes("mop", "absorb")),
+        (_BOTH_REVERSED, ("rag", "mop"), _wipes("rag", "collect")),
+        (_BOTH_REVERSED, ("mop", "rag"), _wipes("mop", "collect")),
+    ],
+    ids=[
+        "rag-listed-first",
+        "mop-listed-first",
+        "rag-listed-first-goal-reversed",
+        "mop-listed-first-goal-reversed",
+    ],
+)
+@pytest.mark.parametrize(
+    "witness", _CANDIDATES, ids=lambda w: f"picked-{w[0][1][0]}-{w[1][0]}-first"
+)
+def test_every_shortest_plan_the_planner_may_pick_becomes_the_same_plan(
+    goal: str, tool_order: tuple[str, str], expected: list[Any], witness: list[Any]
+) -> None:
+    """Among equally short plans: the goal's order first, then the first capable tool listed.
+
+    The planner's own plan (the witness) must not matter: any of the four
+    shortest plans gives the one the task's order prefers.
+    """
+    tools = [_tool(name, ["liquid"], ["granular"]) for name in tool_order]
+    assert _canonical(_spec(goal, tools=tools), witness) == tuple(expected)
 
 
 def test_plan_keeps_the_task_spelling_of_names(tmp_path: Path) -> None:
@@ -287,10 +336,15 @@ def test_problem_file_that_moves_a_medium_is_rejected(tmp_path: Path) -> None:
 
 
 def test_problem_file_that_does_not_parse_names_its_line(tmp_path: Path) -> None:
-    (tmp_path / "p.pddl").write_text(_PROBLEM.rstrip()[:-1])
+    # Without the closing ')' of (define ...) the text ends on its last line, line 6,
+    # still expecting a ')': that is where the parser stops.
+    text = _PROBLEM.rstrip()[:-1]
+    assert len(text.splitlines()) == 6
+    (tmp_path / "p.pddl").write_text(text)
     error = _error(_spec(problem="p.pddl"), tmp_path)
-    assert error.file == tmp_path / "p.pddl" and error.line is not None
-    assert "does not parse" in error.message
+    assert error.file == tmp_path / "p.pddl" and error.line == 6
+    assert str(error).startswith(f"{tmp_path / 'p.pddl'}:6: the PDDL problem does not parse: ")
+    assert "Expected ')'" in error.message
 
 
 def test_missing_problem_and_domain_files_name_their_keys(tmp_path: Path) -> None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -30,72 +31,184 @@ def _set(data, path, value):
 
 _DELETE = object()
 
-# (case id, edits [(key path, value)], words the message must contain)
+# (case id, edits [(key path, value)], the key the message names, words it must also contain)
 CASES = [
-    ("unknown-top-key", [(("robots",), {"model": "tiago"})], ["robots", "Valid choices", "robot"]),
+    (
+        "unknown-top-key",
+        [(("robots",), {"model": "tiago"})],
+        "robots",
+        ["unknown key 'robots'", "Valid choices: ", " robot, "],
+    ),
     (
         "unknown-nested-key",
         [(("tools", 0, "colour"), "red")],
-        ["tools[0].colour", "area_of_effect"],
+        "tools[0].colour",
+        ["unknown key 'colour'", "Valid choices: area_of_effect, "],
     ),
-    ("wrong-type", [(("surfaces", 0, "size"), "big")], ["surfaces[0].size"]),
-    ("short-list", [(("surfaces", 0, "size"), [0.4])], ["surfaces[0].size'", "too few values"]),
+    ("wrong-type", [(("surfaces", 0, "size"), "big")], "surfaces[0].size", ["(got 'big')"]),
+    ("short-list", [(("surfaces", 0, "size"), [0.4])], "surfaces[0].size", ["too few values"]),
     (
         "negative-size",
         [(("surfaces", 0, "size", 0), -0.4)],
-        ["surfaces[0].size[0]", "greater than 0"],
+        "surfaces[0].size[0]",
+        ["greater than 0", "(got -0.4)"],
     ),
-    ("negative-count", [(("media", 0, "particles", "count"), -5)], ["media[0].particles.count"]),
-    ("boolean-count", [(("media", 0, "particles", "count"), True)], ["media[0].particles.count"]),
-    ("string-sigma", [(("media", 0, "particles", "sigma"), "0.03")], ["media[0].particles.sigma"]),
-    ("boolean-size", [(("tools", 0, "area_of_effect", 0), True)], ["tools[0].area_of_effect[0]"]),
-    ("negative-planner-seed", [(("planner", "seed"), -3)], ["planner.seed"]),
-    ("negative-particle-seed", [(("media", 0, "particles", "seed"), -5)], ["particles.seed"]),
-    ("zero-step", [(("tools", 0, "free_dof", "yaw"), [-1.0, 1.0, 0.0])], ["tools[0].free_dof.yaw"]),
-    ("infinite-angle", [(("surfaces", 0, "pose", "rpy", 2), float("inf"))], ["finite"]),
-    ("bad-kind", [(("media", 0, "kind"), "gas")], ["media[0].kind", "granular", "liquid"]),
-    ("unknown-surface", [(("media", 0, "surface"), "counter")], ["counter", "chopping_board"]),
-    ("unknown-body", [(("surfaces", 0, "body"), "plank")], ["plank", "board"]),
-    ("bad-skim-edge", [(("surfaces", 0, "skim_edges"), ["+z"])], ["skim_edges[0]", "+x"]),
-    ("goal-outside", [(("surfaces", 0, "collect_goal"), [0.5, 0.06])], ["collect_goal", "outside"]),
-    ("missing-mesh", [(("tools", 0, "mesh"), "../meshes/nope.stl")], ["tools[0].mesh", "nope.stl"]),
+    (
+        "negative-count",
+        [(("media", 0, "particles", "count"), -5)],
+        "media[0].particles.count",
+        ["greater than or equal to 0", "(got -5)"],
+    ),
+    (
+        "boolean-count",
+        [(("media", 0, "particles", "count"), True)],
+        "media[0].particles.count",
+        ["valid integer", "(got True)"],
+    ),
+    (
+        "string-sigma",
+        [(("media", 0, "particles", "sigma"), "0.03")],
+        "media[0].particles.sigma",
+        ["valid number", "(got '0.03')"],
+    ),
+    (
+        "boolean-size",
+        [(("tools", 0, "area_of_effect", 0), True)],
+        "tools[0].area_of_effect[0]",
+        ["valid number", "(got True)"],
+    ),
+    (
+        "negative-planner-seed",
+        [(("planner", "seed"), -3)],
+        "planner.seed",
+        ["greater than or equal to 0", "(got -3)"],
+    ),
+    (
+        "negative-particle-seed",
+        [(("media", 0, "particles", "seed"), -5)],
+        "media[0].particles.seed",
+        ["greater than or equal to 0", "(got -5)"],
+    ),
+    (
+        "zero-step",
+        [(("tools", 0, "free_dof", "yaw"), [-1.0, 1.0, 0.0])],
+        "tools[0].free_dof.yaw.step",
+        ["greater than 0", "(got 0.0)"],
+    ),
+    (
+        "infinite-angle",
+        [(("surfaces", 0, "pose", "rpy", 2), float("inf"))],
+        "surfaces[0].pose.rpy[2]",
+        ["must be a finite number", "(got inf)"],
+    ),
+    (
+        "bad-kind",
+        [(("media", 0, "kind"), "gas")],
+        "media[0].kind",
+        ["'granular' or 'liquid'", "(got 'gas')"],
+    ),
+    (
+        "unknown-surface",
+        [(("media", 0, "surface"), "counter")],
+        "media[0].surface",
+        ["unknown surface 'counter'", "Valid choices: chopping_board"],
+    ),
+    (
+        "unknown-body",
+        [(("surfaces", 0, "body"), "plank")],
+        "surfaces[0].body",
+        ["unknown scene object 'plank'", "Valid choices: ", " board, "],
+    ),
+    (
+        "bad-skim-edge",
+        [(("surfaces", 0, "skim_edges"), ["+z"])],
+        "surfaces[0].skim_edges[0]",
+        ["'+x', '-x', '+y' or '-y'", "(got '+z')"],
+    ),
+    (
+        "goal-outside",
+        [(("surfaces", 0, "collect_goal"), [0.5, 0.06])],
+        "surfaces[0].collect_goal",
+        ["(0.5, 0.06) lies outside the surface"],
+    ),
+    (
+        "missing-mesh",
+        [(("tools", 0, "mesh"), "../meshes/nope.stl")],
+        "tools[0].mesh",
+        ["file '../meshes/nope.stl' not found"],
+    ),
     (
         "unknown-robot",
         [(("robot", "model"), "justin")],
-        ["robot.model", "justin", "tiago", "panda"],
+        "robot.model",
+        ["unknown robot 'justin'", "Valid choices: panda, tiago"],
     ),
     (
         "robot-base-shape",
         [(("robot", "base"), [0.0, 0.0, 0.0, 0.0])],
-        ["robot.base", "[x, y, yaw]"],
+        "robot.base",
+        ["'base' must be [x, y, yaw]"],
     ),
     (
         "two-shapes",
         [(("scene", 0, "cylinder"), {"radius": 0.1, "height": 0.1})],
-        ["scene[0]", "one shape"],
+        "scene[0]",
+        ["exactly one shape", "(got box, cylinder)"],
     ),
-    ("missing-key", [(("tools", 0, "area_of_effect"), _DELETE)], ["area_of_effect", "missing"]),
-    ("min-performance", [(("min_performance",), 1.5)], ["min_performance"]),
-    ("duplicate-name", [(("media", 0, "name"), "sponge")], ["sponge", "twice"]),
-    ("no-goal", [(("goal",), _DELETE)], ["goal"]),
+    (
+        "missing-key",
+        [(("tools", 0, "area_of_effect"), _DELETE)],
+        "tools[0].area_of_effect",
+        ["missing required key 'area_of_effect'"],
+    ),
+    (
+        "min-performance",
+        [(("min_performance",), 1.5)],
+        "min_performance",
+        ["less than or equal to 1", "(got 1.5)"],
+    ),
+    (
+        "duplicate-name",
+        [(("media", 0, "name"), "sponge")],
+        "media[0].name",
+        ["the name 'sponge' is used twice", "first at 'tools[0].name'"],
+    ),
+    ("no-goal", [(("goal",), _DELETE)], "goal", ["the task has no goal", "'problem'", "--goal"]),
     (
         "unknown-medium-in-goal",
         [(("goal",), "(collected crumbs chopping_board)")],
-        ["crumbs", "breadcrumbs"],
+        "goal",
+        ["unknown object 'crumbs'", "Valid choices: ", "breadcrumbs"],
     ),
     (
         "unknown-predicate",
         [(("goal",), "(wiped breadcrumbs chopping_board)")],
-        ["wiped", "collected"],
+        "goal",
+        ["unknown predicate 'wiped'", "Valid choices: ", "collected"],
     ),
-    ("unparsable-goal", [(("goal",), "(collected breadcrumbs")], ["goal"]),
-    ("unachievable-goal", [(("tools", 0, "can_push"), [])], ["push", "breadcrumbs"]),
+    (
+        "unparsable-goal",
+        [(("goal",), "(collected breadcrumbs")],
+        "goal",
+        ["goal '(collected breadcrumbs' does not parse", "')' is missing"],
+    ),
+    (
+        "unachievable-goal",
+        [(("tools", 0, "can_push"), [])],
+        "goal",
+        ["cannot be achieved", "no tool in the task can push 'breadcrumbs'"],
+    ),
     (
         "particles-file-missing",
         [(("media", 0, "particles"), {"file": "crumbs.csv"})],
-        ["crumbs.csv"],
+        "media[0].particles.file",
+        ["file 'crumbs.csv' not found"],
     ),
 ]
+
+#: Cases whose key is not in the file at all, and whose parents are only the document:
+#: there is no line to give.
+NO_LINE = {"no-goal"}
 
 
 def _task_file(tmp_path: Path, edits) -> Path:
@@ -111,13 +224,17 @@ def _check(file: Path, *args: str):
     return CliRunner().invoke(app, ["check", str(file), *args])
 
 
-@pytest.mark.parametrize(("case", "edits", "words"), CASES, ids=[c[0] for c in CASES])
-def test_bad_task_file_exits_2_naming_the_problem(tmp_path, case, edits, words):
-    result = _check(_task_file(tmp_path, edits))
+@pytest.mark.parametrize(("case", "edits", "key", "words"), CASES, ids=[c[0] for c in CASES])
+def test_bad_task_file_exits_2_naming_the_problem(tmp_path, case, edits, key, words):
+    file = _task_file(tmp_path, edits)
+    result = _check(file)
     output = result.output
     assert result.exit_code == 2, output
     assert "Traceback" not in output
-    assert "task.yaml" in output
+    assert len(output.strip().splitlines()) == 1, output
+    line = "" if case in NO_LINE else r":\d+"
+    where = rf"error: {re.escape(str(file))}{line}, key '{re.escape(key)}': "
+    assert re.match(where, output), f"{where!r} does not start {output!r}"
     for word in words:
         assert word in output, f"{word!r} not in {output!r}"
 
@@ -138,10 +255,12 @@ def test_an_integer_too_long_to_read_names_its_key_and_line(tmp_path):
 
 def test_malformed_yaml_names_file_and_line(tmp_path):
     file = tmp_path / "task.yaml"
+    # The flow mapping "{name: a" opened on line 3 is not closed; the parser reads
+    # on into line 4 and stops at the ':' after "surfaces", so line 4 is reported.
     file.write_text("name: x\ntools: [\n  {name: a\nsurfaces: []\n")
     result = _check(file)
     assert result.exit_code == 2
-    assert "malformed YAML" in result.output and "task.yaml:" in result.output
+    assert f"{file}:4: malformed YAML: expected ',' or '}}'" in result.output
 
 
 def test_a_list_instead_of_a_mapping(tmp_path):

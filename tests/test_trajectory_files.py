@@ -169,53 +169,71 @@ def _line_of(lines: list[str], prefix: str, nth: int = 0) -> int:
     return hits[nth]
 
 
+def _edit(prefix: str, change, nth: int = 0, offset: int = 0):
+    """An edit of the line ``offset`` after the ``nth`` that starts with ``prefix``.
+
+    ``change(line, lines)`` gives the new line; the edit returns its 1-based number.
+    """
+
+    def edit(lines: list[str]) -> int:
+        i = _line_of(lines, prefix, nth) + offset
+        lines[i] = change(lines[i], lines)
+        return i + 1
+
+    return edit
+
+
+def _insert_second_line(lines: list[str]) -> int:
+    lines.insert(1, "colour: red")
+    return 2
+
+
 @pytest.mark.parametrize(
     ("edit", "key_path", "message"),
     [
-        (lambda L: L.__setitem__(0, "format: other/2"), ("format",), "unknown format"),
+        (_edit("format", lambda line, L: "format: other/2"), ("format",), "unknown format"),
         (
-            lambda L: L.__setitem__(
-                _line_of(L, "- {positions") + 12,
-                L[_line_of(L, "- {positions") + 12].replace("[", "[7.0, ", 1),
-            ),
+            _edit("- {positions", lambda line, L: line.replace("[", "[7.0, ", 1), offset=12),
             ("points", 12, "positions"),
             "has 6 values, expected 5",
         ),
         (
-            lambda L: L.__setitem__(
-                _line_of(L, "- {positions") + 4,
-                L[_line_of(L, "- {positions") + 3],
-            ),
+            # point 4 becomes a copy of point 3: its time repeats the one before
+            _edit("- {positions", lambda line, L: L[_line_of(L, "- {positions") + 3], offset=4),
             ("points", 4, "time_from_start"),
             "strictly increasing",
         ),
         (
-            lambda L: L.__setitem__(
-                _line_of(L, "- {kind: contact"),
-                L[_line_of(L, "- {kind: contact")].replace("kind: contact", "kind: wipe"),
-            ),
+            _edit("- {kind: contact", lambda line, L: line.replace("kind: contact", "kind: wipe")),
             ("segments", 1, "kind"),
             "unknown segment kind",
         ),
         (
-            lambda L: L.__setitem__(
-                _line_of(L, "- {xyz", 3),
-                L[_line_of(L, "- {xyz", 3)].replace("contact: false", "contact: 1"),
-            ),
+            _edit("- {xyz", lambda line, L: line.replace("contact: false", "contact: 1"), nth=3),
             ("tool_path", 3, "contact"),
             "expected true or false",
         ),
         (
-            lambda L: L.__setitem__(_line_of(L, "joint_names"), "joint_names: [a, a]"),
+            _edit("joint_names", lambda line, L: "joint_names: [a, a]"),
             ("joint_names", 1),
             "duplicate joint name",
         ),
-        (lambda L: L.insert(1, "colour: red"), ("colour",), "unknown key"),
+        (_insert_second_line, ("colour",), "unknown key"),
+    ],
+    ids=[
+        "format",
+        "positions-length",
+        "times-not-increasing",
+        "segment-kind",
+        "contact-flag",
+        "duplicate-joint",
+        "unknown-key",
     ],
 )
 def test_malformed_files_name_file_key_and_line(tmp_path: Path, edit, key_path, message) -> None:
     lines = _valid_lines()
-    edit(lines)
+    edited = edit(lines)
+    assert lines != _valid_lines()  # the edit changed the file
     path = tmp_path / "bad.yaml"
     path.write_text("\n".join(lines) + "\n")
     with pytest.raises(TrajectoryFileError, match=message) as info:
@@ -223,8 +241,8 @@ def test_malformed_files_name_file_key_and_line(tmp_path: Path, edit, key_path, 
     error = info.value
     assert error.file == path
     assert error.key_path[: len(key_path)] == key_path
-    assert error.line is not None and 1 <= error.line <= len(lines)
-    assert str(key_path[0]) in str(error) and str(path) in str(error)
+    assert error.line == edited, (error.line, lines[edited - 1][:60])
+    assert str(error).startswith(f"{path}:{edited}, key '{key_path[0]}")
 
 
 def test_nan_position_is_rejected_with_its_key_path(tmp_path: Path) -> None:

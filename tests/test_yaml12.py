@@ -47,7 +47,11 @@ def test_duplicate_keys_are_an_error_with_their_line(tmp_path):
 
 
 def test_malformed_yaml_reports_a_line(tmp_path):
+    # The flow sequence opened on line 1 is never closed, so the plain scalar "2"
+    # runs on into line 2 ("2 b"); the ':' after "b" on line 2 is the problem.
+    # (The sequence's start, line 1, is only the context.)
+    path = write(tmp_path, "a: [1, 2\nb: 3\n")
     with pytest.raises(TaskFileError) as info:
-        load_yaml(write(tmp_path, "a: [1, 2\nb: 3\n"))
-    assert info.value.line is not None
-    assert "malformed YAML" in str(info.value)
+        load_yaml(path)
+    assert info.value.line == 2
+    assert str(info.value).startswith(f"{path}:2: malformed YAML: expected ',' or ']'")

@@ -64,6 +64,12 @@ def _schema_error(error: pydantic.ValidationError, file: Path, doc: YamlDocument
         message = f"missing required key '{key_path[-1]}'"
     elif first["type"] in ("model_type", "dict_type"):
         message = "expected a mapping (key: value), got " + type(first["input"]).__name__
+    elif first["type"] == "value_error":
+        # one of the schema's own checks: its words, without pydantic's "Value error, "
+        message = str(first.get("ctx", {}).get("error", message))
+        scalar = not isinstance(first["input"], dict | list | tuple)
+        if scalar and "(got" not in message:
+            message += f" (got {first['input']!r})"
     else:
         message = message[0].lower() + message[1:] + f" (got {first['input']!r})"
     others = error.error_count() - 1
