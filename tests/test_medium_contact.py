@@ -193,6 +193,27 @@ def test_only_on_particles_are_affected():
     assert after.xy[1].tolist() == pytest.approx([0.55, 0.5])
 
 
+def test_absorbing_leaves_off_and_absorbed_particles_as_they_are():
+    """Only ON particles under the footprint are absorbed; OFF and ABSORBED ones keep their
+    state (an OFF one is not absorbed back) and their place."""
+    states = [ParticleState.OFF, ParticleState.ABSORBED, ParticleState.ON, ParticleState.OFF]
+    particles = medium((0.4, 0.5), (0.42, 0.51), (0.41, 0.49), (0.45, 0.5)).with_updates(
+        state=states
+    )
+    for samples in (path((0.4, 0.5, 0.0)), path((0.3, 0.5, 0.0), (0.5, 0.5, 0.0))):
+        after, record = apply_tool_path(
+            particles, samples, FOOT, "absorb", SIZE, prior_exit_edges=[0, NO_EDGE, NO_EDGE, 2]
+        )
+        assert after.state.tolist() == [
+            ParticleState.OFF,
+            ParticleState.ABSORBED,
+            ParticleState.ABSORBED,
+            ParticleState.OFF,
+        ]
+        np.testing.assert_array_equal(after.xy, particles.xy)
+        assert record.exit_edges.tolist() == [0, NO_EDGE, NO_EDGE, 2]
+
+
 # --- push ---------------------------------------------------------------------------------
 
 

@@ -46,8 +46,10 @@ def test_skim_counts_off_particles_overall_and_through_allowed_edges():
     assert result.performance == pytest.approx(3 / 5)
     assert result.performance_allowed_edges == pytest.approx(2 / 5)
     assert result.off_by_edge == {"+x": 1, "-x": 0, "+y": 0, "-y": 2}
-    performance, allowed, by_edge = result
-    assert (performance, allowed) == (result.performance, result.performance_allowed_edges)
+    performance, allowed, by_edge = result  # the fields in their documented order
+    assert performance == pytest.approx(3 / 5)
+    assert allowed == pytest.approx(2 / 5)
+    assert by_edge == {"+x": 1, "-x": 0, "+y": 0, "-y": 2}
 
 
 def test_skim_rejects_unknown_edges_and_mismatched_records():

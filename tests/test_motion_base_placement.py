@@ -2,10 +2,16 @@
 
 from __future__ import annotations
 
-import numpy as np
+import math
 
-from wipecli.motion.base_placement import plan_drive
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from wipecli.motion.base_placement import base_moves, plan_drive
 from wipecli.motion.joint_path import straight_fill
+from wipecli.timing import sideways_speed
 
 
 def test_every_stored_point_of_a_drive_passes_the_clearance(board):
@@ -34,3 +40,113 @@ def test_every_stored_point_of_a_drive_passes_the_clearance(board):
     assert [k for k, _ in again] == [k for k, _ in drive]
     for (_, a), (_, b) in zip(again, drive, strict=True):
         assert np.array_equal(np.array(a), np.array(b))
+
+
+# --- base_moves: the differential-drive waypoints ------------------------------------------
+
+NAMES = ("base_x", "base_y", "base_yaw")
+
+
+def drive_of(start, goal) -> np.ndarray:
+    """(P, 3) poses: ``start`` then the waypoints of ``base_moves``."""
+    return np.array([start, *base_moves(start, goal)], dtype=float)
+
+
+def assert_differential_drive(start, goal) -> np.ndarray:
+    """Turn in place, drive straight, turn in place: never sideways, yaw continuous."""
+    poses = drive_of(start, goal)
+    step = np.diff(poses, axis=0)
+    moved = np.hypot(step[:, 0], step[:, 1]) > 0.0
+    turned = np.abs(step[:, 2]) > 0.0
+    assert not np.any(moved & turned), "a move both drives and turns"
+    assert moved.sum() <= 1, "more than one straight drive"
+    assert np.all(np.abs(step[:, 2]) <= math.pi + 1e-12), "a turn of more than π: yaw wrapped"
+    times = np.arange(len(poses), dtype=float)
+    np.testing.assert_allclose(sideways_speed(poses, times, NAMES), 0.0, atol=1e-12)
+    # a goal within 1 µm of the start counts as reached (base_moves drives no shorter)
+    np.testing.assert_allclose(poses[-1, :2], goal[:2], rtol=0.0, atol=1e-6)
+    assert math.remainder(poses[-1, 2] - goal[2], 2 * math.pi) == pytest.approx(0.0, abs=1e-12)
+    return poses
+
+
+def assert_moves(start, goal, expected) -> None:
+    moves = base_moves(start, goal)
+    assert len(moves) == len(expected)
+    np.testing.assert_allclose(np.array(moves).reshape(-1, 3), np.array(expected).reshape(-1, 3))
+
+
+def drives_forward(poses: np.ndarray) -> bool:
+    """Whether the one straight drive of ``poses`` goes where the base faces."""
+    (k,) = np.flatnonzero(np.hypot(*np.diff(poses[:, :2], axis=0).T) > 0.0)
+    facing = np.array([math.cos(poses[k, 2]), math.sin(poses[k, 2])])
+    return float(np.dot(poses[k + 1, :2] - poses[k, :2], facing)) > 0.0
+
+
+def total_turn(poses: np.ndarray) -> float:
+    return float(np.abs(np.diff(poses[:, 2])).sum())
+
+
+def test_base_moves_turn_drive_straight_and_turn():
+    start, goal = (0.0, 0.0, 0.0), (1.0, 1.0, math.pi / 2)
+    expected = [(0.0, 0.0, math.pi / 4), (1.0, 1.0, math.pi / 4), (1.0, 1.0, math.pi / 2)]
+    assert_moves(start, goal, expected)
+    assert drives_forward(assert_differential_drive(start, goal))
+
+
+def test_base_moves_drive_straight_when_already_facing_the_goal():
+    assert_moves((0.2, 0.1, 0.0), (1.2, 0.1, 0.0), [(1.2, 0.1, 0.0)])
+    assert drives_forward(assert_differential_drive((0.2, 0.1, 0.0), (1.2, 0.1, 0.0)))
+
+
+def test_base_moves_turn_in_place_the_short_way_or_not_at_all():
+    assert base_moves((0.3, 0.4, 0.5), (0.3, 0.4, 0.5)) == []
+    assert_moves((0.3, 0.4, 0.5), (0.3, 0.4, -1.0), [(0.3, 0.4, -1.0)])
+    # 3.0 → −3.0 rad turns 0.28 rad through π (yaw 3.28), not 6 rad back through 0
+    assert_moves((0.3, 0.4, 3.0), (0.3, 0.4, -3.0), [(0.3, 0.4, 2 * math.pi - 3.0)])
+    assert_differential_drive((0.3, 0.4, 3.0), (0.3, 0.4, -3.0))
+
+
+def test_base_moves_reverse_when_that_turns_less():
+    # straight behind: backing up needs no turn at all (forward would turn π twice)
+    assert_moves((0.0, 0.0, 0.0), (-1.0, 0.0, 0.0), [(-1.0, 0.0, 0.0)])
+    assert not drives_forward(assert_differential_drive((0.0, 0.0, 0.0), (-1.0, 0.0, 0.0)))
+    # behind and to the right: turn π/4, back up, turn back
+    start, goal = (0.0, 0.0, 0.0), (-1.0, -1.0, 0.0)
+    assert_moves(
+        start, goal, [(0.0, 0.0, math.pi / 4), (-1.0, -1.0, math.pi / 4), (-1.0, -1.0, 0.0)]
+    )
+    assert not drives_forward(assert_differential_drive(start, goal))
+    # the same spot, to be faced the other way: forward turns 3π/4, reverse π/4 + π
+    goal = (-1.0, -1.0, -3 * math.pi / 4)
+    assert_moves(start, goal, [(0.0, 0.0, -3 * math.pi / 4), (-1.0, -1.0, -3 * math.pi / 4)])
+    assert drives_forward(assert_differential_drive(start, goal))
+
+
+def test_base_moves_keep_the_yaw_unwrapped():
+    """After whole turns the yaw goes on from where it is, never jumping by 2π."""
+    start = (0.0, 0.0, 4 * math.pi + 3.0)
+    poses = assert_differential_drive(start, (-1.0, 0.2, -3.0))
+    assert np.all(np.abs(poses[:, 2] - start[2]) <= math.pi + 1e-12)
+    assert poses[-1, 2] == pytest.approx(4 * math.pi + 2 * math.pi - 3.0)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    st.tuples(st.floats(-2, 2), st.floats(-2, 2), st.floats(-10, 10)),
+    st.tuples(st.floats(-2, 2), st.floats(-2, 2), st.floats(-math.pi, math.pi)),
+)
+def test_base_moves_never_slide_sideways_and_take_the_smaller_turn(start, goal):
+    poses = assert_differential_drive(start, goal)
+    distance = math.hypot(goal[0] - start[0], goal[1] - start[1])
+    if distance < 1e-6:
+        expected = abs(math.remainder(goal[2] - start[2], 2 * math.pi))
+    else:
+        # forward or in reverse, whichever turns less in all
+        heading = math.atan2(goal[1] - start[1], goal[0] - start[0])
+        expected = min(
+            abs(math.remainder(h - start[2], 2 * math.pi))
+            + abs(math.remainder(goal[2] - h, 2 * math.pi))
+            for h in (heading, heading + math.pi)
+        )
+        drives_forward(poses)  # exactly one straight drive
+    assert total_turn(poses) == pytest.approx(expected, abs=1e-9)

@@ -6,8 +6,11 @@ import math
 
 import numpy as np
 import pytest
+from conftest import TASKS
 
+from wipecli.motion import yaw_reference
 from wipecli.motion.yaw_reference import (
+    CANDIDATES,
     TWIN_MARGIN,
     branch_twin,
     chain_margin,
@@ -53,6 +56,75 @@ def test_the_reference_yaw_leaves_the_arm_room_to_turn_either_way(board):
     assert np.any(margin_table(ctx, surface, NODES, ctx.robot.home(), np.zeros(1)) < 0.0)
 
 
+SHIFTED_BASE_POSE = [0.3, -0.023, -0.35]
+"""TIAGo parked 18 cm further along +x than at its chopping-board pose (``conftest``)."""
+NEAR_EDGE = np.array([[0.04, 0.04], [0.12, 0.04], [0.20, 0.04], [0.28, 0.04]])
+"""Nodes along the board's −y edge; from there the arm reaches the first ones at fewer yaws."""
+
+
+def turn(angle):
+    """The size of an angle [rad] reduced to [0, π]: how far apart two yaws are."""
+    return np.abs(np.remainder(np.asarray(angle) + math.pi, 2.0 * math.pi) - math.pi)
+
+
+@pytest.fixture(scope="module")
+def shifted_board():
+    """TIAGo at ``SHIFTED_BASE_POSE``: its own seeded motion context, and the board."""
+    from wipecli.collision import ToolShape, build_collision_model
+    from wipecli.motion.context import MotionContext
+    from wipecli.motion.kinematics import movable_joints
+    from wipecli.robot import load_robot_model
+    from wipecli.scene import build_scene
+    from wipecli.task import load_task
+
+    task = load_task(TASKS / "chopping_board.yaml")
+    scene = build_scene(task)
+    robot = load_robot_model(task.robot, base_pose=SHIFTED_BASE_POSE)
+    collision = build_collision_model(robot, scene, ToolShape.from_task(task, "sponge"))
+    ctx = MotionContext(robot, collision, movable_joints(robot), np.random.default_rng(0))
+    return ctx, scene.surfaces["chopping_board"]
+
+
+def test_the_reference_yaw_is_the_candidate_whose_window_scores_best(shifted_board, monkeypatch):
+    """From another base pose the best reference is not 225°. The chosen yaw is the candidate
+    whose window θ ± π/2 holds the most (yaw, node) pairs IK reaches, then the largest sum of
+    their margins, the one nearest the current yaw on ties (reference_yaw's docstring): scored
+    here from the margin table reference_yaw computed (IK restarts are random, so a second
+    table could differ in the last margins)."""
+    ctx, surface = shifted_board
+    tables = []
+
+    def recorded(*args):
+        table = margin_table(*args)
+        tables.append((np.array(args[-1], dtype=float), table))
+        return table
+
+    monkeypatch.setattr(yaw_reference, "margin_table", recorded)
+    current = 0.3
+    yaw = reference_yaw(ctx, surface, NEAR_EDGE, ctx.robot.home(), current=current)
+    assert len(tables) == 1
+    yaws, table = tables[0]
+    assert table.shape == (CANDIDATES, len(NEAR_EDGE))
+    # the candidates: the whole circle in even steps, each within π of the current yaw
+    step = 2.0 * math.pi / CANDIDATES
+    k = np.round(yaws / step)
+    assert np.allclose(yaws, k * step)
+    assert sorted(np.mod(k, CANDIDATES).astype(int).tolist()) == list(range(CANDIDATES))
+    assert np.all(np.abs(yaws - current) <= math.pi + 1e-9)
+    reached = table >= 0.0
+    margin = np.where(reached, table, 0.0)
+    within = turn(yaws[:, None] - yaws[None, :]) <= math.pi / 2 + 1e-9  # row i: i's window
+    scores = [(int(reached[w].sum()), float(margin[w].sum())) for w in within]
+    top = max(scores)
+    best = [i for i, (n, m) in enumerate(scores) if n == top[0] and m >= top[1] - 1e-9]
+    expected = min(best, key=lambda i: abs(yaws[i] - current))
+    assert yaw == pytest.approx(yaws[expected])
+    # and not 225°: its window misses (yaw, node) pairs the best one reaches
+    at_225 = int(np.argmin(turn(yaws - math.radians(225.0))))
+    assert scores[at_225][0] < top[0]
+    assert turn(yaw - math.radians(225.0)) > step / 2
+
+
 def test_a_branch_the_arm_cannot_hold_takes_the_twin_yaws_and_a_comfortable_one_keeps_its_own(
     board,
 ):
@@ -79,4 +151,5 @@ def test_ik_free_can_be_asked_for_a_solution_other_than_one_already_tried(board)
     warm = ctx.ik_free(target, ctx.robot.home(), frozenset(surface.body))
     assert warm is not None
     other = ctx.ik_free(target, ctx.robot.home(), frozenset(surface.body), exclude=warm)
-    assert other is None or max_joint_distance(other, warm) >= DISTINCT_RAD
+    assert other is not None
+    assert max_joint_distance(other, warm) >= DISTINCT_RAD

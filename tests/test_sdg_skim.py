@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
 from test_sdg_scenes import (
     D_S,
     FOOTPRINT,
@@ -132,16 +135,26 @@ def test_a_column_beside_an_allowed_edge_runs_straight_off_it():
 
 
 def test_each_node_joins_the_tree_of_its_nearest_goal():
-    """On an open surface every node's tree root is its nearest virtual goal (by path length)."""
+    """On an open surface every node's tree root is its nearest virtual goal (by path length).
+
+    Nearest along the free edges (``goal_weighted_forest``): every pair within l_max = d_s
+    is free here, except goal-goal pairs, which no tree uses."""
     surface, sphere = make_surface((0.5, 0.2), [], skim_edges=("-y",))
     nodes = grid(surface.size, R_S)
     sdg = build_skim(nodes, surface, sphere, np.zeros(2), footprint=FOOTPRINT)
     parent = dict(sdg.edges)
     goals = np.array(sdg.goal_ids)
+    points = sdg.nodes
+    is_goal = np.isin(np.arange(len(points)), goals)
+    length = np.linalg.norm(points[:, None] - points[None, :], axis=2)
+    usable = (length <= sphere.diameter + 1e-12) & ~(is_goal[:, None] & is_goal[None, :])
+    graph = csr_matrix(np.where(usable, length, 0.0))
+    along_edges = dijkstra(graph, directed=False, indices=goals)  # (G, M) path lengths
     for i in sdg.coverage_ids:
         root = root_of(parent, i)
-        d = np.linalg.norm(sdg.nodes[goals] - sdg.nodes[i], axis=1)
-        assert np.linalg.norm(sdg.nodes[root] - sdg.nodes[i]) <= d.min() + R_S
+        to_goals = np.sort(along_edges[:, i])
+        assert to_goals[1] - to_goals[0] > 0.01  # the nearest goal is clearly the nearest
+        assert along_edges[list(goals).index(root), i] == pytest.approx(to_goals[0], abs=1e-9)
     check_skim(sdg, surface, sphere)
 
 

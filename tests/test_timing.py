@@ -76,6 +76,7 @@ def test_turn_in_place_is_timed_by_the_yaw_limits() -> None:
     timed = time_parameterize(q, V_TIAGO, A_TIAGO)
     independent_check(q, timed, V_TIAGO, A_TIAGO)
     assert timed.duration == pytest.approx(math.pi / 2 + 0.5, rel=0.02)
+    assert np.max(np.abs(sideways_speed(q, timed.times, _tiago_names()))) == 0.0
 
 
 def test_single_point_has_zero_duration() -> None:

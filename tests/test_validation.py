@@ -121,11 +121,11 @@ def test_the_valid_trajectory_passes(robot, valid) -> None:
     traj, plane = valid
     report = validate(traj, robot, no_collision, {"plane": plane})
     assert report.ok, report.violations[:5]
+    # the contact reference is the forward kinematics of the same points: no deviation
     assert report.to_json() == {
         "ok": True, "collisions": 0, "limit_violations": 0,
-        "max_tcp_deviation_m": report.max_tcp_deviation_m, "violations": [],
+        "max_tcp_deviation_m": pytest.approx(0.0, abs=1e-12), "violations": [],
     }  # fmt: skip
-    assert report.max_tcp_deviation_m < 1e-12
     assert report.configurations >= len(traj)
     flagged = np.flatnonzero(traj.tool_path.contact)
     assert traj.contact_ranges() == ((int(flagged[0]), int(flagged[-1])),)
