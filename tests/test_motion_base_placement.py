@@ -56,16 +56,17 @@ def assert_differential_drive(start, goal) -> np.ndarray:
     """Turn in place, drive straight, turn in place: never sideways, yaw continuous."""
     poses = drive_of(start, goal)
     step = np.diff(poses, axis=0)
+    # base_moves skips turns below 1e-9 rad, so a drive may carry such a turn
     moved = np.hypot(step[:, 0], step[:, 1]) > 0.0
-    turned = np.abs(step[:, 2]) > 0.0
+    turned = np.abs(step[:, 2]) > 1e-9
     assert not np.any(moved & turned), "a move both drives and turns"
     assert moved.sum() <= 1, "more than one straight drive"
     assert np.all(np.abs(step[:, 2]) <= math.pi + 1e-12), "a turn of more than π: yaw wrapped"
     times = np.arange(len(poses), dtype=float)
-    np.testing.assert_allclose(sideways_speed(poses, times, NAMES), 0.0, atol=1e-12)
+    np.testing.assert_allclose(sideways_speed(poses, times, NAMES), 0.0, atol=1e-8)
     # a goal within 1 µm of the start counts as reached (base_moves drives no shorter)
     np.testing.assert_allclose(poses[-1, :2], goal[:2], rtol=0.0, atol=1e-6)
-    assert math.remainder(poses[-1, 2] - goal[2], 2 * math.pi) == pytest.approx(0.0, abs=1e-12)
+    assert math.remainder(poses[-1, 2] - goal[2], 2 * math.pi) == pytest.approx(0.0, abs=1e-9)
     return poses
 
 
