@@ -97,10 +97,13 @@ def test_from_file_reads_x_and_y_ignoring_other_columns(tmp_path):
     )
 
 
-def test_from_file_with_only_a_header_is_an_empty_medium(tmp_path):
+def test_from_file_with_only_a_header_is_rejected(tmp_path):
+    """A medium has at least one particle, as a generated one (count >= 1) does."""
     path = tmp_path / "none.csv"
-    path.write_text("x,y\n")
-    assert distributions.from_file(path).shape == (0, 2)
+    path.write_text("x,y\n\n")
+    with pytest.raises(ParticleFileError, match="header but no particles") as info:
+        distributions.from_file(path)
+    assert info.value.line == 1
 
 
 @pytest.mark.parametrize(

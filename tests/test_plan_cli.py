@@ -115,3 +115,35 @@ def test_a_folder_in_the_way_of_an_output_file_is_bad_input_and_nothing_is_writt
     assert result.exit_code == 2
     assert "report.json" in result.output and "Traceback" not in result.output
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report.json"]  # no .tmp, no files
+
+
+def test_check_loads_the_robot_file_as_plan_does(tmp_path):
+    """A robot file whose URDF does not exist fails `wipe check`, not only `wipe plan`."""
+    robot = (ROOT / "robots" / "tiago.yaml").read_text()
+    start = robot.index("urdf:")
+    end = robot.index("\n", start)
+    (tmp_path / "robot.yaml").write_text(robot[:start] + "urdf: robots/nope.urdf" + robot[end:])
+    task = (ROOT / "tasks" / "chopping_board.yaml").read_text()
+    task = task.replace("model: tiago", f"model: {tmp_path / 'robot.yaml'}")
+    task = task.replace("../meshes/", f"{ROOT / 'meshes'}/")
+    (tmp_path / "task.yaml").write_text(task)
+    result = CliRunner().invoke(app, ["check", str(tmp_path / "task.yaml")])
+    assert result.exit_code == 2, result.output
+    assert "robot.yaml, key 'urdf': URDF not found" in " ".join(result.output.split())
+
+
+def test_an_unexpected_error_is_one_line_without_a_traceback(tmp_path, monkeypatch):
+    """A bug reaches a user as one message and exit 1; --debug shows the traceback."""
+    import wipecli.planning.check as check
+
+    def broken(*_args, **_kwargs):
+        raise RuntimeError("something broke")
+
+    monkeypatch.setattr(check, "check_task", broken)
+    task = str(ROOT / "tasks" / "chopping_board.yaml")
+    result = CliRunner().invoke(app, ["check", task])
+    assert result.exit_code == 1
+    assert "internal error: RuntimeError: something broke" in result.output
+    assert "Traceback" not in result.output
+    debug = CliRunner().invoke(app, ["check", task, "--debug"])
+    assert debug.exit_code == 1 and "Traceback" in debug.output

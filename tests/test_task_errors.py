@@ -57,7 +57,37 @@ CASES = [
         "negative-count",
         [(("media", 0, "particles", "count"), -5)],
         "media[0].particles.count",
-        ["greater than or equal to 0", "(got -5)"],
+        ["greater than or equal to 1", "(got -5)"],
+    ),
+    (
+        "no-particles",
+        [(("media", 0, "particles", "count"), 0)],
+        "media[0].particles.count",
+        ["greater than or equal to 1", "(got 0)"],
+    ),
+    (
+        "too-many-particles",
+        [(("media", 0, "particles", "count"), 10**11)],
+        "media[0].particles.count",
+        ["less than or equal to 100000", "(got 100000000000)"],
+    ),
+    (
+        "grid-spacing-below-a-centimetre",
+        [(("planner", "grid"), {"spacing": 0.0001})],
+        "planner.grid.spacing",
+        ["greater than or equal to 0.01", "(got 0.0001)"],
+    ),
+    (
+        "rrt-step-below-5-mm",
+        [(("planner", "rrt"), {"step": 0.00001})],
+        "planner.rrt.step",
+        ["greater than or equal to 0.005", "(got 1e-05)"],
+    ),
+    (
+        "yaw-step-below-half-a-degree",
+        [(("tools", 0, "free_dof", "yaw", 2), 1e-7)],
+        "tools[0].free_dof.yaw.step",
+        ["greater than or equal to 0.0087", "(got 1e-07)"],
     ),
     (
         "boolean-count",

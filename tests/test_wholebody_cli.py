@@ -177,3 +177,64 @@ def test_a_negative_seed_is_bad_input_that_names_the_option(planned, tmp_path, c
     result = CliRunner().invoke(app, args)
     assert result.exit_code == 2
     assert "--seed" in result.output and "Traceback" not in result.output
+
+
+def _edited(planned: Path, tmp_path: Path, old: str, new: str) -> Path:
+    """The planned trajectory.yaml with the first ``old`` at or after a contact segment
+    (or anywhere, for a top-level key) replaced by ``new``."""
+    text = (planned / "trajectory.yaml").read_text()
+    at = text.index("kind: contact") if old.startswith(("action:", "surface:")) else 0
+    at = text.index(old, at)
+    path = tmp_path / "edited.yaml"
+    path.write_text(text[:at] + new + text[at + len(old) :])
+    return path
+
+
+MISLABELLED = [
+    ("action: collect", "action: scrub", "key 'segments'", "scrub(breadcrumbs, chopping_board)"),
+    (
+        "surface: chopping_board",
+        "surface: nowhere",
+        "key 'segments'",
+        "collect(breadcrumbs, nowhere)",
+    ),
+    (
+        'goal: "(collected breadcrumbs chopping_board)"',
+        'goal: "(absorbed water table)"',
+        "key 'goal'",
+        "unknown object 'water'",
+    ),
+    (
+        "locked_positions: {",
+        "locked_positions: {foo_joint: 0.0, ",
+        "key 'locked_positions.foo_joint'",
+        "not a locked joint",
+    ),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("command", ["simulate", "validate"])
+@pytest.mark.parametrize(("old", "new", "key", "words"), MISLABELLED)
+def test_a_file_that_does_not_fit_the_task_is_bad_input_for_both_commands(
+    planned, tmp_path, command, old, new, key, words
+):
+    """Unknown segment labels, a goal the task cannot have, a joint the robot does not lock:
+    exit 2 naming the trajectory file and key, from simulate as from validate."""
+    path = _edited(planned, tmp_path, old, new)
+    args = [command, str(path), "--task", str(TASK)]
+    if command == "simulate":
+        args += ["-o", str(tmp_path / "sim")]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 2, result.output
+    text = " ".join(result.output.split())
+    assert f"edited.yaml, {key}" in text and words in text, text
+    assert "--goal" not in text and "Traceback" not in text
+    assert not (tmp_path / "sim").exists()
+
+
+def test_replaying_a_csv_says_it_records_no_seed_or_goal(planned, tmp_path, caplog):
+    args = ["simulate", str(planned / "trajectory.csv"), "--task", str(TASK), "-o", str(tmp_path)]
+    with caplog.at_level("WARNING"):
+        result = CliRunner().invoke(app, args)
+    assert result.exit_code == 0, result.output
+    assert "records no seed" in caplog.text and "records no goal" in caplog.text

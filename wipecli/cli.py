@@ -62,6 +62,27 @@ def _run(debug: bool, work: Callable[[], T]) -> T:
             stderr.print_exception()
         stderr.print(f"[bold red]error:[/] {escape(str(e))}", highlight=False, soft_wrap=True)
         raise typer.Exit(e.exit_code) from None
+    except MemoryError:
+        if debug:
+            stderr.print_exception()
+        stderr.print(
+            "[bold red]error:[/] out of memory: the task asks for more than this machine has "
+            "(particle count, node spacing or steps far finer than the tool)",
+            highlight=False,
+            soft_wrap=True,
+        )
+        raise typer.Exit(2) from None
+    except Exception as e:  # noqa: BLE001 - no traceback reaches a user without --debug
+        if debug:
+            stderr.print_exception()
+            raise typer.Exit(1) from None
+        stderr.print(
+            f"[bold red]internal error:[/] {escape(type(e).__name__)}: {escape(str(e))} "
+            "(a bug in wipecli; --debug shows the traceback)",
+            highlight=False,
+            soft_wrap=True,
+        )
+        raise typer.Exit(1) from None
 
 
 def _version(value: bool) -> None:

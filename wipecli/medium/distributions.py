@@ -218,7 +218,7 @@ def from_file(path: str | Path, *, size: tuple[float, float] | None = None) -> n
     """Particles read from a CSV file with a header naming columns ``x`` and ``y``.
 
     Extra columns are ignored; blank lines are skipped. Positions are in the
-    surface frame [m]. A file with a header and no rows is an empty medium.
+    surface frame [m]. A medium has at least one particle.
 
     Args:
         path: The CSV file.
@@ -281,4 +281,6 @@ def from_file(path: str | Path, *, size: tuple[float, float] | None = None) -> n
                 line=line,
             )
         points.append(values)
+    if not points:
+        raise ParticleFileError("the file has a header but no particles", path=path, line=1)
     return np.array(points, dtype=np.float64).reshape(-1, 2)

@@ -2,8 +2,9 @@
 
 Nothing is planned geometrically. The task file is loaded and cross-checked, the
 goal is planned symbolically, every wiping step is grounded through the action
-library, the scene is built and each medium's particles are drawn, so every error
-``wipe plan`` would report about the file itself is reported here.
+library, the scene and the robot model are built (the robot file's URDF, frames
+and postures checked) and each medium's particles are drawn, so the errors
+``wipe plan`` would report about the task and robot files are reported here.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from pathlib import Path
 
 from wipecli.actions import ground
 from wipecli.planning.particles import initial_particles
-from wipecli.scene import build_scene
+from wipecli.planning.setup import prepare
 from wipecli.symbolic import SymbolicPlan, plan_symbolic
 from wipecli.task import Task, load_task
 
@@ -47,7 +48,7 @@ def check_task(path: Path, goal: str | None = None) -> TaskCheck:
     symbolic = plan_symbolic(task)
     for step in symbolic.wiping_actions:
         ground(task, step.name, step.args)
-    scene = build_scene(task)
+    scene = prepare(task, whole_body=False).scene
     counts = {
         m.name: len(initial_particles(task, m.name, scene.surfaces[m.surface]))
         for m in task.spec.media

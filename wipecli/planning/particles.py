@@ -44,9 +44,15 @@ def initial_particles(task: Task, medium: str, surface: Surface) -> Particles:
                 )
     except dist.ParticleFileError as e:
         where = f"{e.path}" + (f", line {e.line}" if e.line is not None else "")
+        file_key = key_path + ("file",)
         raise TaskFileError(
-            f"{e.reason} (in {where})", file=task.file, key_path=key_path + ("file",)
+            f"{e.reason} (in {where})",
+            file=task.file,
+            key_path=file_key,
+            line=task.line_of(file_key),
         ) from e
     except ValueError as e:
-        raise TaskFileError(str(e), file=task.file, key_path=key_path) from e
+        raise TaskFileError(
+            str(e), file=task.file, key_path=key_path, line=task.line_of(key_path)
+        ) from e
     return Particles.from_positions(xy)

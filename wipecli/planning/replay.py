@@ -7,13 +7,14 @@ own outcome, so a planned trajectory reproduces its reported performance.
 
 from __future__ import annotations
 
+import logging
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from wipecli.actions import GroundedAction, ground
-from wipecli.errors import TrajectoryFileError
+from wipecli.errors import GoalError, TrajectoryFileError
 from wipecli.outcome.replay import contact_flags, replay_action, tool_samples
 from wipecli.outcome.spans import ActionSpan, action_spans
 from wipecli.planning.particles import initial_particles
@@ -24,11 +25,14 @@ from wipecli.task.task import Task
 from wipecli.trajectory import Trajectory, load_trajectory
 from wipecli.validation import ValidationReport
 
+log = logging.getLogger(__name__)
+
 
 def _load(
     path: Path | str, task: Task, seed: int | None, goal: str | None
-) -> tuple[Task, Trajectory]:
-    """The trajectory and the task as it was planned (its goal and seed, or the overrides)."""
+) -> tuple[Task, Trajectory, SymbolicPlan]:
+    """The trajectory, the task as it was planned (its goal and seed, or the overrides)
+    and that goal's symbolic plan."""
     trajectory = load_trajectory(path)
     if trajectory.task is not None and trajectory.task != task.name:
         raise TrajectoryFileError(
@@ -42,13 +46,32 @@ def _load(
             file=path,
             key_path=("robot",),
         )
+    if seed is None and trajectory.seed is None:
+        log.warning(
+            "%s records no seed (a CSV file does not): replaying over the task's particles; "
+            "give --seed for a plan made with another",
+            Path(path).name,
+        )
+    if goal is None and trajectory.goal is None:
+        log.warning(
+            "%s records no goal: replaying for the task's; give --goal for a plan made for another",
+            Path(path).name,
+        )
     seed = seed if seed is not None else trajectory.seed
     if seed is not None:
         task = task.with_seed(seed)
+    from_file = goal is None and task.goal_override is None and trajectory.goal is not None
     goal = goal if goal is not None else trajectory.goal
     if goal is not None and task.goal_override is None:
         task = task.with_goal(goal)
-    return task, trajectory
+    try:
+        symbolic = plan_symbolic(task)
+    except GoalError as e:
+        if not from_file:
+            raise
+        reason = e.message.removeprefix("--goal: ")  # the file's goal, planned as an override
+        raise TrajectoryFileError(reason, file=path, key_path=("goal",), valid=e.valid) from e
+    return task, trajectory, symbolic
 
 
 def _spans(trajectory: Trajectory, symbolic: SymbolicPlan) -> list[ActionSpan]:
@@ -107,10 +130,9 @@ def simulate(path: Path | str, task: Task, *, seed: int | None = None) -> PlanRe
     """
     from wipecli.planning.wholebody import trajectory_tool_path
 
-    task, trajectory = _load(path, task, seed, task.goal_override)
+    task, trajectory, symbolic = _load(path, task, seed, task.goal_override)
     setup = prepare(task, whole_body=False)
     _check_joints(trajectory, setup, Path(path))
-    symbolic = plan_symbolic(task)
     scene = setup.scene
     media = {
         m.name: initial_particles(task, m.name, scene.surfaces[m.surface]) for m in task.spec.media
@@ -155,10 +177,9 @@ def validate_file(path: Path | str, task: Task, *, seed: int | None = None) -> V
     """
     from wipecli.planning.wholebody import validate_trajectory
 
-    task, trajectory = _load(path, task, seed, task.goal_override)
+    task, trajectory, symbolic = _load(path, task, seed, task.goal_override)
     setup = prepare(task, whole_body=True)
     _check_joints(trajectory, setup, Path(path))
-    symbolic = plan_symbolic(task)
     trajectory = _labelled(trajectory, task, symbolic, Path(path))
     tools = {(s.name, s.args[1], s.args[2]): s.args[0] for s in symbolic.wiping_actions}
     try:
@@ -180,12 +201,12 @@ def _labelled(trajectory: Trajectory, task: Task, symbolic: SymbolicPlan, file: 
     its step, as it does for a YAML file.
     """
     segments = trajectory.segments
-    if any(s.surface is not None for s in segments):
-        return trajectory
     spans = action_spans(segments)
     if not spans:
         return trajectory
-    steps = _grounded(task, symbolic, spans, file)
+    steps = _grounded(task, symbolic, spans, file)  # every run is a step of the plan
+    if any(s.surface is not None for s in segments):
+        return trajectory
     labelled = []
     for segment in segments:
         within = [k for k, span in enumerate(spans) if span.start <= segment.start <= span.end]
@@ -205,11 +226,12 @@ def _labelled(trajectory: Trajectory, task: Task, symbolic: SymbolicPlan, file: 
 
 
 def _check_joints(trajectory: Trajectory, setup: Setup, file: Path) -> None:
-    names = setup.robot.joint_names
-    if tuple(trajectory.joint_names) != tuple(names):
+    """The file's joints are the robot's, its locked joints where the model holds them."""
+    from wipecli.validation import Tolerances, check_robot
+
+    try:
+        check_robot(trajectory, setup.robot, Tolerances().locked_position)
+    except TrajectoryFileError as e:
         raise TrajectoryFileError(
-            f"joint_names {list(trajectory.joint_names)} do not match the robot's",
-            file=file,
-            key_path=("joint_names",),
-            valid=list(names),
-        )
+            e.message, file=file, key_path=e.key_path, line=e.line, valid=e.valid
+        ) from e

@@ -79,7 +79,8 @@ def outcome_png(result: PlanResult) -> bytes:
             f"{plan.outcome.cartesian_distance_m:.2f} m in contact",
             fontsize=10,
         )
-        after.legend(loc="upper right", fontsize=7, framealpha=0.8)
+        if after.get_legend_handles_labels()[0]:
+            after.legend(loc="upper right", fontsize=7, framealpha=0.8)
     figure.suptitle(f"{result.task.name}: {result.symbolic.goal}", fontsize=12)
     figure.tight_layout()
     buffer = io.BytesIO()

@@ -2,15 +2,17 @@
 
 Skimming is collecting towards many goals: virtual goal nodes lie on the
 boundary line of each allowed edge, and every coverage node joins the tree of
-its nearest goal (goal-directed trees by default, the paper's MSTs with
-``tree="mst"``). The goals sit at the feet of the nodes nearest the edge (their
-perpendicular projections; feet within half the footprint's long side share a
-goal), filled in so that no two are farther apart than the long side, so root
-paths can run straight across the edge instead of converging on a few evenly
-spaced goals. A branch that ends at a virtual goal stops with the TCP on the
-boundary line, so the leading half of the footprint lies beyond the edge and
-pushes the medium off (P_g, Eq. 6); on its way it may pass nodes whose leading
-face already reaches over the allowed edge.
+one goal. With the default goal-directed trees that is, on an open surface, the
+goal nearest along free edges (the Prim forest does not guarantee it where
+obstacles make another goal's tree cheaper to join); the paper's MSTs
+(``tree="mst"``) join whichever tree is cheapest. The goals sit at the feet of
+the nodes nearest the edge (their perpendicular projections; feet within half
+the footprint's long side share a goal), filled in so that no two are farther
+apart than the long side, so root paths can run straight across the edge instead
+of converging on a few evenly spaced goals. A branch that ends at a virtual goal
+stops with the TCP on the boundary line, so the leading half of the footprint
+lies beyond the edge and pushes the medium off (P_g, Eq. 6); on its way it may
+pass nodes whose leading face already reaches over the allowed edge.
 
 Measured on the chopping board when this was introduced (seeds 0..4; evenly
 spaced goals → goals at the feet and sweeps allowed over the allowed edge;

@@ -42,6 +42,16 @@ Name = Annotated[
 ]
 Vec3 = tuple[Finite, Finite, Finite]
 
+MAX_PARTICLES = 100_000
+"""Most particles a medium may have (the paper's scenarios have 400)."""
+MIN_SPACING_M = 0.01
+"""Finest GRID spacing [m]: 1 cm, a seventh of the sponge's short side (finer only
+multiplies the nodes: 14 400 on the 1.6 x 0.9 m table, planned in ~20 s)."""
+MIN_STEP_M = 0.005
+"""Finest RRT step and KDE bandwidth [m]."""
+MIN_YAW_STEP_RAD = math.radians(0.5)
+"""Finest step of a free yaw range [rad] (720 alternatives on the full circle)."""
+
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -71,7 +81,7 @@ class YawRange(_Strict):
 
     min: Finite
     max: Finite
-    step: Positive
+    step: Annotated[Positive, Field(ge=MIN_YAW_STEP_RAD)]
 
     @model_validator(mode="before")
     @classmethod
@@ -125,7 +135,7 @@ class SurfaceSpec(_Strict):
 class ParticlesSpec(_Strict):
     """How the medium's particles are placed: generated, or read from a CSV file."""
 
-    count: Count | None = None
+    count: Annotated[int, Field(ge=1, le=MAX_PARTICLES, strict=True)] | None = None
     distribution: Literal["uniform", "clusters"] = "uniform"
     clusters: Annotated[int, Field(ge=1, strict=True)] = 3
     sigma: Positive = 0.03
@@ -177,17 +187,23 @@ class SceneObjectSpec(_Strict):
 
 
 class GridOptions(_Strict):
-    spacing: Positive | None = Field(None, description="node spacing [m]; default r_s")
+    spacing: Annotated[Positive, Field(ge=MIN_SPACING_M)] | None = Field(
+        None, description="node spacing [m], at least 0.01; default r_s"
+    )
 
 
 class RrtOptions(_Strict):
-    iterations: Annotated[int, Field(ge=1, strict=True)] = 400
-    step: Positive | None = Field(None, description="expansion step q_delta [m]; default r_s")
+    iterations: Annotated[int, Field(ge=1, le=100_000, strict=True)] = 400
+    step: Annotated[Positive, Field(ge=MIN_STEP_M)] | None = Field(
+        None, description="expansion step q_delta [m], at least 0.005; default r_s"
+    )
 
 
 class KdeOptions(_Strict):
-    bandwidth: Positive = Field(0.03, description="kernel bandwidth h [m] (Eq. 3)")
-    peaks: Annotated[int, Field(ge=1, strict=True)] | None = Field(
+    bandwidth: Annotated[Positive, Field(ge=MIN_STEP_M)] = Field(
+        0.03, description="kernel bandwidth h [m] (Eq. 3), at least 0.005"
+    )
+    peaks: Annotated[int, Field(ge=1, le=MAX_PARTICLES, strict=True)] | None = Field(
         None, description="number M of peaks kept; default: as many as cover the medium"
     )
 

@@ -226,8 +226,8 @@ def _points(r: _Reader, data: dict, n: int) -> tuple[np.ndarray, ...]:
     if len(steps):
         i = int(steps[0]) + 1
         r.fail(
-            f"time_from_start {times[i]!r} s is not after the previous point's "
-            f"{times[i - 1]!r} s; times must be strictly increasing",
+            f"time_from_start {float(times[i])!r} s is not after the previous point's "
+            f"{float(times[i - 1])!r} s; times must be strictly increasing",
             ("points", i, "time_from_start"),
         )
     arrays = {key: np.array(rows[key], dtype=np.float64) if rows[key] else None for key in rows}

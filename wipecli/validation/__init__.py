@@ -12,7 +12,7 @@ from wipecli.validation.report import (
     ValidationReport,
     Violation,
 )
-from wipecli.validation.validate import Tolerances, validate
+from wipecli.validation.validate import Tolerances, check_robot, validate
 
 __all__ = [
     "LIMIT_KINDS",
@@ -23,6 +23,7 @@ __all__ = [
     "Tolerances",
     "ValidationReport",
     "Violation",
+    "check_robot",
     "subdivisions",
     "validate",
 ]

@@ -100,7 +100,7 @@ def validate(
             than the robot model.
     """
     start = time.perf_counter()
-    _check_matches(traj, robot, tolerances.locked_position)
+    check_robot(traj, robot, tolerances.locked_position)
     tol = tolerances
     found = check_times(traj)
     found += check_limits(traj, robot, tol.limit_relative)
@@ -147,12 +147,19 @@ def validate(
     return report
 
 
-def _check_matches(traj: Trajectory, robot: RobotModel, tolerance: float) -> None:
+def check_robot(traj: Trajectory, robot: RobotModel, tolerance: float) -> None:
+    """That ``traj`` is for ``robot``: its joint names, and its locked joints held where the
+    model holds them (within ``tolerance``).
+
+    Raises:
+        TrajectoryFileError: naming the key that does not match.
+    """
     if tuple(traj.joint_names) != tuple(robot.joint_names):
         raise TrajectoryFileError(
             f"joint_names {list(traj.joint_names)} are not the joints of robot "
-            f"'{robot.robot_file.name}' {list(robot.joint_names)}",
+            f"'{robot.robot_file.name}'",
             key_path=("joint_names",),
+            valid=list(robot.joint_names),
         )
     for name, value in traj.locked_positions.items():
         model = robot.locked_positions.get(name)
