@@ -72,6 +72,8 @@ def _run(debug: bool, work: Callable[[], T]) -> T:
             soft_wrap=True,
         )
         raise typer.Exit(2) from None
+    except (typer.Exit, typer.Abort):
+        raise
     except Exception as e:  # noqa: BLE001 - no traceback reaches a user without --debug
         if debug:
             stderr.print_exception()
