@@ -21,9 +21,9 @@ BOARD_BASE_POSE = [0.117, -0.023, -0.35]
 """Where base placement puts TIAGo for the chopping board."""
 
 
-@pytest.fixture(scope="module")
-def board():
-    """TIAGo at its chopping-board base pose: motion context, the board, the sponge's offsets."""
+def board_at(base_pose):  # noqa: ANN001, ANN201
+    """TIAGo at ``base_pose`` by the chopping board: a motion context seeded 0, the board,
+    the sponge's yaw offsets."""
     import numpy as np
 
     from wipecli.collision import ToolShape, build_collision_model
@@ -36,7 +36,13 @@ def board():
 
     task = load_task(TASKS / "chopping_board.yaml")
     scene = build_scene(task)
-    robot = load_robot_model(task.robot, base_pose=BOARD_BASE_POSE)
+    robot = load_robot_model(task.robot, base_pose=base_pose)
     collision = build_collision_model(robot, scene, ToolShape.from_task(task, "sponge"))
     ctx = MotionContext(robot, collision, movable_joints(robot), np.random.default_rng(0))
     return ctx, scene.surfaces["chopping_board"], yaw_offsets(task.tool("sponge"))
+
+
+@pytest.fixture(scope="module")
+def board():
+    """TIAGo at its chopping-board base pose: motion context, the board, the sponge's offsets."""
+    return board_at(BOARD_BASE_POSE)

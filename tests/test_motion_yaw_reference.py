@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import TASKS
+from conftest import board_at
 
 from wipecli.motion import yaw_reference
 from wipecli.motion.yaw_reference import (
@@ -70,19 +70,8 @@ def turn(angle):
 @pytest.fixture(scope="module")
 def shifted_board():
     """TIAGo at ``SHIFTED_BASE_POSE``: its own seeded motion context, and the board."""
-    from wipecli.collision import ToolShape, build_collision_model
-    from wipecli.motion.context import MotionContext
-    from wipecli.motion.kinematics import movable_joints
-    from wipecli.robot import load_robot_model
-    from wipecli.scene import build_scene
-    from wipecli.task import load_task
-
-    task = load_task(TASKS / "chopping_board.yaml")
-    scene = build_scene(task)
-    robot = load_robot_model(task.robot, base_pose=SHIFTED_BASE_POSE)
-    collision = build_collision_model(robot, scene, ToolShape.from_task(task, "sponge"))
-    ctx = MotionContext(robot, collision, movable_joints(robot), np.random.default_rng(0))
-    return ctx, scene.surfaces["chopping_board"]
+    ctx, surface, _ = board_at(SHIFTED_BASE_POSE)
+    return ctx, surface
 
 
 def test_the_reference_yaw_is_the_candidate_whose_window_scores_best(shifted_board, monkeypatch):
