@@ -378,6 +378,26 @@ def test_override_that_does_not_parse_says_it_came_from_the_command_line(tmp_pat
     assert error.key_path == ()
 
 
+def test_a_replayed_trajectory_files_goal_is_planned_and_blamed_as_that_files(
+    tmp_path: Path,
+) -> None:
+    """A replay plans the goal a trajectory file records in place of the task's; it is
+    reported as the file's, and an error about it names the file, its key and line."""
+    spec, trajectory = _spec("(absorbed water table)"), tmp_path / "trajectory.yaml"
+
+    def solve(goal: str) -> SymbolicPlan:
+        return solve_goal(
+            spec, tmp_path, goal, tmp_path / "task.yaml", override_file=trajectory, override_line=4
+        )
+
+    plan = solve("(collected breadcrumbs chopping_board)")
+    assert plan.goal_source == "trajectory"
+    assert plan.wiping_actions == (PlanStep("collect", ("brush", "breadcrumbs", "chopping_board")),)
+    with pytest.raises(GoalError) as info:
+        solve("(absorbed juice table)")
+    assert str(info.value).startswith(f"{trajectory}:4, key 'goal': unknown object 'juice'")
+
+
 def test_unknown_predicate_lists_the_domain_predicates(tmp_path: Path) -> None:
     error = _error(_spec("(collect breadcrumbs chopping_board)"), tmp_path)
     assert "unknown predicate 'collect'" in error.message

@@ -179,37 +179,31 @@ def test_a_negative_seed_is_bad_input_that_names_the_option(planned, tmp_path, c
     assert "--seed" in result.output and "Traceback" not in result.output
 
 
-def _edited(planned: Path, tmp_path: Path, old: str, new: str) -> Path:
+def _edited(planned: Path, tmp_path: Path, old: str, new: str) -> tuple[Path, int]:
     """The planned trajectory.yaml with the first ``old`` at or after a contact segment
-    (or anywhere, for a top-level key) replaced by ``new``."""
+    (or anywhere, for a top-level key) replaced by ``new``, and the edited line."""
     text = (planned / "trajectory.yaml").read_text()
     at = text.index("kind: contact") if old.startswith(("action:", "surface:")) else 0
     at = text.index(old, at)
     path = tmp_path / "edited.yaml"
     path.write_text(text[:at] + new + text[at + len(old) :])
-    return path
+    return path, text.count("\n", 0, at) + 1
 
 
 MISLABELLED = [
-    ("action: collect", "action: scrub", "key 'segments'", "scrub(breadcrumbs, chopping_board)"),
-    (
-        "surface: chopping_board",
-        "surface: nowhere",
-        "key 'segments'",
-        "collect(breadcrumbs, nowhere)",
-    ),
-    (
-        'goal: "(collected breadcrumbs chopping_board)"',
-        'goal: "(absorbed water table)"',
-        "key 'goal'",
-        "unknown object 'water'",
-    ),
-    (
-        "locked_positions: {",
-        "locked_positions: {foo_joint: 0.0, ",
-        "key 'locked_positions.foo_joint'",
-        "not a locked joint",
-    ),
+    ("action: collect", "action: scrub", "segments[3]",
+     "contact segment's action scrub(breadcrumbs, chopping_board)"),
+    ("surface: chopping_board", "surface: nowhere", "segments[3]", "collect(breadcrumbs, nowhere)"),
+    ("kind: transit, action: collect", "kind: transit, action: scrub", "segments[1]",
+     "transit segment's action scrub(breadcrumbs, chopping_board)"),
+    ('goal: "(collected breadcrumbs chopping_board)"', 'goal: "(absorbed water table)"', "goal",
+     "unknown object 'water'"),
+    ("locked_positions: {", "locked_positions: {foo_joint: 0.0, ", "locked_positions.foo_joint",
+     "not a locked joint"),
+    ("task: chopping_board", "task: kitchen", "task", "for task 'kitchen', not 'chopping_board'"),
+    ("robot: tiago", "robot: panda", "robot", "for robot 'panda', the task uses 'tiago'"),
+    ("joint_names: [base_x, ", "joint_names: [base_u, ", "joint_names",
+     "are not the joints of robot 'tiago'"),
 ]  # fmt: skip
 
 
@@ -218,18 +212,25 @@ MISLABELLED = [
 def test_a_file_that_does_not_fit_the_task_is_bad_input_for_both_commands(
     planned, tmp_path, command, old, new, key, words
 ):
-    """Unknown segment labels, a goal the task cannot have, a joint the robot does not lock:
-    exit 2 naming the trajectory file and key, from simulate as from validate."""
-    path = _edited(planned, tmp_path, old, new)
+    """Unknown segment labels (of any segment kind), a goal the task cannot have, a joint the
+    robot does not lock, another task or robot: exit 2 naming the trajectory file, the line
+    and the key, from simulate as from validate."""
+    path, line = _edited(planned, tmp_path, old, new)
+    text = _rejected(command, path, tmp_path)
+    assert f"edited.yaml:{line}, key '{key}': " in text and words in text, text
+    assert "--goal" not in text
+
+
+def _rejected(command: str, path: Path, tmp_path: Path) -> str:
+    """``wipe simulate`` or ``validate`` of ``path``: exit 2, nothing written, and its message
+    on one line."""
     args = [command, str(path), "--task", str(TASK)]
     if command == "simulate":
         args += ["-o", str(tmp_path / "sim")]
     result = CliRunner().invoke(app, args)
     assert result.exit_code == 2, result.output
-    text = " ".join(result.output.split())
-    assert f"edited.yaml, {key}" in text and words in text, text
-    assert "--goal" not in text and "Traceback" not in text
-    assert not (tmp_path / "sim").exists()
+    assert "Traceback" not in result.output and not (tmp_path / "sim").exists()
+    return " ".join(result.output.split())
 
 
 def test_replaying_a_csv_says_it_records_no_seed_or_goal(planned, tmp_path, caplog):
@@ -238,3 +239,15 @@ def test_replaying_a_csv_says_it_records_no_seed_or_goal(planned, tmp_path, capl
         result = CliRunner().invoke(app, args)
     assert result.exit_code == 0, result.output
     assert "records no seed" in caplog.text and "records no goal" in caplog.text
+
+
+@pytest.mark.parametrize("command", ["simulate", "validate"])
+def test_a_csv_segment_of_another_action_names_its_first_row(planned, tmp_path, command):
+    """A CSV's segments are runs of rows; a bad action label names the run's first row."""
+    rows = (planned / "trajectory.csv").read_text().splitlines(keepends=True)
+    first = next(i for i, row in enumerate(rows) if row.endswith(",contact,collect\n"))
+    rows[first] = rows[first].replace(",contact,collect\n", ",contact,scrub\n")
+    path = tmp_path / "edited.csv"
+    path.write_text("".join(rows))
+    text = _rejected(command, path, tmp_path)
+    assert f"edited.csv:{first + 1}, key 'segments[3]': a contact segment's action scrub " in text

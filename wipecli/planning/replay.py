@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from wipecli.actions import GroundedAction, ground
-from wipecli.errors import GoalError, TrajectoryFileError
+from wipecli.errors import TrajectoryFileError
 from wipecli.outcome.replay import contact_flags, replay_action, tool_samples
 from wipecli.outcome.spans import ActionSpan, action_spans
 from wipecli.planning.particles import initial_particles
@@ -28,50 +28,80 @@ from wipecli.validation import ValidationReport
 log = logging.getLogger(__name__)
 
 
-def _load(
-    path: Path | str, task: Task, seed: int | None, goal: str | None
-) -> tuple[Task, Trajectory, SymbolicPlan]:
-    """The trajectory, the task as it was planned (its goal and seed, or the overrides)
-    and that goal's symbolic plan."""
+def _load(path: Path | str, task: Task, seed: int | None) -> tuple[Task, Trajectory, SymbolicPlan]:
+    """The trajectory, the task as it was planned (its goal and seed, or the overrides:
+    ``seed`` and the task's ``--goal``) and that goal's symbolic plan.
+
+    Raises:
+        TrajectoryFileError: the file is invalid or is for another task or robot.
+        GoalError: the file's goal (or ``--goal``) is not one the task can have.
+    """
+    path = Path(path)
     trajectory = load_trajectory(path)
     if trajectory.task is not None and trajectory.task != task.name:
         raise TrajectoryFileError(
             f"the trajectory is for task '{trajectory.task}', not '{task.name}'",
             file=path,
             key_path=("task",),
+            line=trajectory.line_of(("task",)),
         )
     if trajectory.robot is not None and trajectory.robot != task.robot.name:
         raise TrajectoryFileError(
             f"the trajectory is for robot '{trajectory.robot}', the task uses '{task.robot.name}'",
             file=path,
             key_path=("robot",),
+            line=trajectory.line_of(("robot",)),
         )
+    goal = task.goal_override
     if seed is None and trajectory.seed is None:
         log.warning(
             "%s records no seed (a CSV file does not): replaying over the task's particles; "
             "give --seed for a plan made with another",
-            Path(path).name,
+            path.name,
         )
     if goal is None and trajectory.goal is None:
         log.warning(
             "%s records no goal: replaying for the task's; give --goal for a plan made for another",
-            Path(path).name,
+            path.name,
         )
     seed = seed if seed is not None else trajectory.seed
     if seed is not None:
         task = task.with_seed(seed)
-    from_file = goal is None and task.goal_override is None and trajectory.goal is not None
-    goal = goal if goal is not None else trajectory.goal
-    if goal is not None and task.goal_override is None:
-        task = task.with_goal(goal)
-    try:
-        symbolic = plan_symbolic(task)
-    except GoalError as e:
-        if not from_file:
-            raise
-        reason = e.message.removeprefix("--goal: ")  # the file's goal, planned as an override
-        raise TrajectoryFileError(reason, file=path, key_path=("goal",), valid=e.valid) from e
+    if goal is None and trajectory.goal is not None:
+        task = task.with_goal(trajectory.goal, path, trajectory.line_of(("goal",)))
+    symbolic = plan_symbolic(task)
+    _check_labels(trajectory, symbolic, path)
     return task, trajectory, symbolic
+
+
+def _check_labels(trajectory: Trajectory, symbolic: SymbolicPlan, file: Path) -> None:
+    """Every segment that names an action names a wiping step of the plan (its medium
+    and surface too, where it names them), whatever its kind."""
+    steps = {(s.name, s.args[1], s.args[2]) for s in symbolic.wiping_actions}
+    for index, s in enumerate(trajectory.segments):
+        if s.action is None:
+            continue
+        if not any(
+            s.action == name and s.medium in (None, medium) and s.surface in (None, surface)
+            for name, medium, surface in steps
+        ):
+            raise _label_error(trajectory, index, symbolic, file)
+
+
+def _label_error(
+    trajectory: Trajectory, index: int, symbolic: SymbolicPlan, file: Path, which: str = "a"
+) -> TrajectoryFileError:
+    """The error for segment ``index``, whose labels are not ``which`` (a, the next) step
+    of the plan."""
+    s = trajectory.segments[index]
+    what = s.action if s.medium is None else f"{s.action}({s.medium}, {s.surface})"
+    return TrajectoryFileError(
+        f"a {s.kind} segment's action {what} is not {which} step of the plan for {symbolic.goal}",
+        file=file,
+        key_path=("segments", index),
+        line=trajectory.line_of(("segments", index)),
+        valid=[str(s) for s in symbolic.wiping_actions],
+    )
 
 
 def _spans(trajectory: Trajectory, symbolic: SymbolicPlan) -> list[ActionSpan]:
@@ -86,9 +116,14 @@ def _spans(trajectory: Trajectory, symbolic: SymbolicPlan) -> list[ActionSpan]:
 
 
 def _grounded(
-    task: Task, symbolic: SymbolicPlan, spans: list[ActionSpan], file: Path
+    task: Task, symbolic: SymbolicPlan, trajectory: Trajectory, spans: list[ActionSpan], file: Path
 ) -> list[GroundedAction]:
-    """Each span's plan step, in order; a span without medium/surface (CSV) matches by action."""
+    """Each span's plan step, in order; a span without medium/surface (CSV) matches by action.
+
+    Raises:
+        TrajectoryFileError: a span is not the plan's next step of its action; the
+            error names the span's first segment.
+    """
     steps = list(symbolic.wiping_actions)
     grounded = []
     for span in spans:
@@ -103,17 +138,12 @@ def _grounded(
                 del steps[: k + 1]
                 break
         else:
-            what = (
-                span.action
-                if span.medium is None
-                else f"{span.action}({span.medium}, {span.surface})"
+            index = next(
+                i
+                for i, s in enumerate(trajectory.segments)
+                if s.kind == "contact" and s.start == span.start
             )
-            raise TrajectoryFileError(
-                f"segment action {what} is not a step of the plan for {symbolic.goal}",
-                file=file,
-                key_path=("segments",),
-                valid=[str(s) for s in symbolic.wiping_actions],
-            )
+            raise _label_error(trajectory, index, symbolic, file, which="the next")
     return grounded
 
 
@@ -127,10 +157,11 @@ def simulate(path: Path | str, task: Task, *, seed: int | None = None) -> PlanRe
 
     Raises:
         TrajectoryFileError: the file is invalid or does not fit the task.
+        GoalError: the file's goal (or ``--goal``) is not one the task can have.
     """
     from wipecli.planning.wholebody import trajectory_tool_path
 
-    task, trajectory, symbolic = _load(path, task, seed, task.goal_override)
+    task, trajectory, symbolic = _load(path, task, seed)
     setup = prepare(task, whole_body=False)
     _check_joints(trajectory, setup, Path(path))
     scene = setup.scene
@@ -142,7 +173,8 @@ def simulate(path: Path | str, task: Task, *, seed: int | None = None) -> PlanRe
     tool_path = trajectory_tool_path(setup.robot, trajectory)
     actions = []
     spans = _spans(trajectory, symbolic)
-    for span, grounded in zip(spans, _grounded(task, symbolic, spans, Path(path)), strict=True):
+    steps = _grounded(task, symbolic, trajectory, spans, Path(path))
+    for span, grounded in zip(spans, steps, strict=True):
         surface = scene.surfaces[grounded.surface]
         samples = tool_samples(tool_path, surface, span.start, span.end)
         r_s = float(np.hypot(*grounded.tool.area_of_effect)) / 2.0
@@ -177,15 +209,12 @@ def validate_file(path: Path | str, task: Task, *, seed: int | None = None) -> V
     """
     from wipecli.planning.wholebody import validate_trajectory
 
-    task, trajectory, symbolic = _load(path, task, seed, task.goal_override)
+    task, trajectory, symbolic = _load(path, task, seed)
     setup = prepare(task, whole_body=True)
     _check_joints(trajectory, setup, Path(path))
     trajectory = _labelled(trajectory, task, symbolic, Path(path))
     tools = {(s.name, s.args[1], s.args[2]): s.args[0] for s in symbolic.wiping_actions}
-    try:
-        report, _ = validate_trajectory(trajectory, setup, tools, task.spec.tools[0].name)
-    except TrajectoryFileError as e:
-        raise TrajectoryFileError(e.message, file=path, key_path=e.key_path, valid=e.valid) from e
+    report, _ = validate_trajectory(trajectory, setup, tools, task.spec.tools[0].name)
     return report
 
 
@@ -204,7 +233,7 @@ def _labelled(trajectory: Trajectory, task: Task, symbolic: SymbolicPlan, file: 
     spans = action_spans(segments)
     if not spans:
         return trajectory
-    steps = _grounded(task, symbolic, spans, file)  # every run is a step of the plan
+    steps = _grounded(task, symbolic, trajectory, spans, file)  # every run is a step of the plan
     if any(s.surface is not None for s in segments):
         return trajectory
     labelled = []
@@ -231,7 +260,7 @@ def _check_joints(trajectory: Trajectory, setup: Setup, file: Path) -> None:
 
     try:
         check_robot(trajectory, setup.robot, Tolerances().locked_position)
-    except TrajectoryFileError as e:
+    except TrajectoryFileError as e:  # check_robot knows the line, not the file
         raise TrajectoryFileError(
             e.message, file=file, key_path=e.key_path, line=e.line, valid=e.valid
         ) from e

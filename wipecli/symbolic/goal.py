@@ -31,9 +31,10 @@ class GoalOrigin:
     """Where a goal came from, so errors about it point there.
 
     Attributes:
-        source: ``--goal``, ``problem`` or ``goal``.
-        file: The file that holds it (the task file, or the ``problem:`` file).
-        key_path: The key in the task file (``("goal",)``), if any.
+        source: ``--goal``, ``trajectory``, ``problem`` or ``goal``.
+        file: The file that holds it (the task file, the ``problem:`` file or the
+            trajectory file).
+        key_path: The key in that file (``("goal",)``), if any.
         line: The key's line in that file, where known.
     """
 

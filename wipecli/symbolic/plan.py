@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
-GoalSource = Literal["--goal", "problem", "goal"]
+GoalSource = Literal["--goal", "trajectory", "problem", "goal"]
 
 #: The domain's wiping actions; each one is grounded to an SDG in stage 3 (Sec. 4).
 WIPING_ACTIONS: tuple[str, ...] = ("absorb", "collect", "skim")
@@ -39,8 +39,9 @@ class SymbolicPlan:
     Attributes:
         goal: The goal that was planned for, in PDDL with the task's spelling,
             e.g. ``(and (absorbed water table) (collected crumbs board))``.
-        goal_source: Where the goal came from: ``--goal``, the task's
-            ``problem:`` file, or its ``goal`` key (that order of precedence).
+        goal_source: Where the goal came from: ``--goal`` (or, for a replay, the
+            ``trajectory`` file's goal), the task's ``problem:`` file, or its
+            ``goal`` key (that order of precedence).
         actions: The steps, in execution order.
         problem_pddl: The PDDL problem that was solved (generated from the task,
             or the ``problem:`` file's text).

@@ -46,7 +46,13 @@ def plan_symbolic(task: Task) -> SymbolicPlan:
         GoalError: see :func:`solve_goal`.
     """
     return solve_goal(
-        task.spec, task.folder, task.goal_override, task.file, goal_line=task.line_of(("goal",))
+        task.spec,
+        task.folder,
+        task.goal_override,
+        task.file,
+        goal_line=task.line_of(("goal",)),
+        override_file=task.goal_file,
+        override_line=task.goal_line,
     )
 
 
@@ -57,6 +63,8 @@ def solve_goal(
     task_file: Path | None = None,
     *,
     goal_line: int | None = None,
+    override_file: Path | None = None,
+    override_line: int | None = None,
 ) -> SymbolicPlan:
     """Find the symbolic plan for a task's goal with unified-planning's pyperplan engine.
 
@@ -66,6 +74,9 @@ def solve_goal(
         goal_override: A goal that replaces the task's (``--goal``), PDDL syntax.
         task_file: The task file, named in error messages.
         goal_line: The line of the task file's ``goal`` key, for its error messages.
+        override_file: The trajectory file ``goal_override`` was read from (a replay),
+            named in its error messages; None for ``--goal``.
+        override_line: The line of that file's ``goal`` key.
 
     Returns:
         A shortest plan; among several, the one that follows the goal's order
@@ -83,7 +94,11 @@ def solve_goal(
     path, key_path = domain_file(spec.domain, folder)
     domain = load_domain(path, task_file, key_path)
     if goal_override is not None:  # --goal replaces problem: and goal entirely
-        origin = GoalOrigin("--goal")
+        origin = (
+            GoalOrigin("--goal")
+            if override_file is None
+            else GoalOrigin("trajectory", override_file, ("goal",), override_line)
+        )
         goal = check_goal(parse_goal(goal_override, origin), domain, objects, origin)
     elif spec.problem is not None:
         path = (folder / spec.problem).resolve()

@@ -22,8 +22,11 @@ class Task:
         spec: The file's content, typed and range-checked.
         file: The task file, absolute.
         robot: The robot file that ``spec.robot.model`` names.
-        goal_override: A goal given on the command line (``--goal``); it takes
-            precedence over ``problem:`` and ``goal``.
+        goal_override: A goal given on the command line (``--goal``), or read from a
+            trajectory file being replayed; it takes precedence over ``problem:``
+            and ``goal``.
+        goal_file: The trajectory file ``goal_override`` was read from, and
+            ``goal_line`` its line there; None for ``--goal``.
         key_lines: The line of each key of the file (for error messages).
     """
 
@@ -31,6 +34,8 @@ class Task:
     file: Path
     robot: RobotFile
     goal_override: str | None = None
+    goal_file: Path | None = None
+    goal_line: int | None = None
     key_lines: Mapping[KeyPath, int] = field(default_factory=dict, repr=False, compare=False)
 
     def line_of(self, key_path: KeyPath) -> int | None:
@@ -82,9 +87,12 @@ class Task:
         planner = self.spec.planner.model_copy(update={"seed": seed})
         return replace(self, spec=self.spec.model_copy(update={"media": media, "planner": planner}))
 
-    def with_goal(self, goal: str | None) -> Task:
-        """The same task with ``goal`` replacing the file's goal (``--goal``)."""
-        return replace(self, goal_override=goal)
+    def with_goal(
+        self, goal: str | None, file: Path | None = None, line: int | None = None
+    ) -> Task:
+        """The same task with ``goal`` replacing the file's goal: ``--goal``, or the goal
+        of the trajectory ``file`` (at ``line``) that a replay is for."""
+        return replace(self, goal_override=goal, goal_file=file, goal_line=line)
 
     def with_strategy(self, strategy: str) -> Task:
         """The same task planned with another coverage strategy (``--strategy``)."""

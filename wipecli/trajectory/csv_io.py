@@ -123,11 +123,12 @@ def read_csv(path: Path | str) -> Trajectory:
     else:
         derived.add("segments")
     velocities, accelerations = finite_differences(positions, times)
+    lines = {("joint_names",): 1} | {("segments", i): s.start + 2 for i, s in enumerate(segments)}
     return Trajectory(
         robot=None, task=None, goal=None, seed=None,
         joint_names=tuple(names), locked_positions={},
         positions=positions, velocities=velocities, accelerations=accelerations, times=times,
-        segments=segments, tool_path=tool_path, derived=frozenset(derived),
+        segments=segments, tool_path=tool_path, derived=frozenset(derived), key_lines=lines,
     )  # fmt: skip
 
 

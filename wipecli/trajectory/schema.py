@@ -179,6 +179,7 @@ def trajectory_from_document(document: YamlDocument, file: Path) -> Trajectory:
         segments=segments,
         tool_path=tool_path,
         derived=frozenset(derived),
+        key_lines=document.lines,
     )
 
 

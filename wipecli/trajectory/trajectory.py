@@ -16,8 +16,10 @@ from types import MappingProxyType
 import numpy as np
 from numpy.typing import ArrayLike
 
+from wipecli.errors import KeyPath
 from wipecli.spatial import quat_xyzw_to_matrix
 from wipecli.toolpath.path import SEGMENT_KINDS, Segment
+from wipecli.yaml12 import nearest_line
 
 NANOSECONDS_PER_SECOND = 1_000_000_000
 
@@ -157,6 +159,8 @@ class Trajectory:
         tool_path: Per point TCP pose, contact flag and SDG reference; None if unknown.
         derived: Which of :data:`DERIVABLE` a reader computed or left empty because
             the file lacked them (empty for a planned trajectory).
+        key_lines: The line of each key path of the file it was read from (for error
+            messages); empty for a planned trajectory.
     """
 
     robot: str | None
@@ -172,6 +176,7 @@ class Trajectory:
     segments: tuple[Segment, ...] = ()
     tool_path: TrajectoryToolPath | None = None
     derived: frozenset[str] = field(default_factory=frozenset)
+    key_lines: Mapping[KeyPath, int] = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
         names = tuple(str(n) for n in self.joint_names)
@@ -208,11 +213,17 @@ class Trajectory:
             ("segments", segments),
             ("derived", frozenset(self.derived)),
             ("locked_positions", MappingProxyType(dict(self.locked_positions))),
+            ("key_lines", MappingProxyType(dict(self.key_lines))),
         ):
             object.__setattr__(self, name, value)
 
     def __len__(self) -> int:
         return len(self.positions)
+
+    def line_of(self, key_path: KeyPath) -> int | None:
+        """The line of a key path in the file it was read from (or of its nearest
+        ancestor there), where the reader recorded it."""
+        return nearest_line(self.key_lines, key_path)
 
     @property
     def duration(self) -> float:

@@ -152,13 +152,15 @@ def check_robot(traj: Trajectory, robot: RobotModel, tolerance: float) -> None:
     model holds them (within ``tolerance``).
 
     Raises:
-        TrajectoryFileError: naming the key that does not match.
+        TrajectoryFileError: naming the key that does not match, and its line in the
+            file ``traj`` was read from.
     """
     if tuple(traj.joint_names) != tuple(robot.joint_names):
         raise TrajectoryFileError(
             f"joint_names {list(traj.joint_names)} are not the joints of robot "
             f"'{robot.robot_file.name}'",
             key_path=("joint_names",),
+            line=traj.line_of(("joint_names",)),
             valid=list(robot.joint_names),
         )
     for name, value in traj.locked_positions.items():
@@ -168,4 +170,5 @@ def check_robot(traj: Trajectory, robot: RobotModel, tolerance: float) -> None:
             raise TrajectoryFileError(
                 f"locked at {value!r}, but in the robot model '{name}' {held}",
                 key_path=("locked_positions", name),
+                line=traj.line_of(("locked_positions", name)),
             )
