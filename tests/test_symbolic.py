@@ -378,6 +378,33 @@ def test_override_that_does_not_parse_says_it_came_from_the_command_line(tmp_pat
     assert error.key_path == ()
 
 
+@pytest.mark.parametrize(
+    ("name", "what"),
+    [("tool", "a type"), ("Medium", "a type"), ("holding", "a predicate"), ("grasp", "an action")],
+)
+def test_an_object_named_like_a_domain_name_is_rejected_at_its_key(
+    tmp_path: Path, name: str, what: str
+) -> None:
+    """unified-planning keeps one case-insensitive namespace: the error names the task key
+    and line, and lists the domain's names, before the problem is built."""
+    media = [_medium("water", "liquid", "table"), _medium(name, "granular", "chopping_board")]
+    spec = _spec("(absorbed water table)", media=media)
+    lines = {("media", 1, "name"): 17}
+    with pytest.raises(GoalError) as info:
+        solve_goal(spec, tmp_path, task_file=tmp_path / "task.yaml", task_lines=lines)
+    assert str(info.value).startswith(
+        f"{tmp_path / 'task.yaml'}:17, key 'media[1].name': '{name}' is the name of {what} of "
+        "the PDDL domain domain.pddl; a tool, surface or medium needs another name. The "
+        "domain's names are: absorb, absorbed, can-absorb, can-push, collect, collected, "
+    )
+
+
+def test_an_object_named_object_is_planned(tmp_path: Path) -> None:
+    media = [_medium("water", "liquid", "table"), _medium("object", "granular", "chopping_board")]
+    plan = _solve(_spec("(collected object chopping_board)", media=media), tmp_path)
+    assert plan.wiping_actions == (PlanStep("collect", ("brush", "object", "chopping_board")),)
+
+
 def test_a_replayed_trajectory_files_goal_is_planned_and_blamed_as_that_files(
     tmp_path: Path,
 ) -> None:

@@ -229,6 +229,12 @@ CASES = [
         ["cannot be achieved", "no tool in the task can push 'breadcrumbs'"],
     ),
     (
+        "medium-named-like-a-domain-predicate",
+        [(("media", 0, "name"), "holding")],
+        "media[0].name",
+        ["'holding' is the name of a predicate of the PDDL domain", "hand-free, holding, liquid"],
+    ),
+    (
         "particles-file-missing",
         [(("media", 0, "particles"), {"file": "crumbs.csv"})],
         "media[0].particles.file",

@@ -12,10 +12,11 @@ from __future__ import annotations
 
 import logging
 import time
+from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from wipecli.errors import GoalError
+from wipecli.errors import GoalError, KeyPath
 from wipecli.symbolic import engine
 from wipecli.symbolic.domain import DomainInfo, domain_file, load_domain, read_text
 from wipecli.symbolic.explain import unreachable_reasons
@@ -23,6 +24,7 @@ from wipecli.symbolic.goal import GoalOrigin, check_goal, parse_goal
 from wipecli.symbolic.order import step_order
 from wipecli.symbolic.plan import PlanStep, SymbolicPlan
 from wipecli.symbolic.problem import (
+    SECTION_TYPES,
     Atom,
     TaskObjects,
     initial_facts,
@@ -50,9 +52,9 @@ def plan_symbolic(task: Task) -> SymbolicPlan:
         task.folder,
         task.goal_override,
         task.file,
-        goal_line=task.line_of(("goal",)),
-        override_file=task.goal_file,
-        override_line=task.goal_line,
+        task_lines=task.key_lines,
+        override_file=task.goal_override_file,
+        override_line=task.goal_override_line,
     )
 
 
@@ -62,7 +64,7 @@ def solve_goal(
     goal_override: str | None = None,
     task_file: Path | None = None,
     *,
-    goal_line: int | None = None,
+    task_lines: Mapping[KeyPath, int] | None = None,
     override_file: Path | None = None,
     override_line: int | None = None,
 ) -> SymbolicPlan:
@@ -73,7 +75,7 @@ def solve_goal(
         folder: The folder that ``domain:`` and ``problem:`` paths are relative to.
         goal_override: A goal that replaces the task's (``--goal``), PDDL syntax.
         task_file: The task file, named in error messages.
-        goal_line: The line of the task file's ``goal`` key, for its error messages.
+        task_lines: The line of each key of the task file, for its error messages.
         override_file: The trajectory file ``goal_override`` was read from (a replay),
             named in its error messages; None for ``--goal``.
         override_line: The line of that file's ``goal`` key.
@@ -85,7 +87,8 @@ def solve_goal(
 
     Raises:
         GoalError: no goal; a goal that does not parse or names an unknown
-            predicate or object, or an object of the wrong type; a domain or
+            predicate or object, or an object of the wrong type; a task object
+            named like one of the domain's types, predicates or actions; a domain or
             problem file that cannot be read, does not parse or does not match
             the task; or a goal that cannot be achieved (with the reasons found).
     """
@@ -93,6 +96,8 @@ def solve_goal(
     objects = task_objects(spec, task_file)
     path, key_path = domain_file(spec.domain, folder)
     domain = load_domain(path, task_file, key_path)
+    lines = task_lines or {}
+    _check_reserved(spec, domain, task_file, lines)
     if goal_override is not None:  # --goal replaces problem: and goal entirely
         origin = (
             GoalOrigin("--goal")
@@ -104,7 +109,7 @@ def solve_goal(
         path = (folder / spec.problem).resolve()
         return _solve_problem_file(spec, path, task_file, domain, objects)
     elif spec.goal is not None:
-        origin = GoalOrigin("goal", task_file, ("goal",), goal_line)
+        origin = GoalOrigin("goal", task_file, ("goal",), lines.get(("goal",)))
         goal = check_goal(parse_goal(spec.goal, origin), domain, objects, origin)
     else:
         raise GoalError(
@@ -127,6 +132,31 @@ def solve_goal(
             key_path=key_path,
         ) from e
     return _plan(spec, domain, objects, goal, origin, problem, text, init)
+
+
+def _check_reserved(
+    spec: TaskSpec, domain: DomainInfo, task_file: Path | None, lines: Mapping[KeyPath, int]
+) -> None:
+    """No tool, surface or medium is named like a type, predicate or action of the domain
+    (PDDL names are case-insensitive and share one namespace in unified-planning)."""
+    reserved = {
+        **{name: "a type" for name in domain.parents if name != "object"},
+        **{name: "a predicate" for name in domain.predicates},
+        **{name: "an action" for name in domain.actions},
+    }
+    for section, _ in SECTION_TYPES:
+        for index, item in enumerate(getattr(spec, section)):
+            what = reserved.get(item.name.lower())
+            if what is not None:
+                key_path = (section, index, "name")
+                raise GoalError(
+                    f"'{item.name}' is the name of {what} of the PDDL domain {domain.file.name}; "
+                    "a tool, surface or medium needs another name. The domain's names are: "
+                    f"{', '.join(sorted(reserved))}.",
+                    file=task_file,
+                    key_path=key_path,
+                    line=lines.get(key_path),
+                )
 
 
 def _solve_problem_file(

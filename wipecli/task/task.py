@@ -25,8 +25,8 @@ class Task:
         goal_override: A goal given on the command line (``--goal``), or read from a
             trajectory file being replayed; it takes precedence over ``problem:``
             and ``goal``.
-        goal_file: The trajectory file ``goal_override`` was read from, and
-            ``goal_line`` its line there; None for ``--goal``.
+        goal_override_file: The trajectory file ``goal_override`` was read from, and
+            ``goal_override_line`` its line there; None for ``--goal``.
         key_lines: The line of each key of the file (for error messages).
     """
 
@@ -34,8 +34,8 @@ class Task:
     file: Path
     robot: RobotFile
     goal_override: str | None = None
-    goal_file: Path | None = None
-    goal_line: int | None = None
+    goal_override_file: Path | None = None
+    goal_override_line: int | None = None
     key_lines: Mapping[KeyPath, int] = field(default_factory=dict, repr=False, compare=False)
 
     def line_of(self, key_path: KeyPath) -> int | None:
@@ -92,7 +92,7 @@ class Task:
     ) -> Task:
         """The same task with ``goal`` replacing the file's goal: ``--goal``, or the goal
         of the trajectory ``file`` (at ``line``) that a replay is for."""
-        return replace(self, goal_override=goal, goal_file=file, goal_line=line)
+        return replace(self, goal_override=goal, goal_override_file=file, goal_override_line=line)
 
     def with_strategy(self, strategy: str) -> Task:
         """The same task planned with another coverage strategy (``--strategy``)."""
