@@ -1,0 +1,2 @@
+"""Stage 10, outcome: replay a tool path over the medium (ideal or from forward kinematics)
+and group a trajectory's samples by wiping action."""

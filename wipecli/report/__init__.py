@@ -1,0 +1,1 @@
+"""The plan report (DESIGN §2.5): ``report.json`` data, ``report.md`` and ``outcome.png``."""
