@@ -65,6 +65,39 @@ def test_simulate_reproduces_the_plans_performance_exactly(planned, tmp_path):
         replay, plan = _report(out), _report(planned)
         assert replay["metrics"]["performance"] == plan["metrics"]["performance"]
         assert replay["particles"] == plan["particles"]
+        assert [a["metrics"] for a in replay["actions"]] == [a["metrics"] for a in plan["actions"]]
+        assert replay["ok"] is True and replay["validation"]["ok"] is True, replay["problems"]
+        assert replay["metrics"]["computation_time_s"] is None  # a replay plans nothing
+
+
+def _duration(trajectory, segments) -> float:  # noqa: ANN001
+    """Seconds of ``segments``, each with the motion into its first point."""
+    times = trajectory.times
+    return sum(float(times[s.end] - times[max(s.start - 1, 0)]) for s in segments)
+
+
+def test_the_actions_and_base_moves_add_up_to_the_execution_time(planned):
+    report, trajectory = _report(planned), read_yaml(planned / "trajectory.yaml")
+    actions = sum(a["metrics"]["execution_time_s"] for a in report["actions"])
+    base = _duration(trajectory, [s for s in trajectory.segments if s.kind == "base"])
+    assert base > 0
+    assert actions + base == pytest.approx(report["metrics"]["execution_time_s"], abs=1e-9)
+
+
+def test_simulate_reports_an_invalid_trajectory_as_failed(planned, tmp_path):
+    """A replay validates too: its report is no success for a trajectory that fails, though
+    simulate exits 0 (DESIGN §2.1)."""
+    path, _ = _inject(planned, tmp_path, _set("arm_1_joint", 2.9))
+    args = ["simulate", str(path), "--task", str(TASK), "-o", str(tmp_path / "sim"), "--json"]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 0, result.output
+    report = json.loads(result.stdout)
+    assert report["ok"] is False and report["validation"]["ok"] is False
+    assert report["problems"][0].startswith("the trajectory failed validation (")
+    assert "position_limit" in report["problems"][0]
+    assert (
+        "INVALID" in result.stderr and "verdict: FAILED" in (tmp_path / "sim/report.md").read_text()
+    )
 
 
 def test_validate_accepts_the_planned_trajectory(planned):
@@ -146,6 +179,9 @@ def test_two_goals_with_a_tool_change_on_two_surfaces_plan_a_valid_trajectory(tm
         args = ["validate", str(tmp_path / name), "--task", str(task)]
         result = CliRunner().invoke(app, args)
         assert result.exit_code == 0, (name, result.output)
+    actions = sum(a["metrics"]["execution_time_s"] for a in report["actions"])
+    base = _duration(trajectory, [s for s in trajectory.segments if s.kind == "base"])
+    assert actions + base == pytest.approx(report["metrics"]["execution_time_s"], abs=1e-9)
 
 
 def test_a_csv_files_segments_are_labelled_like_the_plans(tmp_path):
@@ -251,3 +287,19 @@ def test_a_csv_segment_of_another_action_names_its_first_row(planned, tmp_path, 
     path.write_text("".join(rows))
     text = _rejected(command, path, tmp_path)
     assert f"edited.csv:{first + 1}, key 'segments[3]': a contact segment's action scrub " in text
+
+
+def test_validate_says_how_many_violations_it_did_not_list(planned, tmp_path):
+    """Twice as fast: thousands of limit violations; 100 are listed and the rest counted."""
+    trajectory = read_yaml(planned / "trajectory.yaml")
+    fast = dataclasses.replace(trajectory, times=trajectory.times / 2)
+    path = tmp_path / "fast.yaml"
+    path.write_text(write_yaml(fast))
+    result = CliRunner().invoke(app, ["validate", str(path), "--task", str(TASK), "--json"])
+    assert result.exit_code == 1, result.output
+    report = json.loads(result.stdout)
+    assert len(report["violations"]) == 100 and report["limit_violations"] > 100
+    listed = result.stderr.count("\n  point ")
+    more = int(result.stderr.split("... and ")[1].split(" more")[0])
+    assert listed == 100 and more > 0
+    assert "found: velocity_limit " in " ".join(result.stderr.split())

@@ -275,7 +275,7 @@ def simulate(
 ) -> None:
     """Replay a trajectory over the task's particles and report the predicted outcome.
 
-    Forward kinematics of the trajectory's positions drives the contact model, as `wipe plan` does for its own report. Writes report.json, report.md and outcome.png into OUT.
+    Forward kinematics of the trajectory's positions drives the contact model, as `wipe plan` does for its own report; the trajectory is validated as `wipe validate` does, and the report says if it fails (the exit code stays 0). Writes report.json, report.md and outcome.png into OUT.
     """  # noqa: E501
 
     def work() -> None:
@@ -305,8 +305,8 @@ def validate_command(
 ) -> None:
     """Check a trajectory: joint limits, velocities and accelerations, collisions, TCP path.
 
-    Prints every violation with its point index; exits 1 if there is any.
-    """
+    Prints the count of each kind of violation and the violations with their point index (the worst per point, kind and joint; the first 100); exits 1 if there is any.
+    """  # noqa: E501
 
     def work() -> int:
         from wipecli.planning.replay import validate_file
@@ -324,12 +324,22 @@ def validate_command(
             else f"largest TCP deviation in contact {1000 * deviation:.1f} mm"
         )
         stderr.print(
-            f"{verdict}: {report.collisions} collisions, {report.limit_violations} limit "
+            f"{verdict}: {report.collisions} of {report.configurations} configurations "
+            f"(points and interpolated samples) in collision, {report.limit_violations} limit "
             f"violations, {deviation_text}",
             highlight=False,
         )
+        if report.counts:
+            found = ", ".join(f"{kind} {n}" for kind, n in report.counts.items())
+            stderr.print(f"found: {escape(found)}", highlight=False)
         for v in report.violations:
             stderr.print(f"  point {v.index}: {escape(v.kind)} {escape(v.detail)}", highlight=False)
+        unlisted = report.distinct - len(report.violations)
+        if unlisted > 0:
+            stderr.print(
+                f"  ... and {unlisted} more (listed: the first {len(report.violations)} by point)",
+                highlight=False,
+            )
         return 0 if report.ok else 1
 
     code = _run(debug, work)

@@ -113,8 +113,7 @@ def _plan(task: Task, strategy: str, cartesian: bool, setup: Setup, say: Progres
     say("outcome")
     actions, final, problems = predict(reasoned, tool_path, ranges)
     if "validation" in extra and not extra["validation"].ok:
-        counts = ", ".join(f"{k} {v}" for k, v in sorted(extra["validation"].counts.items()))
-        problems.insert(0, f"the trajectory failed validation ({counts})")
+        problems.insert(0, extra["validation"].failure)
     result = PlanResult(
         task=task,
         symbolic=reasoned.symbolic,

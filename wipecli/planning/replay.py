@@ -150,6 +150,9 @@ def _grounded(
 def simulate(path: Path | str, task: Task, *, seed: int | None = None) -> PlanResult:
     """Replay a trajectory file over the task's particles (``wipe simulate``).
 
+    The trajectory is validated as ``wipe validate`` does, so a replay of an
+    invalid trajectory is reported as failed (its ``problems`` say why).
+
     Args:
         path: ``trajectory.yaml`` or ``trajectory.csv`` (DESIGN §2.4).
         task: The task it is for (its ``--goal`` override, if any, applied).
@@ -162,8 +165,10 @@ def simulate(path: Path | str, task: Task, *, seed: int | None = None) -> PlanRe
     from wipecli.planning.wholebody import trajectory_tool_path
 
     task, trajectory, symbolic = _load(path, task, seed)
-    setup = prepare(task, whole_body=False)
+    setup = prepare(task, whole_body=True)
     _check_joints(trajectory, setup, Path(path))
+    trajectory = _labelled(trajectory, task, symbolic, Path(path))
+    validation, validation_s = _validation(trajectory, task, symbolic, setup)
     scene = setup.scene
     media = {
         m.name: initial_particles(task, m.name, scene.surfaces[m.surface]) for m in task.spec.media
@@ -196,8 +201,10 @@ def simulate(path: Path | str, task: Task, *, seed: int | None = None) -> PlanRe
         contact=contact_flags(tool_path, list(scene.surfaces.values())),
         initial=initial,
         final=media,
-        timings_s={"computation": 0.0, **setup.timings_s},
+        timings_s={"validation": validation_s, **setup.timings_s},
+        problems=() if validation.failure is None else (validation.failure,),
         trajectory=trajectory,
+        validation=validation,
     )
 
 
@@ -207,15 +214,22 @@ def validate_file(path: Path | str, task: Task, *, seed: int | None = None) -> V
     ``seed`` and the task's ``--goal`` override what the file records; the goal's
     symbolic plan decides which tool's geometry each action's points are checked with.
     """
-    from wipecli.planning.wholebody import validate_trajectory
-
     task, trajectory, symbolic = _load(path, task, seed)
     setup = prepare(task, whole_body=True)
     _check_joints(trajectory, setup, Path(path))
-    trajectory = _labelled(trajectory, task, symbolic, Path(path))
+    labelled = _labelled(trajectory, task, symbolic, Path(path))
+    return _validation(labelled, task, symbolic, setup)[0]
+
+
+def _validation(
+    labelled: Trajectory, task: Task, symbolic: SymbolicPlan, setup: Setup
+) -> tuple[ValidationReport, float]:
+    """Stage 9 on a trajectory file labelled by the plan (:func:`_labelled`): (verdict,
+    time [s]); each point is checked with the tool of its plan step."""
+    from wipecli.planning.wholebody import validate_trajectory
+
     tools = {(s.name, s.args[1], s.args[2]): s.args[0] for s in symbolic.wiping_actions}
-    report, _ = validate_trajectory(trajectory, setup, tools, task.spec.tools[0].name)
-    return report
+    return validate_trajectory(labelled, setup, tools, task.spec.tools[0].name)
 
 
 def _labelled(trajectory: Trajectory, task: Task, symbolic: SymbolicPlan, file: Path) -> Trajectory:

@@ -21,7 +21,7 @@ def markdown_report(data: dict[str, Any], picture: str = "outcome.png") -> str:
     """Render a report object (``report.json``'s content) as Markdown."""
     metrics = data["metrics"]
     lines = [
-        f"# wipecli plan: {data['task']}",
+        f"# wipecli {'replay' if data['mode'] == 'replay' else 'plan'}: {data['task']}",
         "",
         f"- goal: `{data['goal']}`",
         f"- mode: {data['mode']}, strategy: {data['strategy']}, seed: {data['seed']}",
@@ -61,8 +61,9 @@ def markdown_report(data: dict[str, Any], picture: str = "outcome.png") -> str:
     overall = [
         f"Overall performance {_pct(metrics['performance'])}",
         f"Cartesian distance {_num(metrics['cartesian_distance_m'], 'm')}",
-        f"computation {metrics['computation_time_s']:.3f} s",
     ]
+    if metrics["computation_time_s"] is not None:  # None for a replay: nothing was planned
+        overall.append(f"computation {metrics['computation_time_s']:.3f} s")
     if metrics["execution_time_s"] is not None:
         overall.append(f"execution {metrics['execution_time_s']:.2f} s")
     lines += ["", ", ".join(overall) + "."]

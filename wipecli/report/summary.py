@@ -6,6 +6,7 @@ from importlib import metadata
 from typing import Any
 
 from wipecli.outcome.replay import state_counts
+from wipecli.outcome.spans import action_extent
 from wipecli.planning.result import ActionPlan, PlanResult
 
 _PACKAGES = (
@@ -29,7 +30,9 @@ def _action(plan: ActionPlan, motion: Any | None, trajectory: Any | None) -> dic
     g = plan.grounded
     execution = None
     if trajectory is not None and plan.end >= plan.start:
-        execution = float(trajectory.times[plan.end] - trajectory.times[plan.start])
+        # its own segments, each with the motion into its first point
+        first, last = action_extent(trajectory.segments, plan.start, plan.end)
+        execution = float(trajectory.times[last] - trajectory.times[max(first - 1, 0)])
     entry: dict[str, Any] = {
         "action": g.name,
         "tool": g.tool.name,
@@ -118,7 +121,7 @@ def report(result: PlanResult) -> dict[str, Any]:
         "metrics": {
             "performance": result.performance,
             "cartesian_distance_m": result.cartesian_distance_m,
-            "computation_time_s": timings["computation"],
+            "computation_time_s": timings.get("computation"),
             "validation_time_s": timings.get("validation"),
             "execution_time_s": result.execution_time_s,
             "setup_time_s": {

@@ -78,6 +78,8 @@ class ValidationReport:
         counts: Number of violations per kind (complete).
         configurations: Number of configurations checked for collision (points plus
             interpolated samples).
+        distinct: Number of (point, kind, joint) entries found, of which
+            ``violations`` lists the first :data:`MAX_LISTED_VIOLATIONS`.
     """
 
     ok: bool
@@ -87,9 +89,18 @@ class ValidationReport:
     violations: tuple[Violation, ...]
     counts: Mapping[str, int] = field(default_factory=dict)
     configurations: int = 0
+    distinct: int = 0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "counts", MappingProxyType(dict(self.counts)))
+
+    @property
+    def failure(self) -> str | None:
+        """Why the trajectory fails, with the count of each kind; None when it is valid."""
+        if self.ok:
+            return None
+        counts = ", ".join(f"{kind} {n}" for kind, n in sorted(self.counts.items()))
+        return f"the trajectory failed validation ({counts})"
 
     def to_json(self) -> dict[str, Any]:
         """``{ok, collisions, limit_violations, max_tcp_deviation_m, violations: [...]}``."""
@@ -127,4 +138,5 @@ def build_report(
         violations=tuple(listed[:MAX_LISTED_VIOLATIONS]),
         counts={kind: counts[kind] for kind in VIOLATION_KINDS if counts.get(kind)},
         configurations=configurations,
+        distinct=len(listed),
     )
