@@ -117,6 +117,36 @@ def test_a_folder_in_the_way_of_an_output_file_is_bad_input_and_nothing_is_writt
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report.json"]  # no .tmp, no files
 
 
+def test_a_folder_in_the_way_of_a_stale_file_is_bad_input_and_nothing_is_changed(tmp_path):
+    """--cartesian removes an earlier trajectory; a folder by that name is found first."""
+    (tmp_path / "trajectory.yaml").mkdir()
+    (tmp_path / "report.json").write_text("old")
+    result = _plan(ROOT / "tasks" / "chopping_board.yaml", tmp_path, "--quiet")
+    assert result.exit_code == 2, result.output
+    assert "trajectory.yaml: a folder of that name is in the way" in " ".join(result.output.split())
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["report.json", "trajectory.yaml"]
+    assert (tmp_path / "report.json").read_text() == "old"
+
+
+def test_an_interrupt_while_renaming_leaves_no_temporary_file(tmp_path, monkeypatch):
+    from wipecli.output import write
+
+    renamed = []
+
+    def replace(src, dst):  # noqa: ANN001, ANN202
+        if len(renamed) == 2:
+            raise KeyboardInterrupt
+        renamed.append(dst)
+        return original(src, dst)
+
+    original = write.os.replace
+    monkeypatch.setattr(write.os, "replace", replace)
+    files = {name: name.encode() for name in ("a.json", "b.csv", "c.md", "d.png")}
+    with pytest.raises(KeyboardInterrupt):
+        write.write_files(tmp_path, files)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.json", "b.csv"]
+
+
 def test_check_loads_the_robot_file_as_plan_does(tmp_path):
     """A robot file whose URDF does not exist fails `wipe check`, not only `wipe plan`."""
     robot = (ROOT / "robots" / "tiago.yaml").read_text()
@@ -147,3 +177,37 @@ def test_an_unexpected_error_is_one_line_without_a_traceback(tmp_path, monkeypat
     assert "Traceback" not in result.output
     debug = CliRunner().invoke(app, ["check", task, "--debug"])
     assert debug.exit_code == 1 and "Traceback" in debug.output
+
+
+def _swallowing(then):  # noqa: ANN001, ANN202
+    """A stage that swallows Ctrl-C as trimesh's optional imports do, then ``then()``."""
+    import os
+    import signal
+
+    def stage(*_args, **_kwargs):  # noqa: ANN202
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            for _ in range(1000):  # the handler runs between bytecodes
+                pass
+        except BaseException:  # noqa: BLE001, S110 - what the library does
+            pass
+        return then()
+
+    return stage
+
+
+def _broken_import():  # noqa: ANN202
+    from wipecli.errors import GoalError
+
+    raise GoalError("the PDDL domain does not parse: name '_ndimage_api' is not defined")
+
+
+@pytest.mark.parametrize("then", [object, _broken_import], ids=["returns", "then-fails"])
+def test_a_swallowed_ctrl_c_still_stops_the_plan_before_it_writes(tmp_path, monkeypatch, then):
+    import wipecli.planning as planning
+
+    monkeypatch.setattr(planning, "plan", _swallowing(then))
+    result = _plan(ROOT / "tasks" / "chopping_board.yaml", tmp_path / "out", "--quiet")
+    assert result.exit_code == 130, result.output
+    assert "interrupted" in result.output and "domain" not in result.output
+    assert not (tmp_path / "out").exists()

@@ -311,6 +311,12 @@ def test_missing_task_file(tmp_path):
     assert result.exit_code == 2 and "no such task file" in result.output
 
 
+def test_a_folder_given_as_the_task_file(tmp_path):
+    result = _check(tmp_path)
+    assert result.exit_code == 2, result.output
+    assert " ".join(result.output.split()) == f"error: {tmp_path}: is a folder, not a task file"
+
+
 def test_error_names_the_line_of_the_offending_key(tmp_path):
     text = (ROOT / "tasks" / "chopping_board.yaml").read_text()
     text = text.replace("kind: granular", "kind: gas")

@@ -8,7 +8,9 @@ from __future__ import annotations
 
 import json
 import logging
+import signal
 import sys
+import threading
 from collections.abc import Callable
 from contextlib import nullcontext
 from pathlib import Path
@@ -48,15 +50,52 @@ GoalOpt = Annotated[
 ]
 
 
+INTERRUPTED = threading.Event()
+"""Set by Ctrl-C during a command, and kept: some libraries swallow the KeyboardInterrupt
+(trimesh's optional imports catch BaseException), so :func:`checkpoint` asks again."""
+
+
+def _on_interrupt(_signum: int, _frame: Any) -> None:
+    INTERRUPTED.set()
+    raise KeyboardInterrupt
+
+
+def checkpoint() -> None:
+    """Stop here if Ctrl-C was pressed, even where a library swallowed the interrupt."""
+    if INTERRUPTED.is_set():
+        raise KeyboardInterrupt
+
+
 def _run(debug: bool, work: Callable[[], T]) -> T:
-    """Run ``work``; map a WipeError to its message and exit code."""
+    """Run ``work``; map a WipeError to its message and exit code, Ctrl-C to exit 130."""
     logging.basicConfig(
         level=logging.DEBUG if debug else logging.WARNING,
         format="%(levelname)s %(name)s: %(message)s",
         stream=sys.stderr,
     )
+    INTERRUPTED.clear()
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, _on_interrupt) if main else None
     try:
-        return work()
+        return _mapped(debug, work)
+    finally:
+        if main:
+            signal.signal(signal.SIGINT, previous)
+
+
+def _mapped(debug: bool, work: Callable[[], T]) -> T:
+    try:
+        try:
+            return work()
+        except (typer.Exit, typer.Abort):
+            raise
+        except BaseException:
+            if INTERRUPTED.is_set():  # whatever broke after a swallowed Ctrl-C
+                raise KeyboardInterrupt from None
+            raise
+    except KeyboardInterrupt:
+        stderr.print("[bold red]interrupted[/] (Ctrl-C)", highlight=False)
+        raise typer.Exit(130) from None
     except WipeError as e:
         if debug:
             stderr.print_exception()
@@ -179,13 +218,16 @@ def plan(
 
         loaded = _configured(load_task(task, goal=goal), strategy, seed)
         status = nullcontext() if quiet else stderr.status("planning", spinner="dots")
+
+        def progress(stage: str) -> None:
+            checkpoint()
+            if not quiet:
+                status.update(f"planning: {stage}")
+
         with status:
-            result = run_plan(
-                loaded,
-                cartesian=cartesian,
-                progress=None if quiet else lambda m: status.update(f"planning: {m}"),
-            )
+            result = run_plan(loaded, cartesian=cartesian, progress=progress)
         folder = out if out is not None else Path("out") / loaded.name
+        checkpoint()
         data, paths = write_plan(result, folder)
         if json_output:
             sys.stdout.write(json.dumps(data, indent=2) + "\n")
@@ -286,6 +328,7 @@ def simulate(
         loaded = load_task(task, goal=goal)
         result = run_simulate(trajectory, loaded, seed=_checked_seed(seed))
         folder = out if out is not None else Path("out") / loaded.name / "simulate"
+        checkpoint()
         data, _ = write_replay(result, folder)
         if json_output:
             sys.stdout.write(json.dumps(data, indent=2) + "\n")

@@ -30,34 +30,34 @@ def json_text(data: Any) -> str:
 def write_files(out: Path, files: dict[str, bytes], remove: tuple[str, ...] = ()) -> list[Path]:
     """Write ``files`` (name → content) into ``out`` atomically; delete ``remove``.
 
-    All contents are written to temporary names first; only when every one is
-    on disk are they renamed into place.
+    Nothing is touched until every content is on disk under a temporary name;
+    a folder in the way of any file (written or removed) is found before that.
+    Then they are renamed into place and ``remove`` is deleted. However the
+    renames end, no temporary file is left behind.
+
+    Raises:
+        InputError: OUT cannot be created or written, or a folder is in the way.
     """
+    for name in (*files, *remove):
+        if (out / name).is_dir():
+            raise InputError(f"cannot write {out / name}: a folder of that name is in the way")
     temporary: list[tuple[Path, Path]] = []
     try:
-        out.mkdir(parents=True, exist_ok=True)
-        for name, content in files.items():
-            final = out / name
-            if final.is_dir():
-                raise InputError(f"cannot write {final}: a folder of that name is in the way")
-            temp = out / f".{name}.{os.getpid()}.tmp"
-            temp.write_bytes(content)
-            temporary.append((temp, final))
-    except BaseException as e:
-        for temp, _ in temporary:
-            temp.unlink(missing_ok=True)
-        if isinstance(e, OSError):
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+            for name, content in files.items():
+                temp = out / f".{name}.{os.getpid()}.tmp"
+                temporary.append((temp, out / name))
+                temp.write_bytes(content)
+            for temp, final in temporary:
+                os.replace(temp, final)
+            for name in remove:
+                (out / name).unlink(missing_ok=True)
+        except OSError as e:
             raise InputError(f"cannot write the output folder {out}: {e.strerror or e}") from e
-        raise
-    try:
-        for temp, final in temporary:
-            os.replace(temp, final)
-    except OSError as e:
+    finally:  # after a failure or an interrupt; after success there is nothing left to remove
         for temp, _ in temporary:
             temp.unlink(missing_ok=True)
-        raise InputError(f"cannot write the output folder {out}: {e.strerror or e}") from e
-    for name in remove:
-        (out / name).unlink(missing_ok=True)
     return [final for _, final in temporary]
 
 

@@ -32,6 +32,8 @@ def load_task(path: Path | str, goal: str | None = None) -> Task:
         RobotFileError: the robot file the task names is invalid.
     """
     file = Path(path).resolve()
+    if file.is_dir():
+        raise TaskFileError("is a folder, not a task file", file=path)
     if not file.is_file():
         raise TaskFileError("no such task file", file=path)
     document = load_yaml(file)
