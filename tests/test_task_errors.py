@@ -123,7 +123,7 @@ CASES = [
         "zero-step",
         [(("tools", 0, "free_dof", "yaw"), [-1.0, 1.0, 0.0])],
         "tools[0].free_dof.yaw.step",
-        ["greater than 0", "(got 0.0)"],
+        ["greater than or equal to 0.0087266", "(got 0.0)"],  # 0.5°
     ),
     (
         "infinite-angle",
@@ -364,3 +364,29 @@ def test_a_bad_goal_in_the_file_names_its_line(tmp_path):
     result = _check(file)
     assert result.exit_code == 2
     assert f"task.yaml:{line}, key 'goal'" in result.output and "breadcrumbs" in result.output
+
+
+def test_the_schema_states_every_bound_in_json_schema_terms():
+    """`wipe schema` is for JSON Schema validators: the bounds are minimum/maximum, not
+    pydantic's own ge/le, and the finest spacing, steps and bandwidth are among them."""
+    import json
+
+    result = CliRunner().invoke(app, ["schema"])
+    assert result.exit_code == 0
+    schema = json.loads(result.stdout)
+    found, minima = [], set()
+
+    def walk(node):  # noqa: ANN001, ANN202
+        if isinstance(node, dict):
+            found.extend(k for k in node if k in ("ge", "le", "gt", "lt"))
+            if "minimum" in node:
+                minima.add(node["minimum"])
+            for value in node.values():
+                walk(value)
+        elif isinstance(node, list):
+            for value in node:
+                walk(value)
+
+    walk(schema)
+    assert found == []
+    assert {0.01, 0.005} <= minima

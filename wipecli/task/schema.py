@@ -29,6 +29,12 @@ def _finite(value: float) -> float:
 # '0.03' as 0.03); an integer is a number
 Finite = Annotated[float, Field(strict=True), AfterValidator(_finite)]
 Positive = Annotated[float, Field(gt=0, strict=True), AfterValidator(_finite)]
+
+
+def at_least(minimum: float) -> Any:
+    """A finite number ≥ ``minimum`` > 0 (its bound a plain JSON Schema ``minimum``)."""
+    return Annotated[float, Field(ge=minimum, strict=True), AfterValidator(_finite)]
+
 Fraction = Annotated[float, Field(ge=0, le=1, strict=True)]
 Count = Annotated[int, Field(ge=0, strict=True)]
 """A whole number ≥ 0 (a YAML integer, not a float, boolean or string)."""
@@ -81,7 +87,7 @@ class YawRange(_Strict):
 
     min: Finite
     max: Finite
-    step: Annotated[Positive, Field(ge=MIN_YAW_STEP_RAD)]
+    step: at_least(MIN_YAW_STEP_RAD)  # type: ignore[valid-type]
 
     @model_validator(mode="before")
     @classmethod
@@ -187,20 +193,20 @@ class SceneObjectSpec(_Strict):
 
 
 class GridOptions(_Strict):
-    spacing: Annotated[Positive, Field(ge=MIN_SPACING_M)] | None = Field(
+    spacing: at_least(MIN_SPACING_M) | None = Field(  # type: ignore[valid-type]
         None, description="node spacing [m], at least 0.01; default r_s"
     )
 
 
 class RrtOptions(_Strict):
     iterations: Annotated[int, Field(ge=1, le=100_000, strict=True)] = 400
-    step: Annotated[Positive, Field(ge=MIN_STEP_M)] | None = Field(
+    step: at_least(MIN_STEP_M) | None = Field(  # type: ignore[valid-type]
         None, description="expansion step q_delta [m], at least 0.005; default r_s"
     )
 
 
 class KdeOptions(_Strict):
-    bandwidth: Annotated[Positive, Field(ge=MIN_STEP_M)] = Field(
+    bandwidth: at_least(MIN_STEP_M) = Field(  # type: ignore[valid-type]
         0.03, description="kernel bandwidth h [m] (Eq. 3), at least 0.005"
     )
     peaks: Annotated[int, Field(ge=1, le=MAX_PARTICLES, strict=True)] | None = Field(
