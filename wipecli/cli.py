@@ -68,9 +68,9 @@ def checkpoint() -> None:
 
 def _run(debug: bool, work: Callable[[], T]) -> T:
     """Run ``work``; map a WipeError to its message and exit code, Ctrl-C to exit 130."""
-    logging.basicConfig(
+    logging.basicConfig(  # a warning reads like an error line; --debug says who logged it
         level=logging.DEBUG if debug else logging.WARNING,
-        format="%(levelname)s %(name)s: %(message)s",
+        format="%(levelname)s %(name)s: %(message)s" if debug else "warning: %(message)s",
         stream=sys.stderr,
     )
     INTERRUPTED.clear()
@@ -175,12 +175,11 @@ SeedOpt = Annotated[
     typer.Option("--seed", help="Set every medium's particle seed and the planner seed."),
 ]
 OutOpt = Annotated[
+    Path | None, typer.Option("-o", "--out", help="Output folder (default: out/<task name>/).")
+]
+ReplayOutOpt = Annotated[
     Path | None,
-    typer.Option(
-        "-o",
-        "--out",
-        help="Output folder (default: out/<task name>/; for simulate out/<task name>/simulate/).",
-    ),
+    typer.Option("-o", "--out", help="Output folder (default: out/<task name>/simulate/)."),
 ]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print the report as JSON on stdout.")]
 QuietOpt = Annotated[bool, typer.Option("--quiet", help="No progress or summary on stderr.")]
@@ -309,7 +308,7 @@ ReplaySeedOpt = Annotated[
 def simulate(
     trajectory: TrajectoryArg,
     task: TaskOpt,
-    out: OutOpt = None,
+    out: ReplayOutOpt = None,
     goal: GoalOpt = None,
     seed: ReplaySeedOpt = None,
     json_output: JsonOpt = False,
