@@ -75,11 +75,14 @@ def _run(debug: bool, work: Callable[[], T]) -> T:
     )
     INTERRUPTED.clear()
     main = threading.current_thread() is threading.main_thread()
-    previous = signal.signal(signal.SIGINT, _on_interrupt) if main else None
+    previous = signal.getsignal(signal.SIGINT) if main else None
+    ours = main and previous is not signal.SIG_IGN  # an ignored Ctrl-C stays ignored (nohup, &)
+    if ours:
+        signal.signal(signal.SIGINT, _on_interrupt)
     try:
         return _mapped(debug, work)
     finally:
-        if main:
+        if ours:
             signal.signal(signal.SIGINT, previous)
 
 
