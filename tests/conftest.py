@@ -46,3 +46,20 @@ def board_at(base_pose):  # noqa: ANN001, ANN201
 def board():
     """TIAGo at its chopping-board base pose: motion context, the board, the sponge's offsets."""
     return board_at(BOARD_BASE_POSE)
+
+
+def swallowing_ctrl_c(then):  # noqa: ANN001, ANN202
+    """A stage that swallows Ctrl-C as trimesh's optional imports do, then does ``then``."""
+    import os
+    import signal
+
+    def stage(*args, **kwargs):  # noqa: ANN202
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            for _ in range(1000):  # the handler runs between bytecodes
+                pass
+        except BaseException:  # noqa: BLE001, S110 - what the library does
+            pass
+        return then(*args, **kwargs)
+
+    return stage

@@ -1,8 +1,8 @@
-"""Which trajectory samples belong to which wiping action."""
+"""Which trajectory segments belong to which wiping action."""
 
 from __future__ import annotations
 
-from wipecli.outcome.spans import action_extent, action_spans
+from wipecli.outcome.spans import action_spans, segment_owners
 from wipecli.toolpath.path import Segment
 
 ABSORB = ("absorb", "milk", "table")
@@ -18,32 +18,35 @@ def _segments(*runs: tuple[str, int, tuple | None]) -> tuple[Segment, ...]:
     return tuple(segments)
 
 
-# base, absorb (transit ... retract), base move between the surfaces, collect (two branches)
+# an unlabelled arm move, base, absorb (transit ... retract), an unlabelled transit, a base
+# move between the surfaces, collect (two branches), an unlabelled move at the end
 PLAN = _segments(
-    ("base", 5, None),
+    ("transit", 3, None), ("base", 5, None),
     ("transit", 4, ABSORB), ("approach", 2, ABSORB), ("contact", 10, ABSORB),
-    ("retract", 2, ABSORB),
+    ("retract", 2, ABSORB), ("transit", 2, None),
     ("base", 6, None),
     ("transit", 3, COLLECT), ("approach", 2, COLLECT), ("contact", 7, COLLECT),
     ("retract", 2, COLLECT), ("transit", 3, COLLECT), ("approach", 2, COLLECT),
-    ("contact", 5, COLLECT), ("retract", 2, COLLECT),
+    ("contact", 5, COLLECT), ("retract", 2, COLLECT), ("transit", 4, None),
 )  # fmt: skip
 
 
-def test_an_action_extends_over_its_own_transits_approaches_and_retracts_not_the_base():
+def test_each_segment_but_the_base_moves_belongs_to_one_action():
     spans = action_spans(PLAN)
-    assert [(s.action, s.start, s.end) for s in spans] == [("absorb", 11, 20), ("collect", 34, 52)]
-    extents = [action_extent(PLAN, s.start, s.end) for s in spans]
-    assert extents == [(5, 22), (29, 54)]
-    # the actions and the base moves partition the samples
-    covered = sorted(
-        [i for first, last in extents for i in range(first, last + 1)]
-        + [i for s in PLAN if s.kind == "base" for i in range(s.start, s.end + 1)]
-    )
-    assert covered == list(range(PLAN[-1].end + 1))
+    assert [(s.action, s.start, s.end) for s in spans] == [("absorb", 14, 23), ("collect", 39, 57)]
+    owners = segment_owners(PLAN)
+    # the unlabelled moves belong to the action they lead to, the last one to the last action
+    assert owners == [0, None, 0, 0, 0, 0, 1, None, 1, 1, 1, 1, 1, 1, 1, 1, 1]
 
 
-def test_without_labelled_neighbours_the_extent_is_the_span():
-    unlabelled = _segments(("transit", 4, None), ("contact", 6, COLLECT), ("retract", 2, None))
-    assert action_extent(unlabelled, 4, 9) == (4, 9)
-    assert action_extent((), 0, 11) == (0, 11)  # a file without segments
+def test_a_labelled_retract_stays_with_its_action_though_another_follows():
+    plan = _segments(
+        ("contact", 4, ABSORB), ("retract", 2, ABSORB), ("transit", 3, COLLECT),
+        ("contact", 4, COLLECT),
+    )  # fmt: skip
+    assert segment_owners(plan) == [0, 0, 1, 1]
+
+
+def test_without_contact_segments_no_segment_is_an_actions():
+    assert segment_owners(_segments(("base", 4, None), ("transit", 6, None))) == [None, None]
+    assert segment_owners(()) == []

@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 import pytest
+from conftest import swallowing_ctrl_c
 from typer.testing import CliRunner
 
 from wipecli.cli import app
@@ -179,35 +180,51 @@ def test_an_unexpected_error_is_one_line_without_a_traceback(tmp_path, monkeypat
     assert debug.exit_code == 1 and "Traceback" in debug.output
 
 
-def _swallowing(then):  # noqa: ANN001, ANN202
-    """A stage that swallows Ctrl-C as trimesh's optional imports do, then ``then()``."""
-    import os
-    import signal
-
-    def stage(*_args, **_kwargs):  # noqa: ANN202
-        try:
-            os.kill(os.getpid(), signal.SIGINT)
-            for _ in range(1000):  # the handler runs between bytecodes
-                pass
-        except BaseException:  # noqa: BLE001, S110 - what the library does
-            pass
-        return then()
-
-    return stage
-
-
-def _broken_import():  # noqa: ANN202
+def _broken_import(*_args, **_kwargs):  # noqa: ANN202
     from wipecli.errors import GoalError
 
     raise GoalError("the PDDL domain does not parse: name '_ndimage_api' is not defined")
 
 
-@pytest.mark.parametrize("then", [object, _broken_import], ids=["returns", "then-fails"])
-def test_a_swallowed_ctrl_c_still_stops_the_plan_before_it_writes(tmp_path, monkeypatch, then):
+@pytest.mark.parametrize("fails", [False, True], ids=["plans", "then-fails"])
+def test_a_swallowed_ctrl_c_still_stops_the_plan_before_it_writes(tmp_path, monkeypatch, fails):
+    """The plan itself ends (or fails oddly, half-imported), but nothing is written."""
     import wipecli.planning as planning
 
-    monkeypatch.setattr(planning, "plan", _swallowing(then))
+    then = _broken_import if fails else planning.plan
+    monkeypatch.setattr(planning, "plan", swallowing_ctrl_c(then))
     result = _plan(ROOT / "tasks" / "chopping_board.yaml", tmp_path / "out", "--quiet")
     assert result.exit_code == 130, result.output
-    assert "interrupted" in result.output and "domain" not in result.output
+    assert result.output == "interrupted (Ctrl-C)\n"
     assert not (tmp_path / "out").exists()
+
+
+def test_a_swallowed_ctrl_c_still_interrupts_check(monkeypatch):
+    import wipecli.planning.check as check
+
+    monkeypatch.setattr(check, "check_task", swallowing_ctrl_c(check.check_task))
+    result = CliRunner().invoke(app, ["check", str(ROOT / "tasks" / "chopping_board.yaml")])
+    assert result.exit_code == 130, result.output
+    assert result.output.endswith("interrupted (Ctrl-C)\n")
+
+
+def test_an_ignored_ctrl_c_stays_ignored():
+    import signal
+
+    from wipecli.cli import _on_interrupt, _run
+
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        assert _run(False, lambda: signal.getsignal(signal.SIGINT)) is signal.SIG_IGN
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        assert _run(False, lambda: signal.getsignal(signal.SIGINT)) is _on_interrupt
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def test_an_output_path_the_system_refuses_is_bad_input(tmp_path):
+    result = _plan(ROOT / "tasks" / "chopping_board.yaml", tmp_path / ("a" * 300), "--quiet")
+    assert result.exit_code == 2, result.output
+    assert "cannot write the output folder" in result.output and "internal" not in result.output

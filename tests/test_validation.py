@@ -125,6 +125,7 @@ def test_the_valid_trajectory_passes(robot, valid) -> None:
     assert report.to_json() == {
         "ok": True, "collisions": 0, "limit_violations": 0,
         "max_tcp_deviation_m": pytest.approx(0.0, abs=1e-12), "violations": [],
+        "unlisted_violations": 0,
     }  # fmt: skip
     assert report.configurations >= len(traj)
     flagged = np.flatnonzero(traj.tool_path.contact)

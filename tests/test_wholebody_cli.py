@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import swallowing_ctrl_c
 from typer.testing import CliRunner
 
 from wipecli.cli import app
@@ -161,11 +162,21 @@ def test_validate_finds_each_injected_fault_at_its_point(planned, tmp_path, faul
     assert f"point {hits[0]['index']}" in result.stderr
 
 
-def test_two_goals_with_a_tool_change_on_two_surfaces_plan_a_valid_trajectory(tmp_path):
-    """The breakfast example: absorb milk on the table, then collect crumbs on the board."""
-    task = ROOT / "tasks" / "examples" / "breakfast.yaml"
-    result = CliRunner().invoke(app, ["plan", str(task), "-o", str(tmp_path), "--quiet"])
+BREAKFAST = ROOT / "tasks" / "examples" / "breakfast.yaml"
+
+
+@pytest.fixture(scope="module")
+def breakfast(tmp_path_factory):
+    """The breakfast example planned: absorb milk on the table, then collect crumbs on the
+    board, with a tool change."""
+    out = tmp_path_factory.mktemp("breakfast")
+    result = CliRunner().invoke(app, ["plan", str(BREAKFAST), "-o", str(out), "--quiet"])
     assert result.exit_code == 0, result.output
+    return out
+
+
+def test_two_goals_with_a_tool_change_on_two_surfaces_plan_a_valid_trajectory(breakfast):
+    task, tmp_path = BREAKFAST, breakfast
     report = _report(tmp_path)
     assert report["validation"]["ok"] is True
     assert [a["action"] for a in report["actions"]] == ["absorb", "collect"]
@@ -184,15 +195,13 @@ def test_two_goals_with_a_tool_change_on_two_surfaces_plan_a_valid_trajectory(tm
     assert actions + base == pytest.approx(report["metrics"]["execution_time_s"], abs=1e-9)
 
 
-def test_a_csv_files_segments_are_labelled_like_the_plans(tmp_path):
+def test_a_csv_files_segments_are_labelled_like_the_plans(breakfast):
     from wipecli.planning.replay import _labelled
     from wipecli.symbolic import plan_symbolic
     from wipecli.task import load_task
     from wipecli.trajectory import read_csv
 
-    task_file = ROOT / "tasks" / "examples" / "breakfast.yaml"
-    result = CliRunner().invoke(app, ["plan", str(task_file), "-o", str(tmp_path), "--quiet"])
-    assert result.exit_code == 0, result.output
+    task_file, tmp_path = BREAKFAST, breakfast
     task = load_task(task_file)
     planned = read_yaml(tmp_path / "trajectory.yaml")
     csv = read_csv(tmp_path / "trajectory.csv")
@@ -232,6 +241,9 @@ MISLABELLED = [
     ("surface: chopping_board", "surface: nowhere", "segments[3]", "collect(breadcrumbs, nowhere)"),
     ("kind: transit, action: collect", "kind: transit, action: scrub", "segments[1]",
      "transit segment's action scrub(breadcrumbs, chopping_board)"),
+    ("kind: transit, action: collect, medium: breadcrumbs, surface: chopping_board",
+     "kind: transit, action: collect, medium: breadcrumbs, surface: table", "segments[1]",
+     "transit segment's action collect(breadcrumbs, table)"),
     ('goal: "(collected breadcrumbs chopping_board)"', 'goal: "(absorbed water table)"', "goal",
      "unknown object 'water'"),
     ("locked_positions: {", "locked_positions: {foo_joint: 0.0, ", "locked_positions.foo_joint",
@@ -301,5 +313,70 @@ def test_validate_says_how_many_violations_it_did_not_list(planned, tmp_path):
     assert len(report["violations"]) == 100 and report["limit_violations"] > 100
     listed = result.stderr.count("\n  point ")
     more = int(result.stderr.split("... and ")[1].split(" more")[0])
-    assert listed == 100 and more > 0
+    assert listed == 100 and more == report["unlisted_violations"] > 0
     assert "found: velocity_limit " in " ".join(result.stderr.split())
+
+
+@pytest.mark.parametrize("command", ["simulate", "validate"])
+def test_actions_in_another_order_than_the_plans_are_bad_input(breakfast, tmp_path, command):
+    """Each label is a step of the plan, but the file collects before it absorbs: the first
+    absorb segment is not the plan's next step."""
+    trajectory = read_yaml(breakfast / "trajectory.yaml")
+    labels = ("action", "medium", "surface")
+    steps = {
+        "absorb": dict(zip(labels, ("collect", "breadcrumbs", "chopping_board"), strict=True)),
+        "collect": dict(zip(labels, ("absorb", "milk", "table"), strict=True)),
+    }
+    swapped = tuple(
+        s if s.action is None else dataclasses.replace(s, **steps[s.action])
+        for s in trajectory.segments
+    )
+    path = tmp_path / "swapped.yaml"
+    path.write_text(write_yaml(dataclasses.replace(trajectory, segments=swapped)))
+    args = [command, str(path), "--task", str(BREAKFAST)]
+    if command == "simulate":
+        args += ["-o", str(tmp_path / "sim")]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 2, result.output
+    first = next(k for k, s in enumerate(swapped) if s.kind == "contact" and s.action == "absorb")
+    text = " ".join(result.output.split())
+    expected = f"key 'segments[{first}]': a contact segment's action absorb(milk, table) is not"
+    assert f"{expected} the next step of the plan" in text, text
+
+
+def test_simulate_reports_a_replay_below_min_performance_as_failed(planned, tmp_path):
+    task = tmp_path / "demanding.yaml"
+    text = TASK.read_text().replace("../meshes/", f"{ROOT / 'meshes'}/")
+    task.write_text(text + "min_performance: 0.999\n")
+    args = [
+        "simulate",
+        str(planned / "trajectory.yaml"),
+        "--task",
+        str(task),
+        "-o",
+        str(tmp_path / "s"),
+    ]
+    result = CliRunner().invoke(app, [*args, "--json"])
+    assert result.exit_code == 0, result.output
+    report = json.loads(result.stdout)
+    assert report["validation"]["ok"] is True and report["ok"] is False
+    assert report["problems"] == [
+        f"performance {report['metrics']['performance']:.3f} is below min_performance 0.999"
+    ]
+
+
+def test_a_swallowed_ctrl_c_stops_simulate_before_it_writes(planned, tmp_path, monkeypatch):
+    import wipecli.planning.replay as replay
+
+    monkeypatch.setattr(replay, "simulate", swallowing_ctrl_c(replay.simulate))
+    args = [
+        "simulate",
+        str(planned / "trajectory.yaml"),
+        "--task",
+        str(TASK),
+        "-o",
+        str(tmp_path / "s"),
+    ]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 130, result.output
+    assert not (tmp_path / "s").exists()

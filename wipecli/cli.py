@@ -76,7 +76,8 @@ def _run(debug: bool, work: Callable[[], T]) -> T:
     INTERRUPTED.clear()
     main = threading.current_thread() is threading.main_thread()
     previous = signal.getsignal(signal.SIGINT) if main else None
-    ours = main and previous is not signal.SIG_IGN  # an ignored Ctrl-C stays ignored (nohup, &)
+    # an ignored Ctrl-C stays ignored (nohup, &); None: a handler not set from Python
+    ours = main and previous not in (signal.SIG_IGN, None)
     if ours:
         signal.signal(signal.SIGINT, _on_interrupt)
     try:
@@ -89,7 +90,9 @@ def _run(debug: bool, work: Callable[[], T]) -> T:
 def _mapped(debug: bool, work: Callable[[], T]) -> T:
     try:
         try:
-            return work()
+            result = work()
+            checkpoint()  # a Ctrl-C swallowed on the way, though work ended
+            return result
         except (typer.Exit, typer.Abort):
             raise
         except BaseException:
@@ -379,10 +382,10 @@ def validate_command(
             stderr.print(f"found: {escape(found)}", highlight=False)
         for v in report.violations:
             stderr.print(f"  point {v.index}: {escape(v.kind)} {escape(v.detail)}", highlight=False)
-        unlisted = report.distinct - len(report.violations)
-        if unlisted > 0:
+        if report.unlisted:
             stderr.print(
-                f"  ... and {unlisted} more (listed: the first {len(report.violations)} by point)",
+                f"  ... and {report.unlisted} more (listed: the first {len(report.violations)} "
+                "by point)",
                 highlight=False,
             )
         return 0 if report.ok else 1

@@ -36,25 +36,33 @@ def action_spans(segments: tuple[Segment, ...]) -> list[ActionSpan]:
     return spans
 
 
-def action_extent(segments: tuple[Segment, ...], start: int, end: int) -> tuple[int, int]:
-    """Samples [first, last] of the action whose contact span is [start, end]: the span and
-    the neighbouring segments labelled like it (its transits, approaches and retracts; a
-    base move is never an action's). Just the span where the segments do not cover it."""
-    inside = [k for k, s in enumerate(segments) if s.start <= start <= s.end]
-    last_inside = [k for k, s in enumerate(segments) if s.start <= end <= s.end]
-    if not inside or not last_inside:
-        return start, end
-    label = (segments[inside[0]].action, segments[inside[0]].medium, segments[inside[0]].surface)
+def segment_owners(segments: tuple[Segment, ...]) -> list[int | None]:
+    """Per segment, the index of the action (its span in :func:`action_spans`) it belongs
+    to; None for a base move, which is no action's.
 
-    def own(k: int) -> bool:
-        s = segments[k]
-        return (
-            s.kind != "base" and s.action is not None and (s.action, s.medium, s.surface) == label
-        )
-
-    first, last = inside[0], last_inside[0]
-    while first > 0 and own(first - 1):
-        first -= 1
-    while last + 1 < len(segments) and own(last + 1):
-        last += 1
-    return min(start, segments[first].start), max(end, segments[last].end)
+    A segment within a span is that action's. One outside every span belongs to the
+    nearest action it is labelled with (the transits and approach before an action's
+    first contact, the retract after its last); an unlabelled one to the next action
+    (the motion towards it), or after the last contact to the last action — as
+    :func:`wipecli.planning.replay._labelled` labels a CSV file. So the actions and the
+    base moves partition a trajectory's segments.
+    """
+    spans = action_spans(segments)
+    owners: list[int | None] = []
+    for s in segments:
+        if s.kind == "base" or not spans:
+            owners.append(None)
+            continue
+        within = [i for i, span in enumerate(spans) if span.start <= s.start <= span.end]
+        labelled = [
+            i for i, span in enumerate(spans) if span[:3] == (s.action, s.medium, s.surface)
+        ]
+        after = [i for i, span in enumerate(spans) if span.start > s.end]
+        if within:
+            owners.append(within[0])
+        elif s.action is not None and labelled:
+            gap = [min(abs(spans[i].start - s.end), abs(s.start - spans[i].end)) for i in labelled]
+            owners.append(labelled[gap.index(min(gap))])
+        else:
+            owners.append(after[0] if after else len(spans) - 1)
+    return owners

@@ -38,12 +38,14 @@ def write_files(out: Path, files: dict[str, bytes], remove: tuple[str, ...] = ()
     Raises:
         InputError: OUT cannot be created or written, or a folder is in the way.
     """
-    for name in (*files, *remove):
-        if (out / name).is_dir():
-            raise InputError(f"cannot write {out / name}: a folder of that name is in the way")
     temporary: list[tuple[Path, Path]] = []
     try:
         try:
+            for name in (*files, *remove):
+                if (out / name).is_dir():
+                    raise InputError(
+                        f"cannot write {out / name}: a folder of that name is in the way"
+                    )
             out.mkdir(parents=True, exist_ok=True)
             for name, content in files.items():
                 temp = out / f".{name}.{os.getpid()}.tmp"

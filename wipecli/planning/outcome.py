@@ -4,11 +4,27 @@ from __future__ import annotations
 
 import numpy as np
 
+from wipecli.actions import GroundedAction
 from wipecli.medium import Particles
 from wipecli.outcome.replay import replay_action, tool_samples
 from wipecli.planning.reasoning import Reasoned
 from wipecli.planning.result import ActionPlan
 from wipecli.toolpath.path import ToolPath
+
+
+def untouched(grounded: GroundedAction) -> str:
+    """The problem of a wiping action whose tool never came into contact."""
+    return (
+        f"{grounded.name} {grounded.medium.name} on {grounded.surface}: the tool never touches "
+        "the surface"
+    )
+
+
+def below_minimum(performance: float, minimum: float | None) -> str | None:
+    """The problem of a performance below the task's ``min_performance``, if it is."""
+    if minimum is None or performance >= minimum:
+        return None
+    return f"performance {performance:.3f} is below min_performance {minimum:.3f}"
 
 
 def predict(
@@ -42,9 +58,9 @@ def predict(
         media[name] = outcome.particles
         exit_edges[name] = np.array(outcome.exit_edges)
         if outcome.contact_samples == 0:
+            nodes = action.nodes
             problems.append(
-                f"{g.name} {name} on {action.surface.name}: the tool never touches the surface "
-                f"({len(action.nodes.valid)} valid of {action.nodes.generated} coverage nodes)"
+                f"{untouched(g)} ({len(nodes.valid)} valid of {nodes.generated} coverage nodes)"
             )
         actions.append(
             ActionPlan(

@@ -17,7 +17,7 @@ import numpy as np
 
 from wipecli.outcome.replay import contact_flags
 from wipecli.outcome.spans import ActionSpan, action_spans
-from wipecli.planning.outcome import predict
+from wipecli.planning.outcome import below_minimum, predict
 from wipecli.planning.reasoning import Progress, Reasoned, reason
 from wipecli.planning.result import PlanResult
 from wipecli.planning.setup import Setup, prepare
@@ -128,11 +128,9 @@ def _plan(task: Task, strategy: str, cartesian: bool, setup: Setup, say: Progres
         timings_s=timings,
         **extra,
     )
-    minimum = task.spec.min_performance
-    if minimum is not None and result.performance < minimum:
-        problems.append(
-            f"performance {result.performance:.3f} is below min_performance {minimum:.3f}"
-        )
+    shortfall = below_minimum(result.performance, task.spec.min_performance)
+    if shortfall is not None:
+        problems.append(shortfall)
     log.debug("planned %s with %s in %.3f s", task.name, strategy, timings["computation"])
     return replace(result, problems=tuple(problems))
 

@@ -17,10 +17,11 @@ from wipecli.actions import GroundedAction, ground
 from wipecli.errors import TrajectoryFileError
 from wipecli.outcome.replay import contact_flags, replay_action, tool_samples
 from wipecli.outcome.spans import ActionSpan, action_spans
+from wipecli.planning.outcome import below_minimum, untouched
 from wipecli.planning.particles import initial_particles
 from wipecli.planning.result import ActionPlan, PlanResult
 from wipecli.planning.setup import Setup, prepare
-from wipecli.symbolic import SymbolicPlan, plan_symbolic
+from wipecli.symbolic import PlanStep, SymbolicPlan, plan_symbolic
 from wipecli.task.task import Task
 from wipecli.trajectory import Trajectory, load_trajectory
 from wipecli.validation import ValidationReport
@@ -77,15 +78,19 @@ def _load(path: Path | str, task: Task, seed: int | None) -> tuple[Task, Traject
 def _check_labels(trajectory: Trajectory, symbolic: SymbolicPlan, file: Path) -> None:
     """Every segment that names an action names a wiping step of the plan (its medium
     and surface too, where it names them), whatever its kind."""
-    steps = {(s.name, s.args[1], s.args[2]) for s in symbolic.wiping_actions}
     for index, s in enumerate(trajectory.segments):
-        if s.action is None:
-            continue
-        if not any(
-            s.action == name and s.medium in (None, medium) and s.surface in (None, surface)
-            for name, medium, surface in steps
+        if s.action is not None and not any(
+            _fits(step, s.action, s.medium, s.surface) for step in symbolic.wiping_actions
         ):
             raise _label_error(trajectory, index, symbolic, file)
+
+
+def _fits(step: PlanStep, action: str | None, medium: str | None, surface: str | None) -> bool:
+    """Segment labels name ``step``: its action, and its medium and surface where given
+    (a CSV file names the action alone)."""
+    return (
+        action == step.name and medium in (None, step.args[1]) and surface in (None, step.args[2])
+    )
 
 
 def _label_error(
@@ -128,12 +133,7 @@ def _grounded(
     grounded = []
     for span in spans:
         for k, step in enumerate(steps):
-            same_action = step.name == span.action
-            same_objects = span.medium is None or (step.args[1], step.args[2]) == (
-                span.medium,
-                span.surface,
-            )
-            if same_action and same_objects:
+            if _fits(step, span.action, span.medium, span.surface):
                 grounded.append(ground(task, step.name, step.args))
                 del steps[: k + 1]
                 break
@@ -151,7 +151,9 @@ def simulate(path: Path | str, task: Task, *, seed: int | None = None) -> PlanRe
     """Replay a trajectory file over the task's particles (``wipe simulate``).
 
     The trajectory is validated as ``wipe validate`` does, so a replay of an
-    invalid trajectory is reported as failed (its ``problems`` say why).
+    invalid trajectory is reported as failed (its ``problems`` say why), as is one
+    whose tool never touches a surface it should wipe, or whose performance is below
+    the task's ``min_performance`` — the failures of ``wipe plan``.
 
     Args:
         path: ``trajectory.yaml`` or ``trajectory.csv`` (DESIGN §2.4).
@@ -164,10 +166,7 @@ def simulate(path: Path | str, task: Task, *, seed: int | None = None) -> PlanRe
     """
     from wipecli.planning.wholebody import trajectory_tool_path
 
-    task, trajectory, symbolic = _load(path, task, seed)
-    setup = prepare(task, whole_body=True)
-    _check_joints(trajectory, setup, Path(path))
-    trajectory = _labelled(trajectory, task, symbolic, Path(path))
+    task, trajectory, symbolic, setup = _replayed(path, task, seed)
     validation, validation_s = _validation(trajectory, task, symbolic, setup)
     scene = setup.scene
     media = {
@@ -177,6 +176,7 @@ def simulate(path: Path | str, task: Task, *, seed: int | None = None) -> PlanRe
     edges = {name: np.full(len(p), -1, dtype=np.int8) for name, p in media.items()}
     tool_path = trajectory_tool_path(setup.robot, trajectory)
     actions = []
+    problems = [] if validation.failure is None else [validation.failure]
     spans = _spans(trajectory, symbolic)
     steps = _grounded(task, symbolic, trajectory, spans, Path(path))
     for span, grounded in zip(spans, steps, strict=True):
@@ -190,7 +190,9 @@ def simulate(path: Path | str, task: Task, *, seed: int | None = None) -> PlanRe
         media[grounded.medium.name] = outcome.particles
         edges[grounded.medium.name] = np.array(outcome.exit_edges)
         actions.append(ActionPlan(grounded, None, None, r_s, span.start, span.end, before, outcome))
-    return PlanResult(
+        if outcome.contact_samples == 0:
+            problems.append(untouched(grounded))
+    result = PlanResult(
         task=task,
         symbolic=symbolic,
         strategy="replay",
@@ -202,10 +204,11 @@ def simulate(path: Path | str, task: Task, *, seed: int | None = None) -> PlanRe
         initial=initial,
         final=media,
         timings_s={"validation": validation_s, **setup.timings_s},
-        problems=() if validation.failure is None else (validation.failure,),
         trajectory=trajectory,
         validation=validation,
     )
+    shortfall = below_minimum(result.performance, task.spec.min_performance)
+    return replace(result, problems=(*problems, *([shortfall] if shortfall else [])))
 
 
 def validate_file(path: Path | str, task: Task, *, seed: int | None = None) -> ValidationReport:
@@ -214,11 +217,19 @@ def validate_file(path: Path | str, task: Task, *, seed: int | None = None) -> V
     ``seed`` and the task's ``--goal`` override what the file records; the goal's
     symbolic plan decides which tool's geometry each action's points are checked with.
     """
+    task, labelled, symbolic, setup = _replayed(path, task, seed)
+    return _validation(labelled, task, symbolic, setup)[0]
+
+
+def _replayed(
+    path: Path | str, task: Task, seed: int | None
+) -> tuple[Task, Trajectory, SymbolicPlan, Setup]:
+    """A trajectory file read and checked against the task (:func:`_load`, the robot's
+    joints), its segments labelled by the plan, and what replaying it needs loaded."""
     task, trajectory, symbolic = _load(path, task, seed)
     setup = prepare(task, whole_body=True)
     _check_joints(trajectory, setup, Path(path))
-    labelled = _labelled(trajectory, task, symbolic, Path(path))
-    return _validation(labelled, task, symbolic, setup)[0]
+    return task, _labelled(trajectory, task, symbolic, Path(path)), symbolic, setup
 
 
 def _validation(

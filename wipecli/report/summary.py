@@ -6,7 +6,7 @@ from importlib import metadata
 from typing import Any
 
 from wipecli.outcome.replay import state_counts
-from wipecli.outcome.spans import action_extent
+from wipecli.outcome.spans import action_spans, segment_owners
 from wipecli.planning.result import ActionPlan, PlanResult
 
 _PACKAGES = (
@@ -26,13 +26,29 @@ def versions() -> dict[str, str]:
     return found
 
 
+def _execution(plan: ActionPlan, trajectory: Any) -> float | None:
+    """The seconds of the action's own segments (:func:`segment_owners`), each with the
+    motion into its first point; of its samples where the file has no segments."""
+    if plan.end < plan.start:
+        return None
+    times, segments = trajectory.times, trajectory.segments
+    spans = action_spans(segments)
+    index = next((i for i, span in enumerate(spans) if span.start == plan.start), None)
+    if index is None:
+        return float(times[plan.end] - times[max(plan.start - 1, 0)])
+    owners = segment_owners(segments)
+    return float(
+        sum(
+            times[s.end] - times[max(s.start - 1, 0)]
+            for s, owner in zip(segments, owners, strict=True)
+            if owner == index
+        )
+    )
+
+
 def _action(plan: ActionPlan, motion: Any | None, trajectory: Any | None) -> dict[str, Any]:
     g = plan.grounded
-    execution = None
-    if trajectory is not None and plan.end >= plan.start:
-        # its own segments, each with the motion into its first point
-        first, last = action_extent(trajectory.segments, plan.start, plan.end)
-        execution = float(trajectory.times[last] - trajectory.times[max(first - 1, 0)])
+    execution = None if trajectory is None else _execution(plan, trajectory)
     entry: dict[str, Any] = {
         "action": g.name,
         "tool": g.tool.name,

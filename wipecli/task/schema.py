@@ -35,6 +35,7 @@ def at_least(minimum: float) -> Any:
     """A finite number ≥ ``minimum`` > 0 (its bound a plain JSON Schema ``minimum``)."""
     return Annotated[float, Field(ge=minimum, strict=True), AfterValidator(_finite)]
 
+
 Fraction = Annotated[float, Field(ge=0, le=1, strict=True)]
 Count = Annotated[int, Field(ge=0, strict=True)]
 """A whole number ≥ 0 (a YAML integer, not a float, boolean or string)."""

@@ -95,21 +95,28 @@ class ValidationReport:
         object.__setattr__(self, "counts", MappingProxyType(dict(self.counts)))
 
     @property
+    def unlisted(self) -> int:
+        """How many (point, kind, joint) entries ``violations`` leaves out."""
+        return max(0, self.distinct - len(self.violations))
+
+    @property
     def failure(self) -> str | None:
         """Why the trajectory fails, with the count of each kind; None when it is valid."""
         if self.ok:
             return None
-        counts = ", ".join(f"{kind} {n}" for kind, n in sorted(self.counts.items()))
+        counts = ", ".join(f"{kind} {n}" for kind, n in self.counts.items())
         return f"the trajectory failed validation ({counts})"
 
     def to_json(self) -> dict[str, Any]:
-        """``{ok, collisions, limit_violations, max_tcp_deviation_m, violations: [...]}``."""
+        """``{ok, collisions, limit_violations, max_tcp_deviation_m, violations: [...],
+        unlisted_violations}`` (DESIGN §2.5, and how many entries the list left out)."""
         return {
             "ok": self.ok,
             "collisions": self.collisions,
             "limit_violations": self.limit_violations,
             "max_tcp_deviation_m": self.max_tcp_deviation_m,
             "violations": [v.to_json() for v in self.violations],
+            "unlisted_violations": self.unlisted,
         }
 
 
