@@ -1,7 +1,8 @@
 """The ``wipe`` command line: parses arguments, calls the library, renders with rich.
 
 Errors are mapped to exit codes (DESIGN §2.1): 2 for bad input, 1 for a plan
-that failed; a user sees one clear message and no traceback unless ``--debug``.
+that failed (or a bug in wipecli), 130 for Ctrl-C; a user sees one clear message
+and no traceback unless ``--debug``.
 """
 
 from __future__ import annotations

@@ -105,7 +105,7 @@ def _label_error(
         file=file,
         key_path=("segments", index),
         line=trajectory.line_of(("segments", index)),
-        valid=[str(s) for s in symbolic.wiping_actions],
+        valid=[str(step) for step in symbolic.wiping_actions],
     )
 
 
