@@ -33,6 +33,7 @@ from wipecli.symbolic.problem import (
     render_goal,
     task_objects,
 )
+from wipecli.yaml12 import nearest_line
 
 if TYPE_CHECKING:
     from wipecli.task.schema import TaskSpec
@@ -109,7 +110,7 @@ def solve_goal(
         path = (folder / spec.problem).resolve()
         return _solve_problem_file(spec, path, task_file, domain, objects)
     elif spec.goal is not None:
-        origin = GoalOrigin("goal", task_file, ("goal",), lines.get(("goal",)))
+        origin = GoalOrigin("goal", task_file, ("goal",), nearest_line(lines, ("goal",)))
         goal = check_goal(parse_goal(spec.goal, origin), domain, objects, origin)
     else:
         raise GoalError(
@@ -155,7 +156,7 @@ def _check_reserved(
                     f"{', '.join(sorted(reserved))}.",
                     file=task_file,
                     key_path=key_path,
-                    line=lines.get(key_path),
+                    line=nearest_line(lines, key_path),
                 )
 
 

@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING
 
 from wipecli.errors import KeyPath
 from wipecli.task.schema import MediumSpec, SurfaceSpec, TaskSpec, ToolSpec
+from wipecli.yaml12 import nearest_line
 
 if TYPE_CHECKING:
     from wipecli.robot.robot_file import RobotFile
@@ -39,8 +40,9 @@ class Task:
     key_lines: Mapping[KeyPath, int] = field(default_factory=dict, repr=False, compare=False)
 
     def line_of(self, key_path: KeyPath) -> int | None:
-        """The line of a key of the task file, where the reader recorded it."""
-        return self.key_lines.get(tuple(key_path))
+        """The line of a key of the task file (or of its nearest ancestor there), where
+        the reader recorded it."""
+        return nearest_line(self.key_lines, key_path)
 
     @property
     def name(self) -> str:
