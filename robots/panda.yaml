@@ -1,5 +1,5 @@
 # Franka Emika Panda with its hand: fixed base, mounted at the task's [x, y, z, yaw].
-# Format: DESIGN.md §2.3. Positions in rad (revolute) and m (prismatic).
+# Format: the README's "Robot file" section. Positions in rad (revolute) and m (prismatic).
 name: panda
 # Relative to example-robot-data's share/example-robot-data directory.
 urdf: robots/panda_description/urdf/panda.urdf
@@ -42,7 +42,7 @@ stowed:      # folded upright over the base, self-collision free (SRDF-filtered 
   panda_joint5: 0.0
   panda_joint6: 0.0
   panda_joint7: 0.785398
-# Planning limits (DESIGN §2.3), applied in wipecli/robot/model.py: revolute joints
+# Planning limits, applied in wipecli/robot/model.py: revolute joints
 # min(URDF velocity, velocity_max); prismatic joints their URDF velocity. The base
 # limits are unused for a fixed base but keep one file format.
 limits:

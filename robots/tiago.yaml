@@ -1,5 +1,5 @@
 # PAL TIAGo (PMB2 base, torso lift, 7-DOF arm, no hand): our stand-in for Rollin' Justin.
-# Format: DESIGN.md §2.3. Positions in rad (revolute) and m (prismatic).
+# Format: the README's "Robot file" section. Positions in rad (revolute) and m (prismatic).
 name: tiago
 # Relative to example-robot-data's share/example-robot-data directory. No SRDF ships
 # with it: its never-colliding link pairs are sampled once and cached.
@@ -45,7 +45,7 @@ stowed:      # PAL's "home" tuck: arm folded beside the torso, inside the footpr
   arm_5_joint: -1.57
   arm_6_joint: 1.37
   arm_7_joint: 0.0
-# Planning limits (DESIGN §2.3), applied in wipecli/robot/model.py: revolute joints
+# Planning limits, applied in wipecli/robot/model.py: revolute joints
 # min(URDF velocity, velocity_max); prismatic joints their URDF velocity.
 limits:
   revolute: {velocity_max: 1.0, acceleration: 2.0}     # rad/s, rad/s^2

@@ -1,4 +1,4 @@
-# Scenario I of the paper (DESIGN §4): breadcrumbs on a chopping board on a kitchen table.
+# Scenario I of the paper: breadcrumbs on a chopping board on a kitchen table.
 # World frame: the robot starts at the origin facing +x, z up.
 name: chopping_board
 goal: (collected breadcrumbs chopping_board)

@@ -1,4 +1,4 @@
-# Scenario I (DESIGN §4) with a second robot: a Franka Panda mounted on the kitchen table,
+# Scenario I with a second robot: a Franka Panda mounted on the kitchen table,
 # right of the board (2 mm above the top, so its base does not touch the table).
 # World frame: the robot starts at the origin facing +x, z up.
 name: chopping_board_panda

@@ -1,4 +1,4 @@
-; wipecli's symbolic wiping domain (DESIGN §2.2; Leidner et al., Sec. 3).
+; wipecli's symbolic wiping domain (Leidner et al., Sec. 3; the README explains the task file it is used with).
 ;
 ; A wiping goal is a desired state change of a medium on a surface:
 ; (absorbed ?m ?s), (collected ?m ?s) or (skimmed ?m ?s). The problem that

@@ -1,4 +1,4 @@
-# Scenario II of the paper (DESIGN §4): crumbs all over a free-standing dining table.
+# Scenario II of the paper: crumbs all over a free-standing dining table.
 # The table is deeper and wider than TIAGo's reach from one pose: the base must move.
 name: table
 goal: (skimmed crumbs table)

@@ -1,4 +1,4 @@
-# Scenario III of the paper (DESIGN §4): snow on a car's windshield, a pane inclined 45 deg
+# Scenario III of the paper: snow on a car's windshield, a pane inclined 45 deg
 # and rising away from the robot. Parts of it are reachable only from some base poses.
 name: windshield
 goal: (skimmed snow windshield)

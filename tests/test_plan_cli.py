@@ -228,3 +228,42 @@ def test_an_output_path_the_system_refuses_is_bad_input(tmp_path):
     result = _plan(ROOT / "tasks" / "chopping_board.yaml", tmp_path / ("a" * 300), "--quiet")
     assert result.exit_code == 2, result.output
     assert "cannot write the output folder" in result.output and "internal" not in result.output
+
+
+@pytest.mark.parametrize("command", ["check", "plan"])
+def test_a_robot_started_inside_an_obstacle_is_bad_input_at_its_key(tmp_path, command):
+    """TIAGo put where the kitchen table stands: named at robot.base, before any planning."""
+    text = (ROOT / "tasks" / "chopping_board.yaml").read_text()
+    text = text.replace("base: [0.0, 0.0, 0.0]", "base: [0.95, 0.0, 0.0]")
+    line = next(i for i, row in enumerate(text.splitlines(), 1) if "base: [0.95" in row)
+    task = tmp_path / "task.yaml"
+    task.write_text(text.replace("../meshes/", f"{ROOT / 'meshes'}/"))
+    args = [command, str(task)] + (["-o", str(tmp_path / "out")] if command == "plan" else [])
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 2, result.output
+    message = " ".join(result.output.split())
+    assert message.startswith(
+        f"error: {task}:{line}, key 'robot.base': the robot at [0.95, 0.0, 0.0] collides with "
+        "the scene in its home posture (base_link / scene:table"
+    ), message
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_home_posture_that_collides_with_the_robot_itself_blames_the_robot_file():
+    from types import SimpleNamespace
+
+    from wipecli.collision.model import Contact
+    from wipecli.errors import RobotFileError
+    from wipecli.planning.setup import check_start
+    from wipecli.task import load_task
+
+    task = load_task(ROOT / "tasks" / "chopping_board.yaml")
+    robot = SimpleNamespace(home=lambda: None, robot_file=task.robot)
+    hits = [Contact("arm_3_link", "arm_6_link")]
+    collision = {"sponge": SimpleNamespace(check=lambda _q: hits)}
+    with pytest.raises(RobotFileError) as info:
+        check_start(task, SimpleNamespace(robot=robot, collision=collision), "sponge")
+    assert info.value.key_path == ("home",) and info.value.file == task.robot.file
+    assert "the home posture collides with the robot itself (arm_3_link / arm_6_link)" in str(
+        info.value
+    )

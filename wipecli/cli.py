@@ -303,7 +303,10 @@ def _print_plan(data: dict[str, Any], folder: Path) -> None:
 
 TrajectoryArg = Annotated[
     Path,
-    typer.Argument(metavar="TRAJECTORY", help="trajectory.yaml or trajectory.csv (DESIGN §2.4)."),
+    typer.Argument(
+        metavar="TRAJECTORY",
+        help="trajectory.yaml or trajectory.csv (see the README's 'Trajectory file').",
+    ),
 ]
 TaskOpt = Annotated[Path, typer.Option("--task", help="The task file the trajectory is for.")]
 ReplaySeedOpt = Annotated[

@@ -2,9 +2,10 @@
 
 Nothing is planned geometrically. The task file is loaded and cross-checked, the
 goal is planned symbolically, every wiping step is grounded through the action
-library, the scene and the robot model are built (the robot file's URDF, frames
-and postures checked) and each medium's particles are drawn, so the errors
-``wipe plan`` would report about the task and robot files are reported here.
+library, the scene, the robot model and its collision models are built (the
+robot file's URDF, frames and postures checked, the robot's start pose checked
+for collisions) and each medium's particles are drawn, so the errors ``wipe
+plan`` would report about the task and robot files are reported here.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from pathlib import Path
 
 from wipecli.actions import ground
 from wipecli.planning.particles import initial_particles
-from wipecli.planning.setup import prepare
+from wipecli.planning.setup import check_start, prepare
 from wipecli.symbolic import SymbolicPlan, plan_symbolic
 from wipecli.task import Task, load_task
 
@@ -48,7 +49,10 @@ def check_task(path: Path, goal: str | None = None) -> TaskCheck:
     symbolic = plan_symbolic(task)
     for step in symbolic.wiping_actions:
         ground(task, step.name, step.args)
-    scene = prepare(task, whole_body=False).scene
+    setup = prepare(task, whole_body=True)
+    steps = symbolic.wiping_actions
+    check_start(task, setup, steps[0].args[0] if steps else task.spec.tools[0].name)
+    scene = setup.scene
     counts = {
         m.name: len(initial_particles(task, m.name, scene.surfaces[m.surface]))
         for m in task.spec.media

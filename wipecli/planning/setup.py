@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from wipecli.errors import InputError
+from wipecli.errors import InputError, RobotFileError, TaskFileError
 from wipecli.robot.model import RobotModel
 from wipecli.scene import Scene, build_scene
 from wipecli.spatial import pose_matrix
@@ -96,3 +96,34 @@ def prepare(task: Task, whole_body: bool) -> Setup:
     plan_symbolic(task)  # imports unified-planning and caches the domain
     timings["planner_load"] = time.perf_counter() - started
     return Setup(scene, robot, dict(collision), timings)
+
+
+def check_start(task: Task, setup: Setup, tool: str) -> None:
+    """Every trajectory starts where the task file puts the robot, in its home posture
+    holding ``tool`` (the first action's); a start in collision is bad input, not a
+    plan to attempt. Needs a whole-body ``setup``.
+
+    Raises:
+        TaskFileError: the robot or its tool overlaps a scene object at ``robot.base``.
+        RobotFileError: the home posture collides with the robot itself.
+    """
+    robot = setup.robot
+    contacts = setup.collision[tool].check(robot.home())
+    if not contacts:
+        return
+    pairs = ", ".join(f"{c.a} / {c.b}" for c in contacts[:3])
+    more = f" and {len(contacts) - 3} more" if len(contacts) > 3 else ""
+    base = [round(float(v), 3) for v in task.spec.robot.base]
+    if any(c.b.startswith("scene:") for c in contacts):
+        raise TaskFileError(
+            f"the robot at {base} collides with the scene in its home posture ({pairs}{more}); "
+            "place it clear of the obstacles",
+            file=task.file,
+            key_path=("robot", "base"),
+            line=task.line_of(("robot", "base")),
+        )
+    raise RobotFileError(
+        f"the home posture collides with the robot itself ({pairs}{more})",
+        file=robot.robot_file.file,
+        key_path=("home",),
+    )

@@ -28,7 +28,7 @@ from wipecli.motion.resolve import ActionMotion, ActionResolver
 from wipecli.motion.transit import clear_of, transit
 from wipecli.motion.yaw_reference import reference_yaw
 from wipecli.planning.reasoning import Progress, Reasoned
-from wipecli.planning.setup import Setup
+from wipecli.planning.setup import Setup, check_start
 from wipecli.robot.model import RobotModel
 from wipecli.scene import Surface
 from wipecli.task.task import Task
@@ -59,6 +59,7 @@ def resolve_whole_body(task: Task, reasoned: Reasoned, setup: Setup, say: Progre
     ctx = MotionContext(
         robot, setup.collision[first_tool], movable, np.random.default_rng(task.seed)
     )
+    check_start(task, setup, first_tool)
     builder = JointPathBuilder(robot.home())
     targets = [(a.surface, a.sdg.nodes[list(a.sdg.coverage_ids)]) for a in reasoned.actions]
     # points of segments that name no surface must be out of contact with every one

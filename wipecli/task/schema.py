@@ -233,7 +233,7 @@ class PlannerSpec(_Strict):
 
 
 class TaskSpec(_Strict):
-    """A wiping task file (DESIGN §2.2)."""
+    """A wiping task file (the README's "Task file" section explains it)."""
 
     name: Name
     goal: str | None = Field(None, description="PDDL goal, e.g. (collected crumbs board)")
