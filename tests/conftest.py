@@ -1,10 +1,19 @@
-"""Shared fixtures: the repository's folders and task files."""
+"""Shared fixtures: the repository's folders and task files.
+
+Hypothesis runs derandomized, so the suite (and CI) gives the same verdict on every
+run; ``pytest --hypothesis-profile=default`` draws new random examples to look for
+failures.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
+
+settings.register_profile("deterministic", derandomize=True)
+settings.load_profile("deterministic")
 
 ROOT = Path(__file__).resolve().parents[1]
 TASKS = ROOT / "tasks"

@@ -206,3 +206,25 @@ def test_shipped_scenarios_give_a_valid_node_set(scenario, strategy):
         assert "bread_heel" in nodes.rejected_by
     if name == "windshield":
         assert len(nodes.rejected) == 0  # the car body never reaches above the pane
+
+
+def test_a_turned_cylinders_bounding_box_holds_the_cylinder_not_just_its_facets():
+    """The collision sphere's prefilter uses this box: a box of the 48 facets alone is up to
+    r(1 − cos 3.75°) short where the rim lies between facet corners (found by hypothesis: a
+    node whose sphere touched such a cylinder was kept)."""
+    spec = SceneObjectSpec(
+        name="glass",
+        pose={"xyz": [0.1, -0.2, 0.3], "rpy": [0.3, -0.2, 0.0654]},  # 3.75° off a corner
+        cylinder={"radius": 0.05, "height": 0.12},
+    )
+    glass = build_scene_object(spec)
+    low, high = glass.aabb
+    angles = np.linspace(0.0, 2.0 * np.pi, 7200, endpoint=False)
+    rim = np.stack([0.05 * np.cos(angles), 0.05 * np.sin(angles), np.zeros_like(angles)], 1)
+    points = np.vstack([rim + [0.0, 0.0, z] for z in (-0.06, 0.06)])
+    world = points @ glass.transform[:3, :3].T + glass.transform[:3, 3]
+    assert (world >= low - 1e-12).all() and (world <= high + 1e-12).all()
+    np.testing.assert_allclose(low, world.min(axis=0), atol=1e-6)
+    np.testing.assert_allclose(high, world.max(axis=0), atol=1e-6)
+    facets_low = glass.vertices.min(axis=0)
+    assert (facets_low > world.min(axis=0) + 1e-5).any()  # what the facets alone would miss

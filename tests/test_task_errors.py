@@ -390,3 +390,12 @@ def test_the_schema_states_every_bound_in_json_schema_terms():
     walk(schema)
     assert found == []
     assert {0.01, 0.005} <= minima
+
+
+def test_the_valid_choices_follow_a_sentence():
+    from wipecli.errors import InputError
+
+    bare = InputError("unknown surface 'desk'", valid=("table", "board"))
+    assert str(bare) == "unknown surface 'desk'. Valid choices: table, board."
+    full = InputError("unknown surface 'desk'.", valid=("table",))
+    assert str(full) == "unknown surface 'desk'. Valid choices: table."

@@ -380,3 +380,17 @@ def test_a_swallowed_ctrl_c_stops_simulate_before_it_writes(planned, tmp_path, m
     result = CliRunner().invoke(app, args)
     assert result.exit_code == 130, result.output
     assert not (tmp_path / "s").exists()
+
+
+def test_unswept_edges_are_told_in_report_md_and_on_the_terminal(planned):
+    from wipecli.cli import _nodes_cell
+    from wipecli.report.markdown import markdown_report
+
+    data = _report(planned)
+    assert data["actions"][0]["unswept_edges"] == []
+    assert "could not sweep" not in markdown_report(data)
+    data["actions"][0]["unswept_edges"] = [[3, 4], [7, 8]]
+    text = markdown_report(data)
+    assert "SDG edges of collect that whole-body resolution could not sweep (2; " in text
+    assert "is not moved): 3→4, 7→8." in text
+    assert _nodes_cell(data["actions"][0]).endswith("valid, 2 edges unswept")

@@ -270,12 +270,22 @@ def _checked_seed(seed: int | None) -> int | None:
     return seed
 
 
+def _nodes_cell(action: dict[str, Any]) -> str:
+    """``27 reached of 27 valid``, and the SDG edges a whole-body plan could not sweep."""
+    n = action.get("nodes")
+    if n is None:
+        return "–"
+    unswept = len(action.get("unswept_edges", []))
+    return f"{n['reached']} reached of {n['valid']} valid" + (
+        f", {unswept} edges unswept" if unswept else ""
+    )
+
+
 def _print_plan(data: dict[str, Any], folder: Path) -> None:
     table = Table(title=f"{data['task']}: {data['goal']}", title_justify="left", show_edge=False)
     for column in ("action", "medium", "performance", "contact path [m]", "execution [s]", "nodes"):
         table.add_column(column)
     for a in data["actions"]:
-        n = a.get("nodes")
         execution = a["metrics"]["execution_time_s"]
         _add_row(
             table,
@@ -284,11 +294,12 @@ def _print_plan(data: dict[str, Any], folder: Path) -> None:
             f"{100 * a['metrics']['performance']:.1f} %",
             f"{a['metrics']['cartesian_distance_m']:.2f}",
             "–" if execution is None else f"{execution:.2f}",
-            "–" if n is None else f"{n['reached']} reached of {n['valid']} valid",
+            _nodes_cell(a),
         )
     stderr.print(table)
     metrics = data["metrics"]
-    parts = [f"performance {100 * metrics['performance']:.1f} % with {data['strategy']}"]
+    how = "replayed" if data["mode"] == "replay" else f"with {data['strategy']}"
+    parts = [f"performance {100 * metrics['performance']:.1f} % {how}"]
     if data["mode"] != "replay":
         parts.append(f"computation {metrics['computation_time_s']:.3f} s")
     if metrics.get("execution_time_s") is not None:

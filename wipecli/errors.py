@@ -69,7 +69,8 @@ class InputError(WipeError):
             where.append(f"key '{format_key_path(self.key_path)}'")
         text = (", ".join(where) + ": " if where else "") + self.message
         if self.valid:
-            text += " Valid choices: " + ", ".join(self.valid) + "."
+            text += ("" if text.endswith(".") else ".") + " Valid choices: "
+            text += ", ".join(self.valid) + "."
         return text
 
 

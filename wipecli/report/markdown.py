@@ -87,6 +87,14 @@ def markdown_report(data: dict[str, Any], picture: str = "outcome.png") -> str:
             ]
         if a.get("disconnected_nodes"):
             lines += ["", f"Disconnected nodes of {a['action']}: {a['disconnected_nodes']}."]
+        if a.get("unswept_edges"):
+            edges = ", ".join(f"{i}→{j}" for i, j in a["unswept_edges"])
+            lines += [
+                "",
+                f"SDG edges of {a['action']} that whole-body resolution could not sweep "
+                f"({len(a['unswept_edges'])}; the branch lifts off before each and goes on "
+                f"after it, so what lies on them is not moved): {edges}.",
+            ]
     validation = data.get("validation")
     if validation is not None:
         lines += [

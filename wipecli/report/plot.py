@@ -52,7 +52,8 @@ def outcome_png(result: PlanResult) -> bytes:
         before.scatter(xy0[:, 0], xy0[:, 1], s=5, color="#1f77b4", alpha=0.5, label="particles")
         if plan.sdg is not None:
             _draw_sdg(before, plan)
-            title = f"{result.strategy.upper()} SDG, {len(plan.sdg.branches)} branches"
+            count = len(plan.sdg.branches)
+            title = f"{result.strategy.upper()} SDG, {count} branch{'' if count == 1 else 'es'}"
         else:
             title = "before"
             _draw_tool_path(before, result, plan, surface)

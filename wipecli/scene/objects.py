@@ -44,7 +44,19 @@ class SceneObject:
 
     @property
     def aabb(self) -> tuple[np.ndarray, np.ndarray]:
-        """World axis-aligned bounding box (min, max) [m]."""
+        """World axis-aligned bounding box (min, max) [m] of the shape fcl checks.
+
+        A box's or a mesh's vertices bound it exactly; a cylinder's facetted mesh lies
+        inside the true cylinder, so its box is computed from the axis: along world
+        axis i the cylinder reaches |a_i|·h/2 + r·√(1 − a_i²) from its centre.
+        """
+        if self.shape == "cylinder":
+            axis = self.transform[:3, 2]
+            reach = np.abs(axis) * self.geometry.lz / 2.0 + self.geometry.radius * np.sqrt(
+                np.clip(1.0 - axis**2, 0.0, 1.0)
+            )
+            centre = self.transform[:3, 3]
+            return centre - reach, centre + reach
         return self.vertices.min(axis=0), self.vertices.max(axis=0)
 
 
