@@ -399,3 +399,18 @@ def test_the_valid_choices_follow_a_sentence():
     assert str(bare) == "unknown surface 'desk'. Valid choices: table, board."
     full = InputError("unknown surface 'desk'.", valid=("table",))
     assert str(full) == "unknown surface 'desk'. Valid choices: table."
+
+
+def test_a_misspelt_key_is_named_rather_than_the_key_it_misses(tmp_path):
+    data = copy.deepcopy(BASE)
+    data["tools"][0]["area_of_efect"] = data["tools"][0].pop("area_of_effect")
+    file = tmp_path / "task.yaml"
+    file.write_text(yaml.safe_dump(data, sort_keys=False))
+    result = _check(file)
+    assert result.exit_code == 2, result.output
+    message = " ".join(result.output.split())
+    assert re.match(
+        rf"error: {re.escape(str(file))}:\d+, key 'tools\[0\]\.area_of_efect': unknown key "
+        r"'area_of_efect' \(1 more problem in the file\)\. Valid choices: area_of_effect, ",
+        message,
+    ), message

@@ -394,3 +394,16 @@ def test_unswept_edges_are_told_in_report_md_and_on_the_terminal(planned):
     assert "SDG edges of collect that whole-body resolution could not sweep (2; " in text
     assert "is not moved): 3→4, 7→8." in text
     assert _nodes_cell(data["actions"][0]).endswith("valid, 2 edges unswept")
+
+
+def test_a_yaml_file_without_a_seed_says_why_it_may_have_none(planned, tmp_path, caplog):
+    trajectory = dataclasses.replace(read_yaml(planned / "trajectory.yaml"), seed=None)
+    path = tmp_path / "unseeded.yaml"
+    path.write_text(write_yaml(trajectory))
+    args = ["validate", str(path), "--task", str(TASK)]
+    with caplog.at_level("WARNING"):
+        result = CliRunner().invoke(app, args)
+    assert result.exit_code == 0, result.output
+    assert "unseeded.yaml records no seed (its task's media and planner seeds differ)" in (
+        caplog.text
+    )

@@ -55,10 +55,16 @@ def _load(path: Path | str, task: Task, seed: int | None) -> tuple[Task, Traject
         )
     goal = task.goal_override
     if seed is None and trajectory.seed is None:
+        why = (
+            "a CSV file does not"
+            if path.suffix.lower() == ".csv"
+            else "its task's media and planner seeds differ"
+        )
         log.warning(
-            "%s records no seed (a CSV file does not): replaying over the task's particles; "
-            "give --seed for a plan made with another",
+            "%s records no seed (%s): replaying over the task file's particles; give --seed "
+            "for a plan made with one seed for all",
             path.name,
+            why,
         )
     if goal is None and trajectory.goal is None:
         log.warning(

@@ -51,7 +51,9 @@ def load_task(path: Path | str, goal: str | None = None) -> Task:
 
 
 def _schema_error(error: pydantic.ValidationError, file: Path, doc: YamlDocument) -> TaskFileError:
-    first = error.errors()[0]
+    problems = error.errors()
+    # a misspelt key is both unknown and, under its right name, missing: name the typo
+    first = next((p for p in problems if p["type"] == "extra_forbidden"), problems[0])
     key_path: KeyPath = tuple(first["loc"])
     message = first["msg"]
     valid: list[str] = []
