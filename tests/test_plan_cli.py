@@ -267,3 +267,30 @@ def test_a_home_posture_that_collides_with_the_robot_itself_blames_the_robot_fil
     assert "the home posture collides with the robot itself (arm_3_link / arm_6_link)" in str(
         info.value
     )
+
+
+def test_a_surface_out_of_reach_says_why_the_tool_never_touches_it(tmp_path):
+    """A patch of floor TIAGo's arm cannot reach: exit 1, and the reason on the terminal."""
+    task = tmp_path / "floor.yaml"
+    task.write_text(
+        f"""name: floor_patch
+goal: (absorbed water floor_patch)
+robot: {{model: tiago, base: [0.0, 0.0, 0.0]}}
+tools:
+  - {{name: sponge, mesh: {ROOT / "meshes" / "sponge.stl"}, area_of_effect: [0.10, 0.07],
+     can_absorb: [liquid], can_push: [liquid]}}
+surfaces:
+  - {{name: floor_patch, pose: {{xyz: [0.6, -0.2, 0.0]}}, size: [0.4, 0.4]}}
+media:
+  - {{name: water, kind: liquid, surface: floor_patch,
+     particles: {{count: 100, distribution: uniform, seed: 0}}}}
+planner: {{strategy: grid, seed: 0}}
+"""
+    )
+    result = CliRunner().invoke(app, ["plan", str(task), "-o", str(tmp_path / "out")])
+    assert result.exit_code == 1, result.output
+    text = " ".join(result.output.split())
+    assert (
+        "failed: absorb water on floor_patch: the tool never touches the surface (49 valid of "
+        "49 coverage nodes, 49 abandoned: no IK solution from the base pose)" in text
+    ), text

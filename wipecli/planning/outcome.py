@@ -28,7 +28,10 @@ def below_minimum(performance: float, minimum: float | None) -> str | None:
 
 
 def predict(
-    reasoned: Reasoned, tool_path: ToolPath, ranges: list[tuple[int, int] | None]
+    reasoned: Reasoned,
+    tool_path: ToolPath,
+    ranges: list[tuple[int, int] | None],
+    abandoned: list[int] | None = None,
 ) -> tuple[tuple[ActionPlan, ...], dict[str, Particles], list[str]]:
     """The outcome of every wiping action, in plan order.
 
@@ -37,6 +40,8 @@ def predict(
         tool_path: The TCP path in the world frame (ideal, or FK of a trajectory).
         ranges: Per action the [start, end] samples of ``tool_path`` it executes,
             or None for an action that has no motion at all.
+        abandoned: Per action how many of its nodes whole-body resolution abandoned
+            (no IK solution from the base pose); None at the Cartesian level.
 
     Returns:
         The action plans, the final media by name, and the problems that make the
@@ -46,7 +51,7 @@ def predict(
     exit_edges = {name: np.full(len(p), -1, dtype=np.int8) for name, p in media.items()}
     actions = []
     problems: list[str] = []
-    for action, span in zip(reasoned.actions, ranges, strict=True):
+    for k, (action, span) in enumerate(zip(reasoned.actions, ranges, strict=True)):
         g = action.grounded
         name = g.medium.name
         before = media[name]
@@ -59,9 +64,10 @@ def predict(
         exit_edges[name] = np.array(outcome.exit_edges)
         if outcome.contact_samples == 0:
             nodes = action.nodes
-            problems.append(
-                f"{untouched(g)} ({len(nodes.valid)} valid of {nodes.generated} coverage nodes)"
-            )
+            why = f"{len(nodes.valid)} valid of {nodes.generated} coverage nodes"
+            if abandoned is not None and abandoned[k]:
+                why += f", {abandoned[k]} abandoned: no IK solution from the base pose"
+            problems.append(f"{untouched(g)} ({why})")
         actions.append(
             ActionPlan(
                 g, action.nodes, action.sdg, action.sphere.radius, start, end, before, outcome

@@ -111,7 +111,8 @@ def _plan(task: Task, strategy: str, cartesian: bool, setup: Setup, say: Progres
             "motion_stats": body.stats,
         }
     say("outcome")
-    actions, final, problems = predict(reasoned, tool_path, ranges)
+    abandoned = [len(m.abandoned) for m in extra["motions"]] if "motions" in extra else None
+    actions, final, problems = predict(reasoned, tool_path, ranges, abandoned)
     if "validation" in extra and not extra["validation"].ok:
         problems.insert(0, extra["validation"].failure)
     result = PlanResult(
