@@ -6,6 +6,7 @@ matplotlib is imported here only, lazily, with the non-interactive Agg backend.
 from __future__ import annotations
 
 import io
+from typing import Any
 
 import numpy as np
 
@@ -58,7 +59,7 @@ def outcome_png(result: PlanResult) -> bytes:
             title = "before"
             _draw_tool_path(before, result, plan, surface)
         before.set_title(f"{plan.grounded.name} {plan.grounded.medium.name}: {title}", fontsize=10)
-        before.legend(loc="upper right", fontsize=7, framealpha=0.8)
+        _legend_below(before)
         final = plan.outcome.particles
         for state, (color, label) in _STATE_STYLE.items():
             chosen = final.state == state
@@ -81,13 +82,18 @@ def outcome_png(result: PlanResult) -> bytes:
             fontsize=10,
         )
         if after.get_legend_handles_labels()[0]:
-            after.legend(loc="upper right", fontsize=7, framealpha=0.8)
+            _legend_below(after)
     figure.suptitle(f"{result.task.name}: {result.symbolic.goal}", fontsize=12)
     figure.tight_layout()
     buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", dpi=110, metadata={"Software": None})
+    figure.savefig(buffer, format="png", dpi=110, bbox_inches="tight", metadata={"Software": None})
     plt.close(figure)
     return buffer.getvalue()
+
+
+def _legend_below(ax: Any) -> None:
+    """The legend in a row under the axes, where it covers no particle or node."""
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=4, fontsize=7, frameon=False)
 
 
 def _edge_line(edge: str, sx: float, sy: float) -> tuple[list[float], list[float]]:
