@@ -325,6 +325,32 @@ def test_problem_file_with_an_object_the_task_lacks_is_rejected(tmp_path: Path) 
     assert {"sponge", "table", "water", "breadcrumbs"} <= set(error.valid)
 
 
+@pytest.mark.parametrize(
+    ("old", "new", "words"),
+    [
+        ("(can-push brush breadcrumbs)", "",
+         "the problem's (:init ...) lacks (can-push brush breadcrumbs), which the task file "
+         "states; a problem states the media's kinds and the tools' abilities as the task file "
+         "does."),
+        ("(granular breadcrumbs)", "(granular breadcrumbs) (liquid breadcrumbs)",
+         "the problem states (liquid breadcrumbs), which the task file does not; "),
+        ("(:domain wiping)", "(:domain kitchen)",
+         "the problem is for domain 'kitchen', not 'wiping' (domain.pddl)."),
+    ],
+    ids=["lacks-an-ability", "adds-a-kind", "another-domain"],
+)  # fmt: skip
+def test_a_problem_file_that_states_other_facts_than_the_task_is_rejected(
+    tmp_path: Path, old: str, new: str, words: str
+) -> None:
+    """The geometric stages read kinds and abilities from the task file: a problem that says
+    otherwise would plan what they cannot do (or blame the task for what it lacks)."""
+    assert old in _PROBLEM
+    (tmp_path / "p.pddl").write_text(_PROBLEM.replace(old, new))
+    error = _error(_spec(problem="p.pddl"), tmp_path)
+    assert error.file == tmp_path / "p.pddl"
+    assert words in error.message, error.message
+
+
 def test_problem_file_that_moves_a_medium_is_rejected(tmp_path: Path) -> None:
     (tmp_path / "p.pddl").write_text(
         _PROBLEM.replace("(on water table)", "(on water counter)").replace(

@@ -11,6 +11,7 @@ the goal came from and, for an unreachable goal, why.
 from __future__ import annotations
 
 import logging
+import re
 import time
 from collections.abc import Mapping
 from pathlib import Path
@@ -174,6 +175,12 @@ def _solve_problem_file(
     except Exception as e:  # the parser's exceptions have no common base
         message, line = engine.parse_error(e)
         raise origin.error(f"the PDDL problem does not parse: {message}", line=line) from e
+    named = re.search(r"\(\s*:domain\s+([^\s()]+)\s*\)", text, re.IGNORECASE)
+    if named is not None and named.group(1).lower() != domain.name.lower():
+        raise origin.error(
+            f"the problem is for domain '{named.group(1)}', not '{domain.name}' "
+            f"({domain.file.name})."
+        )
     try:
         names, init, goal = engine.problem_facts(problem)
     except ValueError as e:
@@ -183,6 +190,10 @@ def _solve_problem_file(
     _check_problem_objects(names, init, spec, objects, origin)
     check_goal(goal, domain, objects, origin)
     return _plan(spec, domain, objects, goal, origin, problem, text, init, present=set(names))
+
+
+_STATIC = ("liquid", "granular", "can-absorb", "can-push")
+"""Predicates of the initial state that the task file decides and no action changes."""
 
 
 def _check_problem_objects(
@@ -213,6 +224,23 @@ def _check_problem_objects(
                 f"the problem states {render_atom(fact, objects)}, but the task puts medium "
                 f"'{objects.spell(fact[1])}' on surface '{objects.spell(surface_of[fact[1]])}'."
             )
+    # what a medium is and what a tool can do come from the task file, which the
+    # geometric stages read: the problem must state exactly that of its objects
+    present = set(names)
+    task_facts = {f for f in initial_facts(spec) if f[0] in _STATIC and set(f[1:]) <= present}
+    stated = {f for f in init if f[0] in _STATIC}
+    rule = "a problem states the media's kinds and the tools' abilities as the task file does."
+    lacking, extra = sorted(task_facts - stated), sorted(stated - task_facts)
+    if lacking:
+        raise origin.error(
+            f"the problem's (:init ...) lacks {render_atom(lacking[0], objects)}, which the "
+            f"task file states; {rule}"
+        )
+    if extra:
+        raise origin.error(
+            f"the problem states {render_atom(extra[0], objects)}, which the task file does "
+            f"not; {rule}"
+        )
 
 
 def _plan(
