@@ -111,10 +111,12 @@ def check_start(task: Task, setup: Setup, tool: str) -> None:
     contacts = setup.collision[tool].check(robot.home())
     if not contacts:
         return
-    pairs = ", ".join(f"{c.a} / {c.b}" for c in contacts[:3])
-    more = f" and {len(contacts) - 3} more" if len(contacts) > 3 else ""
+    with_scene = [c for c in contacts if c.b.startswith("scene:")]
+    shown = with_scene or contacts
+    pairs = ", ".join(f"{c.a} / {c.b}" for c in shown[:3])
+    more = f" and {len(shown) - 3} more" if len(shown) > 3 else ""
     base = [round(float(v), 3) for v in task.spec.robot.base]
-    if any(c.b.startswith("scene:") for c in contacts):
+    if with_scene:
         raise TaskFileError(
             f"the robot at {base} collides with the scene in its home posture ({pairs}{more}); "
             "place it clear of the obstacles",
