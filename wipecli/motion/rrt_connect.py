@@ -55,7 +55,8 @@ def rrt_connect(
 
 
 def _nearest(tree: list[np.ndarray], q: np.ndarray) -> int:
-    return int(np.argmin([float(np.max(np.abs(node - q))) for node in tree]))
+    """The tree's node nearest ``q`` in the max-norm (the first of equally near ones)."""
+    return int(np.argmin(np.max(np.abs(np.asarray(tree) - q), axis=1)))
 
 
 def _steer(q_from: np.ndarray, q_to: np.ndarray, step: float) -> np.ndarray:
