@@ -253,3 +253,15 @@ def test_a_transit_leaving_from_the_surface_may_touch_it_only_where_it_lifts_off
     assert clearance(nearby) and not resolver.clear(nearby)
     top = normal_line(ctx, surface, frozenset(), q, np.array([0.20, 0.14]), 3.93, retract_heights())
     assert resolver._transit_clearance(top[-1]) is resolver.clear  # off the surface: no exemption
+
+
+def test_the_nearest_tree_node_is_the_first_of_the_closest_in_the_max_norm():
+    from wipecli.motion.rrt_connect import _nearest
+
+    rng = np.random.default_rng(3)
+    tree = [rng.uniform(-1, 1, 7) for _ in range(300)]
+    tree[120] = tree[40].copy()  # a tie: the earlier node wins
+    for q in [tree[40] + 1e-3, *rng.uniform(-1, 1, (20, 7))]:
+        distances = [float(np.max(np.abs(node - q))) for node in tree]
+        assert _nearest(tree, q) == distances.index(min(distances))
+    assert _nearest(tree, tree[40] + 1e-3) == 40
