@@ -211,14 +211,14 @@ def test_a_swallowed_ctrl_c_still_interrupts_check(monkeypatch):
 def test_an_ignored_ctrl_c_stays_ignored():
     import signal
 
-    from wipecli.cli import _on_interrupt, _run
+    from wipecli.cli.running import on_interrupt, run
 
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
-        assert _run(False, lambda: signal.getsignal(signal.SIGINT)) is signal.SIG_IGN
+        assert run(False, lambda: signal.getsignal(signal.SIGINT)) is signal.SIG_IGN
         assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
         signal.signal(signal.SIGINT, signal.default_int_handler)
-        assert _run(False, lambda: signal.getsignal(signal.SIGINT)) is _on_interrupt
+        assert run(False, lambda: signal.getsignal(signal.SIGINT)) is on_interrupt
         assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
     finally:
         signal.signal(signal.SIGINT, previous)

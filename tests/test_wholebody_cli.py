@@ -383,7 +383,7 @@ def test_a_swallowed_ctrl_c_stops_simulate_before_it_writes(planned, tmp_path, m
 
 
 def test_unswept_edges_are_told_in_report_md_and_on_the_terminal(planned):
-    from wipecli.cli import _nodes_cell
+    from wipecli.cli.render import nodes_cell
     from wipecli.report.markdown import markdown_report
 
     data = _report(planned)
@@ -393,7 +393,7 @@ def test_unswept_edges_are_told_in_report_md_and_on_the_terminal(planned):
     text = markdown_report(data)
     assert "SDG edges of collect that whole-body resolution could not sweep (2; " in text
     assert "is not moved): 3→4, 7→8." in text
-    assert _nodes_cell(data["actions"][0]).endswith("valid, 2 edges unswept")
+    assert nodes_cell(data["actions"][0]).endswith("valid, 2 edges unswept")
 
 
 def test_a_yaml_file_without_a_seed_says_why_it_may_have_none(planned, tmp_path, caplog):

@@ -1,29 +1,20 @@
-"""The ``wipe`` command line: parses arguments, calls the library, renders with rich.
-
-Errors are mapped to exit codes (DESIGN §2.1): 2 for bad input, 1 for a plan
-that failed (or a bug in wipecli), 130 for Ctrl-C; a user sees one clear message
-and no traceback unless ``--debug``.
-"""
+"""The ``wipe`` commands: parse the arguments, call the library, print the result."""
 
 from __future__ import annotations
 
 import json
-import logging
-import signal
 import sys
-import threading
-from collections.abc import Callable
 from contextlib import nullcontext
 from pathlib import Path
-from typing import Annotated, Any, TypeVar
+from typing import Annotated, Any
 
 import typer
-from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
 import wipecli
-from wipecli.errors import WipeError
+from wipecli.cli.render import add_row, print_plan, print_summary
+from wipecli.cli.running import checkpoint, run, stderr, stdout
 
 app = typer.Typer(
     name="wipe",
@@ -35,10 +26,6 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
-stdout = Console()
-stderr = Console(stderr=True)
-T = TypeVar("T")
-
 Debug = Annotated[bool, typer.Option("--debug", help="Show the full traceback on errors.")]
 TaskArg = Annotated[
     Path, typer.Argument(metavar="TASK.yaml", help="The task file (see `wipe schema`).")
@@ -49,88 +36,6 @@ GoalOpt = Annotated[
         "--goal", help="A PDDL goal that replaces the task's, e.g. '(absorbed water table)'."
     ),
 ]
-
-
-INTERRUPTED = threading.Event()
-"""Set by Ctrl-C during a command, and kept: some libraries swallow the KeyboardInterrupt
-(trimesh's optional imports catch BaseException), so :func:`checkpoint` asks again."""
-
-
-def _on_interrupt(_signum: int, _frame: Any) -> None:
-    INTERRUPTED.set()
-    raise KeyboardInterrupt
-
-
-def checkpoint() -> None:
-    """Stop here if Ctrl-C was pressed, even where a library swallowed the interrupt."""
-    if INTERRUPTED.is_set():
-        raise KeyboardInterrupt
-
-
-def _run(debug: bool, work: Callable[[], T]) -> T:
-    """Run ``work``; map a WipeError to its message and exit code, Ctrl-C to exit 130."""
-    logging.basicConfig(  # a warning reads like an error line; --debug says who logged it
-        level=logging.DEBUG if debug else logging.WARNING,
-        format="%(levelname)s %(name)s: %(message)s" if debug else "warning: %(message)s",
-        stream=sys.stderr,
-    )
-    INTERRUPTED.clear()
-    main = threading.current_thread() is threading.main_thread()
-    previous = signal.getsignal(signal.SIGINT) if main else None
-    # an ignored Ctrl-C stays ignored (nohup, &); None: a handler not set from Python
-    ours = main and previous not in (signal.SIG_IGN, None)
-    if ours:
-        signal.signal(signal.SIGINT, _on_interrupt)
-    try:
-        return _mapped(debug, work)
-    finally:
-        if ours:
-            signal.signal(signal.SIGINT, previous)
-
-
-def _mapped(debug: bool, work: Callable[[], T]) -> T:
-    try:
-        try:
-            result = work()
-            checkpoint()  # a Ctrl-C swallowed on the way, though work ended
-            return result
-        except (typer.Exit, typer.Abort):
-            raise
-        except BaseException:
-            if INTERRUPTED.is_set():  # whatever broke after a swallowed Ctrl-C
-                raise KeyboardInterrupt from None
-            raise
-    except KeyboardInterrupt:
-        stderr.print("[bold red]interrupted[/] (Ctrl-C)", highlight=False)
-        raise typer.Exit(130) from None
-    except WipeError as e:
-        if debug:
-            stderr.print_exception()
-        stderr.print(f"[bold red]error:[/] {escape(str(e))}", highlight=False, soft_wrap=True)
-        raise typer.Exit(e.exit_code) from None
-    except MemoryError:
-        if debug:
-            stderr.print_exception()
-        stderr.print(
-            "[bold red]error:[/] out of memory: the task asks for more than this machine has "
-            "(particle count, node spacing or steps far finer than the tool)",
-            highlight=False,
-            soft_wrap=True,
-        )
-        raise typer.Exit(2) from None
-    except (typer.Exit, typer.Abort):
-        raise
-    except Exception as e:  # noqa: BLE001 - no traceback reaches a user without --debug
-        if debug:
-            stderr.print_exception()
-            raise typer.Exit(1) from None
-        stderr.print(
-            f"[bold red]internal error:[/] {escape(type(e).__name__)}: {escape(str(e))} "
-            "(a bug in wipecli; --debug shows the traceback)",
-            highlight=False,
-            soft_wrap=True,
-        )
-        raise typer.Exit(1) from None
 
 
 def _version(value: bool) -> None:
@@ -158,16 +63,16 @@ def check(task: TaskArg, goal: GoalOpt = None, debug: Debug = False) -> None:
 
         checked = check_task(task, goal)
         symbolic = checked.symbolic
-        _print_summary(checked)
+        print_summary(checked)
         stdout.print(f"\n[bold]Goal[/] ({symbolic.goal_source}): {symbolic.goal}", highlight=False)
         plan = Table(title="Symbolic plan", title_justify="left", show_edge=False)
         plan.add_column("#", justify="right")
         plan.add_column("action")
         for i, step in enumerate(symbolic.actions, 1):
-            _add_row(plan, str(i), str(step))
+            add_row(plan, str(i), str(step))
         stdout.print(plan)
 
-    _run(debug, work)
+    run(debug, work)
 
 
 StrategyOpt = Annotated[
@@ -238,10 +143,10 @@ def plan(
         if json_output:
             sys.stdout.write(json.dumps(data, indent=2) + "\n")
         if not quiet:
-            _print_plan(data, folder)
+            print_plan(data, folder)
         return 0 if result.ok else 1
 
-    code = _run(debug, work)
+    code = run(debug, work)
     if code:
         raise typer.Exit(code)
 
@@ -268,48 +173,6 @@ def _checked_seed(seed: int | None) -> int | None:
     if seed is not None and seed < 0:
         raise InputError(f"--seed must be a non-negative integer, got {seed}.")
     return seed
-
-
-def _nodes_cell(action: dict[str, Any]) -> str:
-    """``27 reached of 27 valid``, and the SDG edges a whole-body plan could not sweep."""
-    n = action.get("nodes")
-    if n is None:
-        return "–"
-    unswept = len(action.get("unswept_edges", []))
-    return f"{n['reached']} reached of {n['valid']} valid" + (
-        f", {unswept} edges unswept" if unswept else ""
-    )
-
-
-def _print_plan(data: dict[str, Any], folder: Path) -> None:
-    table = Table(title=f"{data['task']}: {data['goal']}", title_justify="left", show_edge=False)
-    for column in ("action", "medium", "performance", "contact path [m]", "execution [s]", "nodes"):
-        table.add_column(column)
-    for a in data["actions"]:
-        execution = a["metrics"]["execution_time_s"]
-        _add_row(
-            table,
-            a["action"],
-            a["medium"],
-            f"{100 * a['metrics']['performance']:.1f} %",
-            f"{a['metrics']['cartesian_distance_m']:.2f}",
-            "–" if execution is None else f"{execution:.2f}",
-            _nodes_cell(a),
-        )
-    stderr.print(table)
-    metrics = data["metrics"]
-    how = "replayed" if data["mode"] == "replay" else f"with {data['strategy']}"
-    parts = [f"performance {100 * metrics['performance']:.1f} % {how}"]
-    if data["mode"] != "replay":
-        parts.append(f"computation {metrics['computation_time_s']:.3f} s")
-    if metrics.get("execution_time_s") is not None:
-        parts.append(f"execution {metrics['execution_time_s']:.2f} s")
-    validation = data.get("validation")
-    if validation is not None:
-        parts.append("valid" if validation["ok"] else "INVALID")
-    stderr.print(", ".join(parts) + f" — files in {escape(str(folder))}/", highlight=False)
-    for problem in data["problems"]:
-        stderr.print(f"[bold red]failed:[/] {escape(problem)}", highlight=False)
 
 
 TrajectoryArg = Annotated[
@@ -352,9 +215,9 @@ def simulate(
         data, _ = write_replay(result, folder)
         if json_output:
             sys.stdout.write(json.dumps(data, indent=2) + "\n")
-        _print_plan(data, folder)
+        print_plan(data, folder)
 
-    _run(debug, work)
+    run(debug, work)
 
 
 @app.command("validate")
@@ -405,7 +268,7 @@ def validate_command(
             )
         return 0 if report.ok else 1
 
-    code = _run(debug, work)
+    code = run(debug, work)
     if code:
         raise typer.Exit(code)
 
@@ -419,73 +282,4 @@ def schema(debug: Debug = False) -> None:
 
         sys.stdout.write(json.dumps(task_json_schema(), indent=2) + "\n")
 
-    _run(debug, work)
-
-
-def _add_row(table: Table, *cells: str) -> None:
-    """Add a row of plain text (user names and paths are never read as rich markup)."""
-    table.add_row(*(escape(cell) for cell in cells))
-
-
-def _print_summary(checked: Any) -> None:
-    task = checked.task
-    spec = task.spec
-    stdout.print(f"[bold]Task[/] {spec.name}  ({task.file})", highlight=False)
-    robot = task.robot
-    stdout.print(
-        f"[bold]Robot[/] {robot.name}: {robot.base_type} base at {list(spec.robot.base)}, "
-        f"{len(robot.active_joints)} active joints, tool mount '{robot.tool_mount_frame}'",
-        highlight=False,
-    )
-    tools = Table(title="Tools", title_justify="left", show_edge=False)
-    for column in ("name", "area of effect [m]", "free yaw [rad]", "absorbs", "pushes"):
-        tools.add_column(column)
-    for tool in spec.tools:
-        yaw = tool.free_dof.yaw
-        _add_row(
-            tools,
-            tool.name,
-            f"{tool.area_of_effect[0]} x {tool.area_of_effect[1]}",
-            f"{yaw.min:.3f} .. {yaw.max:.3f} step {yaw.step:.4f}" if yaw else "none",
-            ", ".join(tool.can_absorb) or "-",
-            ", ".join(tool.can_push) or "-",
-        )
-    surfaces = Table(title="Surfaces", title_justify="left", show_edge=False)
-    for column in ("name", "size [m]", "skim edges", "collect goal", "body"):
-        surfaces.add_column(column)
-    for s in spec.surfaces:
-        _add_row(
-            surfaces,
-            s.name,
-            f"{s.size[0]} x {s.size[1]}",
-            ", ".join(s.skim_edges) or "-",
-            str(list(s.collect_goal)) if s.collect_goal else "-",
-            s.body or "(touching objects)",
-        )
-    media = Table(title="Media", title_justify="left", show_edge=False)
-    for column in ("name", "kind", "surface", "particles"):
-        media.add_column(column)
-    for m in spec.media:
-        source = m.particles.file or m.particles.distribution
-        _add_row(
-            media,
-            m.name,
-            m.kind,
-            m.surface,
-            f"{checked.particle_counts[m.name]} ({source})",
-        )
-    obstacles = Table(title="Scene objects", title_justify="left", show_edge=False)
-    for column in ("name", "shape", "position [m]", "role"):
-        obstacles.add_column(column)
-    for obj in spec.scene:
-        if obj.box is not None:
-            shape = "box " + " x ".join(str(v) for v in obj.box)
-        elif obj.cylinder is not None:
-            shape = f"cylinder r {obj.cylinder.radius} h {obj.cylinder.height}"
-        else:
-            shape = f"mesh {obj.mesh}"
-        roles = ", ".join(checked.roles[obj.name]) or "-"
-        _add_row(obstacles, obj.name, shape, str(list(obj.pose.xyz)), roles)
-    for table in (tools, surfaces, media, obstacles):
-        stdout.print()
-        stdout.print(table)
+    run(debug, work)

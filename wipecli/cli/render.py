@@ -1,0 +1,122 @@
+"""What ``wipe`` prints: a plan's or replay's table and summary, a task file's summary."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from rich.markup import escape
+from rich.table import Table
+
+from wipecli.cli.running import stderr, stdout
+
+
+def add_row(table: Table, *cells: str) -> None:
+    """Add a row of plain text (user names and paths are never read as rich markup)."""
+    table.add_row(*(escape(cell) for cell in cells))
+
+
+def print_summary(checked: Any) -> None:
+    task = checked.task
+    spec = task.spec
+    stdout.print(f"[bold]Task[/] {spec.name}  ({task.file})", highlight=False)
+    robot = task.robot
+    stdout.print(
+        f"[bold]Robot[/] {robot.name}: {robot.base_type} base at {list(spec.robot.base)}, "
+        f"{len(robot.active_joints)} active joints, tool mount '{robot.tool_mount_frame}'",
+        highlight=False,
+    )
+    tools = Table(title="Tools", title_justify="left", show_edge=False)
+    for column in ("name", "area of effect [m]", "free yaw [rad]", "absorbs", "pushes"):
+        tools.add_column(column)
+    for tool in spec.tools:
+        yaw = tool.free_dof.yaw
+        add_row(
+            tools,
+            tool.name,
+            f"{tool.area_of_effect[0]} x {tool.area_of_effect[1]}",
+            f"{yaw.min:.3f} .. {yaw.max:.3f} step {yaw.step:.4f}" if yaw else "none",
+            ", ".join(tool.can_absorb) or "-",
+            ", ".join(tool.can_push) or "-",
+        )
+    surfaces = Table(title="Surfaces", title_justify="left", show_edge=False)
+    for column in ("name", "size [m]", "skim edges", "collect goal", "body"):
+        surfaces.add_column(column)
+    for s in spec.surfaces:
+        add_row(
+            surfaces,
+            s.name,
+            f"{s.size[0]} x {s.size[1]}",
+            ", ".join(s.skim_edges) or "-",
+            str(list(s.collect_goal)) if s.collect_goal else "-",
+            s.body or "(touching objects)",
+        )
+    media = Table(title="Media", title_justify="left", show_edge=False)
+    for column in ("name", "kind", "surface", "particles"):
+        media.add_column(column)
+    for m in spec.media:
+        source = m.particles.file or m.particles.distribution
+        add_row(
+            media,
+            m.name,
+            m.kind,
+            m.surface,
+            f"{checked.particle_counts[m.name]} ({source})",
+        )
+    obstacles = Table(title="Scene objects", title_justify="left", show_edge=False)
+    for column in ("name", "shape", "position [m]", "role"):
+        obstacles.add_column(column)
+    for obj in spec.scene:
+        if obj.box is not None:
+            shape = "box " + " x ".join(str(v) for v in obj.box)
+        elif obj.cylinder is not None:
+            shape = f"cylinder r {obj.cylinder.radius} h {obj.cylinder.height}"
+        else:
+            shape = f"mesh {obj.mesh}"
+        roles = ", ".join(checked.roles[obj.name]) or "-"
+        add_row(obstacles, obj.name, shape, str(list(obj.pose.xyz)), roles)
+    for table in (tools, surfaces, media, obstacles):
+        stdout.print()
+        stdout.print(table)
+
+
+def nodes_cell(action: dict[str, Any]) -> str:
+    """``27 reached of 27 valid``, and the SDG edges a whole-body plan could not sweep."""
+    n = action.get("nodes")
+    if n is None:
+        return "–"
+    unswept = len(action.get("unswept_edges", []))
+    return f"{n['reached']} reached of {n['valid']} valid" + (
+        f", {unswept} edges unswept" if unswept else ""
+    )
+
+
+def print_plan(data: dict[str, Any], folder: Path) -> None:
+    table = Table(title=f"{data['task']}: {data['goal']}", title_justify="left", show_edge=False)
+    for column in ("action", "medium", "performance", "contact path [m]", "execution [s]", "nodes"):
+        table.add_column(column)
+    for a in data["actions"]:
+        execution = a["metrics"]["execution_time_s"]
+        add_row(
+            table,
+            a["action"],
+            a["medium"],
+            f"{100 * a['metrics']['performance']:.1f} %",
+            f"{a['metrics']['cartesian_distance_m']:.2f}",
+            "–" if execution is None else f"{execution:.2f}",
+            nodes_cell(a),
+        )
+    stderr.print(table)
+    metrics = data["metrics"]
+    how = "replayed" if data["mode"] == "replay" else f"with {data['strategy']}"
+    parts = [f"performance {100 * metrics['performance']:.1f} % {how}"]
+    if data["mode"] != "replay":
+        parts.append(f"computation {metrics['computation_time_s']:.3f} s")
+    if metrics.get("execution_time_s") is not None:
+        parts.append(f"execution {metrics['execution_time_s']:.2f} s")
+    validation = data.get("validation")
+    if validation is not None:
+        parts.append("valid" if validation["ok"] else "INVALID")
+    stderr.print(", ".join(parts) + f" — files in {escape(str(folder))}/", highlight=False)
+    for problem in data["problems"]:
+        stderr.print(f"[bold red]failed:[/] {escape(problem)}", highlight=False)

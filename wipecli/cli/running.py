@@ -1,0 +1,107 @@
+"""Running a ``wipe`` command: its errors as messages and exit codes, Ctrl-C as exit 130.
+
+Errors are mapped to exit codes (DESIGN §2.1): 2 for bad input, 1 for a plan
+that failed (or a bug in wipecli), 130 for Ctrl-C; a user sees one clear message
+and no traceback unless ``--debug``.
+"""
+
+from __future__ import annotations
+
+import logging
+import signal
+import sys
+import threading
+from collections.abc import Callable
+from typing import Any, TypeVar
+
+import typer
+from rich.console import Console
+from rich.markup import escape
+
+from wipecli.errors import WipeError
+
+stdout = Console()
+stderr = Console(stderr=True)
+T = TypeVar("T")
+
+
+INTERRUPTED = threading.Event()
+"""Set by Ctrl-C during a command, and kept: some libraries swallow the KeyboardInterrupt
+(trimesh's optional imports catch BaseException), so :func:`checkpoint` asks again."""
+
+
+def on_interrupt(_signum: int, _frame: Any) -> None:
+    INTERRUPTED.set()
+    raise KeyboardInterrupt
+
+
+def checkpoint() -> None:
+    """Stop here if Ctrl-C was pressed, even where a library swallowed the interrupt."""
+    if INTERRUPTED.is_set():
+        raise KeyboardInterrupt
+
+
+def run(debug: bool, work: Callable[[], T]) -> T:
+    """Run ``work``; map a WipeError to its message and exit code, Ctrl-C to exit 130."""
+    logging.basicConfig(  # a warning reads like an error line; --debug says who logged it
+        level=logging.DEBUG if debug else logging.WARNING,
+        format="%(levelname)s %(name)s: %(message)s" if debug else "warning: %(message)s",
+        stream=sys.stderr,
+    )
+    INTERRUPTED.clear()
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.getsignal(signal.SIGINT) if main else None
+    # an ignored Ctrl-C stays ignored (nohup, &); None: a handler not set from Python
+    ours = main and previous not in (signal.SIG_IGN, None)
+    if ours:
+        signal.signal(signal.SIGINT, on_interrupt)
+    try:
+        return _mapped(debug, work)
+    finally:
+        if ours:
+            signal.signal(signal.SIGINT, previous)
+
+
+def _mapped(debug: bool, work: Callable[[], T]) -> T:
+    try:
+        try:
+            result = work()
+            checkpoint()  # a Ctrl-C swallowed on the way, though work ended
+            return result
+        except (typer.Exit, typer.Abort):
+            raise
+        except BaseException:
+            if INTERRUPTED.is_set():  # whatever broke after a swallowed Ctrl-C
+                raise KeyboardInterrupt from None
+            raise
+    except KeyboardInterrupt:
+        stderr.print("[bold red]interrupted[/] (Ctrl-C)", highlight=False)
+        raise typer.Exit(130) from None
+    except WipeError as e:
+        if debug:
+            stderr.print_exception()
+        stderr.print(f"[bold red]error:[/] {escape(str(e))}", highlight=False, soft_wrap=True)
+        raise typer.Exit(e.exit_code) from None
+    except MemoryError:
+        if debug:
+            stderr.print_exception()
+        stderr.print(
+            "[bold red]error:[/] out of memory: the task asks for more than this machine has "
+            "(particle count, node spacing or steps far finer than the tool)",
+            highlight=False,
+            soft_wrap=True,
+        )
+        raise typer.Exit(2) from None
+    except (typer.Exit, typer.Abort):
+        raise
+    except Exception as e:  # noqa: BLE001 - no traceback reaches a user without --debug
+        if debug:
+            stderr.print_exception()
+            raise typer.Exit(1) from None
+        stderr.print(
+            f"[bold red]internal error:[/] {escape(type(e).__name__)}: {escape(str(e))} "
+            "(a bug in wipecli; --debug shows the traceback)",
+            highlight=False,
+            soft_wrap=True,
+        )
+        raise typer.Exit(1) from None
