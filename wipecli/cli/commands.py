@@ -9,11 +9,10 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import typer
-from rich.markup import escape
 from rich.table import Table
 
 import wipecli
-from wipecli.cli.render import add_row, print_plan, print_summary
+from wipecli.cli.render import add_row, print_plan, print_summary, print_validation
 from wipecli.cli.running import checkpoint, run, stderr, stdout
 
 app = typer.Typer(
@@ -242,30 +241,7 @@ def validate_command(
         data = report.to_json()
         if json_output:
             sys.stdout.write(json.dumps(data, indent=2) + "\n")
-        verdict = "[green]valid[/]" if report.ok else "[bold red]INVALID[/]"
-        deviation = report.max_tcp_deviation_m
-        deviation_text = (
-            "TCP deviation not checked (the file has no SDG references)"
-            if deviation is None
-            else f"largest TCP deviation in contact {1000 * deviation:.1f} mm"
-        )
-        stderr.print(
-            f"{verdict}: {report.collisions} of {report.configurations} configurations "
-            f"(points and interpolated samples) in collision, {report.limit_violations} limit "
-            f"violations, {deviation_text}",
-            highlight=False,
-        )
-        if report.counts:
-            found = ", ".join(f"{kind} {n}" for kind, n in report.counts.items())
-            stderr.print(f"found: {escape(found)}", highlight=False)
-        for v in report.violations:
-            stderr.print(f"  point {v.index}: {escape(v.kind)} {escape(v.detail)}", highlight=False)
-        if report.unlisted:
-            stderr.print(
-                f"  ... and {report.unlisted} more (listed: the first {len(report.violations)} "
-                "by point)",
-                highlight=False,
-            )
+        print_validation(report)
         return 0 if report.ok else 1
 
     code = run(debug, work)

@@ -120,3 +120,31 @@ def print_plan(data: dict[str, Any], folder: Path) -> None:
     stderr.print(", ".join(parts) + f" — files in {escape(str(folder))}/", highlight=False)
     for problem in data["problems"]:
         stderr.print(f"[bold red]failed:[/] {escape(problem)}", highlight=False)
+
+
+def print_validation(report: Any) -> None:
+    """``wipe validate``'s verdict, the count of each kind, and the listed violations."""
+    verdict = "[green]valid[/]" if report.ok else "[bold red]INVALID[/]"
+    deviation = report.max_tcp_deviation_m
+    deviation_text = (
+        "TCP deviation not checked (the file has no SDG references)"
+        if deviation is None
+        else f"largest TCP deviation in contact {1000 * deviation:.1f} mm"
+    )
+    stderr.print(
+        f"{verdict}: {report.collisions} of {report.configurations} configurations "
+        f"(points and interpolated samples) in collision, {report.limit_violations} limit "
+        f"violations, {deviation_text}",
+        highlight=False,
+    )
+    if report.counts:
+        found = ", ".join(f"{kind} {n}" for kind, n in report.counts.items())
+        stderr.print(f"found: {escape(found)}", highlight=False)
+    for v in report.violations:
+        stderr.print(f"  point {v.index}: {escape(v.kind)} {escape(v.detail)}", highlight=False)
+    if report.unlisted:
+        stderr.print(
+            f"  ... and {report.unlisted} more (listed: the first {len(report.violations)} "
+            "by point)",
+            highlight=False,
+        )
