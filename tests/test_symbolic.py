@@ -334,7 +334,7 @@ def test_problem_file_with_an_object_the_task_lacks_is_rejected(tmp_path: Path) 
          "does."),
         ("(granular breadcrumbs)", "(granular breadcrumbs) (liquid breadcrumbs)",
          "the problem states (liquid breadcrumbs), which the task file does not; "),
-        ("(:domain wiping)", "(:domain kitchen)",
+        ("(:domain wiping)", "(:domain kitchen) ; not (:domain wiping)",
          "the problem is for domain 'kitchen', not 'wiping' (domain.pddl)."),
     ],
     ids=["lacks-an-ability", "adds-a-kind", "another-domain"],
@@ -349,6 +349,12 @@ def test_a_problem_file_that_states_other_facts_than_the_task_is_rejected(
     error = _error(_spec(problem="p.pddl"), tmp_path)
     assert error.file == tmp_path / "p.pddl"
     assert words in error.message, error.message
+
+
+def test_a_domain_named_in_a_comment_is_no_domain(tmp_path: Path) -> None:
+    (tmp_path / "p.pddl").write_text("; written for (:domain kitchen) first\n" + _PROBLEM)
+    plan = _solve(_spec(problem="p.pddl"), tmp_path)
+    assert plan.goal_source == "problem"
 
 
 def test_problem_file_that_moves_a_medium_is_rejected(tmp_path: Path) -> None:

@@ -175,7 +175,8 @@ def _solve_problem_file(
     except Exception as e:  # the parser's exceptions have no common base
         message, line = engine.parse_error(e)
         raise origin.error(f"the PDDL problem does not parse: {message}", line=line) from e
-    named = re.search(r"\(\s*:domain\s+([^\s()]+)\s*\)", text, re.IGNORECASE)
+    code = "\n".join(line.split(";", 1)[0] for line in text.splitlines())  # comments out
+    named = re.search(r"\(\s*:domain\s+([^\s()]+)\s*\)", code, re.IGNORECASE)
     if named is not None and named.group(1).lower() != domain.name.lower():
         raise origin.error(
             f"the problem is for domain '{named.group(1)}', not '{domain.name}' "
