@@ -269,18 +269,21 @@ def test_a_home_posture_that_collides_with_the_robot_itself_blames_the_robot_fil
     )
 
 
-def test_a_surface_out_of_reach_says_why_the_tool_never_touches_it(tmp_path):
-    """A patch of floor TIAGo's arm cannot reach: exit 1, and the reason on the terminal."""
+@pytest.mark.parametrize("action", ["absorb", "skim"])
+def test_a_surface_out_of_reach_says_why_the_tool_never_touches_it(tmp_path, action):
+    """A patch of floor TIAGo's arm cannot reach: exit 1, and the reason on the terminal,
+    with the abandoned coverage nodes counted as the report counts them (a skim's goal
+    nodes are none)."""
     task = tmp_path / "floor.yaml"
     task.write_text(
         f"""name: floor_patch
-goal: (absorbed water floor_patch)
+goal: ({ {"absorb": "absorbed", "skim": "skimmed"}[action] } water floor_patch)
 robot: {{model: tiago, base: [0.0, 0.0, 0.0]}}
 tools:
   - {{name: sponge, mesh: {ROOT / "meshes" / "sponge.stl"}, area_of_effect: [0.10, 0.07],
      can_absorb: [liquid], can_push: [liquid]}}
 surfaces:
-  - {{name: floor_patch, pose: {{xyz: [0.6, -0.2, 0.0]}}, size: [0.4, 0.4]}}
+  - {{name: floor_patch, pose: {{xyz: [0.6, -0.2, 0.0]}}, size: [0.4, 0.4], skim_edges: [-x]}}
 media:
   - {{name: water, kind: liquid, surface: floor_patch,
      particles: {{count: 100, distribution: uniform, seed: 0}}}}
@@ -291,6 +294,29 @@ planner: {{strategy: grid, seed: 0}}
     assert result.exit_code == 1, result.output
     text = " ".join(result.output.split())
     assert (
-        "failed: absorb water on floor_patch: the tool never touches the surface (49 valid of "
-        "49 coverage nodes, 49 abandoned: no IK solution from the base pose)" in text
+        f"failed: {action} water on floor_patch: the tool never touches the surface (49 valid "
+        "of 49 coverage nodes, 49 abandoned: no IK solution from the base pose)" in text
     ), text
+    report = json.loads((tmp_path / "out" / "report.json").read_text())
+    assert report["actions"][0]["nodes"]["abandoned"] == 49
+
+
+def test_a_tool_mounted_into_the_robot_is_bad_input_at_its_mount(tmp_path):
+    text = (ROOT / "tasks" / "chopping_board.yaml").read_text()
+    text = text.replace(
+        "    area_of_effect: [0.10, 0.07]\n",
+        "    area_of_effect: [0.10, 0.07]\n"
+        "    mount: {xyz: [-0.1, -0.4, -0.2], rpy: [0.0, 1.5708, 0.0]}\n",
+        1,
+    )
+    line = next(i for i, row in enumerate(text.splitlines(), 1) if "mount: {xyz: [-0.1" in row)
+    task = tmp_path / "task.yaml"
+    task.write_text(text.replace("../meshes/", f"{ROOT / 'meshes'}/"))
+    result = CliRunner().invoke(app, ["check", str(task)])
+    assert result.exit_code == 2, result.output
+    message = " ".join(result.output.split())
+    assert message.startswith(
+        f"error: {task}:{line}, key 'tools[0].mount': tool 'sponge', as mounted, collides with "
+        "the robot in its home posture ("
+    ), message
+    assert "tool:sponge" in message and "change the tool's mount or mesh" in message

@@ -334,10 +334,12 @@ def test_problem_file_with_an_object_the_task_lacks_is_rejected(tmp_path: Path) 
          "does."),
         ("(granular breadcrumbs)", "(granular breadcrumbs) (liquid breadcrumbs)",
          "the problem states (liquid breadcrumbs), which the task file does not; "),
+        ("(granular breadcrumbs)", "",
+         "the problem's (:init ...) lacks (granular breadcrumbs), which the task file states"),
         ("(:domain wiping)", "(:domain kitchen) ; not (:domain wiping)",
          "the problem is for domain 'kitchen', not 'wiping' (domain.pddl)."),
     ],
-    ids=["lacks-an-ability", "adds-a-kind", "another-domain"],
+    ids=["lacks-an-ability", "adds-a-kind", "lacks-a-kind", "another-domain"],
 )  # fmt: skip
 def test_a_problem_file_that_states_other_facts_than_the_task_is_rejected(
     tmp_path: Path, old: str, new: str, words: str

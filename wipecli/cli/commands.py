@@ -55,7 +55,10 @@ def main(
 
 @app.command()
 def check(task: TaskArg, goal: GoalOpt = None, debug: Debug = False) -> None:
-    """Validate a task file and print its summary and symbolic plan; plan nothing."""
+    """Validate a task file and print its summary and symbolic plan; plan nothing.
+
+    Also loads the robot file and checks that the robot's start pose is clear of the scene, as a whole-body plan needs (a --cartesian plan has no robot).
+    """  # noqa: E501
 
     def work() -> None:
         from wipecli.planning.check import check_task

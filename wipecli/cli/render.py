@@ -87,7 +87,7 @@ def nodes_cell(action: dict[str, Any]) -> str:
         return "–"
     unswept = len(action.get("unswept_edges", []))
     return f"{n['reached']} reached of {n['valid']} valid" + (
-        f", {unswept} edges unswept" if unswept else ""
+        f", {unswept} edge{'' if unswept == 1 else 's'} unswept" if unswept else ""
     )
 
 

@@ -13,6 +13,7 @@ follow splits the branch (lift off, transit, approach again).
 from __future__ import annotations
 
 import logging
+from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -59,6 +60,11 @@ class ActionMotion:
     abandoned: set[int] = field(default_factory=set)
     unswept_edges: list[tuple[int, int]] = field(default_factory=list)
     yaw: float = 0.0
+
+    def abandoned_of(self, coverage: Iterable[int]) -> list[int]:
+        """The ``coverage`` nodes abandoned and never reached another way, sorted (the
+        report's ``abandoned_nodes``; goal nodes are no coverage)."""
+        return sorted((self.abandoned - self.reached) & set(coverage))
 
 
 @dataclass

@@ -111,7 +111,12 @@ def _plan(task: Task, strategy: str, cartesian: bool, setup: Setup, say: Progres
             "motion_stats": body.stats,
         }
     say("outcome")
-    abandoned = [len(m.abandoned) for m in extra["motions"]] if "motions" in extra else None
+    abandoned = None
+    if "motions" in extra:  # counted as the report counts them: coverage nodes only
+        abandoned = [
+            len(m.abandoned_of(a.sdg.coverage_ids))
+            for m, a in zip(extra["motions"], reasoned.actions, strict=True)
+        ]
     actions, final, problems = predict(reasoned, tool_path, ranges, abandoned)
     if "validation" in extra and not extra["validation"].ok:
         problems.insert(0, extra["validation"].failure)

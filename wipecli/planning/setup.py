@@ -104,7 +104,8 @@ def check_start(task: Task, setup: Setup, tool: str) -> None:
     plan to attempt. Needs a whole-body ``setup``.
 
     Raises:
-        TaskFileError: the robot or its tool overlaps a scene object at ``robot.base``.
+        TaskFileError: the robot or its tool overlaps a scene object at ``robot.base``,
+            or the tool as the task mounts it overlaps the robot.
         RobotFileError: the home posture collides with the robot itself.
     """
     robot = setup.robot
@@ -123,6 +124,18 @@ def check_start(task: Task, setup: Setup, tool: str) -> None:
             file=task.file,
             key_path=("robot", "base"),
             line=task.line_of(("robot", "base")),
+        )
+    with_tool = [c for c in contacts if f"tool:{tool}" in (c.a, c.b)]
+    if with_tool:
+        index = next(i for i, t in enumerate(task.spec.tools) if t.name == tool)
+        key_path = ("tools", index, "mount")
+        listed = ", ".join(f"{c.a} / {c.b}" for c in with_tool[:3])
+        raise TaskFileError(
+            f"tool '{tool}', as mounted, collides with the robot in its home posture "
+            f"({listed}); change the tool's mount or mesh",
+            file=task.file,
+            key_path=key_path,
+            line=task.line_of(key_path),
         )
     raise RobotFileError(
         f"the home posture collides with the robot itself ({pairs}{more})",

@@ -66,13 +66,13 @@ def _action(plan: ActionPlan, motion: Any | None, trajectory: Any | None) -> dic
     if plan.sdg is None or plan.nodes is None:  # a replayed trajectory: no graph
         return entry
     sdg = plan.sdg
-    coverage = {i for i in range(len(sdg.nodes)) if sdg.node_kind[i] == "coverage"}
+    coverage = set(sdg.coverage_ids)
     if motion is None:
         reached = sorted({i for b in sdg.branches for i in b.node_ids} & coverage)
         abandoned: list[int] = []
     else:
         reached = sorted(motion.reached & coverage)
-        abandoned = sorted((motion.abandoned - motion.reached) & coverage)
+        abandoned = motion.abandoned_of(coverage)
     entry["nodes"] = {
         "generated": plan.nodes.generated,
         "valid": len(plan.nodes.valid),
