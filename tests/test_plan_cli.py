@@ -230,14 +230,21 @@ def test_an_output_path_the_system_refuses_is_bad_input(tmp_path):
     assert "cannot write the output folder" in result.output and "internal" not in result.output
 
 
+def _board_with(tmp_path: Path, old: str, new: str) -> tuple[Path, int]:
+    """The chopping board task with the first ``old`` replaced by ``new``, and the line of
+    the edit."""
+    text = (ROOT / "tasks" / "chopping_board.yaml").read_text()
+    at = text.index(old)
+    task = tmp_path / "task.yaml"
+    edited = text[:at] + new + text[at + len(old) :]
+    task.write_text(edited.replace("../meshes/", f"{ROOT / 'meshes'}/"))
+    return task, text.count("\n", 0, at) + 1
+
+
 @pytest.mark.parametrize("command", ["check", "plan"])
 def test_a_robot_started_inside_an_obstacle_is_bad_input_at_its_key(tmp_path, command):
     """TIAGo put where the kitchen table stands: named at robot.base, before any planning."""
-    text = (ROOT / "tasks" / "chopping_board.yaml").read_text()
-    text = text.replace("base: [0.0, 0.0, 0.0]", "base: [0.95, 0.0, 0.0]")
-    line = next(i for i, row in enumerate(text.splitlines(), 1) if "base: [0.95" in row)
-    task = tmp_path / "task.yaml"
-    task.write_text(text.replace("../meshes/", f"{ROOT / 'meshes'}/"))
+    task, line = _board_with(tmp_path, "base: [0.0, 0.0, 0.0]", "base: [0.95, 0.0, 0.0]")
     args = [command, str(task)] + (["-o", str(tmp_path / "out")] if command == "plan" else [])
     result = CliRunner().invoke(app, args)
     assert result.exit_code == 2, result.output
@@ -302,16 +309,10 @@ planner: {{strategy: grid, seed: 0}}
 
 
 def test_a_tool_mounted_into_the_robot_is_bad_input_at_its_mount(tmp_path):
-    text = (ROOT / "tasks" / "chopping_board.yaml").read_text()
-    text = text.replace(
-        "    area_of_effect: [0.10, 0.07]\n",
-        "    area_of_effect: [0.10, 0.07]\n"
-        "    mount: {xyz: [-0.1, -0.4, -0.2], rpy: [0.0, 1.5708, 0.0]}\n",
-        1,
-    )
-    line = next(i for i, row in enumerate(text.splitlines(), 1) if "mount: {xyz: [-0.1" in row)
-    task = tmp_path / "task.yaml"
-    task.write_text(text.replace("../meshes/", f"{ROOT / 'meshes'}/"))
+    mount = "    mount: {xyz: [-0.1, -0.4, -0.2], rpy: [0.0, 1.5708, 0.0]}\n"
+    aoe = "    area_of_effect: [0.10, 0.07]\n"
+    task, line = _board_with(tmp_path, aoe, aoe + mount)
+    line += 1  # the mount follows the edited line
     result = CliRunner().invoke(app, ["check", str(task)])
     assert result.exit_code == 2, result.output
     message = " ".join(result.output.split())
