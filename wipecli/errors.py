@@ -9,7 +9,7 @@ unified-planning, fcl) are re-raised as one of these with ``from e``.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 KeyPath = tuple[str | int, ...]
@@ -24,6 +24,16 @@ def format_key_path(key_path: KeyPath) -> str:
         else:
             text += f".{part}" if text else str(part)
     return text
+
+
+def nearest_line(lines: Mapping[KeyPath, int], key_path: KeyPath) -> int | None:
+    """The line ``lines`` records for ``key_path``, or for its nearest ancestor that has one."""
+    path = tuple(key_path)
+    while path:
+        if path in lines:
+            return lines[path]
+        path = path[:-1]
+    return None
 
 
 class WipeError(Exception):

@@ -11,13 +11,12 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import yaml
 
-from wipecli.errors import InputError, KeyPath, TaskFileError
+from wipecli.errors import InputError, KeyPath, TaskFileError, nearest_line
 
 _BOOL = re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$")
 _NULL = re.compile(r"^(?:~|null|Null|NULL|)$")
@@ -97,16 +96,6 @@ class YamlDocument:
     def line_of(self, key_path: KeyPath) -> int | None:
         """The line of ``key_path``, or of its nearest ancestor that has one."""
         return nearest_line(self.lines, key_path)
-
-
-def nearest_line(lines: Mapping[KeyPath, int], key_path: KeyPath) -> int | None:
-    """The line ``lines`` records for ``key_path``, or for its nearest ancestor that has one."""
-    path = tuple(key_path)
-    while path:
-        if path in lines:
-            return lines[path]
-        path = path[:-1]
-    return None
 
 
 def _build(

@@ -17,7 +17,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from wipecli.errors import GoalError, KeyPath
+from wipecli.errors import GoalError, KeyPath, nearest_line
 from wipecli.symbolic import engine
 from wipecli.symbolic.domain import DomainInfo, domain_file, load_domain, read_text
 from wipecli.symbolic.explain import unreachable_reasons
@@ -34,7 +34,6 @@ from wipecli.symbolic.problem import (
     render_goal,
     task_objects,
 )
-from wipecli.yaml12 import nearest_line
 
 if TYPE_CHECKING:
     from wipecli.task.schema import TaskSpec

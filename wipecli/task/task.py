@@ -7,9 +7,8 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from wipecli.errors import KeyPath
+from wipecli.errors import KeyPath, nearest_line
 from wipecli.task.schema import MediumSpec, SurfaceSpec, TaskSpec, ToolSpec
-from wipecli.yaml12 import nearest_line
 
 if TYPE_CHECKING:
     from wipecli.robot.robot_file import RobotFile

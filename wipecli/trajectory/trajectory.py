@@ -16,10 +16,9 @@ from types import MappingProxyType
 import numpy as np
 from numpy.typing import ArrayLike
 
-from wipecli.errors import KeyPath
+from wipecli.errors import KeyPath, nearest_line
 from wipecli.spatial import quat_xyzw_to_matrix
 from wipecli.toolpath.path import SEGMENT_KINDS, Segment
-from wipecli.yaml12 import nearest_line
 
 NANOSECONDS_PER_SECOND = 1_000_000_000
 
