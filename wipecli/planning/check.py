@@ -15,7 +15,7 @@ from pathlib import Path
 
 from wipecli.actions import ground
 from wipecli.planning.particles import initial_particles
-from wipecli.planning.setup import check_start, prepare
+from wipecli.planning.setup import check_start, first_tool, prepare
 from wipecli.symbolic import SymbolicPlan, plan_symbolic
 from wipecli.task import Task, load_task
 
@@ -50,8 +50,7 @@ def check_task(path: Path, goal: str | None = None) -> TaskCheck:
     for step in symbolic.wiping_actions:
         ground(task, step.name, step.args)
     setup = prepare(task, whole_body=True)
-    steps = symbolic.wiping_actions
-    check_start(task, setup, steps[0].args[0] if steps else task.spec.tools[0].name)
+    check_start(task, setup, first_tool(task, symbolic))
     scene = setup.scene
     counts = {
         m.name: len(initial_particles(task, m.name, scene.surfaces[m.surface]))

@@ -94,12 +94,8 @@ def _plan(task: Task, strategy: str, cartesian: bool, setup: Setup, say: Progres
         body = resolve_whole_body(task, reasoned, setup, say)
         timings["computation"] = time.perf_counter() - clock
         say("validation")
-        tools = {
-            (a.grounded.name, a.grounded.medium.name, a.surface.name): a.grounded.tool.name
-            for a in reasoned.actions
-        }
         validation, timings["validation"] = validate_trajectory(
-            body.trajectory, setup, tools, task.spec.tools[0].name
+            body.trajectory, setup, task, reasoned.symbolic
         )
         tool_path = trajectory_tool_path(setup.robot, body.trajectory)
         spans = action_spans(body.trajectory.segments)

@@ -245,8 +245,7 @@ def _validation(
     time [s]); each point is checked with the tool of its plan step."""
     from wipecli.planning.wholebody import validate_trajectory
 
-    tools = {(s.name, s.args[1], s.args[2]): s.args[0] for s in symbolic.wiping_actions}
-    return validate_trajectory(labelled, setup, tools, task.spec.tools[0].name)
+    return validate_trajectory(labelled, setup, task, symbolic)
 
 
 def _labelled(trajectory: Trajectory, task: Task, symbolic: SymbolicPlan, file: Path) -> Trajectory:

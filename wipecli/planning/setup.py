@@ -18,7 +18,7 @@ from wipecli.errors import InputError, RobotFileError, TaskFileError
 from wipecli.robot.model import RobotModel
 from wipecli.scene import Scene, build_scene
 from wipecli.spatial import pose_matrix
-from wipecli.symbolic import plan_symbolic
+from wipecli.symbolic import SymbolicPlan, plan_symbolic
 from wipecli.task.task import Task
 
 
@@ -96,6 +96,13 @@ def prepare(task: Task, whole_body: bool) -> Setup:
     plan_symbolic(task)  # imports unified-planning and caches the domain
     timings["planner_load"] = time.perf_counter() - started
     return Setup(scene, robot, dict(collision), timings)
+
+
+def first_tool(task: Task, symbolic: SymbolicPlan) -> str:
+    """The tool the robot holds at the start: the first wiping action's, or for a plan
+    without one the task's first tool."""
+    steps = symbolic.wiping_actions
+    return steps[0].args[0] if steps else task.spec.tools[0].name
 
 
 def check_start(task: Task, setup: Setup, tool: str) -> None:

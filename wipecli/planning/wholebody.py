@@ -28,9 +28,10 @@ from wipecli.motion.resolve import ActionMotion, ActionResolver
 from wipecli.motion.transit import clear_of, transit
 from wipecli.motion.yaw_reference import reference_yaw
 from wipecli.planning.reasoning import Progress, Reasoned
-from wipecli.planning.setup import Setup, check_start
+from wipecli.planning.setup import Setup, check_start, first_tool
 from wipecli.robot.model import RobotModel
 from wipecli.scene import Surface
+from wipecli.symbolic import SymbolicPlan
 from wipecli.task.task import Task
 from wipecli.timing import TimedPath, time_parameterize
 from wipecli.toolpath.path import Segment, ToolPath
@@ -52,14 +53,10 @@ class WholeBody:
 def resolve_whole_body(task: Task, reasoned: Reasoned, setup: Setup, say: Progress) -> WholeBody:
     """Resolve every action's SDG into one timed joint trajectory (stages 6–8)."""
     robot = setup.robot
-    first_tool = (
-        reasoned.actions[0].grounded.tool.name if reasoned.actions else task.spec.tools[0].name
-    )
+    held = first_tool(task, reasoned.symbolic)
     movable = movable_joints(robot) & ~slow_joints(robot)
-    ctx = MotionContext(
-        robot, setup.collision[first_tool], movable, np.random.default_rng(task.seed)
-    )
-    check_start(task, setup, first_tool)
+    ctx = MotionContext(robot, setup.collision[held], movable, np.random.default_rng(task.seed))
+    check_start(task, setup, held)
     builder = JointPathBuilder(robot.home())
     targets = [(a.surface, a.sdg.nodes[list(a.sdg.coverage_ids)]) for a in reasoned.actions]
     # points of segments that name no surface must be out of contact with every one
@@ -213,22 +210,21 @@ ActionKey = tuple[str, str, str]
 
 
 def validate_trajectory(
-    trajectory: Trajectory, setup: Setup, tools: Mapping[ActionKey, str], fallback_tool: str
+    trajectory: Trajectory, setup: Setup, task: Task, symbolic: SymbolicPlan
 ) -> tuple[ValidationReport, float]:
-    """Stage 9 on ``trajectory``: (report, time [s]).
+    """Stage 9 on ``trajectory``, planned for ``symbolic``: (report, time [s]).
 
     Each point is checked with the collision model of the tool its action holds
-    (``tools`` maps a segment's labels to the tool, in plan order; a segment
-    labelled by its action alone, as in a CSV file, takes the first such action's;
-    a point in no action's segment belongs to the next action, whose tool the
-    robot carries there, or after the last to the last; without any, the plan's
-    first tool, and ``fallback_tool`` for a plan without actions), and in contact
+    (each plan step's tool for the segments labelled with it; a segment labelled by
+    its action alone, as in a CSV file, takes the first such step's; a point in no
+    action's segment belongs to the next action, whose tool the robot carries there,
+    or after the last to the last; without any, :func:`first_tool`), and in contact
     the tool may touch only the body of the surface its segment wipes (DESIGN §3) —
     any surface's body where a segment names none.
     """
     started = time.perf_counter()
-    default_tool = next(iter(tools.values()), fallback_tool)
-    tool_at, bodies_at = _per_point(trajectory, setup, tools, default_tool)
+    tools = {(s.name, s.args[1], s.args[2]): s.args[0] for s in symbolic.wiping_actions}
+    tool_at, bodies_at = _per_point(trajectory, setup, tools, first_tool(task, symbolic))
 
     def collides(q: np.ndarray, index: int, contact: bool) -> list[str]:
         allowed = bodies_at[index] if contact else frozenset()
