@@ -50,3 +50,12 @@ def test_a_labelled_retract_stays_with_its_action_though_another_follows():
 def test_without_contact_segments_no_segment_is_an_actions():
     assert segment_owners(_segments(("base", 4, None), ("transit", 6, None))) == [None, None]
     assert segment_owners(()) == []
+
+
+def test_an_unlabelled_retract_belongs_to_the_run_it_lifts_off_from():
+    """As a CSV file has it: only the contact rows name their action."""
+    plan = _segments(
+        ("contact", 4, ("absorb", None, None)), ("retract", 2, None), ("transit", 3, None),
+        ("contact", 4, ("collect", None, None)), ("retract", 2, None),
+    )  # fmt: skip
+    assert segment_owners(plan) == [0, 0, 1, 1, 1]

@@ -42,10 +42,11 @@ def segment_owners(segments: tuple[Segment, ...]) -> list[int | None]:
 
     A segment within a span is that action's. One outside every span belongs to the
     nearest action it is labelled with (the transits and approach before an action's
-    first contact, the retract after its last); an unlabelled one to the next action
-    (the motion towards it), or after the last contact to the last action — as
-    :func:`wipecli.planning.replay._labelled` labels a CSV file. So the actions and the
-    base moves partition a trajectory's segments.
+    first contact, the retract after its last); an unlabelled retract to the action it
+    lifts off from; any other unlabelled one to the next action (the motion towards
+    it), or after the last contact to the last action. So the actions and the base
+    moves partition a trajectory's segments; a CSV file, whose segments name no
+    surface, is labelled by this rule (:func:`wipecli.planning.replay._labelled`).
     """
     spans = action_spans(segments)
     owners: list[int | None] = []
@@ -57,12 +58,15 @@ def segment_owners(segments: tuple[Segment, ...]) -> list[int | None]:
         labelled = [
             i for i, span in enumerate(spans) if span[:3] == (s.action, s.medium, s.surface)
         ]
+        before = [i for i, span in enumerate(spans) if span.end < s.start]
         after = [i for i, span in enumerate(spans) if span.start > s.end]
         if within:
             owners.append(within[0])
         elif s.action is not None and labelled:
             gap = [min(abs(spans[i].start - s.end), abs(s.start - spans[i].end)) for i in labelled]
             owners.append(labelled[gap.index(min(gap))])
+        elif s.action is None and s.kind == "retract" and before:
+            owners.append(before[-1])  # the lift-off from the run it follows
         else:
             owners.append(after[0] if after else len(spans) - 1)
     return owners

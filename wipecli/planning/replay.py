@@ -16,7 +16,7 @@ import numpy as np
 from wipecli.actions import GroundedAction, ground
 from wipecli.errors import TrajectoryFileError
 from wipecli.outcome.replay import contact_flags, replay_action, tool_samples
-from wipecli.outcome.spans import ActionSpan, action_spans
+from wipecli.outcome.spans import ActionSpan, action_spans, segment_owners
 from wipecli.planning.outcome import below_minimum, untouched
 from wipecli.planning.particles import initial_particles
 from wipecli.planning.result import ActionPlan, PlanResult
@@ -252,10 +252,10 @@ def _labelled(trajectory: Trajectory, task: Task, symbolic: SymbolicPlan, file: 
     """A file whose segments name no surface (a CSV file, DESIGN §2.4), labelled by the plan.
 
     Each run of contact segments of one action is the plan's next step of that
-    action (as the replay matches them). A retract after a run takes that run's
-    labels, as the planner labels it; any other segment outside the runs (the
-    transit and approach to a run, a base move) takes the next run's, and after
-    the last run the last run's.
+    action (as the replay matches them); every other segment takes the labels of
+    the run it belongs to (:func:`~wipecli.outcome.spans.segment_owners`: a retract
+    the run it lifts off from, as the planner labels it), and a base move, which is
+    no action's, those of the next run (the last after the last).
     Validation then checks each point against the surface and with the tool of
     its step, as it does for a YAML file.
     """
@@ -267,15 +267,10 @@ def _labelled(trajectory: Trajectory, task: Task, symbolic: SymbolicPlan, file: 
     if any(s.surface is not None for s in segments):
         return trajectory
     labelled = []
-    for segment in segments:
-        within = [k for k, span in enumerate(spans) if span.start <= segment.start <= span.end]
-        before = [k for k, span in enumerate(spans) if span.end < segment.start]
-        after = [k for k, span in enumerate(spans) if span.start > segment.end]
-        if within:
-            k = within[0]
-        elif segment.kind == "retract" and before:
-            k = before[-1]  # the lift-off from the run it follows
-        else:
+    for segment, owner in zip(segments, segment_owners(segments), strict=True):
+        k = owner
+        if k is None:  # a base move: checked with the tool carried to the next run
+            after = [i for i, span in enumerate(spans) if span.start > segment.end]
             k = after[0] if after else len(spans) - 1
         step = steps[k]
         labelled.append(
