@@ -230,6 +230,13 @@ def test_an_output_path_the_system_refuses_is_bad_input(tmp_path):
     assert "cannot write the output folder" in result.output and "internal" not in result.output
 
 
+def _refused(args: list[str]) -> str:
+    """The one-line message of a command that must exit 2 (bad input)."""
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 2, result.output
+    return " ".join(result.output.split())
+
+
 def _board_with(tmp_path: Path, old: str, new: str) -> tuple[Path, int]:
     """The chopping board task with the first ``old`` replaced by ``new``, and the line of
     the edit."""
@@ -246,9 +253,7 @@ def test_a_robot_started_inside_an_obstacle_is_bad_input_at_its_key(tmp_path, co
     """TIAGo put where the kitchen table stands: named at robot.base, before any planning."""
     task, line = _board_with(tmp_path, "base: [0.0, 0.0, 0.0]", "base: [0.95, 0.0, 0.0]")
     args = [command, str(task)] + (["-o", str(tmp_path / "out")] if command == "plan" else [])
-    result = CliRunner().invoke(app, args)
-    assert result.exit_code == 2, result.output
-    message = " ".join(result.output.split())
+    message = _refused(args)
     assert message.startswith(
         f"error: {task}:{line}, key 'robot.base': the robot at [0.95, 0.0, 0.0] collides with "
         "the scene in its home posture (base_link / scene:table"
@@ -313,9 +318,7 @@ def test_a_tool_mounted_into_the_robot_is_bad_input_at_its_mount(tmp_path):
     aoe = "    area_of_effect: [0.10, 0.07]\n"
     task, line = _board_with(tmp_path, aoe, aoe + mount)
     line += 1  # the mount follows the edited line
-    result = CliRunner().invoke(app, ["check", str(task)])
-    assert result.exit_code == 2, result.output
-    message = " ".join(result.output.split())
+    message = _refused(["check", str(task)])
     assert message.startswith(
         f"error: {task}:{line}, key 'tools[0].mount': tool 'sponge', as mounted, collides with "
         "the robot in its home posture ("
