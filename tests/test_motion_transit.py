@@ -180,15 +180,11 @@ def test_a_retract_may_turn_the_tool_on_the_way_up(board):
 
 
 @dataclass
-class _LeaningArm:
-    """An arm that can raise the TCP only while moving it in +x: h ≤ slope · (x − x0).
-
-    q is the TCP position in the surface frame; the tool keeps its orientation.
-    """
+class _ToyArm:
+    """A motion context whose q starts with the TCP position in the surface frame
+    (what the arm can reach is the subclass's ``ik``); nothing collides."""
 
     surface: object
-    x0: float
-    slope: float
 
     def __post_init__(self) -> None:
         self.robot = SimpleNamespace(tcp_pose=self._pose)
@@ -198,16 +194,27 @@ class _LeaningArm:
         pose[:3, 3] = self.surface.to_world(np.asarray(q[:2])[None, :], np.array([q[2]]))[0]
         return pose
 
-    def ik(self, target: np.ndarray, q: np.ndarray):  # noqa: ANN201
-        local = self.surface.to_surface(target[:3, 3][None, :])[0]
-        reachable = local[2] <= self.slope * max(local[0] - self.x0, 0.0) + 1e-9
-        return SimpleNamespace(success=bool(reachable), q=local)
-
     def free(self, q: np.ndarray, allowed: frozenset[str] = frozenset()) -> bool:
         return True
 
     def segment_free(self, a: np.ndarray, b: np.ndarray, allowed: frozenset[str] = frozenset()):  # noqa: ANN201
         return True
+
+
+@dataclass
+class _LeaningArm(_ToyArm):
+    """An arm that can raise the TCP only while moving it in +x: h ≤ slope · (x − x0).
+
+    q is the TCP position in the surface frame; the tool keeps its orientation.
+    """
+
+    x0: float = 0.0
+    slope: float = 0.0
+
+    def ik(self, target: np.ndarray, q: np.ndarray):  # noqa: ANN201
+        local = self.surface.to_surface(target[:3, 3][None, :])[0]
+        reachable = local[2] <= self.slope * max(local[0] - self.x0, 0.0) + 1e-9
+        return SimpleNamespace(success=bool(reachable), q=local)
 
 
 def _slanted(slope: float):  # noqa: ANN202
@@ -234,6 +241,56 @@ def test_an_arm_that_can_only_rise_a_centimetre_gets_a_short_retract():
     assert np.isclose(up[0][2], retract_heights()[0]) and up[0][0] > xy[0]
     assert np.linalg.norm(up[0][:2] - xy) <= slant + 1e-9
     assert _slanted(slope=0.5)[0] is None  # it cannot rise even a centimetre
+
+
+@dataclass
+class _FoldedArm(_ToyArm):
+    """An arm that rises only leaning the tool: at height h it needs a tilt ≥ h · ``lean``.
+
+    q is (x, y, h, tilt) of the TCP over the surface; IK reaches a target iff its
+    tilt (TCP +z from the surface's −normal) is enough for its height, and at most
+    ``most`` [rad].
+    """
+
+    lean: float = 0.0  # required tilt per metre of height [rad/m]
+    most: float = np.pi
+
+    def tilt(self, target: np.ndarray) -> float:
+        z = self.surface.transform[:3, :3].T @ target[:3, 2]
+        return float(np.arccos(np.clip(-z[2], -1.0, 1.0)))
+
+    def ik(self, target: np.ndarray, q: np.ndarray):  # noqa: ANN201
+        local = self.surface.to_surface(target[:3, 3][None, :])[0]
+        tilt = self.tilt(target)
+        reachable = local[2] * self.lean - 1e-9 <= tilt <= self.most
+        return SimpleNamespace(success=bool(reachable), q=np.array([*local, tilt]))
+
+    def ik_free(self, target, q, allowed=frozenset(), exclude=None, accept=None):  # noqa: ANN001, ANN201
+        result = self.ik(target, q)
+        return result.q if result.success and (accept is None or accept(result.q)) else None
+
+
+def _retract_of(arm: _FoldedArm):  # noqa: ANN202
+    from wipecli.motion.resolve import ActionResolver
+
+    xy = np.array([0.20, 0.10])
+    resolver = ActionResolver(arm, None, arm.surface, np.zeros(1), (0.10, 0.07), {}, 0.0)  # type: ignore[arg-type]
+    return resolver._retract(np.array([*xy, 0.0, 0.0]), xy, 0.0)[0], xy
+
+
+def test_an_arm_that_cannot_rise_level_retracts_leaning_the_tool_the_more_the_higher():
+    from wipecli.motion.resolve import TILT_STEP_RAD
+
+    arm = _FoldedArm(_board_surface(), lean=np.radians(2.0) / 0.01)  # 2° more per centimetre
+    up, xy = _retract_of(arm)
+    assert up is not None and len(up) == len(retract_heights())
+    assert np.allclose([q[2] for q in up], retract_heights())  # the whole height
+    assert all(np.allclose(q[:2], xy) for q in up)  # along the normal over the node
+    tilts = np.array([q[3] for q in up])
+    assert np.all(tilts >= retract_heights() * arm.lean - 1e-9)  # each enough for its height
+    assert np.all(np.diff(tilts) >= -1e-9)  # never leaning back
+    assert np.all(tilts <= retract_heights() * arm.lean + TILT_STEP_RAD)  # the smallest step up
+    assert _retract_of(_FoldedArm(arm.surface, lean=arm.lean, most=np.radians(8.0)))[0] is None
 
 
 def test_a_transit_leaving_from_the_surface_may_touch_it_only_where_it_lifts_off(board):

@@ -36,6 +36,7 @@ from wipecli.motion.transit import (
 from wipecli.motion.yaw_reference import branch_twin
 from wipecli.scene.surface import Surface
 from wipecli.sdg.graph import Sdg
+from wipecli.spatial import rpy_to_matrix
 from wipecli.toolpath.ideal import RETRACT_M, branch_waypoints, branch_yaws
 
 log = logging.getLogger(__name__)
@@ -47,6 +48,12 @@ SLANT_DIRECTIONS = 8
 LIFT_OFF_M = 0.005
 """How far [m] from where it lifts off a transit that leaves from the surface may touch
 it: half the 1 cm that validation allows such points from their node."""
+TILT_STEP_RAD = np.radians(5.0)
+"""Steps of the tool's tilt in a retract that cannot keep it level."""
+MAX_TILT_RAD = np.radians(30.0)
+"""Largest tilt of such a retract."""
+TILT_DIRECTIONS = 8
+"""Axes in the surface plane the tool is tilted about."""
 SEARCH_YAWS = 4
 """Yaws, spread over the free DOF, at which a node no warm start reaches is searched
 with several distinct IK solutions before it is abandoned."""
@@ -302,7 +309,52 @@ class ActionResolver:
         top = self.ctx.ik_free(target, last, accept=lifts)
         if top is not None:
             return [top], 0.0
-        return self._slanted_retract(last, xy, yaw), 0.0
+        slanted = self._slanted_retract(last, xy, yaw)
+        if slanted is not None and len(slanted) == 1:
+            log.warning(
+                "the arm cannot rise further than %.0f mm here: a short retract",
+                1e3 * float(retract_heights()[0]),
+            )
+        return (slanted or self._tilted_retract(last, xy, yaw)), 0.0
+
+    def _tilted_retract(
+        self, last: np.ndarray, xy: np.ndarray, yaw: float
+    ) -> list[np.ndarray] | None:
+        """A retract along the normal that tilts the tool off level as it rises.
+
+        With two joints at their limits an arm may be unable to rise keeping the
+        tool level (TIAGo's elbow and wrist folded over the near edge of a low
+        table, its torso held still while wiping), yet rise once the tool may lean,
+        the more the higher it gets. About each of :data:`TILT_DIRECTIONS` axes in
+        the surface plane in turn, every height of the retract is reached at the
+        smallest tilt, in steps of :data:`TILT_STEP_RAD` up to :data:`MAX_TILT_RAD`,
+        no smaller than the last height's. The tilt is a turn about the TCP and every
+        step, the first one too, is collision-checked with no allowance, so the
+        sponge's edges stay off the surface. None if no direction reaches the top.
+        """
+        heights = retract_heights()
+        tilts = np.arange(0.0, MAX_TILT_RAD + 1e-9, TILT_STEP_RAD)
+        for angle in np.arange(TILT_DIRECTIONS) * (2.0 * np.pi / TILT_DIRECTIONS):
+            # turns by each tilt about the TCP-frame axis (cos angle, sin angle, 0)
+            about = rpy_to_matrix((0.0, 0.0, float(angle)))
+            turns = [about @ rpy_to_matrix((float(t), 0.0, 0.0)) @ about.T for t in tilts]
+            path: list[np.ndarray] = []
+            q, level, below = last, 0, 0.0
+            for height in heights:
+                for k in range(level, len(turns)):
+                    up = normal_line(
+                        self.ctx, self.surface, frozenset(), q, xy, yaw, np.array([height]),
+                        start=below, tilt=turns[k],
+                    )  # fmt: skip
+                    if up is not None:
+                        break
+                if up is None:
+                    break
+                path += up
+                q, level, below = up[-1], k, float(height)
+            else:
+                return path
+        return None
 
     def _slanted_retract(
         self, last: np.ndarray, xy: np.ndarray, yaw: float
@@ -338,8 +390,4 @@ class ActionResolver:
             if rest is not None:
                 return [q, *rest]
             short = short or [q]
-        if short is not None:
-            log.warning(
-                "the arm cannot rise further than %.0f mm here: a short retract", 1e3 * first
-            )
         return short

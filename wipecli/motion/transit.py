@@ -38,21 +38,27 @@ def normal_line(
     heights: np.ndarray,
     turn: float = 0.0,
     start: float = 0.0,
+    tilt: np.ndarray | None = None,
 ) -> list[np.ndarray] | None:
     """Configurations moving the TCP along the surface normal over ``xy`` through ``heights``.
 
     ``q_from`` is at height ``start`` [m] with footprint yaw ``yaw``. Above the first height the
     yaw turns by ``turn`` [rad] in proportion to the height (clear of the surface the
-    tool may turn; the first step is a pure lift). A step IK cannot make within
-    :data:`NORMAL_STEP_RAD` (it stalls at a joint limit, or jumps) is halved, up to
-    :data:`NORMAL_SPLITS` times. None if it still fails or anything collides.
+    tool may turn; the first step is a pure lift). ``tilt`` (3×3, TCP frame) turns the
+    tool at every height, the first included (a retract that leans the tool). A step
+    IK cannot make within :data:`NORMAL_STEP_RAD` (it stalls at a joint limit, or
+    jumps) is halved, up to :data:`NORMAL_SPLITS` times. None if it still fails or
+    anything collides.
     """
     first = float(heights[0]) if len(heights) else 0.0
     rise = float(heights[-1]) - first if len(heights) else 0.0
 
     def pose(height: float) -> np.ndarray:
         share = 1.0 if rise <= 0.0 else min(max((height - first) / rise, 0.0), 1.0)
-        return tcp_target(surface, xy, yaw + turn * share, height)
+        target = tcp_target(surface, xy, yaw + turn * share, height)
+        if tilt is not None:
+            target[:3, :3] = target[:3, :3] @ tilt
+        return target
 
     path: list[np.ndarray] = []
     q, previous = q_from, float(start)
