@@ -235,6 +235,18 @@ CASES = [
         ["'holding' is the name of a predicate of the PDDL domain", "hand-free, holding, liquid"],
     ),
     (
+        "body-beside-the-surface",  # the board moved on to touch only the surface's far edge
+        [(("scene", 2, "pose", "xyz"), [1.05, 0.0, 0.76])],
+        "surfaces[0].body",
+        ["the scene object 'board' does not carry surface 'chopping_board'", "1 mm", "1 cm"],
+    ),
+    (
+        "body-two-millimetres-low",
+        [(("scene", 2, "pose", "xyz"), [0.77, 0.0, 0.758])],
+        "surfaces[0].body",
+        ["does not carry surface 'chopping_board'"],
+    ),
+    (
         "particles-file-missing",
         [(("media", 0, "particles"), {"file": "crumbs.csv"})],
         "media[0].particles.file",
@@ -278,6 +290,11 @@ def test_bad_task_file_exits_2_naming_the_problem(tmp_path, case, edits, key, wo
 def test_the_unmodified_base_task_is_valid(tmp_path):
     result = _check(_task_file(tmp_path, []))
     assert result.exit_code == 0, result.output
+
+
+def test_a_body_within_a_millimetre_of_the_plane_carries_it(tmp_path):
+    low = _task_file(tmp_path, [(("scene", 2, "pose", "xyz"), [0.77, 0.0, 0.7591])])
+    assert _check(low).exit_code == 0, _check(low).output
 
 
 def test_an_integer_too_long_to_read_names_its_key_and_line(tmp_path):

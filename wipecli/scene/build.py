@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import fcl
 import numpy as np
 
 from wipecli.errors import TaskFileError
@@ -15,6 +16,8 @@ from wipecli.task.task import Task
 
 TOUCH_TOLERANCE_M = 1e-3
 """An object's top within this distance of a surface's plane touches it (DESIGN §2.2)."""
+CARRY_INSET_M = 0.01
+"""How far inside a surface's bounds its named body must reach the plane [m]."""
 
 
 @dataclass(frozen=True)
@@ -32,8 +35,10 @@ class Scene:
 def build_scene(task: Task) -> Scene:
     """Geometry of every scene object and every surface of ``task``.
 
-    A surface's body is the object its ``body`` names or else every object
-    whose top touches the plane from below (within 1 mm) inside the bounds.
+    A surface's body is the object its ``body`` names — which must reach to
+    within 1 mm of the plane under the surface (:func:`carries`) — or else
+    every object whose top touches the plane from below (within 1 mm) inside
+    the bounds.
     Its obstacles are the other objects that reach more than 1 mm above the
     plane within the bounds or next to them — within one collision-sphere
     diameter d_s of the largest tool, the farthest a collision sphere centred
@@ -45,10 +50,42 @@ def build_scene(task: Task) -> Scene:
         try:
             objects[spec.name] = build_scene_object(spec, mesh_path)
         except ValueError as e:
-            raise TaskFileError(str(e), file=task.file, key_path=("scene", i, "mesh")) from e
+            key_path = ("scene", i, "mesh")
+            raise TaskFileError(
+                str(e), file=task.file, key_path=key_path, line=task.line_of(key_path)
+            ) from e
     margin = max(float(np.hypot(*tool.area_of_effect)) for tool in task.spec.tools)
-    surfaces = {spec.name: _surface(spec, objects, margin) for spec in task.spec.surfaces}
+    surfaces = {}
+    for i, spec in enumerate(task.spec.surfaces):
+        surface = _surface(spec, objects, margin)
+        if spec.body is not None and not carries(objects[spec.body], surface):
+            key_path = ("surfaces", i, "body")
+            raise TaskFileError(
+                f"the scene object '{spec.body}' does not carry surface '{spec.name}': no part "
+                f"of it lies within {1e3 * TOUCH_TOLERANCE_M:.0f} mm of the surface's plane "
+                f"{1e2 * CARRY_INSET_M:.0f} cm or more inside its bounds; put the surface on "
+                "it (its pose) or name the object that carries it",
+                file=task.file,
+                key_path=key_path,
+                line=task.line_of(key_path),
+            )
+        surfaces[spec.name] = surface
     return Scene(objects=objects, surfaces=surfaces)
+
+
+def carries(body: SceneObject, surface: Surface) -> bool:
+    """Whether ``body`` reaches the surface's plane under it: it intersects the surface's
+    rectangle, inset by :data:`CARRY_INSET_M` (a quarter of a side at most) so that an
+    object beside it touching one edge does not count, and thickened by
+    :data:`TOUCH_TOLERANCE_M` to each side of the plane."""
+    sx, sy = surface.size
+    inset = min(CARRY_INSET_M, sx / 4.0, sy / 4.0)
+    centre = surface.to_world(np.array([[sx / 2.0, sy / 2.0]]))[0]
+    slab = fcl.CollisionObject(
+        fcl.Box(sx - 2.0 * inset, sy - 2.0 * inset, 2.0 * TOUCH_TOLERANCE_M),
+        fcl.Transform(surface.transform[:3, :3], centre),
+    )
+    return fcl.collide(slab, body.collision_object(), fcl.CollisionRequest()) > 0
 
 
 def _surface(spec: SurfaceSpec, objects: dict[str, SceneObject], margin: float) -> Surface:

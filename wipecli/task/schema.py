@@ -136,7 +136,12 @@ class SurfaceSpec(_Strict):
     collect_goal: tuple[Finite, Finite] | None = Field(
         None, description="collect goal node [m] in the surface frame"
     )
-    body: str | None = Field(None, description="the scene object that carries the surface")
+    body: str | None = Field(
+        None,
+        description="the scene object that carries the surface: it reaches the surface's "
+        "plane (within 1 mm, at least 1 cm inside its bounds); default: the objects whose "
+        "top touches the plane from below",
+    )
 
 
 class ParticlesSpec(_Strict):
