@@ -198,9 +198,23 @@ def render(rows: list[dict], seeds: int, wall_s: float) -> str:
         trials = by[(scenario, action, strategy, "goal_directed")]["trials"]
         gap = TABLE_1[(scenario, action, strategy)].performance - mean(trials, "performance")
         seeds_text = ", ".join(f"{100 * t['performance']:.1f}" for t in trials)
+        others = "; ".join(
+            f"{other} "
+            + ", ".join(
+                f"{100 * t['performance']:.1f}"
+                for t in by[(scenario, action, other, "goal_directed")]["trials"]
+            )
+            + " %"
+            for other in STRATEGIES
+            if other != strategy
+        )
+        worst = min(range(len(trials)), key=lambda i: trials[i]["performance"])
+        lost = ", ".join(f"{v} {k}" for k, v in trials[worst]["losses"].items() if k != "lost")
         lines.append(
-            f"- {scenario} {action} {strategy}: −{100 * gap:.1f} pp (per seed: {seeds_text} %); "
-            "the lost particles are broken down below."
+            f"- {scenario} {action} {strategy}: −{100 * gap:.1f} pp (per seed: {seeds_text} %; "
+            f"on the same seeds {others}). Its worst seed, {worst}, loses "
+            f"{trials[worst]['losses']['lost']} particles: {lost}. All seeds' losses are "
+            "broken down below."
         )
     lines += [
         "",

@@ -95,6 +95,26 @@ def test_json_prints_the_report_on_stdout(tmp_path):
     assert json.loads(result.stdout) == json.loads((tmp_path / "report.json").read_text())
 
 
+@pytest.mark.parametrize(
+    ("goal", "says"),
+    [
+        ("(hand-free)", "the goal already holds: nothing to plan"),
+        ("(holding sponge)", "the plan has no absorb, collect or skim: nothing to wipe"),
+    ],
+)
+def test_a_plan_that_wipes_nothing_says_so_rather_than_an_empty_table(tmp_path, goal, says):
+    result = _plan(ROOT / "tasks" / "chopping_board.yaml", tmp_path, "--goal", goal)
+    assert result.exit_code == 0, result.output
+    assert says in " ".join(result.output.split())  # rich may wrap it
+    assert "┃ action" not in result.output
+    report = (tmp_path / "report.md").read_text()
+    assert says.capitalize() + "." in report and "| action |" not in report
+    checked = CliRunner().invoke(
+        app, ["check", str(ROOT / "tasks/chopping_board.yaml"), "--goal", goal]
+    )
+    assert ("Symbolic plan: empty" in checked.output) == (goal == "(hand-free)")
+
+
 def test_unknown_strategy_is_bad_input(tmp_path):
     result = _plan(ROOT / "tasks" / "chopping_board.yaml", tmp_path, "--strategy", "spiral")
     assert result.exit_code == 2

@@ -67,6 +67,9 @@ def check(task: TaskArg, goal: GoalOpt = None, debug: Debug = False) -> None:
         symbolic = checked.symbolic
         print_summary(checked)
         stdout.print(f"\n[bold]Goal[/] ({symbolic.goal_source}): {symbolic.goal}", highlight=False)
+        if not symbolic.actions:
+            stdout.print("Symbolic plan: empty, the goal already holds")
+            return
         plan = Table(title="Symbolic plan", title_justify="left", show_edge=False)
         plan.add_column("#", justify="right")
         plan.add_column("action")

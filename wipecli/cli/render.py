@@ -9,6 +9,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from wipecli.cli.running import stderr, stdout
+from wipecli.report.markdown import nothing_wiped
 
 
 def add_row(table: Table, *cells: str) -> None:
@@ -92,6 +93,8 @@ def nodes_cell(action: dict[str, Any]) -> str:
 
 
 def print_plan(data: dict[str, Any], folder: Path) -> None:
+    if not data["actions"]:
+        stderr.print(f"{data['task']}: {data['goal']}: {nothing_wiped(data)}", highlight=False)
     table = Table(title=f"{data['task']}: {data['goal']}", title_justify="left", show_edge=False)
     for column in ("action", "medium", "performance", "contact path [m]", "execution [s]", "nodes"):
         table.add_column(column)
@@ -106,7 +109,8 @@ def print_plan(data: dict[str, Any], folder: Path) -> None:
             "–" if execution is None else f"{execution:.2f}",
             nodes_cell(a),
         )
-    stderr.print(table)
+    if data["actions"]:
+        stderr.print(table)
     metrics = data["metrics"]
     how = "replayed" if data["mode"] == "replay" else f"with {data['strategy']}"
     parts = [f"performance {100 * metrics['performance']:.1f} % {how}"]

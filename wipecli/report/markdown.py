@@ -17,26 +17,37 @@ def _mm(value: float | None) -> float | None:
     return None if value is None else 1000.0 * value
 
 
+def nothing_wiped(data: dict[str, Any]) -> str:
+    """What a plan without a wiping action did, or '' (its performance, 100 %, is vacuous)."""
+    if data["actions"]:
+        return ""
+    if not data["plan"]:
+        return "the goal already holds: nothing to plan"
+    return "the plan has no absorb, collect or skim: nothing to wipe"
+
+
 def markdown_report(data: dict[str, Any], picture: str = "outcome.png") -> str:
     """Render a report object (``report.json``'s content) as Markdown."""
     metrics = data["metrics"]
+    steps = " → ".join(f"`{s}`" for s in data["plan"]) or "empty"
     lines = [
         f"# wipecli {'replay' if data['mode'] == 'replay' else 'plan'}: {data['task']}",
         "",
         f"- goal: `{data['goal']}`",
         f"- mode: {data['mode']}, strategy: {data['strategy']}, seed: {data['seed']}",
-        f"- symbolic plan: {' → '.join(f'`{s}`' for s in data['plan'])}",
+        f"- symbolic plan: {steps}",
         f"- verdict: {'success' if data['ok'] else 'FAILED'}",
     ]
     lines += [f"  - {problem}" for problem in data["problems"]]
-    lines += [
-        "",
-        "## Result",
-        "",
-        "| action | medium | surface | performance | Cartesian distance | execution "
-        "| nodes valid / generated | rejected | reached | abandoned |",
-        "|---|---|---|---|---|---|---|---|---|---|",
-    ]
+    lines += ["", "## Result", ""]
+    if not data["actions"]:
+        lines.append(nothing_wiped(data).capitalize() + ".")
+    else:
+        lines += [
+            "| action | medium | surface | performance | Cartesian distance | execution "
+            "| nodes valid / generated | rejected | reached | abandoned |",
+            "|---|---|---|---|---|---|---|---|---|---|",
+        ]
     for a in data["actions"]:
         n = a.get("nodes")
         m = a["metrics"]
