@@ -312,6 +312,34 @@ def test_a_transit_leaving_from_the_surface_may_touch_it_only_where_it_lifts_off
     assert resolver._transit_clearance(top[-1]) is resolver.clear  # off the surface: no exemption
 
 
+@dataclass
+class _BoxedIn:
+    """A context in which every move collides: no transit can be found from anywhere."""
+
+    robot: _Robot = field(default_factory=lambda: WIDE)
+    movable: np.ndarray = field(default_factory=lambda: np.ones(3, dtype=bool))
+    rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
+    stats: SimpleNamespace = field(default_factory=lambda: SimpleNamespace(rrt_transits=0))
+    failed_from: dict = field(default_factory=dict)
+
+    def free(self, q: np.ndarray, allowed: frozenset[str] = frozenset()) -> bool:
+        return False
+
+    def segment_free(self, a: np.ndarray, b: np.ndarray, allowed: frozenset[str] = frozenset()):  # noqa: ANN201
+        return False
+
+
+def test_a_start_every_search_fails_from_is_searched_from_no_more():
+    from wipecli.motion.transit import RRT_FAILURES_PER_START
+
+    ctx = _BoxedIn()
+    for goal in range(RRT_FAILURES_PER_START + 2):
+        assert transit(ctx, FROM, np.array([1.0, 0.0, float(goal)])) is None
+    assert ctx.stats.rrt_transits == RRT_FAILURES_PER_START  # the last two did not search
+    assert ctx.failed_from == {FROM.tobytes(): RRT_FAILURES_PER_START}
+    assert transit(ctx, TO, AFTER) is None and ctx.stats.rrt_transits == RRT_FAILURES_PER_START + 1
+
+
 def test_the_nearest_tree_node_is_the_first_of_the_closest_in_the_max_norm():
     from wipecli.motion.rrt_connect import _nearest
 

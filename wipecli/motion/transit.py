@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import math
 from collections.abc import Callable, Sequence
 
@@ -15,6 +16,8 @@ from wipecli.motion.path_following import tcp_target
 from wipecli.motion.rrt_connect import rrt_connect
 from wipecli.scene.surface import Surface
 from wipecli.toolpath.ideal import CONTACT_STEP_M, RETRACT_M
+
+log = logging.getLogger(__name__)
 
 NORMAL_STEP_RAD = 0.35
 """Largest joint step between points of an approach or retract [rad]. Off the surface
@@ -152,26 +155,48 @@ def path_clear(clear: Clearance | None, q_from: np.ndarray, q_to: np.ndarray) ->
     return all(clear(q) for q in straight_fill(q_from, q_to)) and clear(np.asarray(q_to))
 
 
+RRT_FAILURES_PER_START = 3
+"""RRT-Connect searches that may fail from one configuration; then none is tried from it.
+
+A start every search fails from, whatever the goal, is boxed in: a tool left on the
+surface with its arm folded at its joint limits, where every step of the tree collides.
+Each failed search costs its whole iteration budget (about a second on TIAGo), and an
+action tries a transit for every yaw and IK solution of every node after it."""
+
+
 def transit(
     ctx: MotionContext, q_from: np.ndarray, q_to: np.ndarray, clear: Clearance | None = None
 ) -> list[np.ndarray] | None:
     """A collision-free joint-space path from ``q_from`` to ``q_to`` (``q_from`` excluded).
 
     The straight move when it is free, else a joint-space RRT-Connect over the
-    joints IK may move; every straight piece is checked as validation checks it,
-    and each point the path stores passes ``clear`` (if given).
+    joints IK may move (unless :data:`RRT_FAILURES_PER_START` searches from
+    ``q_from`` have failed already, counted in ``ctx.failed_from``); every
+    straight piece is checked as validation checks it, and each point the path
+    stores passes ``clear`` (if given).
     """
     if clear is not None and not clear(np.asarray(q_to)):
         return None  # the planner's roots are not checked: no path can end there
     if ctx.segment_free(q_from, q_to) and path_clear(clear, q_from, q_to):
         return [np.array(q_to)]
+    start = np.asarray(q_from, dtype=float).tobytes()
+    if ctx.failed_from.get(start, 0) >= RRT_FAILURES_PER_START:
+        return None
     ctx.stats.rrt_transits += 1
 
     def free(a: np.ndarray, b: np.ndarray) -> bool:
         return ctx.free(b) and ctx.segment_free(a, b) and path_clear(clear, a, b)
 
     path = rrt_connect(ctx.robot, q_from, q_to, ctx.movable, free, ctx.rng)
-    return None if path is None else [np.array(q) for q in path[1:]]
+    if path is None:
+        ctx.failed_from[start] = ctx.failed_from.get(start, 0) + 1
+        if ctx.failed_from[start] == RRT_FAILURES_PER_START:
+            log.warning(
+                "%d transit searches failed from one configuration: no more are tried from it",
+                RRT_FAILURES_PER_START,
+            )
+        return None
+    return [np.array(q) for q in path[1:]]
 
 
 BLEND_FRACTION = 1.0 / 3.0
