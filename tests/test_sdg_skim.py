@@ -196,6 +196,28 @@ def test_the_sweep_rule_lets_a_push_reach_over_an_allowed_edge_only():
     assert open_y(child, parent).tolist() == [True, False]
 
 
+@pytest.mark.parametrize("drop", [0.0, 0.06])
+def test_the_sweep_rule_counts_what_the_face_picks_up_along_the_whole_edge(drop):
+    """A long slanted push up-left beside +y: the part of the leading face beyond the edge
+    at its end is fed only by particles picked up along the way, and the contact model
+    pushes them off. The same push 6 cm lower loses nothing, and the rule allows it."""
+    from wipecli.medium import ParticleState, ToolSamples, apply_tool_path
+    from wipecli.medium.particles import Particles
+
+    size = (0.45, 0.35)
+    points = np.array([[0.259, 0.296 - drop], [0.093, 0.336 - drop]])
+    rule = keeps_medium_on(points, size, FOOTPRINT, np.zeros(2, dtype=bool))
+    gx, gy = np.meshgrid(np.linspace(0.0, 0.45, 46), np.linspace(0.0, 0.35, 36))
+    spread = Particles.from_positions(np.column_stack([gx.ravel(), gy.ravel()]))
+    d = (points[1] - points[0]) / np.linalg.norm(points[1] - points[0])
+    yaw = float(np.arctan2(d[1], d[0]) - np.pi / 2.0)  # TCP +y along the motion
+    sweep = ToolSamples(x=points[:, 0], y=points[:, 1], yaw=[yaw, yaw], contact=[True, True])
+    after, _ = apply_tool_path(spread, sweep, FOOTPRINT, "push", size)
+    lost = int((after.state == ParticleState.OFF).sum())
+    assert (lost > 0) == (drop == 0.0)
+    assert rule(np.array([0]), np.array([1])).tolist() == [lost == 0]
+
+
 def test_virtual_goals_per_edge_take_the_feet_of_the_nodes_nearest_it():
     nodes = np.array([[0.05, 0.20], [0.20, 0.03], [0.36, 0.15]])  # nearest −x, −y, +x
     goals, edges, _ = virtual_goals((0.4, 0.3), ("-y", "-x", "+x"), 0.10, nodes, merge=0.05)

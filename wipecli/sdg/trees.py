@@ -43,11 +43,13 @@ def keeps_medium_on(
     """A sweep rule: what the footprint pushes stays on the surface, except at a goal.
 
     A push carries each particle along the motion to the footprint's leading
-    face, b/2 ahead of the TCP (the long side a leads, DESIGN §3). Sweeping
-    child → parent is allowed when, at the parent, every point of the leading
-    face that a particle on the surface can be pushed to lies on the surface
-    (checked at a few lateral offsets across the face), or when the parent is a
-    node in ``exits`` (a skim goal on an allowed edge is meant to push the medium off).
+    face, b/2 ahead of the TCP (the long side a leads, DESIGN §3), and the face
+    carries it on to the edge's end. Sweeping child → parent is allowed when, at
+    the parent, every point of the leading face that a particle on the surface
+    can be pushed to — one the footprint picked up anywhere along the edge, from
+    b/2 behind the child on — lies on the surface (checked at a few lateral
+    offsets across the face), or when the parent is a node in ``exits`` (a skim
+    goal on an allowed edge is meant to push the medium off).
     Beyond an edge in ``open_edges`` (skim's allowed edges) a leading face may lie
     anywhere: what it pushes there leaves the surface the way the task wants. This
     keeps collect and skim from pushing the medium off the wrong edge.
@@ -55,7 +57,7 @@ def keeps_medium_on(
     sx, sy = size
     a, b = footprint
     lateral = np.linspace(-a / 2.0, a / 2.0, 5)
-    along = np.linspace(-b / 2.0, b / 2.0, 5)
+    along = np.linspace(0.0, 1.0, 9)  # from b/2 behind the child to the parent's face
 
     def on_surface(xy: np.ndarray) -> np.ndarray:
         return (xy[..., 0] >= 0.0) & (xy[..., 0] <= sx) & (xy[..., 1] >= 0.0) & (xy[..., 1] <= sy)
@@ -76,7 +78,9 @@ def keeps_medium_on(
         side = np.column_stack([-d[:, 1], d[:, 0]])
         centre = points[parent][:, None, :] + side[:, None, :] * lateral[None, :, None]  # (E,5,2)
         front = centre + d[:, None, :] * (b / 2.0)
-        source = centre[:, :, None, :] + d[:, None, None, :] * along[None, None, :, None]
+        back = -(length + b / 2.0)  # the footprint's trailing face at the child, from the parent
+        reach = (back[:, None] + (b / 2.0 - back[:, None]) * along[None, :])[:, None, :, None]
+        source = centre[:, :, None, :] + d[:, None, None, :] * reach  # (E,5,9,2)
         fed = on_surface(source).any(axis=2)  # (E,5): particles can be pushed to that point
         safe = ~fed | inside_or_out_through_open(front)
         return safe.all(axis=1) | exits[parent]
