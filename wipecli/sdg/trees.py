@@ -47,16 +47,17 @@ def keeps_medium_on(
     carries it on to the edge's end. Sweeping child → parent is allowed when, at
     the parent, every point of the leading face that a particle on the surface
     can be pushed to — one the footprint picked up anywhere along the edge, from
-    b/2 behind the child on — lies on the surface (checked at a few lateral
-    offsets across the face), or when the parent is a node in ``exits`` (a skim
-    goal on an allowed edge is meant to push the medium off).
+    b/2 behind the child on — lies on the surface (checked at 11 lateral
+    offsets across the face, 1 cm apart for the sponge), or when the parent is a
+    node in ``exits`` (a skim goal on an allowed edge is meant to push the medium
+    off).
     Beyond an edge in ``open_edges`` (skim's allowed edges) a leading face may lie
     anywhere: what it pushes there leaves the surface the way the task wants. This
     keeps collect and skim from pushing the medium off the wrong edge.
     """
     sx, sy = size
     a, b = footprint
-    lateral = np.linspace(-a / 2.0, a / 2.0, 5)
+    lateral = np.linspace(-a / 2.0, a / 2.0, 11)
     along = np.linspace(0.0, 1.0, 9)  # from b/2 behind the child to the parent's face
 
     def on_surface(xy: np.ndarray) -> np.ndarray:
