@@ -247,6 +247,23 @@ CASES = [
         ["does not carry surface 'chopping_board'"],
     ),
     (
+        "a-cloth-over-the-whole-board",
+        [
+            (
+                ("scene", 4),
+                {"name": "cloth", "box": [0.5, 0.5, 0.01], "pose": {"xyz": [0.77, 0.0, 0.775]}},
+            )
+        ],
+        "media[0].particles",
+        ["could not place", "obstacle footprints over surface 'chopping_board': 'cloth' 100 %"],
+    ),
+    (
+        "mesh-is-a-folder",
+        [(("tools", 0, "mesh"), str(ROOT / "meshes"))],
+        "tools[0].mesh",
+        ["is a folder, not a file"],
+    ),
+    (
         "particles-file-missing",
         [(("media", 0, "particles"), {"file": "crumbs.csv"})],
         "media[0].particles.file",
@@ -290,6 +307,17 @@ def test_bad_task_file_exits_2_naming_the_problem(tmp_path, case, edits, key, wo
 def test_the_unmodified_base_task_is_valid(tmp_path):
     result = _check(_task_file(tmp_path, []))
     assert result.exit_code == 0, result.output
+
+
+def test_a_surface_nothing_carries_is_planned_with_a_warning(tmp_path, caplog):
+    edits = [
+        (("surfaces", 0, "body"), _DELETE),
+        (("surfaces", 0, "pose", "xyz"), [0.63, 0.2, 0.79]),
+    ]
+    result = _check(_task_file(tmp_path, edits))
+    assert result.exit_code == 0, result.output
+    assert "surface 'chopping_board' rests on no scene object" in caplog.text
+    assert "│ none" in result.output  # the summary's body column
 
 
 def test_a_body_within_a_millimetre_of_the_plane_carries_it(tmp_path):

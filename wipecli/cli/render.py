@@ -50,7 +50,9 @@ def print_summary(checked: Any) -> None:
             f"{s.size[0]} x {s.size[1]}",
             ", ".join(s.skim_edges) or "-",
             str(list(s.collect_goal)) if s.collect_goal else "-",
-            s.body or "(touching objects)",
+            s.body
+            or ", ".join(o for o, r in checked.roles.items() if f"carries {s.name}" in r)
+            or "none",
         )
     media = Table(title="Media", title_justify="left", show_edge=False)
     for column in ("name", "kind", "surface", "particles"):

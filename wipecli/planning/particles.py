@@ -7,7 +7,7 @@ import numpy as np
 from wipecli.errors import TaskFileError
 from wipecli.medium import Particles
 from wipecli.medium import distributions as dist
-from wipecli.scene.surface import Surface
+from wipecli.scene.surface import Surface, points_in_convex_polygon
 from wipecli.task.task import Task
 
 
@@ -53,6 +53,29 @@ def initial_particles(task: Task, medium: str, surface: Surface) -> Particles:
         ) from e
     except ValueError as e:
         raise TaskFileError(
-            str(e), file=task.file, key_path=key_path, line=task.line_of(key_path)
+            f"{e}{_footprints_over(surface)}",
+            file=task.file,
+            key_path=key_path,
+            line=task.line_of(key_path),
         ) from e
     return Particles.from_positions(xy)
+
+
+def _footprints_over(surface: Surface) -> str:
+    """Which obstacles' footprints cover how much of ``surface`` (for an error message)."""
+    gx, gy = np.meshgrid(
+        (np.arange(50) + 0.5) * surface.size[0] / 50, (np.arange(50) + 0.5) * surface.size[1] / 50
+    )
+    probe = np.column_stack([gx.ravel(), gy.ravel()])
+    shares = {}
+    for name, polygon in surface.footprints.items():
+        shares[name] = float(points_in_convex_polygon(probe, polygon).mean())
+    listed = sorted((s, n) for n, s in shares.items() if s > 0.0)[::-1]
+    if not listed:
+        return ""
+    over = ", ".join(f"'{n}' {100 * s:.0f} %" for s, n in listed)
+    return (
+        f" (obstacle footprints over surface '{surface.name}': {over}; an object reaching more "
+        "than 1 mm above the surface's plane over it is an obstacle: check its pose and the "
+        "surface's)"
+    )

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass
 
 import fcl
@@ -13,6 +14,8 @@ from wipecli.scene.surface import Surface, convex_hull_2d
 from wipecli.spatial import invert, pose_matrix, transform_points
 from wipecli.task.schema import SurfaceSpec
 from wipecli.task.task import Task
+
+log = logging.getLogger(__name__)
 
 TOUCH_TOLERANCE_M = 1e-3
 """An object's top within this distance of a surface's plane touches it (DESIGN §2.2)."""
@@ -68,6 +71,13 @@ def build_scene(task: Task) -> Scene:
                 file=task.file,
                 key_path=key_path,
                 line=task.line_of(key_path),
+            )
+        if not surface.body:
+            log.warning(
+                "surface '%s' rests on no scene object: no object's top touches its plane "
+                "(within %.0f mm) under it",
+                spec.name,
+                1e3 * TOUCH_TOLERANCE_M,
             )
         surfaces[spec.name] = surface
     return Scene(objects=objects, surfaces=surfaces)

@@ -185,6 +185,8 @@ class _Checker:
 
     def _file_exists(self, relative: str, key_path: KeyPath) -> None:
         path = (self.file.parent / relative).resolve()
+        if path.is_dir():
+            self.fail(f"'{relative}' is a folder, not a file ({path})", key_path)
         if not path.is_file():
             self.fail(f"file '{relative}' not found (looked for {path})", key_path)
 
