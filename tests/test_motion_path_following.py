@@ -132,10 +132,16 @@ def test_when_every_local_alternative_fails_the_global_method_solves_the_edge(bl
     _assert_follows(ctx, surface, q_start, solution)
 
 
-def test_yaw_offsets_are_tried_by_magnitude_and_a_full_circle_counts_pi_once(blocked):
+def test_yaw_offsets_are_tried_by_the_footprints_turn_and_a_full_circle_counts_pi_once(blocked):
+    """The sponge's rectangle turned by π is the same footprint: π (the default's twin)
+    comes right after the default, ±165° with ±15°, and so on; the smaller offset first."""
     _, _, offsets = blocked
-    assert offsets[0] == 0.0
-    assert np.all(np.diff(np.abs(offsets)) >= -1e-12)
     assert len(offsets) == 24  # 15° steps over the full circle
     assert np.isclose(np.abs(offsets).max(), math.pi)
+    turn = np.abs(offsets) % math.pi
+    footprint = np.minimum(turn, math.pi - turn)
+    assert offsets[0] == 0.0 and np.isclose(abs(offsets[1]), math.pi)
+    assert np.all(np.diff(footprint) >= -1e-6)  # the task gives the step to 8 decimals
+    assert np.round(np.degrees(offsets[2:6])).tolist() == [15.0, -15.0, 165.0, -165.0]
+    assert np.isclose(abs(offsets[-1]), math.pi / 2.0)  # the short side leading comes last
     assert np.sum(np.isclose(np.abs(offsets), math.pi)) == 1

@@ -12,9 +12,14 @@ from wipecli.task.schema import ToolSpec
 def yaw_offsets(tool: ToolSpec) -> np.ndarray:
     """Yaw offsets [rad] from the default tool yaw, in the order Algorithm 1 tries them.
 
-    The task's ``free_dof.yaw`` gives min, max and step; offsets are tried by
-    increasing |offset| (positive first on ties), and a range spanning 2π
-    counts ±π once (DESIGN §3). A tool without a free yaw has only offset 0.
+    The task's ``free_dof.yaw`` gives min, max and step; a range spanning 2π
+    counts ±π once (DESIGN §3). Offsets are tried by how far they turn the
+    footprint from the default's, then by increasing |offset| (positive first on
+    ties): the area of effect is a rectangle, the same turned by π, so π — the
+    default's twin, the other of TCP ±y along the motion — comes right after 0,
+    ±165° with ±15°, and ±90° (the short side leading) last. DESIGN §3 orders by
+    |offset| alone, which tries every turned footprint before the twin. A tool
+    without a free yaw has only offset 0.
     """
     spec = tool.free_dof.yaw
     if spec is None:
@@ -34,5 +39,9 @@ def yaw_offsets(tool: ToolSpec) -> np.ndarray:
         directions = np.round(np.column_stack([np.cos(values), np.sin(values)]), 6) + 0.0
         _, first = np.unique(directions, axis=0, return_index=True)
         values = values[np.sort(first)]
-    order = np.lexsort((-np.sign(values), np.abs(values)))
+    # the footprint is a rectangle: turned by π it is the same, so the twin of a yaw
+    # ranks with it, after it
+    turn = np.abs(values) % math.pi
+    footprint = np.minimum(turn, math.pi - turn)
+    order = np.lexsort((-np.sign(values), np.abs(values), np.round(footprint, 6)))
     return values[order]
