@@ -394,6 +394,11 @@ def test_unswept_edges_are_told_in_report_md_and_on_the_terminal(planned):
     assert "SDG edges of collect that whole-body resolution could not sweep (2; " in text
     assert "is not moved): 3→4, 7→8." in text
     assert nodes_cell(data["actions"][0]).endswith("valid, 2 edges unswept")
+    assert data["actions"][0]["unreached_goals"] == []  # the board's collect goal is reached
+    assert "never reached" not in text
+    data["actions"][0]["unreached_goals"] = [49]
+    assert "Goal nodes of collect the tool never reached: [49] (" in markdown_report(data)
+    assert nodes_cell(data["actions"][0]).endswith("valid, 2 edges unswept, 1 goal unreached")
 
 
 def test_a_yaml_file_without_a_seed_says_why_it_may_have_none(planned, tmp_path, caplog):

@@ -84,13 +84,17 @@ def print_summary(checked: Any) -> None:
 
 
 def nodes_cell(action: dict[str, Any]) -> str:
-    """``27 reached of 27 valid``, and the SDG edges a whole-body plan could not sweep."""
+    """``27 reached of 27 valid``, and the SDG edges and goal nodes a whole-body plan
+    could not sweep or reach."""
     n = action.get("nodes")
     if n is None:
         return "–"
     unswept = len(action.get("unswept_edges", []))
-    return f"{n['reached']} reached of {n['valid']} valid" + (
-        f", {unswept} edge{'' if unswept == 1 else 's'} unswept" if unswept else ""
+    goals = len(action.get("unreached_goals", []))
+    return (
+        f"{n['reached']} reached of {n['valid']} valid"
+        + (f", {unswept} edge{'' if unswept == 1 else 's'} unswept" if unswept else "")
+        + (f", {goals} goal{'' if goals == 1 else 's'} unreached" if goals else "")
     )
 
 

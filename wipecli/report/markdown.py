@@ -106,6 +106,12 @@ def markdown_report(data: dict[str, Any], picture: str = "outcome.png") -> str:
                 f"({len(a['unswept_edges'])}; the branch lifts off before each and goes on "
                 f"after it, so what lies on them is not moved): {edges}.",
             ]
+        if a.get("unreached_goals"):
+            lines += [
+                "",
+                f"Goal nodes of {a['action']} the tool never reached: {a['unreached_goals']} "
+                "(what their branches carry stops short of them).",
+            ]
     validation = data.get("validation")
     if validation is not None:
         lines += [
