@@ -144,4 +144,14 @@ def test_yaw_offsets_are_tried_by_the_footprints_turn_and_a_full_circle_counts_p
     assert np.all(np.diff(footprint) >= -1e-6)  # the task gives the step to 8 decimals
     assert np.round(np.degrees(offsets[2:6])).tolist() == [15.0, -15.0, 165.0, -165.0]
     assert np.isclose(abs(offsets[-1]), math.pi / 2.0)  # the short side leading comes last
+
+
+def test_a_yaw_step_given_to_four_decimals_orders_and_counts_pi_alike():
+    from wipecli.task.schema import ToolSpec
+
+    spec = {"name": "t", "mesh": "t.stl", "area_of_effect": [0.1, 0.07]}
+    tool = ToolSpec.model_validate({**spec, "free_dof": {"yaw": [-3.1416, 3.1416, 0.2618]}})
+    offsets = yaw_offsets(tool)
+    assert len(offsets) == 24  # ±3.1416 is one direction
+    assert np.round(np.degrees(np.abs(offsets[:6]))).tolist() == [0, 180, 15, 15, 165, 165]
     assert np.sum(np.isclose(np.abs(offsets), math.pi)) == 1

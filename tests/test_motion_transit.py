@@ -314,19 +314,26 @@ def test_a_transit_leaving_from_the_surface_may_touch_it_only_where_it_lifts_off
 
 @dataclass
 class _BoxedIn:
-    """A context in which every move collides: no transit can be found from anywhere."""
+    """A context in which every move collides: no transit can be found from anywhere.
+    With ``boxed`` only what lies within 0.4 rad of that configuration collides (and it
+    is free itself): the start's tree grows, the goal there stays out of reach."""
 
     robot: _Robot = field(default_factory=lambda: WIDE)
     movable: np.ndarray = field(default_factory=lambda: np.ones(3, dtype=bool))
     rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
     stats: SimpleNamespace = field(default_factory=lambda: SimpleNamespace(rrt_transits=0))
     failed_from: dict = field(default_factory=dict)
+    collision: object = None
+    boxed: np.ndarray | None = None
 
     def free(self, q: np.ndarray, allowed: frozenset[str] = frozenset()) -> bool:
-        return False
+        if self.boxed is None:
+            return False
+        return np.array_equal(q, self.boxed) or float(np.max(np.abs(q - self.boxed))) > 0.4
 
     def segment_free(self, a: np.ndarray, b: np.ndarray, allowed: frozenset[str] = frozenset()):  # noqa: ANN201
-        return False
+        inner = np.linspace(0.0, 1.0, 12)[1:-1]
+        return all(self.free(a + (b - a) * t) for t in inner)
 
 
 def test_a_start_every_search_fails_from_is_searched_from_no_more():
@@ -336,8 +343,15 @@ def test_a_start_every_search_fails_from_is_searched_from_no_more():
     for goal in range(RRT_FAILURES_PER_START + 2):
         assert transit(ctx, FROM, np.array([1.0, 0.0, float(goal)])) is None
     assert ctx.stats.rrt_transits == RRT_FAILURES_PER_START  # the last two did not search
-    assert ctx.failed_from == {FROM.tobytes(): RRT_FAILURES_PER_START}
+    assert ctx.failed_from == {(id(None), FROM.tobytes()): RRT_FAILURES_PER_START}
     assert transit(ctx, TO, AFTER) is None and ctx.stats.rrt_transits == RRT_FAILURES_PER_START + 1
+    # a search whose start tree grew may have failed for its goal: every search is made
+    goal = np.array([1.0, 0.5, 0.1])
+    boxed_goal = _BoxedIn(boxed=goal)
+    for _ in range(RRT_FAILURES_PER_START + 2):
+        assert transit(boxed_goal, FROM, goal) is None
+    assert boxed_goal.stats.rrt_transits == RRT_FAILURES_PER_START + 2
+    assert not boxed_goal.failed_from
 
 
 def test_the_nearest_tree_node_is_the_first_of_the_closest_in_the_max_norm():

@@ -241,6 +241,12 @@ CASES = [
         ["the scene object 'board' does not carry surface 'chopping_board'", "1 mm", "1 cm"],
     ),
     (
+        "body-above-the-surface",  # the board's top 5 mm above the plane: the surface in it
+        [(("scene", 2, "pose", "xyz"), [0.77, 0.0, 0.765])],
+        "surfaces[0].body",
+        ["does not carry surface 'chopping_board'", "none of it higher"],
+    ),
+    (
         "body-two-millimetres-low",
         [(("scene", 2, "pose", "xyz"), [0.77, 0.0, 0.758])],
         "surfaces[0].body",
@@ -318,6 +324,12 @@ def test_a_surface_nothing_carries_is_planned_with_a_warning(tmp_path, caplog):
     assert result.exit_code == 0, result.output
     assert "surface 'chopping_board' rests on no scene object" in caplog.text
     assert "│ none" in result.output  # the summary's body column
+
+
+def test_an_object_beside_a_surface_is_not_taken_for_its_body(tmp_path, caplog):
+    edits = [(("surfaces", 0, "body"), _DELETE), (("scene", 2, "pose", "xyz"), [1.05, 0.0, 0.76])]
+    result = _check(_task_file(tmp_path, edits))
+    assert "surface 'chopping_board' rests on no scene object" in caplog.text, result.output
 
 
 def test_a_body_within_a_millimetre_of_the_plane_carries_it(tmp_path):

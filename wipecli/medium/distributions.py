@@ -27,6 +27,10 @@ MAX_ATTEMPTS = 10_000
 """Draws per particle (and per cluster centre) before giving up."""
 
 
+class PlacementError(ValueError):
+    """Particles that could not be placed on the surface off the obstacles' footprints."""
+
+
 class ParticleFileError(ValueError):
     """An invalid particle file; ``path`` and 1-based ``line`` say where."""
 
@@ -84,7 +88,7 @@ def _fill(
         pending = pending[~ok]
     if pending.size == 0:
         return out
-    raise ValueError(
+    raise PlacementError(
         f"could not place {pending.size} of {count} {what} inside the surface and off the "
         f"obstacle footprints in {MAX_ATTEMPTS} attempts each; is the surface (nearly) "
         "all blocked?"

@@ -66,8 +66,9 @@ class MotionContext:
         movable: Joints IK may move during wiping (the base stands still).
         rng: Generator for IK restarts and sampling planners.
         stats: Counters for the report.
-        failed_from: Per start configuration (its bytes), how many RRT-Connect
-            transits from it have failed (see :func:`~wipecli.motion.transit.transit`).
+        failed_from: Per start (the collision model's id and the configuration's
+            bytes), how many RRT-Connect transits from it failed without a free step
+            out of it (see :func:`~wipecli.motion.transit.transit`).
     """
 
     robot: RobotModel
@@ -75,7 +76,7 @@ class MotionContext:
     movable: np.ndarray
     rng: np.random.Generator
     stats: MotionStats = field(default_factory=MotionStats)
-    failed_from: dict[bytes, int] = field(default_factory=dict, repr=False)
+    failed_from: dict[tuple[int, bytes], int] = field(default_factory=dict, repr=False)
     _reach: tuple[str, float] | None = field(default=None, repr=False)
 
     def out_of_reach(self, q: np.ndarray, position: np.ndarray) -> bool:

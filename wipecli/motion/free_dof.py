@@ -36,12 +36,14 @@ def yaw_offsets(tool: ToolSpec) -> np.ndarray:
         count = int(math.floor((spec.max - spec.min + tolerance) / spec.step)) + 1
         values = spec.min + spec.step * np.arange(count)
     if spec.max - spec.min >= 2.0 * math.pi - 1e-6:
-        directions = np.round(np.column_stack([np.cos(values), np.sin(values)]), 6) + 0.0
+        directions = np.round(np.column_stack([np.cos(values), np.sin(values)]), 3) + 0.0
         _, first = np.unique(directions, axis=0, return_index=True)
         values = values[np.sort(first)]
     # the footprint is a rectangle: turned by π it is the same, so the twin of a yaw
     # ranks with it, after it
     turn = np.abs(values) % math.pi
     footprint = np.minimum(turn, math.pi - turn)
-    order = np.lexsort((-np.sign(values), np.abs(values), np.round(footprint, 6)))
+    # to a milliradian: a step given to 4 decimals (0.2618) makes 11 steps' turn differ
+    # from one step's in the sixth
+    order = np.lexsort((-np.sign(values), np.abs(values), np.round(footprint, 3)))
     return values[order]

@@ -2,7 +2,7 @@
 
 When Algorithm 1's local method fails on an edge for every yaw alternative
 (Sec. 5.1), the edge is solved globally in the spirit of Huaman & Stilman and
-Descartes, one discretised yaw offset at a time (by increasing |offset|). At the
+Descartes, one discretised yaw offset at a time (in Algorithm 1's order). At the
 edge's first waypoint the rungs are the configuration the current one reaches by
 turning in place and :data:`SOLUTIONS_PER_YAW` further distinct IK solutions;
 from each, IK warm-started along the waypoints gives a chain, so every later
@@ -86,7 +86,7 @@ def solve_ladder(
         if best is None or cost < best[0]:
             best = (cost, solution)
         if connected:
-            break  # offsets come by |offset|: the first connected solution is the one to keep
+            break  # offsets come in Algorithm 1's order: the first connected one is kept
     return None if best is None else best[1]
 
 

@@ -1,7 +1,8 @@
 """Algorithm 1: path following that iterates the tool's free DOF, with a global fallback.
 
 Per SDG edge (Sec. 5.1): interpolate the tool pose at ≤ 1 cm, try the default
-yaw, then the free-DOF alternatives by |offset|; a pose is valid when IK
+yaw, then the free-DOF alternatives in the order of
+:func:`~wipecli.motion.free_dof.yaw_offsets` (by the footprint's turn); a pose is valid when IK
 succeeds (Eq. 7), nothing collides and no joint moves more than 0.1 rad from
 the previous pose. On failure the edge is retried from its start with the next
 alternative. When none succeeds, the edge goes to the global method

@@ -189,7 +189,7 @@ class ActionResolver:
         return None if q is None else self._approach(q, points[0], yaw)
 
     def _touch_down(self, xy: np.ndarray, yaw_default: float) -> _Run | None:
-        """Solve a node in contact (free-DOF alternatives by |offset|) and approach it.
+        """Solve a node in contact (free-DOF alternatives in ``offsets``' order) and approach it.
 
         The default yaw is tried warm-started from the current configuration and
         then with several distinct IK solutions; the alternatives are tried
@@ -288,8 +288,9 @@ class ActionResolver:
     ) -> tuple[list[np.ndarray] | None, float]:
         """The retract from ``last`` (TCP on the surface at ``xy``, ``yaw``) and the turn
         it makes on the way up [rad]; None if the arm cannot rise there."""
-        for offset in self.offsets:
-            # straight up, else turning the tool on the way (it is off the surface then)
+        for offset in sorted(self.offsets, key=abs):
+            # straight up, else turning the tool on the way (it is off the surface then),
+            # the least turn first
             up = normal_line(
                 self.ctx, self.surface, frozenset(), last, xy, yaw, retract_heights(),
                 turn=float(offset),

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import NamedTuple
 
 import numpy as np
 
@@ -11,6 +12,18 @@ from wipecli.robot.model import RobotModel
 
 Free = Callable[[np.ndarray, np.ndarray], bool]
 """Whether the straight joint-space move a → b (end points included) is collision-free."""
+
+
+class Search(NamedTuple):
+    """What one RRT-Connect search found.
+
+    Attributes:
+        path: The path from start to goal, both included, shortcut; None if none.
+        grown: Nodes the start's tree grew (0: no step out of the start was free).
+    """
+
+    path: list[np.ndarray] | None
+    grown: int
 
 
 def rrt_connect(
@@ -23,8 +36,8 @@ def rrt_connect(
     *,
     step: float = 0.3,
     iterations: int = 2000,
-) -> list[np.ndarray] | None:
-    """A collision-free path q_start → q_goal, or None.
+) -> Search:
+    """A collision-free path q_start → q_goal, or None, and how far the start's tree grew.
 
     Args:
         robot: The robot (for limits and sampling).
@@ -37,9 +50,11 @@ def rrt_connect(
         iterations: Samples tried at most.
 
     Returns:
-        The path from start to goal, both included, shortcut greedily.
+        The path from start to goal, both included, shortcut greedily (None if the
+        iterations run out), and the nodes the start's tree grew.
     """
-    trees = ([np.array(q_start)], [np.array(q_goal)])
+    start_tree = [np.array(q_start)]
+    trees = (start_tree, [np.array(q_goal)])
     parents: tuple[list[int], list[int]] = ([-1], [-1])
     for _ in range(iterations):
         sample = sample_configuration(robot, rng, movable, q_start)
@@ -48,10 +63,10 @@ def rrt_connect(
             path = _join(trees, parents, grown)
             if not np.array_equal(path[0], q_start):
                 path.reverse()  # the trees swap roles every iteration
-            return shortcut(path, free)
+            return Search(shortcut(path, free), len(start_tree) - 1)
         trees = (trees[1], trees[0])
         parents = (parents[1], parents[0])
-    return None
+    return Search(None, len(start_tree) - 1)
 
 
 def _nearest(tree: list[np.ndarray], q: np.ndarray) -> int:

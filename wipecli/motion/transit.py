@@ -156,12 +156,15 @@ def path_clear(clear: Clearance | None, q_from: np.ndarray, q_to: np.ndarray) ->
 
 
 RRT_FAILURES_PER_START = 3
-"""RRT-Connect searches that may fail from one configuration; then none is tried from it.
+"""RRT-Connect searches that may fail from one start without its tree growing at all;
+then none is tried from it.
 
-A start every search fails from, whatever the goal, is boxed in: a tool left on the
-surface with its arm folded at its joint limits, where every step of the tree collides.
+Such a start is boxed in: e.g. a tool left on the surface, its arm folded at its joint
+limits, where every step out of it collides; every search fails whatever the goal.
 Each failed search costs its whole iteration budget (about a second on TIAGo), and an
-action tries a transit for every yaw and IK solution of every node after it."""
+action tries a transit for every yaw and IK solution of every node after it. A search
+whose start tree grew failed for another reason (the goal may be the boxed-in end) and
+is not counted."""
 
 
 def transit(
@@ -171,7 +174,8 @@ def transit(
 
     The straight move when it is free, else a joint-space RRT-Connect over the
     joints IK may move (unless :data:`RRT_FAILURES_PER_START` searches from
-    ``q_from`` have failed already, counted in ``ctx.failed_from``); every
+    ``q_from``, with the tool now held, have failed without a free step out of it,
+    counted in ``ctx.failed_from``); every
     straight piece is checked as validation checks it, and each point the path
     stores passes ``clear`` (if given).
     """
@@ -179,7 +183,9 @@ def transit(
         return None  # the planner's roots are not checked: no path can end there
     if ctx.segment_free(q_from, q_to) and path_clear(clear, q_from, q_to):
         return [np.array(q_to)]
-    start = np.asarray(q_from, dtype=float).tobytes()
+    # the collision model is the held tool's: a start boxed in with one tool may not be
+    # with another
+    start = (id(ctx.collision), np.asarray(q_from, dtype=float).tobytes())
     if ctx.failed_from.get(start, 0) >= RRT_FAILURES_PER_START:
         return None
     ctx.stats.rrt_transits += 1
@@ -187,16 +193,16 @@ def transit(
     def free(a: np.ndarray, b: np.ndarray) -> bool:
         return ctx.free(b) and ctx.segment_free(a, b) and path_clear(clear, a, b)
 
-    path = rrt_connect(ctx.robot, q_from, q_to, ctx.movable, free, ctx.rng)
-    if path is None:
+    search = rrt_connect(ctx.robot, q_from, q_to, ctx.movable, free, ctx.rng)
+    if search.path is None and search.grown == 0:
         ctx.failed_from[start] = ctx.failed_from.get(start, 0) + 1
         if ctx.failed_from[start] == RRT_FAILURES_PER_START:
             log.warning(
-                "%d transit searches failed from one configuration: no more are tried from it",
+                "%d transit searches found no free step out of one configuration: no more "
+                "are tried from it",
                 RRT_FAILURES_PER_START,
             )
-        return None
-    return [np.array(q) for q in path[1:]]
+    return None if search.path is None else [np.array(q) for q in search.path[1:]]
 
 
 BLEND_FRACTION = 1.0 / 3.0

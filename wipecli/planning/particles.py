@@ -52,8 +52,9 @@ def initial_particles(task: Task, medium: str, surface: Surface) -> Particles:
             line=task.line_of(file_key),
         ) from e
     except ValueError as e:
+        note = _footprints_over(surface) if isinstance(e, dist.PlacementError) else ""
         raise TaskFileError(
-            f"{e}{_footprints_over(surface)}",
+            f"{e}{note}",
             file=task.file,
             key_path=key_path,
             line=task.line_of(key_path),

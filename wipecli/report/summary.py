@@ -87,7 +87,8 @@ def _action(plan: ActionPlan, motion: Any | None, trajectory: Any | None) -> dic
     entry["abandoned_nodes"] = abandoned
     if motion is not None:
         entry["unswept_edges"] = [list(e) for e in motion.unswept_edges]
-        entry["unreached_goals"] = sorted(set(sdg.goal_ids) - motion.reached)
+        ends = {b.goal for b in sdg.branches if b.goal is not None}  # goals a branch leads to
+        entry["unreached_goals"] = sorted(ends - motion.reached)
     entry["clusters"] = _clusters(trajectory, plan)
     entry["unreachable_nodes"] = abandoned
     return entry

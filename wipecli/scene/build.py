@@ -20,7 +20,9 @@ log = logging.getLogger(__name__)
 TOUCH_TOLERANCE_M = 1e-3
 """An object's top within this distance of a surface's plane touches it (DESIGN §2.2)."""
 CARRY_INSET_M = 0.01
-"""How far inside a surface's bounds its named body must reach the plane [m]."""
+"""How far inside a surface's bounds its body must reach the plane [m]."""
+CARRY_ABOVE_M = 0.5
+"""How far above a surface's plane its body must leave room [m]."""
 
 
 @dataclass(frozen=True)
@@ -38,10 +40,9 @@ class Scene:
 def build_scene(task: Task) -> Scene:
     """Geometry of every scene object and every surface of ``task``.
 
-    A surface's body is the object its ``body`` names — which must reach to
-    within 1 mm of the plane under the surface (:func:`carries`) — or else
-    every object whose top touches the plane from below (within 1 mm) inside
-    the bounds.
+    A surface's body is the object its ``body`` names — which must carry it
+    (:func:`carries`: its top within 1 mm of the plane under the surface,
+    nothing of it higher) — or else every object that carries it so.
     Its obstacles are the other objects that reach more than 1 mm above the
     plane within the bounds or next to them — within one collision-sphere
     diameter d_s of the largest tool, the farthest a collision sphere centred
@@ -61,13 +62,16 @@ def build_scene(task: Task) -> Scene:
     surfaces = {}
     for i, spec in enumerate(task.spec.surfaces):
         surface = _surface(spec, objects, margin)
-        if spec.body is not None and not carries(objects[spec.body], surface):
+        if spec.body is not None and not carries(
+            objects[spec.body], surface.transform, surface.size
+        ):
             key_path = ("surfaces", i, "body")
             raise TaskFileError(
-                f"the scene object '{spec.body}' does not carry surface '{spec.name}': no part "
-                f"of it lies within {1e3 * TOUCH_TOLERANCE_M:.0f} mm of the surface's plane "
-                f"{1e2 * CARRY_INSET_M:.0f} cm or more inside its bounds; put the surface on "
-                "it (its pose) or name the object that carries it",
+                f"the scene object '{spec.body}' does not carry surface '{spec.name}': "
+                f"{1e2 * CARRY_INSET_M:.0f} cm or more inside the surface's bounds its top "
+                f"must lie within {1e3 * TOUCH_TOLERANCE_M:.0f} mm of the plane, and none of "
+                "it higher; put the surface on it (its pose) or name the object that "
+                "carries it",
                 file=task.file,
                 key_path=key_path,
                 line=task.line_of(key_path),
@@ -83,19 +87,30 @@ def build_scene(task: Task) -> Scene:
     return Scene(objects=objects, surfaces=surfaces)
 
 
-def carries(body: SceneObject, surface: Surface) -> bool:
-    """Whether ``body`` reaches the surface's plane under it: it intersects the surface's
+def carries(body: SceneObject, transform: np.ndarray, size: tuple[float, float]) -> bool:
+    """Whether ``body`` carries the surface of world pose ``transform`` and ``size``.
+
+    Its top touches the plane under the surface: the body intersects the surface's
     rectangle, inset by :data:`CARRY_INSET_M` (a quarter of a side at most) so that an
-    object beside it touching one edge does not count, and thickened by
-    :data:`TOUCH_TOLERANCE_M` to each side of the plane."""
-    sx, sy = surface.size
+    object beside it touching one edge does not count, thickened by
+    :data:`TOUCH_TOLERANCE_M` to each side of the plane; and none of it rises more than
+    that above the plane there (:data:`CARRY_ABOVE_M` of space above is checked), so the
+    surface is not buried in it.
+    """
+    sx, sy = size
     inset = min(CARRY_INSET_M, sx / 4.0, sy / 4.0)
-    centre = surface.to_world(np.array([[sx / 2.0, sy / 2.0]]))[0]
-    slab = fcl.CollisionObject(
-        fcl.Box(sx - 2.0 * inset, sy - 2.0 * inset, 2.0 * TOUCH_TOLERANCE_M),
-        fcl.Transform(surface.transform[:3, :3], centre),
-    )
-    return fcl.collide(slab, body.collision_object(), fcl.CollisionRequest()) > 0
+    rotation = transform[:3, :3]
+
+    def slab_at(low: float, high: float) -> fcl.CollisionObject:
+        centre = transform[:3, 3] + rotation @ np.array([sx / 2.0, sy / 2.0, (low + high) / 2.0])
+        box = fcl.Box(sx - 2.0 * inset, sy - 2.0 * inset, high - low)
+        return fcl.CollisionObject(box, fcl.Transform(rotation, centre))
+
+    def hits(slab: fcl.CollisionObject) -> bool:
+        return fcl.collide(slab, body.collision_object(), fcl.CollisionRequest()) > 0
+
+    touch = TOUCH_TOLERANCE_M
+    return hits(slab_at(-touch, touch)) and not hits(slab_at(touch, touch + CARRY_ABOVE_M))
 
 
 def _surface(spec: SurfaceSpec, objects: dict[str, SceneObject], margin: float) -> Surface:
@@ -115,7 +130,12 @@ def _surface(spec: SurfaceSpec, objects: dict[str, SceneObject], margin: float) 
             and local[:, 1].min() <= size[1] + margin
         )
         top = local[:, 2].max()
-        if spec.body is None and near and abs(top) <= TOUCH_TOLERANCE_M:
+        if (
+            spec.body is None
+            and near
+            and abs(top) <= TOUCH_TOLERANCE_M
+            and carries(obj, transform, size)
+        ):
             body.append(name)
             continue
         if name in body or not near or top <= TOUCH_TOLERANCE_M:

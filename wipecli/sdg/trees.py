@@ -77,12 +77,12 @@ def keeps_medium_on(
         length = np.maximum(np.linalg.norm(delta, axis=1), 1e-12)
         d = delta / length[:, None]
         side = np.column_stack([-d[:, 1], d[:, 0]])
-        centre = points[parent][:, None, :] + side[:, None, :] * lateral[None, :, None]  # (E,5,2)
+        centre = points[parent][:, None, :] + side[:, None, :] * lateral[None, :, None]  # (E,L,2)
         front = centre + d[:, None, :] * (b / 2.0)
         back = -(length + b / 2.0)  # the footprint's trailing face at the child, from the parent
         reach = (back[:, None] + (b / 2.0 - back[:, None]) * along[None, :])[:, None, :, None]
-        source = centre[:, :, None, :] + d[:, None, None, :] * reach  # (E,5,9,2)
-        fed = on_surface(source).any(axis=2)  # (E,5): particles can be pushed to that point
+        source = centre[:, :, None, :] + d[:, None, None, :] * reach  # (E,L,9,2)
+        fed = on_surface(source).any(axis=2)  # (E,L): particles can be pushed to that point
         safe = ~fed | inside_or_out_through_open(front)
         return safe.all(axis=1) | exits[parent]
 

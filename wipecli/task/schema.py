@@ -139,8 +139,8 @@ class SurfaceSpec(_Strict):
     body: str | None = Field(
         None,
         description="the scene object that carries the surface: it reaches the surface's "
-        "plane (within 1 mm, at least 1 cm inside its bounds); default: the objects whose "
-        "top touches the plane from below",
+        "plane (within 1 mm, at least 1 cm inside its bounds) and rises no higher there; "
+        "default: the objects that carry it so",
     )
 
 
