@@ -342,6 +342,7 @@ class ActionResolver:
             path: list[np.ndarray] = []
             q, level, below = last, 0, 0.0
             for height in heights:
+                up = None
                 for k in range(level, len(turns)):
                     up = normal_line(
                         self.ctx, self.surface, frozenset(), q, xy, yaw, np.array([height]),
