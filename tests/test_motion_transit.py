@@ -200,6 +200,10 @@ class _ToyArm:
     def segment_free(self, a: np.ndarray, b: np.ndarray, allowed: frozenset[str] = frozenset()):  # noqa: ANN201
         return True
 
+    def ik_free(self, target, q, allowed=frozenset(), exclude=None, accept=None):  # noqa: ANN001, ANN201
+        result = self.ik(target, q)  # the subclass's reach
+        return result.q if result.success and (accept is None or accept(result.q)) else None
+
 
 @dataclass
 class _LeaningArm(_ToyArm):
@@ -235,6 +239,18 @@ def test_an_arm_that_cannot_rise_straight_leans_off_the_normal_for_the_first_cen
     assert all(np.allclose(q[:2], up[0][:2]) for q in up)  # then straight up
 
 
+def test_a_short_retract_is_taken_with_a_warning(caplog):
+    from wipecli.motion.resolve import ActionResolver
+
+    surface = _board_surface()
+    xy = np.array([0.20, 0.10])
+    arm = _LeaningArm(surface, x0=float(xy[0]), slope=1.5)  # rises 12 mm leaning 8 mm
+    resolver = ActionResolver(arm, None, surface, np.zeros(1), (0.10, 0.07), {}, 0.0)  # type: ignore[arg-type]
+    up, turned = resolver._retract(np.array([*xy, 0.0]), xy, 0.0)
+    assert up is not None and len(up) == 1 and turned == 0.0
+    assert "the arm cannot rise further than 10 mm here: a short retract" in caplog.text
+
+
 def test_an_arm_that_can_only_rise_a_centimetre_gets_a_short_retract():
     up, xy, slant = _slanted(slope=1.5)  # 8 mm of +x allow 12 mm of height, not 2 cm
     assert up is not None and len(up) == 1
@@ -264,10 +280,6 @@ class _FoldedArm(_ToyArm):
         tilt = self.tilt(target)
         reachable = local[2] * self.lean - 1e-9 <= tilt <= self.most
         return SimpleNamespace(success=bool(reachable), q=np.array([*local, tilt]))
-
-    def ik_free(self, target, q, allowed=frozenset(), exclude=None, accept=None):  # noqa: ANN001, ANN201
-        result = self.ik(target, q)
-        return result.q if result.success and (accept is None or accept(result.q)) else None
 
 
 def _retract_of(arm: _FoldedArm):  # noqa: ANN202
