@@ -14,6 +14,7 @@ from wipecli.medium import (
     absorb_performance,
     cartesian_distance,
     collect_performance,
+    collected,
     skim_performance,
 )
 
@@ -37,6 +38,8 @@ def test_collect_counts_on_particles_within_r_s_of_the_goal_boundary_included():
     state = [ON, ON, ON, ABSORBED, OFF]
     medium = particles(xy, state)
     assert collect_performance(medium, goal, 0.625) == pytest.approx(2 / 5)
+    # the particles the picture draws as collected: on, and within r_s
+    assert collected(medium, goal, 0.625).tolist() == [True, True, False, False, False]
 
 
 def test_skim_counts_off_particles_overall_and_through_allowed_edges():

@@ -18,6 +18,7 @@ from wipecli.medium.metrics import (
     absorb_performance,
     cartesian_distance,
     collect_performance,
+    collected,
     skim_performance,
 )
 from wipecli.medium.particles import NO_EDGE, SURFACE_EDGES, Particles, ParticleState
@@ -36,6 +37,7 @@ __all__ = [
     "apply_tool_path",
     "cartesian_distance",
     "collect_performance",
+    "collected",
     "footprint_yaw",
     "in_contact",
     "in_contact_with_any",

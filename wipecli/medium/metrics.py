@@ -24,20 +24,25 @@ def absorb_performance(particles: Particles) -> float:
     return particles.count(ParticleState.ABSORBED) / len(particles)
 
 
-def collect_performance(particles: Particles, goal_xy: ArrayLike, r_s: float) -> float:
-    """``ON`` particles within ``r_s`` of the goal node (boundary included) / N (Eq. 5).
+def collected(particles: Particles, goal_xy: ArrayLike, r_s: float) -> np.ndarray:
+    """(N,) whether each particle is ``ON`` within ``r_s`` of the goal node (boundary
+    included): the particles Eq. 5 counts.
 
     Args:
         particles: The medium after the action.
         goal_xy: Goal node (x, y) in the surface frame [m].
         r_s: Goal radius [m], the collision sphere's radius d_s / 2.
     """
-    if len(particles) == 0:
-        return 1.0
     goal = np.asarray(goal_xy, dtype=np.float64).reshape(2)
     distance = np.hypot(particles.xy[:, 0] - goal[0], particles.xy[:, 1] - goal[1])
-    near = (particles.state == ParticleState.ON) & (distance <= r_s)
-    return int(np.count_nonzero(near)) / len(particles)
+    return (particles.state == ParticleState.ON) & (distance <= r_s)
+
+
+def collect_performance(particles: Particles, goal_xy: ArrayLike, r_s: float) -> float:
+    """The :func:`collected` particles / N (Eq. 5)."""
+    if len(particles) == 0:
+        return 1.0
+    return int(np.count_nonzero(collected(particles, goal_xy, r_s))) / len(particles)
 
 
 class SkimPerformance(NamedTuple):

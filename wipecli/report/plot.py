@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from wipecli.medium import ParticleState
+from wipecli.medium import ParticleState, collected
 from wipecli.planning.result import PlanResult
 
 _STATE_STYLE = {
@@ -60,11 +60,8 @@ def outcome_png(result: PlanResult) -> bytes:
             _draw_tool_path(before, result, plan, surface)
         before.set_title(f"{plan.grounded.name} {plan.grounded.medium.name}: {title}", fontsize=10)
         _legend_below(before)
-        final = plan.outcome.particles
-        for state, (color, label) in _STATE_STYLE.items():
-            chosen = final.state == state
+        for chosen, points, color, label in _after_groups(plan, surface):
             if chosen.any():
-                points = final.xy if state != ParticleState.ABSORBED else final.xy0
                 after.scatter(
                     points[chosen, 0],
                     points[chosen, 1],
@@ -89,6 +86,24 @@ def outcome_png(result: PlanResult) -> bytes:
     figure.savefig(buffer, format="png", dpi=110, bbox_inches="tight", metadata={"Software": None})
     plt.close(figure)
     return buffer.getvalue()
+
+
+def _after_groups(plan, surface) -> list[tuple[np.ndarray, np.ndarray, str, str]]:  # noqa: ANN001
+    """The particles after the action as (mask, positions, colour, label) groups: one per
+    state, a collect's ``on`` split into those Eq. 5 counts and the rest. An absorbed
+    particle is drawn where it was absorbed from (its initial position)."""
+    final = plan.outcome.particles
+    groups = []
+    for state, (color, label) in _STATE_STYLE.items():
+        chosen = final.state == state
+        points = final.xy if state != ParticleState.ABSORBED else final.xy0
+        if state == ParticleState.ON and plan.grounded.name == "collect":
+            near = collected(final, surface.collect_goal, plan.sphere_radius_m)
+            groups.append((near, points, "#ff7f0e", "collected"))
+            chosen = chosen & ~near
+            label = "on, not collected"
+        groups.append((chosen, points, color, label))
+    return groups
 
 
 def _legend_below(ax: Any) -> None:
