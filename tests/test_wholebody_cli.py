@@ -47,13 +47,19 @@ def test_plan_writes_every_file_and_a_valid_trajectory(planned):
     assert action["clusters"][0]["base_pose"]
 
 
-def test_contact_points_are_at_most_1_cm_apart_and_flags_agree_with_segments(planned):
-    trajectory = read_yaml(planned / "trajectory.yaml")
+def assert_contact_points_1_cm_apart(folder: Path) -> None:
+    """DESIGN §2.4: in contact, consecutive TCP points at most 1 cm apart (to the nm), and
+    every point of a contact segment flagged in contact."""
+    trajectory = read_yaml(folder / "trajectory.yaml")
     for segment in trajectory.segments:
         if segment.kind == "contact":
             xyz = trajectory.tool_path.xyz[segment.start : segment.end + 1]
-            assert np.all(np.linalg.norm(np.diff(xyz, axis=0), axis=1) <= 0.01 + 1e-6)
+            assert np.all(np.linalg.norm(np.diff(xyz, axis=0), axis=1) <= 0.01 + 1e-9)
             assert trajectory.tool_path.contact[segment.start : segment.end + 1].all()
+
+
+def test_contact_points_are_at_most_1_cm_apart_and_flags_agree_with_segments(planned):
+    assert_contact_points_1_cm_apart(planned)
 
 
 def test_simulate_reproduces_the_plans_performance_exactly(planned, tmp_path):
@@ -193,6 +199,8 @@ def test_two_goals_with_a_tool_change_on_two_surfaces_plan_a_valid_trajectory(br
     actions = sum(a["metrics"]["execution_time_s"] for a in report["actions"])
     base = _duration(trajectory, [s for s in trajectory.segments if s.kind == "base"])
     assert actions + base == pytest.approx(report["metrics"]["execution_time_s"], abs=1e-9)
+    # IK solves each TCP point to 0.1 mm: the sweep's targets are spaced for that
+    assert_contact_points_1_cm_apart(tmp_path)
 
 
 def test_a_csv_files_segments_are_labelled_like_the_plans(breakfast):
@@ -412,3 +420,41 @@ def test_a_yaml_file_without_a_seed_says_why_it_may_have_none(planned, tmp_path,
     assert "unseeded.yaml records no seed (its task's media and planner seeds differ)" in (
         caplog.text
     )
+
+
+def test_simulate_reports_an_action_the_file_never_performs_as_failed(breakfast, tmp_path):
+    """The milk's contact runs relabelled as transits: the replay still lists the absorb, as
+    a plan would, and fails it for never touching the table."""
+    trajectory = read_yaml(breakfast / "trajectory.yaml")
+    relabelled = tuple(
+        dataclasses.replace(s, kind="transit", action=None, medium=None, surface=None, branch=None)
+        if s.action == "absorb" and s.kind == "contact"
+        else s
+        for s in trajectory.segments
+    )
+    path = tmp_path / "no_absorb.yaml"
+    path.write_text(write_yaml(dataclasses.replace(trajectory, segments=relabelled)))
+    args = ["simulate", str(path), "--task", str(BREAKFAST), "-o", str(tmp_path / "s"), "--json"]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 0, result.output
+    report = json.loads(result.stdout)
+    assert [a["action"] for a in report["actions"]] == ["absorb", "collect"]
+    assert report["ok"] is False
+    assert "absorb milk on table: the tool never touches the surface" in report["problems"]
+    assert report["actions"][0]["metrics"]["performance"] == 0.0
+
+
+@pytest.mark.parametrize("command", ["simulate", "validate"])
+def test_a_file_without_segments_for_two_actions_is_bad_input(breakfast, tmp_path, command):
+    trajectory = read_yaml(breakfast / "trajectory.yaml")
+    path = tmp_path / "unlabelled.yaml"
+    path.write_text(write_yaml(dataclasses.replace(trajectory, segments=())))
+    args = [command, str(path), "--task", str(BREAKFAST)]
+    if command == "simulate":
+        args += ["-o", str(tmp_path / "sim")]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 2, result.output
+    text = " ".join(result.output.split())
+    assert "unlabelled.yaml, key 'segments': the file has no segments" in text, text
+    assert "absorb(sponge, milk, table)" in text, text
+    assert not (tmp_path / "sim").exists()

@@ -12,7 +12,13 @@ import typer
 from rich.table import Table
 
 import wipecli
-from wipecli.cli.render import add_row, print_plan, print_summary, print_validation
+from wipecli.cli.render import (
+    add_row,
+    print_plan,
+    print_problems,
+    print_summary,
+    print_validation,
+)
 from wipecli.cli.running import checkpoint, run, stderr, stdout
 
 app = typer.Typer(
@@ -99,7 +105,10 @@ ReplayOutOpt = Annotated[
     typer.Option("-o", "--out", help="Output folder (default: out/<task name>/simulate/)."),
 ]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print the report as JSON on stdout.")]
-QuietOpt = Annotated[bool, typer.Option("--quiet", help="No progress or summary on stderr.")]
+QuietOpt = Annotated[
+    bool,
+    typer.Option("--quiet", help="No progress or summary on stderr; only why a plan failed."),
+]
 
 
 @app.command()
@@ -147,7 +156,9 @@ def plan(
         data, paths = write_plan(result, folder)
         if json_output:
             sys.stdout.write(json.dumps(data, indent=2) + "\n")
-        if not quiet:
+        if quiet:
+            print_problems(data)  # exit 1 says that it failed; this says why
+        else:
             print_plan(data, folder)
         return 0 if result.ok else 1
 

@@ -128,6 +128,11 @@ def print_plan(data: dict[str, Any], folder: Path) -> None:
     if validation is not None:
         parts.append("valid" if validation["ok"] else "INVALID")
     stderr.print(", ".join(parts) + f" — files in {escape(str(folder))}/", highlight=False)
+    print_problems(data)
+
+
+def print_problems(data: Any) -> None:
+    """Why a plan or replay failed, one line per problem (nothing when it succeeded)."""
     for problem in data["problems"]:
         stderr.print(f"[bold red]failed:[/] {escape(problem)}", highlight=False)
 

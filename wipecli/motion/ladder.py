@@ -25,6 +25,7 @@ from wipecli.motion.context import MotionContext
 from wipecli.motion.ik import ik_solutions
 from wipecli.motion.kinematics import max_joint_distance
 from wipecli.motion.path_following import (
+    SWEEP_STEP_M,
     EdgePoses,
     EdgeSolution,
     edge_poses,
@@ -33,7 +34,6 @@ from wipecli.motion.path_following import (
     tcp_target,
 )
 from wipecli.scene.surface import Surface
-from wipecli.toolpath.ideal import CONTACT_STEP_M
 
 SOLUTIONS_PER_YAW = 2
 """Distinct IK solutions seeded per yaw offset at the edge's first waypoint."""
@@ -53,7 +53,7 @@ def solve_ladder(
     offsets: np.ndarray,
 ) -> EdgeSolution | None:
     """The shortest joint path of the edge a → b over all yaw offsets and IK solutions."""
-    steps = max(1, math.ceil(float(np.linalg.norm(b - a)) / CONTACT_STEP_M - 1e-9))
+    steps = max(1, math.ceil(float(np.linalg.norm(b - a)) / SWEEP_STEP_M - 1e-9))
     xy = a + (b - a) * (np.arange(steps + 1) / steps)[:, None]
     best: tuple[float, EdgeSolution] | None = None
     for offset in offsets:

@@ -17,11 +17,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from wipecli.motion.context import MotionContext
+from wipecli.motion.ik import DEFAULT_OPTIONS
 from wipecli.scene.surface import Surface
 from wipecli.toolpath.ideal import CONTACT_STEP_M, tcp_rotation
 
 TURN_STEP_RAD = 0.05
 """Largest yaw step of a turn in place [rad]."""
+SWEEP_STEP_M = CONTACT_STEP_M - 2.0 * DEFAULT_OPTIONS.position_tolerance_m
+"""Largest step between an edge's interpolated TCP targets [m]: each is solved to within
+the IK's position tolerance, so the TCP points stay within the 1 cm of DESIGN §2.4."""
 
 
 def tcp_target(surface: Surface, xy: np.ndarray, yaw: float, height: float = 0.0) -> np.ndarray:
@@ -51,7 +55,7 @@ def edge_poses(a: np.ndarray, b: np.ndarray, yaw_from: float, yaw_to: float) -> 
     """
     turns = max(0, math.ceil(abs(yaw_to - yaw_from) / TURN_STEP_RAD - 1e-9))
     turn_yaw = np.linspace(yaw_from, yaw_to, turns + 1)[1:]
-    steps = max(1, math.ceil(float(np.linalg.norm(b - a)) / CONTACT_STEP_M - 1e-9))
+    steps = max(1, math.ceil(float(np.linalg.norm(b - a)) / SWEEP_STEP_M - 1e-9))
     t = np.linspace(0.0, 1.0, steps + 1)[1:]
     xy = np.vstack([np.repeat(a[None, :], len(turn_yaw), axis=0), a + (b - a) * t[:, None]])
     yaw = np.concatenate([turn_yaw, np.full(len(t), yaw_to)])

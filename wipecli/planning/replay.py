@@ -115,42 +115,76 @@ def _label_error(
     )
 
 
-def _spans(trajectory: Trajectory, symbolic: SymbolicPlan) -> list[ActionSpan]:
+def _spans(trajectory: Trajectory, symbolic: SymbolicPlan, file: Path) -> list[ActionSpan]:
+    """The trajectory's actions: its runs of contact segments (none if it has segments
+    but no contact run), or for a file without segments the whole file as the goal's
+    one wiping action.
+
+    Raises:
+        TrajectoryFileError: a file without segments for a plan of several wiping
+            actions, whose samples nothing tells apart.
+    """
     spans = action_spans(trajectory.segments)
-    if spans:
-        return spans
+    if spans or trajectory.segments:
+        return spans  # with segments but no contact run, no action touches its surface
     steps = symbolic.wiping_actions
     if not steps:
         return []
+    if len(steps) > 1:
+        raise TrajectoryFileError(
+            f"the file has no segments, so nothing tells which of its points belong to which "
+            f"of the plan's {len(steps)} wiping actions for {symbolic.goal}; label its segments "
+            "(DESIGN §2.4) or give --goal for one of them",
+            file=file,
+            key_path=("segments",),
+            valid=[str(step) for step in steps],
+        )
     step = steps[0]  # a file without segments: replayed with the goal's action
     return [ActionSpan(step.name, step.args[1], step.args[2], 0, len(trajectory) - 1)]
 
 
-def _grounded(
-    task: Task, symbolic: SymbolicPlan, trajectory: Trajectory, spans: list[ActionSpan], file: Path
-) -> list[GroundedAction]:
-    """Each span's plan step, in order; a span without medium/surface (CSV) matches by action.
+def _matched(
+    symbolic: SymbolicPlan, trajectory: Trajectory, spans: list[ActionSpan], file: Path
+) -> list[int]:
+    """Per span, the index of its step among the plan's wiping actions: the next step of
+    its action; a span without medium/surface (CSV) matches by action.
 
     Raises:
         TrajectoryFileError: a span is not the plan's next step of its action; the
             error names the span's first segment.
     """
-    steps = list(symbolic.wiping_actions)
-    grounded = []
+    steps = symbolic.wiping_actions
+    matched: list[int] = []
     for span in spans:
-        for k, step in enumerate(steps):
-            if _fits(step, span.action, span.medium, span.surface):
-                grounded.append(ground(task, step.name, step.args))
-                del steps[: k + 1]
-                break
-        else:
+        first = matched[-1] + 1 if matched else 0
+        k = next(
+            (
+                k
+                for k in range(first, len(steps))
+                if _fits(steps[k], span.action, span.medium, span.surface)
+            ),
+            None,
+        )
+        if k is None:
             index = next(
                 i
                 for i, s in enumerate(trajectory.segments)
                 if s.kind == "contact" and s.start == span.start
             )
             raise _label_error(trajectory, index, symbolic, file, which="the next")
-    return grounded
+        matched.append(k)
+    return matched
+
+
+def _grounded(
+    task: Task, symbolic: SymbolicPlan, trajectory: Trajectory, spans: list[ActionSpan], file: Path
+) -> list[GroundedAction]:
+    """Each span's plan step (:func:`_matched`), grounded, in order."""
+    steps = symbolic.wiping_actions
+    return [
+        ground(task, steps[k].name, steps[k].args)
+        for k in _matched(symbolic, trajectory, spans, file)
+    ]
 
 
 def simulate(path: Path | str, task: Task, *, seed: int | None = None) -> PlanResult:
@@ -183,9 +217,12 @@ def simulate(path: Path | str, task: Task, *, seed: int | None = None) -> PlanRe
     tool_path = trajectory_tool_path(setup.robot, trajectory)
     actions = []
     problems = [] if validation.failure is None else [validation.failure]
-    spans = _spans(trajectory, symbolic)
-    steps = _grounded(task, symbolic, trajectory, spans, Path(path))
-    for span, grounded in zip(spans, steps, strict=True):
+    spans = _spans(trajectory, symbolic, Path(path))
+    matched = _matched(symbolic, trajectory, spans, Path(path))
+    for k, step in enumerate(symbolic.wiping_actions):
+        # a step no contact run belongs to never touched its surface: replayed on no samples
+        span = spans[matched.index(k)] if k in matched else ActionSpan(None, None, None, 0, -1)
+        grounded = ground(task, step.name, step.args)
         surface = scene.surfaces[grounded.surface]
         samples = tool_samples(tool_path, surface, span.start, span.end)
         r_s = float(np.hypot(*grounded.tool.area_of_effect)) / 2.0
@@ -257,9 +294,13 @@ def _labelled(trajectory: Trajectory, task: Task, symbolic: SymbolicPlan, file: 
     the run it lifts off from, as the planner labels it), and a base move, which is
     no action's, those of the next run (the last after the last).
     Validation then checks each point against the surface and with the tool of
-    its step, as it does for a YAML file.
+    its step, as it does for a YAML file. A file without segments stays as it is:
+    the plan then has one wiping action (:func:`_spans` refuses it otherwise).
     """
     segments = trajectory.segments
+    if not segments:
+        _spans(trajectory, symbolic, file)  # a plan of several actions needs them told apart
+        return trajectory
     spans = action_spans(segments)
     if not spans:
         return trajectory
