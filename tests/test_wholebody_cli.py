@@ -458,3 +458,16 @@ def test_a_file_without_segments_for_two_actions_is_bad_input(breakfast, tmp_pat
     assert "unlabelled.yaml, key 'segments': the file has no segments" in text, text
     assert "absorb(sponge, milk, table)" in text, text
     assert not (tmp_path / "sim").exists()
+
+
+def test_the_base_goes_where_the_medium_can_be_pushed_all_the_way_off(tmp_path):
+    """Ranked by how many coverage nodes it reaches, the base reached 73 of the counter's
+    126, but few of those along the skim edge, and 47 % of the crumbs went off (measured);
+    ranked by the crumbs whose whole way to the edge it reaches
+    (motion.placement_value), it reaches 49 of them, and 86 % go off."""
+    task = ROOT / "tasks" / "examples" / "counter.yaml"
+    result = CliRunner().invoke(app, ["plan", str(task), "-o", str(tmp_path), "--quiet"])
+    assert result.exit_code == 0, result.output
+    report = _report(tmp_path)
+    assert report["validation"]["ok"] is True
+    assert report["actions"][0]["performance_allowed_edges"] >= 0.75

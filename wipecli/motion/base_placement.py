@@ -1,24 +1,27 @@
 """One base pose per task and the differential-drive move to it (until capability maps).
 
 A simple reachability heuristic: candidate poses on rings around the SDG
-nodes, facing them; those where the robot (held or stowed arm) collides are
-dropped; the rest are ranked by how many nodes lie in a reach band around the
-shoulder, then the best few by how many sampled nodes IK actually reaches, then
-by how short the drive is. TIAGo's base is differential-drive: it turns in
-place, drives straight (forward or in reverse) and turns again (DESIGN §2.3).
+nodes, facing them, are ranked by the share of the medium whose whole way to the
+goal lies in a reach band around the shoulder
+(:mod:`~wipecli.motion.placement_value`), then by the particle-weighted share of
+nodes in it; the best few where the robot (held or stowed arm) is free and that
+the base can drive to are ranked by the share IK actually reaches, then by how
+short the drive is. TIAGo's base is differential-drive: it turns in place,
+drives straight (forward or in reverse) and turns again (DESIGN §2.3).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
 from wipecli.motion.context import MotionContext
 from wipecli.motion.path_following import tcp_target
+from wipecli.motion.placement_value import PlacementTarget, share
 from wipecli.motion.transit import Clearance, path_clear, transit
 from wipecli.robot.model import RobotModel
-from wipecli.scene.surface import Surface
 
 RING_DISTANCES_M = (0.45, 0.55, 0.65, 0.75, 0.85)
 """Distances of candidate base positions from the nodes' centroid [m]."""
@@ -28,7 +31,6 @@ YAW_OFFSETS_RAD = (0.0, 0.35, -0.35)
 REACH_BAND_M = (0.25, 0.80)
 """Distances from the shoulder at which a node counts as reachable for ranking [m]."""
 IK_CANDIDATES = 6
-IK_SAMPLE_NODES = 16
 
 
 def _base_q(q: np.ndarray, pose: tuple[float, float, float]) -> np.ndarray:
@@ -55,20 +57,22 @@ def _wrap(angle: float) -> float:
 
 def place_base(
     ctx: MotionContext,
-    targets: list[tuple[Surface, np.ndarray]],
+    targets: Sequence[PlacementTarget],
     q_home: np.ndarray,
     clear: Clearance | None = None,
 ) -> tuple[tuple[float, float, float], list[tuple[str, list[np.ndarray]]]]:
     """The base pose (x, y, yaw) for wiping ``targets`` and the drive there [m, rad].
 
-    Candidates are ranked by the reach band, then the best few whose pose and
-    whose drive from the start are collision-free by how many sampled nodes IK
-    reaches, then by the drive's duration. When no candidate can be driven to,
-    the base stays where it is (the report then lists the nodes it cannot reach).
+    Candidates are ranked by the share of the medium whose way to the goal lies in
+    the reach band (:mod:`~wipecli.motion.placement_value`), then by the share of
+    particle-weighted nodes in it; the best few whose pose and whose drive from the
+    start are collision-free are ranked by the share whose way IK reaches, then by
+    the drive's duration. When no candidate can be driven to, the base stays where
+    it is (the report then lists the nodes it cannot reach).
 
     Args:
         ctx: The motion context (robot with a planar base).
-        targets: Per wiping action its surface and SDG nodes (surface frame).
+        targets: Per wiping action what it needs reached (:func:`placement_target`).
         q_home: The configuration at the start pose.
         clear: What every point of the drive must pass (:func:`plan_drive`).
 
@@ -76,11 +80,11 @@ def place_base(
         The pose and the drive as (segment kind, configurations) pieces.
     """
     start = (float(q_home[0]), float(q_home[1]), float(q_home[2]))
-    nodes = [s.to_world(xy) for s, xy in targets if len(xy)]
-    if not nodes:
+    targets = [t for t in targets if len(t.nodes)]
+    if not targets:
         return start, []
-    world = np.vstack(nodes)
-    centre = world[:, :2].mean(axis=0)
+    world = [t.surface.to_world(t.nodes) for t in targets]
+    centre = np.vstack(world)[:, :2].mean(axis=0)
     shoulder = _shoulder_offset(ctx, q_home)
     ranked = []
     for distance in RING_DISTANCES_M:
@@ -89,13 +93,15 @@ def place_base(
             y = centre[1] - distance * math.sin(bearing)
             for offset in YAW_OFFSETS_RAD:
                 pose = (float(x), float(y), float(_wrap(bearing + offset)))
-                score = _reach_score(pose, shoulder, world)
-                if score > 0.0:
-                    ranked.append((-score, _drive_time(start, pose), pose))
+                band = [_in_band(pose, shoulder, w) for w in world]
+                ways = share(targets, lambda k, i, band=band: band[k][i])
+                nodes = _node_share(targets, band)
+                if nodes > 0.0:
+                    ranked.append((-ways, -nodes, _drive_time(start, pose), pose))
     ranked.sort()
     best = None
     checked = 0
-    for _, drive_s, pose in ranked:
+    for _, _, drive_s, pose in ranked:
         if checked >= IK_CANDIDATES:
             break
         q = _base_q(q_home, pose)
@@ -105,7 +111,7 @@ def place_base(
         if drive is None:
             continue
         checked += 1
-        key = (-_ik_score(ctx, q, targets), drive_s)
+        key = (-_ik_share(ctx, q, targets), drive_s)
         if best is None or key < best[0]:
             best = (key, pose, drive)
     if best is None:
@@ -162,32 +168,41 @@ def _shoulder_offset(ctx: MotionContext, q_home: np.ndarray) -> np.ndarray:
     return frame[:3, 3]
 
 
-def _reach_score(
-    pose: tuple[float, float, float], shoulder: np.ndarray, nodes: np.ndarray
-) -> float:
+def _in_band(
+    pose: tuple[float, float, float], shoulder: np.ndarray, points: np.ndarray
+) -> np.ndarray:
+    """Per point (world frame), whether it lies in :data:`REACH_BAND_M` of the shoulder
+    with the base at ``pose``."""
     c, s = math.cos(pose[2]), math.sin(pose[2])
     position = np.array([pose[0] + c * shoulder[0] - s * shoulder[1],
                          pose[1] + s * shoulder[0] + c * shoulder[1], shoulder[2]])  # fmt: skip
-    d = np.linalg.norm(nodes - position, axis=1)
-    return float(np.mean((d >= REACH_BAND_M[0]) & (d <= REACH_BAND_M[1])))
+    d = np.linalg.norm(points - position, axis=1)
+    return (d >= REACH_BAND_M[0]) & (d <= REACH_BAND_M[1])
 
 
-def _ik_score(
-    ctx: MotionContext, q: np.ndarray, targets: list[tuple[Surface, np.ndarray]]
-) -> float:
-    """Fraction of sampled nodes some yaw reaches by IK from ``q`` (base fixed)."""
-    hits = total = 0
-    for surface, xy in targets:
-        if len(xy) == 0:
-            continue
-        pick = np.linspace(0, len(xy) - 1, min(IK_SAMPLE_NODES, len(xy))).round().astype(int)
-        for p in xy[pick]:
-            total += 1
-            for yaw in (0.0, math.pi / 2.0, math.pi, -math.pi / 2.0):
-                if ctx.ik_cold(tcp_target(surface, p, q[2] + yaw), q, restarts=2).success:
-                    hits += 1
-                    break
-    return hits / max(1, total)
+def _node_share(targets: Sequence[PlacementTarget], band: list[np.ndarray]) -> float:
+    """The particle-weighted share of the targets' nodes in the band, their ways aside."""
+    total = sum(float(t.weights.sum()) for t in targets)
+    inside = sum(float(t.weights[b].sum()) for t, b in zip(targets, band, strict=True))
+    return inside / total if total > 0.0 else 0.0
+
+
+def _ik_share(ctx: MotionContext, q: np.ndarray, targets: Sequence[PlacementTarget]) -> float:
+    """The share of the medium whose way IK reaches from ``q`` (base fixed): a node counts
+    as reached when IK solves it at some yaw (the base's heading and three quarter
+    turns) and the robot is free there, the tool touching only the surface's body."""
+
+    def reaches(k: int, i: int) -> bool:
+        target = targets[k]
+        allowed = frozenset(target.surface.body)
+        for yaw in (0.0, math.pi / 2.0, math.pi, -math.pi / 2.0):
+            pose = tcp_target(target.surface, target.nodes[i], q[2] + yaw)
+            result = ctx.ik_cold(pose, q, restarts=2)
+            if result.success and ctx.free(result.q, allowed):
+                return True
+        return False
+
+    return share(targets, reaches)
 
 
 SLOW_JOINT_HEIGHTS_M = (0.25, 0.35, 0.15, 0.30, 0.20, 0.10, 0.05, 0.0)
@@ -210,12 +225,13 @@ def slow_joints(robot_model: RobotModel) -> np.ndarray:
 
 
 def choose_slow_joints(
-    ctx: MotionContext, q: np.ndarray, targets: list[tuple[Surface, np.ndarray]]
+    ctx: MotionContext, q: np.ndarray, targets: Sequence[PlacementTarget]
 ) -> np.ndarray:
-    """``q`` with its slow joints set where IK reaches the most sampled nodes without them.
+    """``q`` with its slow joints set where IK reaches the most of the medium's ways
+    without them (:func:`_ik_share`).
 
-    Heights are tried from the home height outwards; the first that reaches every
-    sampled node wins, else the best. ``ctx.movable`` must already exclude them.
+    Heights are tried from the home height outwards; the first that reaches all of
+    it wins, else the best. ``ctx.movable`` must already exclude them.
     """
     slow = np.flatnonzero(slow_joints(ctx.robot))
     if len(slow) == 0:
@@ -226,7 +242,7 @@ def choose_slow_joints(
         candidate[slow] = np.clip(height, ctx.robot.lower[slow], ctx.robot.upper[slow])
         if not ctx.free(candidate):
             continue
-        score = _ik_score(ctx, candidate, targets)
+        score = _ik_share(ctx, candidate, targets)
         if score > best[0]:
             best = (score, candidate)
         if score >= 1.0:

@@ -24,6 +24,7 @@ from wipecli.motion.context import MotionContext
 from wipecli.motion.free_dof import yaw_offsets
 from wipecli.motion.joint_path import JointPath, JointPathBuilder
 from wipecli.motion.kinematics import movable_joints
+from wipecli.motion.placement_value import placement_target
 from wipecli.motion.resolve import ActionMotion, ActionResolver
 from wipecli.motion.transit import clear_of, transit
 from wipecli.motion.yaw_reference import reference_yaw
@@ -58,7 +59,12 @@ def resolve_whole_body(task: Task, reasoned: Reasoned, setup: Setup, say: Progre
     ctx = MotionContext(robot, setup.collision[held], movable, np.random.default_rng(task.seed))
     check_start(task, setup, held)
     builder = JointPathBuilder(robot.home())
-    targets = [(a.surface, a.sdg.nodes[list(a.sdg.coverage_ids)]) for a in reasoned.actions]
+    targets = [
+        placement_target(
+            a.surface, a.sdg, reasoned.initial[a.grounded.medium.name].xy, a.sphere.diameter
+        )
+        for a in reasoned.actions
+    ]
     # points of segments that name no surface must be out of contact with every one
     everywhere = clear_of(ctx, list(setup.scene.surfaces.values()))
     if robot.robot_file.base_type == "planar" and reasoned.actions:

@@ -1,0 +1,73 @@
+"""What a base pose is worth: the particles whose whole way to the goal it reaches."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from wipecli.motion.placement_value import placement_target, share
+from wipecli.scene.surface import Surface
+from wipecli.sdg.graph import Branch, make_sdg
+
+SURFACE = Surface(
+    name="top", transform=np.eye(4), size=(1.0, 1.0), body=("table",), skim_edges=(),
+    collect_goal=(0.5, 0.1), obstacles=(), footprints={},
+)  # fmt: skip
+
+# a collect tree: 0 → 1 → 3 (goal), 2 → 1; particles at nodes 0 (3 of them), 2 (1) and 1 (2)
+NODES = np.array([[0.1, 0.1], [0.3, 0.1], [0.3, 0.3], [0.5, 0.1]])
+TREE = make_sdg(
+    "collect", NODES, ("coverage",) * 3 + ("goal",),
+    [Branch((2, 1)), Branch((0, 1, 3), goal=3)],
+)  # fmt: skip
+PARTICLES = np.array([[0.1, 0.1], [0.11, 0.1], [0.1, 0.12], [0.3, 0.31], [0.3, 0.1], [0.31, 0.1]])
+
+
+def reaching(*ids: int):
+    return lambda k, i: i in ids
+
+
+def test_a_particle_counts_only_when_its_whole_way_to_the_goal_is_reached():
+    target = placement_target(SURFACE, TREE, PARTICLES, reach_m=0.12)
+    assert target.weights.tolist() == [3.0, 2.0, 1.0, 0.0]
+    assert share([target], reaching(0, 1, 2, 3)) == 1.0
+    # the goal out of reach: nothing gets there
+    assert share([target], reaching(0, 1, 2)) == 0.0
+    # node 1 out of reach cuts every way through it, its own particles too
+    assert share([target], reaching(0, 2, 3)) == 0.0
+    # node 2 out of reach loses its particle alone
+    assert share([target], reaching(0, 1, 3)) == pytest.approx(5 / 6)
+
+
+def test_an_absorb_node_counts_on_its_own():
+    tour = make_sdg("absorb", NODES[:3], ("coverage",) * 3, [Branch((0, 1, 2))])
+    target = placement_target(SURFACE, tour, PARTICLES, reach_m=0.12)
+    assert share([target], reaching(0)) == pytest.approx(3 / 6)
+    assert share([target], reaching(1, 2)) == pytest.approx(3 / 6)
+
+
+def test_each_node_is_asked_once_and_a_way_from_its_goal_end():
+    target = placement_target(SURFACE, TREE, PARTICLES, reach_m=0.12)
+    asked = []
+
+    def reaches(k: int, i: int) -> bool:
+        asked.append(i)
+        return i != 3
+
+    assert share([target], reaches) == 0.0
+    # the goal is asked first and, out of reach, ends every way: nothing else is asked
+    assert asked == [3]
+
+
+def test_particles_beyond_reach_of_every_node_and_an_empty_medium():
+    far = placement_target(SURFACE, TREE, np.array([[0.9, 0.9]]), reach_m=0.12)
+    # no particle near a node: the coverage nodes count alike
+    assert far.weights.tolist() == [1.0, 1.0, 1.0, 0.0]
+    assert share([far], reaching(0, 1, 3)) == pytest.approx(2 / 3)
+
+
+def test_the_share_weighs_the_targets_by_their_particles():
+    a = placement_target(SURFACE, TREE, PARTICLES, reach_m=0.12)  # 6 particles
+    b = placement_target(SURFACE, TREE, PARTICLES[:3], reach_m=0.12)  # 3, all at node 0
+    assert share([a, b], lambda k, i: k == 1) == pytest.approx(3 / 9)
+    assert share([a, b], lambda k, i: k == 0) == pytest.approx(6 / 9)

@@ -1,0 +1,116 @@
+"""What a base pose is worth to a wiping action: the share of its medium it can move.
+
+A base pose that reaches most coverage nodes may still be worth nothing: a skim
+whose edge lies beyond the arm's reach pushes everything to within a few
+centimetres of the edge and off none of it, and a collect whose goal is out of
+reach leaves its pile short of the goal. The paper (Sec. 5.2) gives each cluster
+of nodes a base pose that reaches all of them; with one pose for the whole task
+(until such clusters land) a pose is valued by the particles whose whole way to
+the goal it reaches:
+
+- each particle belongs to its nearest coverage node (within d_s of it; farther
+  ones no node moves);
+- absorb: a node's particles count when the node is reachable;
+- collect and skim: when the node and every node after it on its branches to
+  the tree's goal (the goal or the skim edge's virtual goal included) are
+  reachable, for the medium travels that whole way.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from wipecli.scene.surface import Surface
+from wipecli.sdg.graph import Sdg
+
+
+@dataclass(frozen=True)
+class PlacementTarget:
+    """The SDG nodes one wiping action needs a base pose to reach, and what each is worth.
+
+    Attributes:
+        surface: The surface the action wipes.
+        nodes: (M, 2) every SDG node, surface frame [m].
+        weights: (M,) the particles that belong to each node (0 for goal nodes).
+        needs: Per node, the node ids that must all be reachable for its particles to
+            count: itself and, for a tree, the rest of its way to the goal.
+    """
+
+    surface: Surface
+    nodes: np.ndarray
+    weights: np.ndarray
+    needs: tuple[np.ndarray, ...]
+
+    def value(self, reaches: Callable[[int], bool]) -> float:
+        """The particles counted when ``reaches(i)`` tells whether node i is reachable.
+
+        Each node is asked at most once, and a node's way is asked from the goal end
+        (shared by many nodes' ways), stopping at the first node out of reach.
+        """
+        known: dict[int, bool] = {}
+
+        def reachable(i: int) -> bool:
+            if i not in known:
+                known[i] = bool(reaches(i))
+            return known[i]
+
+        return float(
+            sum(
+                self.weights[i]
+                for i in np.flatnonzero(self.weights > 0.0)
+                if all(reachable(int(j)) for j in self.needs[i][::-1])
+            )
+        )
+
+
+def placement_target(
+    surface: Surface, sdg: Sdg, particles_xy: np.ndarray, reach_m: float
+) -> PlacementTarget:
+    """The :class:`PlacementTarget` of an action's SDG over its medium's particles.
+
+    Args:
+        surface: The surface wiped.
+        sdg: The action's SDG.
+        particles_xy: (N, 2) the medium's particles, surface frame [m].
+        reach_m: How far from a coverage node its particles may lie [m] (d_s).
+    """
+    nodes = np.asarray(sdg.nodes, dtype=float).reshape(-1, 2)
+    coverage = np.array(sdg.coverage_ids, dtype=int)
+    weights = np.zeros(len(nodes))
+    xy = np.asarray(particles_xy, dtype=float).reshape(-1, 2)
+    if len(coverage) and len(xy):
+        d = np.linalg.norm(xy[:, None, :] - nodes[coverage][None, :, :], axis=2)
+        nearest = np.argmin(d, axis=1)
+        near = d[np.arange(len(xy)), nearest] <= reach_m
+        np.add.at(weights, coverage[nearest[near]], 1.0)
+    if weights.sum() == 0.0:
+        weights[coverage] = 1.0  # no particle near any node: every node alike
+    if sdg.action == "absorb":
+        return PlacementTarget(
+            surface, nodes, weights, tuple(np.array([i]) for i in range(len(nodes)))
+        )
+    after = np.full(len(nodes), -1)
+    for branch in sdg.branches:
+        for a, b in branch.edges:
+            after[a] = b
+    needs = []
+    for i in range(len(nodes)):
+        way, node = [i], after[i]
+        while node >= 0 and len(way) <= len(nodes):
+            way.append(int(node))
+            node = after[node]
+        needs.append(np.array(way))
+    return PlacementTarget(surface, nodes, weights, tuple(needs))
+
+
+def share(targets: Sequence[PlacementTarget], reaches: Callable[[int, int], bool]) -> float:
+    """The share [0, 1] of all the targets' particles counted when ``reaches(t, i)`` tells
+    whether node i of target t is reachable."""
+    total = sum(float(t.weights.sum()) for t in targets)
+    if total == 0.0:
+        return 0.0
+    counted = sum(t.value(lambda i, k=k: reaches(k, i)) for k, t in enumerate(targets))
+    return counted / total
