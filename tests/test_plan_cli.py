@@ -168,6 +168,15 @@ def test_an_interrupt_while_renaming_leaves_no_temporary_file(tmp_path, monkeypa
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.json", "b.csv"]
 
 
+def test_an_output_that_is_a_file_is_bad_input_and_stays_as_it_was(tmp_path):
+    out = tmp_path / "taken"
+    out.write_text("mine")
+    result = _plan(ROOT / "tasks" / "chopping_board.yaml", out)
+    assert result.exit_code == 2, result.output
+    assert "cannot write into" in result.output and "it is a file" in result.output
+    assert out.read_text() == "mine" and sorted(tmp_path.iterdir()) == [out]
+
+
 def test_check_loads_the_robot_file_as_plan_does(tmp_path):
     """A robot file whose URDF does not exist fails `wipe check`, not only `wipe plan`."""
     robot = (ROOT / "robots" / "tiago.yaml").read_text()

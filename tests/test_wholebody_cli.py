@@ -322,7 +322,10 @@ def test_validate_says_how_many_violations_it_did_not_list(planned, tmp_path):
     listed = result.stderr.count("\n  point ")
     more = int(result.stderr.split("... and ")[1].split(" more")[0])
     assert listed == 100 and more == report["unlisted_violations"] > 0
-    assert "found: velocity_limit " in " ".join(result.stderr.split())
+    text = " ".join(result.stderr.split())
+    assert "found: velocity_limit " in text
+    # the counts are of every violation found; the list keeps the worst of each kind
+    assert "the worst per point, kind and joint: point " in text
 
 
 @pytest.mark.parametrize("command", ["simulate", "validate"])

@@ -155,6 +155,8 @@ def print_validation(report: Any) -> None:
     if report.counts:
         found = ", ".join(f"{kind} {n}" for kind, n in report.counts.items())
         stderr.print(f"found: {escape(found)}", highlight=False)
+    if report.violations:
+        stderr.print("the worst per point, kind and joint:", highlight=False)
     for v in report.violations:
         stderr.print(f"  point {v.index}: {escape(v.kind)} {escape(v.detail)}", highlight=False)
     if report.unlisted:

@@ -41,6 +41,10 @@ def write_files(out: Path, files: dict[str, bytes], remove: tuple[str, ...] = ()
     temporary: list[tuple[Path, Path]] = []
     try:
         try:
+            if out.exists() and not out.is_dir():
+                raise InputError(
+                    f"cannot write into {out}: it is a file; the output (-o) is a folder"
+                )
             for name in (*files, *remove):
                 if (out / name).is_dir():
                     raise InputError(
