@@ -66,8 +66,10 @@ def test_particles_beyond_reach_of_every_node_and_an_empty_medium():
     assert share([far], reaching(0, 1, 3)) == pytest.approx(2 / 3)
 
 
-def test_the_share_weighs_the_targets_by_their_particles():
+def test_every_action_counts_alike_whatever_its_particles():
     a = placement_target(SURFACE, TREE, PARTICLES, reach_m=0.12)  # 6 particles
     b = placement_target(SURFACE, TREE, PARTICLES[:3], reach_m=0.12)  # 3, all at node 0
-    assert share([a, b], lambda k, i: k == 1) == pytest.approx(3 / 9)
-    assert share([a, b], lambda k, i: k == 0) == pytest.approx(6 / 9)
+    assert share([a, b], lambda k, i: k == 1) == pytest.approx(0.5)
+    assert share([a, b], lambda k, i: k == 0) == pytest.approx(0.5)
+    # node 2 out of reach loses a sixth of a and nothing of b
+    assert share([a, b], reaching(0, 1, 3)) == pytest.approx((5 / 6 + 1.0) / 2)

@@ -181,10 +181,14 @@ def _in_band(
 
 
 def _node_share(targets: Sequence[PlacementTarget], band: list[np.ndarray]) -> float:
-    """The particle-weighted share of the targets' nodes in the band, their ways aside."""
-    total = sum(float(t.weights.sum()) for t in targets)
-    inside = sum(float(t.weights[b].sum()) for t, b in zip(targets, band, strict=True))
-    return inside / total if total > 0.0 else 0.0
+    """The particle-weighted share of each target's nodes in the band, their ways aside;
+    the mean over the targets, as :func:`~wipecli.motion.placement_value.share` takes it."""
+    shares = [
+        float(t.weights[b].sum()) / float(t.weights.sum())
+        for t, b in zip(targets, band, strict=True)
+        if t.weights.sum() > 0.0
+    ]
+    return sum(shares) / len(shares) if shares else 0.0
 
 
 def _ik_share(ctx: MotionContext, q: np.ndarray, targets: Sequence[PlacementTarget]) -> float:

@@ -13,7 +13,8 @@ the goal it reaches:
 - absorb: a node's particles count when the node is reachable;
 - collect and skim: when the node and every node after it on its branches to
   the tree's goal (the goal or the skim edge's virtual goal included) are
-  reachable, for the medium travels that whole way.
+  reachable, for the medium travels that whole way;
+- the actions of a goal count alike: a pose is worth the mean of their shares.
 """
 
 from __future__ import annotations
@@ -107,10 +108,15 @@ def placement_target(
 
 
 def share(targets: Sequence[PlacementTarget], reaches: Callable[[int, int], bool]) -> float:
-    """The share [0, 1] of all the targets' particles counted when ``reaches(t, i)`` tells
-    whether node i of target t is reachable."""
-    total = sum(float(t.weights.sum()) for t in targets)
-    if total == 0.0:
-        return 0.0
-    counted = sum(t.value(lambda i, k=k: reaches(k, i)) for k, t in enumerate(targets))
-    return counted / total
+    """The mean over the targets of the share [0, 1] of each one's particles counted, when
+    ``reaches(t, i)`` tells whether node i of target t is reachable.
+
+    Each wiping action counts alike, whatever its particle count: a pose that serves a
+    goal's every action in part beats one that serves its larger medium alone.
+    """
+    shares = [
+        t.value(lambda i, k=k: reaches(k, i)) / float(t.weights.sum())
+        for k, t in enumerate(targets)
+        if t.weights.sum() > 0.0
+    ]
+    return sum(shares) / len(shares) if shares else 0.0
