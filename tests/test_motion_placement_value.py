@@ -64,6 +64,21 @@ def test_particles_beyond_reach_of_every_node_and_an_empty_medium():
     # no particle near a node: the coverage nodes count alike
     assert far.weights.tolist() == [1.0, 1.0, 1.0, 0.0]
     assert share([far], reaching(0, 1, 3)) == pytest.approx(2 / 3)
+    empty = placement_target(SURFACE, TREE, np.zeros((0, 2)), reach_m=0.12)
+    assert empty.weights.tolist() == [1.0, 1.0, 1.0, 0.0]
+
+
+def test_a_node_no_branch_sweeps_is_worth_nothing():
+    """Node 4 is disconnected: its particles count for no pose, and nearer nodes do not
+    inherit them (they lie beyond reach of the swept ones)."""
+    nodes = np.vstack([NODES, [[0.9, 0.9]]])
+    sdg = make_sdg(
+        "collect", nodes, ("coverage",) * 3 + ("goal", "coverage"), TREE.branches,
+        disconnected=(4,),
+    )  # fmt: skip
+    target = placement_target(SURFACE, sdg, np.vstack([PARTICLES, [[0.9, 0.9]]]), 0.12)
+    assert target.weights.tolist() == [3.0, 2.0, 1.0, 0.0, 0.0]
+    assert share([target], reaching(4)) == 0.0
 
 
 def test_every_action_counts_alike_whatever_its_particles():

@@ -474,3 +474,41 @@ def test_the_base_goes_where_the_medium_can_be_pushed_all_the_way_off(tmp_path):
     report = _report(tmp_path)
     assert report["validation"]["ok"] is True
     assert report["actions"][0]["performance_allowed_edges"] >= 0.75
+
+
+def test_a_csv_for_one_action_taken_twice_in_a_row_is_refused(breakfast):
+    """A CSV names only each contact segment's action: two absorbs in a row (milk, then
+    juice) would be one run of contact segments, and the juice's points the milk's."""
+    from wipecli.errors import TrajectoryFileError
+    from wipecli.outcome.spans import action_spans
+    from wipecli.planning.replay import _matched
+    from wipecli.symbolic import PlanStep, SymbolicPlan
+    from wipecli.trajectory import read_csv
+
+    path = breakfast / "trajectory.csv"
+    csv = read_csv(path)
+    # the collect run becomes a second absorb run
+    relabelled = tuple(
+        dataclasses.replace(s, action="absorb") if s.action == "collect" else s
+        for s in csv.segments
+    )
+    csv = dataclasses.replace(csv, segments=relabelled)
+    twice = SymbolicPlan(
+        goal="(and (absorbed milk table) (absorbed juice table))",
+        goal_source="goal",
+        actions=(
+            PlanStep("grasp", ("sponge",)),
+            PlanStep("absorb", ("sponge", "milk", "table")),
+            PlanStep("absorb", ("sponge", "juice", "table")),
+        ),
+        problem_pddl="",
+    )
+    with pytest.raises(TrajectoryFileError, match="takes absorb twice in a row"):
+        _matched(twice, csv, action_spans(csv.segments), path)
+    # the same file for a plan whose absorbs are not in a row matches run by run
+    apart = dataclasses.replace(
+        twice,
+        actions=(*twice.actions[:2], PlanStep("collect", ("brush", "x", "y")), twice.actions[2]),
+    )
+    spans = action_spans(csv.segments)
+    assert len(spans) == 1 and _matched(apart, csv, spans, path) == [0]

@@ -107,7 +107,9 @@ ReplayOutOpt = Annotated[
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print the report as JSON on stdout.")]
 QuietOpt = Annotated[
     bool,
-    typer.Option("--quiet", help="No progress or summary on stderr; only why a plan failed."),
+    typer.Option(
+        "--quiet", help="No progress or summary on stderr (warnings and why a plan failed stay)."
+    ),
 ]
 
 
@@ -137,11 +139,13 @@ def plan(
     """  # noqa: E501
 
     def work() -> int:
-        from wipecli.output.write import write_plan
+        from wipecli.output.write import check_folder, write_plan
         from wipecli.planning import plan as run_plan
         from wipecli.task import load_task
 
         loaded = _configured(load_task(task, goal=goal), strategy, seed)
+        folder = out if out is not None else Path("out") / loaded.name
+        check_folder(folder)
         status = nullcontext() if quiet else stderr.status("planning", spinner="dots")
 
         def progress(stage: str) -> None:
@@ -151,7 +155,6 @@ def plan(
 
         with status:
             result = run_plan(loaded, cartesian=cartesian, progress=progress)
-        folder = out if out is not None else Path("out") / loaded.name
         checkpoint()
         data, paths = write_plan(result, folder)
         if json_output:
@@ -220,13 +223,14 @@ def simulate(
     """  # noqa: E501
 
     def work() -> None:
-        from wipecli.output.write import write_replay
+        from wipecli.output.write import check_folder, write_replay
         from wipecli.planning.replay import simulate as run_simulate
         from wipecli.task import load_task
 
         loaded = load_task(task, goal=goal)
-        result = run_simulate(trajectory, loaded, seed=_checked_seed(seed))
         folder = out if out is not None else Path("out") / loaded.name / "simulate"
+        check_folder(folder)
+        result = run_simulate(trajectory, loaded, seed=_checked_seed(seed))
         checkpoint()
         data, _ = write_replay(result, folder)
         if json_output:

@@ -101,13 +101,14 @@ def place_base(
     ranked.sort()
     best = None
     checked = 0
+    stowing: dict[str, list[np.ndarray] | None] = {}
     for _, _, drive_s, pose in ranked:
         if checked >= IK_CANDIDATES:
             break
         q = _base_q(q_home, pose)
         if not ctx.free(q) or not ctx.free(_base_q(ctx.robot.stowed(), pose)):
             continue
-        drive = plan_drive(ctx, q_home, pose, clear)
+        drive = plan_drive(ctx, q_home, pose, clear, stowing)
         if drive is None:
             continue
         checked += 1
@@ -124,6 +125,7 @@ def plan_drive(
     q_start: np.ndarray,
     goal: tuple[float, float, float],
     clear: Clearance | None = None,
+    stowing: dict[str, list[np.ndarray] | None] | None = None,
 ) -> list[tuple[str, list[np.ndarray]]] | None:
     """A collision-free differential-drive move to ``goal``, or None.
 
@@ -131,18 +133,23 @@ def plan_drive(
     first. Returns (segment kind, configurations) pieces: an optional arm
     ``transit`` to the stowed posture, then the ``base`` moves. Every point the
     path stores passes ``clear`` (if given; these segments name no surface, so
-    the tool must be out of contact with all of them).
+    the tool must be out of contact with all of them). ``stowing`` keeps the
+    transit to the stowed posture (or None where there is none) for later calls
+    from the same ``q_start``: it does not depend on the goal.
     """
     start = (float(q_start[0]), float(q_start[1]), float(q_start[2]))
     moves = base_moves(start, goal)
     if not moves:
         return []
+    stowing = {} if stowing is None else stowing
     for stow in (False, True):
         pieces: list[tuple[str, list[np.ndarray]]] = []
         q_prev = np.array(q_start)
         if stow:
             stowed = _base_q(ctx.robot.stowed(), start)
-            to_stowed = transit(ctx, q_prev, stowed, clear)
+            if "transit" not in stowing:
+                stowing["transit"] = transit(ctx, q_prev, stowed, clear)
+            to_stowed = stowing["transit"]
             if to_stowed is None:
                 continue
             pieces.append(("transit", to_stowed))

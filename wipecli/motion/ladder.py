@@ -17,20 +17,18 @@ rung again (``reconnect``), the cheapest over the yaws.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from wipecli.motion.context import MotionContext
 from wipecli.motion.ik import ik_solutions
 from wipecli.motion.kinematics import max_joint_distance
 from wipecli.motion.path_following import (
-    SWEEP_STEP_M,
     EdgePoses,
     EdgeSolution,
     edge_poses,
     follow_local,
     nearest_turn,
+    sweep_steps,
     tcp_target,
 )
 from wipecli.scene.surface import Surface
@@ -53,7 +51,7 @@ def solve_ladder(
     offsets: np.ndarray,
 ) -> EdgeSolution | None:
     """The shortest joint path of the edge a → b over all yaw offsets and IK solutions."""
-    steps = max(1, math.ceil(float(np.linalg.norm(b - a)) / SWEEP_STEP_M - 1e-9))
+    steps = sweep_steps(a, b)
     xy = a + (b - a) * (np.arange(steps + 1) / steps)[:, None]
     best: tuple[float, EdgeSolution] | None = None
     for offset in offsets:

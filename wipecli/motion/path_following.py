@@ -28,6 +28,11 @@ SWEEP_STEP_M = CONTACT_STEP_M - 2.0 * DEFAULT_OPTIONS.position_tolerance_m
 the IK's position tolerance, so the TCP points stay within the 1 cm of DESIGN §2.4."""
 
 
+def sweep_steps(a: np.ndarray, b: np.ndarray) -> int:
+    """How many steps of at most :data:`SWEEP_STEP_M` the sweep from a to b takes (≥ 1)."""
+    return max(1, math.ceil(float(np.linalg.norm(b - a)) / SWEEP_STEP_M - 1e-9))
+
+
 def tcp_target(surface: Surface, xy: np.ndarray, yaw: float, height: float = 0.0) -> np.ndarray:
     """World TCP pose over surface point ``xy`` at ``height`` [m], +z into the surface."""
     pose = np.eye(4)
@@ -55,7 +60,7 @@ def edge_poses(a: np.ndarray, b: np.ndarray, yaw_from: float, yaw_to: float) -> 
     """
     turns = max(0, math.ceil(abs(yaw_to - yaw_from) / TURN_STEP_RAD - 1e-9))
     turn_yaw = np.linspace(yaw_from, yaw_to, turns + 1)[1:]
-    steps = max(1, math.ceil(float(np.linalg.norm(b - a)) / SWEEP_STEP_M - 1e-9))
+    steps = sweep_steps(a, b)
     t = np.linspace(0.0, 1.0, steps + 1)[1:]
     xy = np.vstack([np.repeat(a[None, :], len(turn_yaw), axis=0), a + (b - a) * t[:, None]])
     yaw = np.concatenate([turn_yaw, np.full(len(t), yaw_to)])

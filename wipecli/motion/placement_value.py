@@ -8,8 +8,8 @@ of nodes a base pose that reaches all of them; with one pose for the whole task
 (until such clusters land) a pose is valued by the particles whose whole way to
 the goal it reaches:
 
-- each particle belongs to its nearest coverage node (within d_s of it; farther
-  ones no node moves);
+- each particle belongs to its nearest coverage node that a branch sweeps (within
+  d_s of it; farther ones no node moves);
 - absorb: a node's particles count when the node is reachable;
 - collect and skim: when the node and every node after it on its branches to
   the tree's goal (the goal or the skim edge's virtual goal included) are
@@ -79,7 +79,9 @@ def placement_target(
         reach_m: How far from a coverage node its particles may lie [m] (d_s).
     """
     nodes = np.asarray(sdg.nodes, dtype=float).reshape(-1, 2)
-    coverage = np.array(sdg.coverage_ids, dtype=int)
+    # a node in no branch (disconnected) is never swept: its particles are nobody's
+    swept = {i for branch in sdg.branches for i in branch.node_ids}
+    coverage = np.array([i for i in sdg.coverage_ids if i in swept], dtype=int)
     weights = np.zeros(len(nodes))
     xy = np.asarray(particles_xy, dtype=float).reshape(-1, 2)
     if len(coverage) and len(xy):

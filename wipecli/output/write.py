@@ -27,6 +27,20 @@ def json_text(data: Any) -> str:
     return json.dumps(data, indent=2, allow_nan=False) + "\n"
 
 
+def check_folder(out: Path) -> None:
+    """Refuse an output that is a file (before any work for it is done).
+
+    Raises:
+        InputError: ``out`` is a file, or the system cannot tell what it is.
+    """
+    try:
+        is_file = out.exists() and not out.is_dir()
+    except OSError as e:
+        raise InputError(f"cannot write the output folder {out}: {e.strerror or e}") from e
+    if is_file:
+        raise InputError(f"cannot write into {out}: it is a file; the output (-o) is a folder")
+
+
 def write_files(out: Path, files: dict[str, bytes], remove: tuple[str, ...] = ()) -> list[Path]:
     """Write ``files`` (name → content) into ``out`` atomically; delete ``remove``.
 
@@ -40,11 +54,8 @@ def write_files(out: Path, files: dict[str, bytes], remove: tuple[str, ...] = ()
     """
     temporary: list[tuple[Path, Path]] = []
     try:
+        check_folder(out)
         try:
-            if out.exists() and not out.is_dir():
-                raise InputError(
-                    f"cannot write into {out}: it is a file; the output (-o) is a folder"
-                )
             for name in (*files, *remove):
                 if (out / name).is_dir():
                     raise InputError(

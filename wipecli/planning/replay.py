@@ -134,7 +134,7 @@ def _spans(trajectory: Trajectory, symbolic: SymbolicPlan, file: Path) -> list[A
         raise TrajectoryFileError(
             f"the file has no segments, so nothing tells which of its points belong to which "
             f"of the plan's {len(steps)} wiping actions for {symbolic.goal}; label its segments "
-            "(DESIGN §2.4) or give --goal for one of them",
+            "(DESIGN §2.4), or if it performs only one of them, give --goal for that one",
             file=file,
             key_path=("segments",),
             valid=[str(step) for step in steps],
@@ -150,8 +150,9 @@ def _matched(
     its action; a span without medium/surface (CSV) matches by action.
 
     Raises:
-        TrajectoryFileError: a span is not the plan's next step of its action; the
-            error names the span's first segment.
+        TrajectoryFileError: a span is not the plan's next step of its action, or (CSV)
+            names only an action that two steps in a row of the plan take, so its
+            points may be either's; the error names the span's first segment.
     """
     steps = symbolic.wiping_actions
     matched: list[int] = []
@@ -165,13 +166,23 @@ def _matched(
             ),
             None,
         )
+        index = next(
+            i
+            for i, s in enumerate(trajectory.segments)
+            if s.kind == "contact" and s.start == span.start
+        )
         if k is None:
-            index = next(
-                i
-                for i, s in enumerate(trajectory.segments)
-                if s.kind == "contact" and s.start == span.start
-            )
             raise _label_error(trajectory, index, symbolic, file, which="the next")
+        if span.medium is None and k + 1 < len(steps) and steps[k + 1].name == steps[k].name:
+            raise TrajectoryFileError(
+                f"the file names only its contact segments' action, and the plan for "
+                f"{symbolic.goal} takes {steps[k].name} twice in a row ({steps[k]}, then "
+                f"{steps[k + 1]}): nothing tells their points apart; replay the YAML file, "
+                "whose segments name their medium and surface",
+                file=file,
+                key_path=("segments", index),
+                line=trajectory.line_of(("segments", index)),
+            )
         matched.append(k)
     return matched
 
