@@ -151,3 +151,31 @@ def test_base_moves_never_slide_sideways_and_take_the_smaller_turn(start, goal):
         )
         drives_forward(poses)  # exactly one straight drive
     assert total_turn(poses) == pytest.approx(expected, abs=1e-9)
+
+
+def test_the_arm_is_stowed_for_a_drive_it_blocks_and_the_stow_is_planned_once(board, monkeypatch):
+    """A clearance that only a stowed arm passes: every drive stows first, and placement's
+    many candidate drives from one start share one planned stow."""
+    from wipecli.motion import base_placement
+
+    ctx, _, _ = board
+    start = ctx.robot.home()
+    stowed = ctx.robot.stowed()
+    arm = slice(3, None)
+
+    def only_stowed(q):  # noqa: ANN001, ANN202
+        return bool(np.allclose(q[arm], stowed[arm]))
+
+    planned = []
+
+    def stow(ctx_, q_from, q_to, clear=None):  # noqa: ANN001, ANN202
+        planned.append(q_to)
+        return [np.array(q_to)]
+
+    monkeypatch.setattr(base_placement, "transit", stow)
+    stowing: dict = {}
+    for goal in ((-0.3, 0.2, 0.5), (0.2, -0.3, -0.4)):
+        drive = plan_drive(ctx, start, goal, clear=only_stowed, stowing=stowing)
+        assert [kind for kind, _ in drive] == ["transit", "base"]
+        assert np.allclose(drive[-1][1][-1][:3], goal)
+    assert len(planned) == 1
