@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 from typer.testing import CliRunner
@@ -471,3 +472,60 @@ def test_a_misspelt_key_is_named_rather_than_the_key_it_misses(tmp_path):
         r"'area_of_efect' \(1 more problem in the file\)\. Valid choices: area_of_effect, ",
         message,
     ), message
+
+
+TILTED_BOARD = """
+name: tilted
+goal: (skimmed sand board)
+robot: {model: tiago, base: [0.0, 0.0, 0.0]}
+tools:
+  - {name: sponge, mesh: MESH, area_of_effect: [0.10, 0.07], can_push: [granular]}
+surfaces:
+  - name: board
+    pose: {xyz: [0.62, 0.3, 0.72], rpy: [0.35, 0, -1.5708]}
+    size: [0.6, 0.4]
+    skim_edges: [-y]
+    body: slab
+media:
+  - {name: sand, kind: granular, surface: board, particles: {count: 100, seed: 1}}
+scene:
+  - {name: table, box: [0.6, 0.9, 0.7], pose: {xyz: [0.85, 0, 0.35], rpy: [0, 0, 0]}}
+  - {name: slab, box: [0.60, 0.40, 0.01], pose: {xyz: [0.8096, 0, 0.7839], rpy: [0.35, 0, -1.5708]}}
+"""
+
+
+def test_an_object_rising_above_a_tilted_surface_beyond_its_edge_covers_only_that_part(tmp_path):
+    """A board tilted 20° on a table, rising away from its lower edge: beyond that edge the
+    table top is above the board's plane, so the table is an obstacle (the sponge meets it
+    there), but its footprint is what rises above the plane, not its whole projection,
+    which covered the board and left no room for the sand (exit 2)."""
+    from wipecli.scene import build_scene
+    from wipecli.task import load_task
+
+    file = tmp_path / "tilted.yaml"
+    file.write_text(TILTED_BOARD.replace("MESH", str(ROOT / "meshes" / "sponge.stl")))
+    result = _check(file)
+    assert result.exit_code == 0, result.output
+    surface = build_scene(load_task(file)).surfaces["board"]
+    assert surface.obstacles == ("table",)
+    footprint = surface.footprints["table"]
+    assert footprint[:, 1].max() < 0.0  # all of it beyond the lower edge (y = 0)
+    assert footprint[:, 1].max() > -0.12  # within d_s of it, where the sponge may reach
+
+
+def test_the_raised_part_of_a_box_is_its_vertices_above_and_its_edges_crossings():
+    from wipecli.scene.build import raised_part
+    from wipecli.scene.surface import convex_hull_2d
+
+    # a unit cube from z = -0.5 to 0.5, sheared so that its top leans 1 m along +x
+    corners = np.array([[x, y, z] for z in (-0.5, 0.5) for y in (0.0, 1.0) for x in (0.0, 1.0)])
+    corners[:, 0] += corners[:, 2] + 0.5
+    faces = np.array([
+        [0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
+        [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3],
+    ])  # fmt: skip
+    hull = convex_hull_2d(raised_part(corners, faces, 0.0)[:, :2])
+    # above z = 0 the cube spans x 0.5..2.0 (the crossings at z = 0 from x 0.5 to 1.5)
+    assert hull[:, 0].min() == pytest.approx(0.5) and hull[:, 0].max() == pytest.approx(2.0)
+    assert hull[:, 1].min() == pytest.approx(0.0) and hull[:, 1].max() == pytest.approx(1.0)
+    assert len(raised_part(corners, faces, 1.0)) == 0

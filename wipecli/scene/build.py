@@ -113,6 +113,22 @@ def carries(body: SceneObject, transform: np.ndarray, size: tuple[float, float])
     return hits(slab_at(-touch, touch)) and not hits(slab_at(touch, touch + CARRY_ABOVE_M))
 
 
+def raised_part(local: np.ndarray, faces: np.ndarray, height: float) -> np.ndarray:
+    """The points of a mesh (vertices in the surface frame) that bound its part above
+    ``height`` [m]: the vertices above it and where the triangles' edges cross it.
+
+    Their convex hull is the part of a convex object above the plane z = ``height``
+    (an object that leans over the surface, or a table that rises above a tilted board
+    beyond its edge, covers the surface only where it is above it).
+    """
+    above = local[:, 2] > height
+    edges = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    crossing = edges[above[edges[:, 0]] != above[edges[:, 1]]]
+    a, b = local[crossing[:, 0]], local[crossing[:, 1]]
+    t = (height - a[:, 2]) / (b[:, 2] - a[:, 2])
+    return np.vstack([local[above], a + (b - a) * t[:, None]])
+
+
 def _surface(spec: SurfaceSpec, objects: dict[str, SceneObject], margin: float) -> Surface:
     transform = pose_matrix(spec.pose.xyz, spec.pose.rpy)
     transform.setflags(write=False)
@@ -140,10 +156,18 @@ def _surface(spec: SurfaceSpec, objects: dict[str, SceneObject], margin: float) 
             continue
         if name in body or not near or top <= TOUCH_TOLERANCE_M:
             continue
+        raised = raised_part(local, obj.faces, TOUCH_TOLERANCE_M)
+        if not (
+            raised[:, 0].max() >= -margin
+            and raised[:, 0].min() <= size[0] + margin
+            and raised[:, 1].max() >= -margin
+            and raised[:, 1].min() <= size[1] + margin
+        ):
+            continue  # it rises above the plane only away from the surface
         obstacles.append(name)
-        # the convex hull of the whole object's projection: exact for boxes and cylinders,
-        # conservative for a non-convex mesh
-        footprint = convex_hull_2d(local[:, :2])
+        # the convex hull of the projection of what rises above the plane: exact for
+        # boxes and cylinders, conservative for a non-convex mesh
+        footprint = convex_hull_2d(raised[:, :2])
         footprint.setflags(write=False)
         footprints[name] = footprint
     return Surface(
