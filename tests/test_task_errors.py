@@ -513,7 +513,7 @@ def test_an_object_rising_above_a_tilted_surface_beyond_its_edge_covers_only_tha
     assert footprint[:, 1].max() > -0.12  # within d_s of it, where the sponge may reach
 
 
-def test_the_raised_part_of_a_box_is_its_vertices_above_and_its_edges_crossings():
+def test_the_raised_part_of_a_box_is_its_vertices_between_and_its_edges_crossings():
     from wipecli.scene.build import raised_part
     from wipecli.scene.surface import convex_hull_2d
 
@@ -524,8 +524,73 @@ def test_the_raised_part_of_a_box_is_its_vertices_above_and_its_edges_crossings(
         [0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
         [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3],
     ])  # fmt: skip
-    hull = convex_hull_2d(raised_part(corners, faces, 0.0)[:, :2])
+    hull = convex_hull_2d(raised_part(corners, faces, 0.0, 1.0)[:, :2])
     # above z = 0 the cube spans x 0.5..2.0 (the crossings at z = 0 from x 0.5 to 1.5)
     assert hull[:, 0].min() == pytest.approx(0.5) and hull[:, 0].max() == pytest.approx(2.0)
     assert hull[:, 1].min() == pytest.approx(0.0) and hull[:, 1].max() == pytest.approx(1.0)
-    assert len(raised_part(corners, faces, 1.0)) == 0
+    # between z = -0.25 and 0.25 it spans x 0.25..1.75 (crossings at both heights)
+    hull = convex_hull_2d(raised_part(corners, faces, -0.25, 0.25)[:, :2])
+    assert hull[:, 0].min() == pytest.approx(0.25) and hull[:, 0].max() == pytest.approx(1.75)
+    assert len(raised_part(corners, faces, 1.0, 2.0)) == 0
+    assert len(raised_part(corners, faces, -2.0, -1.0)) == 0
+
+
+WALL_CABINET = """
+name: counter
+goal: (absorbed milk counter)
+robot: {model: tiago, base: [0.0, 0.0, 0.0]}
+tools:
+  - {name: sponge, mesh: MESH, area_of_effect: [0.10, 0.07], can_absorb: [liquid]}
+surfaces:
+  - name: counter
+    pose: {xyz: [0.75, 0.3, 0.9], rpy: [0, 0, -1.5708]}
+    size: [0.6, 0.5]
+    body: worktop
+media:
+  - {name: milk, kind: liquid, surface: counter, particles: {count: 300, seed: 2}}
+scene:
+  - {name: worktop, box: [0.6, 1.2, 0.9], pose: {xyz: [1.05, 0, 0.45], rpy: [0, 0, 0]}}
+  - {name: cabinet, box: [0.35, 1.2, 0.7], pose: {xyz: [1.175, 0, HEIGHT], rpy: [0, 0, 0]}}
+"""
+
+
+@pytest.mark.parametrize(
+    ("bottom", "obstacle"),
+    [(1.40, False), (0.9 + 0.122 + 0.002, False), (0.9 + 0.122 - 0.002, True), (0.95, True)],
+)
+def test_an_object_above_the_tools_reach_is_no_obstacle_to_the_surface(tmp_path, bottom, obstacle):
+    """A wall cabinet over a counter leaves the counter under it to the tool and the medium
+    (d_s = 0.122 m for the sponge: the collision sphere's top is d_s + 1 mm above the plane);
+    one that comes down within the sphere's reach is an obstacle over its back half."""
+    from wipecli.planning.particles import initial_particles
+    from wipecli.scene import build_scene
+    from wipecli.task import load_task
+
+    file = tmp_path / "counter.yaml"
+    text = WALL_CABINET.replace("MESH", str(ROOT / "meshes" / "sponge.stl"))
+    file.write_text(text.replace("HEIGHT", f"{bottom + 0.35:.4f}"))
+    assert _check(file).exit_code == 0
+    task = load_task(file)
+    scene = build_scene(task)
+    surface = scene.surfaces["counter"]
+    assert (surface.obstacles == ("cabinet",)) is obstacle
+    particles = initial_particles(task, "milk", surface)
+    # the cabinet's front face is at world x 1.0, surface y 0.25: the back half is under it
+    under = particles.xy0[:, 1] > 0.25
+    assert (0 < under.sum() < len(particles.xy0)) is not obstacle
+
+
+def test_particles_from_a_file_under_an_obstacle_are_kept_with_a_warning(tmp_path, caplog):
+    from wipecli.planning.particles import initial_particles
+    from wipecli.scene import build_scene
+    from wipecli.task import load_task
+
+    # the bread heel's footprint on the board: surface x 0.01..0.08, y 0.20..0.27
+    (tmp_path / "crumbs.csv").write_text("x,y\n0.05,0.23\n0.06,0.25\n0.30,0.10\n")
+    file = _task_file(tmp_path, [(("media", 0, "particles"), {"file": "crumbs.csv"})])
+    task = load_task(file)
+    surface = build_scene(task).surfaces["chopping_board"]
+    particles = initial_particles(task, "breadcrumbs", surface)
+    assert len(particles.xy0) == 3
+    assert "2 of the 3 particles of medium 'breadcrumbs' lie under obstacles" in caplog.text
+    assert "2 under 'bread_heel'" in caplog.text

@@ -142,7 +142,7 @@ def print_validation(report: Any) -> None:
     verdict = "[green]valid[/]" if report.ok else "[bold red]INVALID[/]"
     deviation = report.max_tcp_deviation_m
     deviation_text = (
-        "TCP deviation not checked (the file has no SDG references)"
+        "TCP deviation not checked (no contact point of the file has an SDG reference)"
         if deviation is None
         else f"largest TCP deviation in contact {1000 * deviation:.1f} mm"
     )

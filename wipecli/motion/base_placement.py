@@ -12,6 +12,7 @@ drives straight (forward or in reverse) and turns again (DESIGN §2.3).
 
 from __future__ import annotations
 
+import logging
 import math
 from collections.abc import Sequence
 
@@ -31,6 +32,8 @@ YAW_OFFSETS_RAD = (0.0, 0.35, -0.35)
 REACH_BAND_M = (0.25, 0.80)
 """Distances from the shoulder at which a node counts as reachable for ranking [m]."""
 IK_CANDIDATES = 6
+
+logger = logging.getLogger(__name__)
 
 
 def _base_q(q: np.ndarray, pose: tuple[float, float, float]) -> np.ndarray:
@@ -100,7 +103,7 @@ def place_base(
                     ranked.append((-ways, -nodes, _drive_time(start, pose), pose))
     ranked.sort()
     best = None
-    checked = 0
+    checked = blocked = 0
     stowing: dict[str, list[np.ndarray] | None] = {}
     for _, _, drive_s, pose in ranked:
         if checked >= IK_CANDIDATES:
@@ -110,12 +113,24 @@ def place_base(
             continue
         drive = plan_drive(ctx, q_home, pose, clear, stowing)
         if drive is None:
+            blocked += 1
             continue
         checked += 1
         key = (-_ik_share(ctx, q, targets), drive_s)
         if best is None or key < best[0]:
             best = (key, pose, drive)
     if best is None:
+        why = (
+            f"the drive to each of the {blocked} free candidate poses around the surface "
+            "(turn in place, one straight drive, turn) collides with the scene"
+            if blocked
+            else f"none of the {len(ranked)} candidate poses around the surface is free"
+        )
+        logger.warning(
+            "the base stays at its start pose: %s; what the arm cannot reach from there is "
+            "abandoned",
+            why,
+        )
         return start, []
     return best[1], best[2]
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 
 from wipecli.errors import TaskFileError
@@ -10,12 +12,15 @@ from wipecli.medium import distributions as dist
 from wipecli.scene.surface import Surface, points_in_convex_polygon
 from wipecli.task.task import Task
 
+logger = logging.getLogger(__name__)
+
 
 def initial_particles(task: Task, medium: str, surface: Surface) -> Particles:
     """Place the particles of ``medium`` on ``surface``, seeded by the medium's seed.
 
     Generated particles are never under an obstacle's footprint; particles read
-    from a file are taken as they are but must lie within the surface.
+    from a file are taken as they are but must lie within the surface (those under
+    a footprint are kept, with a warning: the tool cannot reach them).
 
     Raises:
         TaskFileError: the particle file is invalid, or the distribution cannot be
@@ -27,6 +32,7 @@ def initial_particles(task: Task, medium: str, surface: Surface) -> Particles:
     try:
         if spec.file is not None:
             xy = dist.from_file(task.resolve(spec.file), size=surface.size)
+            _warn_under_obstacles(xy, surface, medium, spec.file)
         else:
             rng = np.random.default_rng(spec.seed)
             count = int(spec.count or 0)
@@ -62,6 +68,24 @@ def initial_particles(task: Task, medium: str, surface: Surface) -> Particles:
     return Particles.from_positions(xy)
 
 
+def _warn_under_obstacles(xy: np.ndarray, surface: Surface, medium: str, file: str) -> None:
+    counts = {
+        name: int(points_in_convex_polygon(xy, polygon).sum())
+        for name, polygon in surface.footprints.items()
+    }
+    listed = ", ".join(f"{n} under '{name}'" for name, n in counts.items() if n)
+    if listed:
+        logger.warning(
+            "%s: %s of the %d particles of medium '%s' lie under obstacles (%s); the tool "
+            "cannot reach them there",
+            file,
+            int(surface.blocked(xy).sum()),
+            len(xy),
+            medium,
+            listed,
+        )
+
+
 def _footprints_over(surface: Surface) -> str:
     """Which obstacles' footprints cover how much of ``surface`` (for an error message)."""
     gx, gy = np.meshgrid(
@@ -76,7 +100,7 @@ def _footprints_over(surface: Surface) -> str:
         return ""
     over = ", ".join(f"'{n}' {100 * s:.0f} %" for s, n in listed)
     return (
-        f" (obstacle footprints over surface '{surface.name}': {over}; an object reaching more "
-        "than 1 mm above the surface's plane over it is an obstacle: check its pose and the "
-        "surface's)"
+        f" (obstacle footprints over surface '{surface.name}': {over}; an object reaching into "
+        "the space above the surface where the tool works, 1 mm to one collision-sphere "
+        "diameter above its plane, is an obstacle: check its pose and the surface's)"
     )

@@ -87,7 +87,9 @@ def _action(plan: ActionPlan, motion: Any | None, trajectory: Any | None) -> dic
     entry["abandoned_nodes"] = abandoned
     if motion is not None:
         entry["unswept_edges"] = [list(e) for e in motion.unswept_edges]
-        ends = {b.goal for b in sdg.branches if b.goal is not None}  # goals a branch leads to
+        # the collect goal, and the skim goals a branch leads to
+        ends = {b.goal for b in sdg.branches if b.goal is not None}
+        ends |= {i for i, kind in enumerate(sdg.node_kind) if kind == "goal"}
         entry["unreached_goals"] = sorted(ends - motion.reached)
     entry["clusters"] = _clusters(trajectory, plan)
     entry["unreachable_nodes"] = abandoned

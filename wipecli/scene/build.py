@@ -43,10 +43,13 @@ def build_scene(task: Task) -> Scene:
     A surface's body is the object its ``body`` names — which must carry it
     (:func:`carries`: its top within 1 mm of the plane under the surface,
     nothing of it higher) — or else every object that carries it so.
-    Its obstacles are the other objects that reach more than 1 mm above the
-    plane within the bounds or next to them — within one collision-sphere
-    diameter d_s of the largest tool, the farthest a collision sphere centred
-    above the surface reaches beyond it.
+    Its obstacles are the other objects that reach into the space above it where the
+    tool works — from 1 mm above the plane to the top of the largest tool's collision
+    sphere, d_s + 1 mm (:func:`raised_part`) — within its bounds or next to them: within
+    one collision-sphere diameter d_s, the farthest a sphere centred above the surface
+    reaches beyond it. An obstacle's footprint is the convex hull of the projection of
+    that part of it; an object wholly higher (a wall cabinet) obstructs the robot's
+    links, not the tool on the surface.
     """
     objects: dict[str, SceneObject] = {}
     for i, spec in enumerate(task.spec.scene):
@@ -113,20 +116,26 @@ def carries(body: SceneObject, transform: np.ndarray, size: tuple[float, float])
     return hits(slab_at(-touch, touch)) and not hits(slab_at(touch, touch + CARRY_ABOVE_M))
 
 
-def raised_part(local: np.ndarray, faces: np.ndarray, height: float) -> np.ndarray:
-    """The points of a mesh (vertices in the surface frame) that bound its part above
-    ``height`` [m]: the vertices above it and where the triangles' edges cross it.
+def raised_part(local: np.ndarray, faces: np.ndarray, low: float, high: float) -> np.ndarray:
+    """The points of a mesh (vertices in the surface frame) that bound its part between
+    the heights ``low`` and ``high`` [m] above the plane: the vertices between them and
+    where the triangles' edges cross either height.
 
-    Their convex hull is the part of a convex object above the plane z = ``height``
-    (an object that leans over the surface, or a table that rises above a tilted board
-    beyond its edge, covers the surface only where it is above it).
+    Their convex hull is that part of a convex object (an object that leans over the
+    surface, or a table that rises above a tilted board beyond its edge, is in the
+    tool's way only where it is above the plane; a wall cabinet over a counter not at
+    all). Empty when no part of the mesh lies between the heights.
     """
-    above = local[:, 2] > height
+    z = local[:, 2]
     edges = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
-    crossing = edges[above[edges[:, 0]] != above[edges[:, 1]]]
-    a, b = local[crossing[:, 0]], local[crossing[:, 1]]
-    t = (height - a[:, 2]) / (b[:, 2] - a[:, 2])
-    return np.vstack([local[above], a + (b - a) * t[:, None]])
+    parts = [local[(z > low) & (z <= high)]]
+    for height in (low, high):
+        above = z > height
+        crossing = edges[above[edges[:, 0]] != above[edges[:, 1]]]
+        a, b = local[crossing[:, 0]], local[crossing[:, 1]]
+        t = (height - a[:, 2]) / (b[:, 2] - a[:, 2])
+        parts.append(a + (b - a) * t[:, None])
+    return np.vstack(parts)
 
 
 def _surface(spec: SurfaceSpec, objects: dict[str, SceneObject], margin: float) -> Surface:
@@ -156,17 +165,17 @@ def _surface(spec: SurfaceSpec, objects: dict[str, SceneObject], margin: float) 
             continue
         if name in body or not near or top <= TOUCH_TOLERANCE_M:
             continue
-        raised = raised_part(local, obj.faces, TOUCH_TOLERANCE_M)
-        if not (
+        raised = raised_part(local, obj.faces, TOUCH_TOLERANCE_M, margin + TOUCH_TOLERANCE_M)
+        if not len(raised) or not (
             raised[:, 0].max() >= -margin
             and raised[:, 0].min() <= size[0] + margin
             and raised[:, 1].max() >= -margin
             and raised[:, 1].min() <= size[1] + margin
         ):
-            continue  # it rises above the plane only away from the surface
+            continue  # it is in the tool's way only away from the surface, or above it
         obstacles.append(name)
-        # the convex hull of the projection of what rises above the plane: exact for
-        # boxes and cylinders, conservative for a non-convex mesh
+        # the convex hull of the projection of what is in the tool's way: exact for boxes
+        # and cylinders, conservative for a non-convex mesh
         footprint = convex_hull_2d(raised[:, :2])
         footprint.setflags(write=False)
         footprints[name] = footprint

@@ -22,9 +22,11 @@ class Surface:
         skim_edges: The edges particles may leave by.
         collect_goal: The collect goal node (x, y) in the surface frame [m], or None.
         body: Names of the scene objects that carry the surface.
-        obstacles: Names of the scene objects that reach into the space above it.
-        footprints: Per obstacle, its footprint on the surface: a convex polygon
-            (K, 2) in the surface frame [m], counter-clockwise.
+        obstacles: Names of the scene objects that reach into the space above it
+            where the tool works (1 mm to d_s + 1 mm above the plane).
+        footprints: Per obstacle, its footprint on the surface: the convex hull
+            (K, 2) of the projection of its part in that space, in the surface
+            frame [m], counter-clockwise.
     """
 
     name: str

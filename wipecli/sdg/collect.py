@@ -89,7 +89,17 @@ def build_collect(
     (branches,) = forest_branches(
         forest.parent, [goal], points, [None], np.asarray(start_xy, dtype=float)
     )
-    if forest.unreached:
+    if forest.unreached and blocking[goal] is None and not (forest.parent == goal).any():
+        logger.warning(
+            "collect: no edge into the goal %s of surface '%s' is free and keeps the medium "
+            "on the surface (the pile on the footprint's leading face, b/2 ahead of the tool, "
+            "would be pushed off an edge or into an obstacle there): none of the %d nodes "
+            "can be connected",
+            surface.collect_goal,
+            surface.name,
+            len(forest.unreached),
+        )
+    elif forest.unreached:
         logger.warning("collect: %d nodes cannot be connected", len(forest.unreached))
     return make_sdg(
         "collect",
