@@ -12,9 +12,11 @@ from wipecli.report.plot import _after_groups
 ON, ABSORBED, OFF = ParticleState.ON, ParticleState.ABSORBED, ParticleState.OFF
 
 
-def _groups(action: str) -> dict[str, int]:
-    xy = np.array([[0.0, 0.0], [0.04, 0.0], [0.2, 0.2], [0.01, 0.0], [0.5, -0.1]])
-    final = Particles(xy0=xy, xy=xy, state=[ON, ON, ON, ABSORBED, OFF])
+def _groups(action: str) -> dict[str, tuple[int, list[list[float]]]]:
+    # initial positions, then where the action left them (r_s = 0.05 m, goal at the origin)
+    xy0 = np.array([[0.3, 0.3], [0.3, 0.1], [0.2, 0.2], [0.01, 0.0], [0.5, -0.1], [0.3, 0.0]])
+    xy = np.array([[0.0, 0.0], [0.04, 0.0], [0.2, 0.2], [0.3, 0.3], [0.5, -0.1], [0.07, 0.0]])
+    final = Particles(xy0=xy0, xy=xy, state=[ON, ON, ON, ABSORBED, OFF, ON])
     plan = SimpleNamespace(
         grounded=SimpleNamespace(name=action),
         outcome=SimpleNamespace(particles=final),
@@ -24,14 +26,22 @@ def _groups(action: str) -> dict[str, int]:
     groups = _after_groups(plan, surface)
     drawn = np.sum([mask for mask, *_ in groups], axis=0)
     assert drawn.tolist() == [1] * len(xy)  # each particle in exactly one group
-    return {label: int(mask.sum()) for mask, _, _, label in groups}
+    return {label: (int(mask.sum()), points[mask].tolist()) for mask, points, _, label in groups}
 
 
 def test_a_collect_shows_the_collected_particles_apart_from_the_rest_on():
-    assert _groups("collect") == {
-        "collected": 2, "on, not collected": 1, "absorbed": 1, "off": 1,
+    groups = _groups("collect")
+    # the particle 7 cm from the goal lies within 2 r_s but beyond r_s: not collected
+    assert {label: n for label, (n, _) in groups.items()} == {
+        "collected": 2, "on, not collected": 2, "absorbed": 1, "off": 1,
     }  # fmt: skip
+    assert groups["collected"][1] == [[0.0, 0.0], [0.04, 0.0]]  # where they ended
+    assert groups["on, not collected"][1] == [[0.2, 0.2], [0.07, 0.0]]
 
 
 def test_other_actions_show_the_states_alone():
-    assert _groups("skim") == {"on": 3, "absorbed": 1, "off": 1}
+    groups = _groups("skim")
+    assert {label: n for label, (n, _) in groups.items()} == {"on": 4, "absorbed": 1, "off": 1}
+    # an absorbed particle is drawn where it was absorbed from, the others where they ended
+    assert groups["absorbed"][1] == [[0.01, 0.0]]
+    assert groups["off"][1] == [[0.5, -0.1]]

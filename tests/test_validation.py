@@ -317,3 +317,22 @@ def test_a_point_in_contact_outside_a_contact_run_follows_the_node_it_lands_on_o
     assert np.isnan(out[[4, 5]]).all()  # not in contact: no reference
     alone = _contact_refs(np.full((3, 3), np.nan), np.array([False, True, False]), tcp[:3])
     assert np.array_equal(alone[1], tcp[1]) and np.isnan(alone[[0, 2]]).all()
+
+
+def test_a_transit_that_touches_the_surface_is_a_violation(robot, valid) -> None:
+    """The contact segment relabelled a transit: its points touch the plane, which only a
+    contact segment (and an approach's or retract's end) may."""
+    traj, plane = valid
+    segments = list(traj.segments)
+    k = next(i for i, s in enumerate(segments) if s.kind == "contact")
+    segments[k] = dataclasses.replace(segments[k], kind="transit")
+    report = validate(
+        dataclasses.replace(traj, segments=tuple(segments)), robot, no_collision, {"plane": plane}
+    )
+    touching = set(np.flatnonzero(traj.tool_path.contact))
+    inside = set(range(segments[k].start, segments[k].end + 1))
+    assert kinds_at(report, "contact_flag") == touching & inside
+    assert not report.ok
+    # the approach's last millimetres touch too, and stay allowed
+    approach = next(s for s in segments if s.kind == "approach")
+    assert touching & set(range(approach.start, approach.end + 1))

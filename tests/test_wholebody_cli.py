@@ -427,7 +427,8 @@ def test_a_yaml_file_without_a_seed_says_why_it_may_have_none(planned, tmp_path,
 
 def test_simulate_reports_an_action_the_file_never_performs_as_failed(breakfast, tmp_path):
     """The milk's contact runs relabelled as transits: the replay still lists the absorb, as
-    a plan would, and fails it for never touching the table."""
+    a plan would, and fails it for never touching the table; and validation fails the
+    file, whose transits touch the table."""
     trajectory = read_yaml(breakfast / "trajectory.yaml")
     relabelled = tuple(
         dataclasses.replace(s, kind="transit", action=None, medium=None, surface=None, branch=None)
@@ -445,6 +446,18 @@ def test_simulate_reports_an_action_the_file_never_performs_as_failed(breakfast,
     assert report["ok"] is False
     assert "absorb milk on table: the tool never touches the surface" in report["problems"]
     assert report["actions"][0]["metrics"]["performance"] == 0.0
+    assert report["validation"]["ok"] is False
+    kinds = {v["kind"] for v in report["validation"]["violations"]}
+    assert kinds == {"contact_flag"}, report["validation"]
+    first = report["validation"]["violations"][0]
+    assert "lies in a transit segment" in first["detail"]
+    touching = [s for s in relabelled if s.kind == "transit" and s.start <= first["index"] <= s.end]
+    assert touching and any(
+        s.kind == "contact" and s.action == "absorb" and s.start <= first["index"] <= s.end
+        for s in trajectory.segments
+    )
+    result = CliRunner().invoke(app, ["validate", str(path), "--task", str(BREAKFAST)])
+    assert result.exit_code == 1, result.output
 
 
 @pytest.mark.parametrize("command", ["simulate", "validate"])
@@ -503,12 +516,17 @@ def test_a_csv_for_one_action_taken_twice_in_a_row_is_refused(breakfast):
         ),
         problem_pddl="",
     )
-    with pytest.raises(TrajectoryFileError, match="takes absorb twice in a row"):
-        _matched(twice, csv, action_spans(csv.segments), path)
-    # the same file for a plan whose absorbs are not in a row matches run by run
+    spans = action_spans(csv.segments)
+    assert len(spans) == 1
+    with pytest.raises(TrajectoryFileError, match="takes absorb again"):
+        _matched(twice, csv, spans, path)
+    # a collect between the absorbs that never touches leaves the same one run: refused
     apart = dataclasses.replace(
         twice,
         actions=(*twice.actions[:2], PlanStep("collect", ("brush", "x", "y")), twice.actions[2]),
     )
-    spans = action_spans(csv.segments)
-    assert len(spans) == 1 and _matched(apart, csv, spans, path) == [0]
+    with pytest.raises(TrajectoryFileError, match="takes absorb again"):
+        _matched(apart, csv, spans, path)
+    # the original file's absorb run, then its collect run: each is its plan step
+    original = read_csv(path)
+    assert _matched(apart, original, action_spans(original.segments), path) == [0, 1]

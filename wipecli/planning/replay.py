@@ -151,8 +151,10 @@ def _matched(
 
     Raises:
         TrajectoryFileError: a span is not the plan's next step of its action, or (CSV)
-            names only an action that two steps in a row of the plan take, so its
-            points may be either's; the error names the span's first segment.
+            names only an action that the plan takes again before the file's next span
+            of another action (or at its end), so its points may be either step's (the
+            later step's points would be in the same run); the error names the span's
+            first segment.
     """
     steps = symbolic.wiping_actions
     matched: list[int] = []
@@ -166,25 +168,37 @@ def _matched(
             ),
             None,
         )
-        index = next(
-            i
-            for i, s in enumerate(trajectory.segments)
-            if s.kind == "contact" and s.start == span.start
-        )
         if k is None:
-            raise _label_error(trajectory, index, symbolic, file, which="the next")
-        if span.medium is None and k + 1 < len(steps) and steps[k + 1].name == steps[k].name:
-            raise TrajectoryFileError(
-                f"the file names only its contact segments' action, and the plan for "
-                f"{symbolic.goal} takes {steps[k].name} twice in a row ({steps[k]}, then "
-                f"{steps[k + 1]}): nothing tells their points apart; replay the YAML file, "
-                "whose segments name their medium and surface",
-                file=file,
-                key_path=("segments", index),
-                line=trajectory.line_of(("segments", index)),
+            raise _label_error(
+                trajectory, _first_segment(trajectory, span), symbolic, file, "the next"
             )
         matched.append(k)
+    for i, (span, k) in enumerate(zip(spans, matched, strict=True)):
+        again = next((j for j in range(k + 1, len(steps)) if steps[j].name == steps[k].name), None)
+        if span.medium is not None or again is None:
+            continue
+        if i + 1 < len(spans) and matched[i + 1] < again:
+            continue
+        index = _first_segment(trajectory, span)
+        raise TrajectoryFileError(
+            f"the file names only its contact segments' action, and the plan for "
+            f"{symbolic.goal} takes {steps[k].name} again ({steps[k]}, then {steps[again]}) "
+            "before the file's next contact of another action: nothing tells their points "
+            "apart; replay the YAML file, whose segments name their medium and surface",
+            file=file,
+            key_path=("segments", index),
+            line=trajectory.line_of(("segments", index)),
+        )
     return matched
+
+
+def _first_segment(trajectory: Trajectory, span: ActionSpan) -> int:
+    """The index of a span's first contact segment."""
+    return next(
+        i
+        for i, s in enumerate(trajectory.segments)
+        if s.kind == "contact" and s.start == span.start
+    )
 
 
 def _grounded(

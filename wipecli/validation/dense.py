@@ -11,8 +11,8 @@ nothing more, since collision checks dominate the cost.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
-from typing import Protocol
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -179,6 +179,33 @@ def check_contact_flags(
                 f"(TCP {height[i] * 1000:.1f} mm from the plane)",
             )
         )  # fmt: skip
+    return found
+
+
+AWAY_KINDS = frozenset({"transit", "base"})
+"""Segment kinds whose points must not touch a surface (approaches and retracts pass
+through the 5 mm contact band on their way to and from it)."""
+
+
+def check_contact_segments(contact: np.ndarray, segments: Sequence[Any]) -> list[Violation]:
+    """No point of a transit or base segment touches a surface: the tool may touch a
+    surface only in contact segments and at the ends of the approaches and retracts
+    that lead to and from them (issue 4, DESIGN §1), and the replay counts only the
+    contact segments' points. ``contact`` is the per-point contact flags (checked
+    against the geometry by :func:`check_contact_flags`)."""
+    found = []
+    for s in segments:
+        if s.kind not in AWAY_KINDS:
+            continue
+        for i in np.flatnonzero(np.asarray(contact[s.start : s.end + 1], dtype=bool)):
+            index = int(s.start + i)
+            found.append(
+                Violation(
+                    index, "contact_flag", None, 1.0, 0.0,
+                    f"point {index} is in contact with a surface, but lies in a {s.kind} "
+                    "segment: the tool may touch only in contact segments",
+                )
+            )  # fmt: skip
     return found
 
 
