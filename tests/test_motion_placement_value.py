@@ -88,3 +88,31 @@ def test_every_action_counts_alike_whatever_its_particles():
     assert share([a, b], lambda k, i: k == 0) == pytest.approx(0.5)
     # node 2 out of reach loses a sixth of a and nothing of b
     assert share([a, b], reaching(0, 1, 3)) == pytest.approx((5 / 6 + 1.0) / 2)
+
+
+def test_the_best_ranked_base_pose_reaches_the_whole_way_not_only_the_medium():
+    """A collect whose crumbs lie at one end of a 1.2 m surface and whose goal at the other:
+    poses that reach every crumby node abound, and the nearest to the start reaches no
+    goal; the best-ranked pose reaches the crumbs' whole way to it."""
+    from wipecli.motion.base_placement import _in_band, ranked_poses
+
+    surface = Surface(
+        name="long", transform=np.eye(4), size=(1.3, 0.2), body=("table",), skim_edges=(),
+        collect_goal=(1.2, 0.1), obstacles=(), footprints={},
+    )  # fmt: skip
+    xs = np.arange(0.0, 1.21, 0.1)
+    nodes = np.column_stack([xs, np.full(len(xs), 0.1)])
+    goal = len(xs) - 1
+    sdg = make_sdg(
+        "collect", nodes, ("coverage",) * goal + ("goal",), [Branch(tuple(range(len(xs))), goal)]
+    )
+    crumbs = np.repeat(nodes[:5], 4, axis=0)  # 4 crumbs on each of the first five nodes
+    target = placement_target(surface, sdg, crumbs, reach_m=0.12)
+    start, shoulder = (-1.5, 0.1, 0.0), np.zeros(3)
+    ranked = ranked_poses([target], start, shoulder)
+    world = surface.to_world(nodes)
+    assert _in_band(ranked[0], shoulder, world).all()
+    # a ranking by crumby nodes alone would have taken a nearer pose that misses the goal
+    crumby = [p for p in ranked if _in_band(p, shoulder, world[:5]).all()]
+    nearest = min(crumby, key=lambda p: np.hypot(p[0] - start[0], p[1] - start[1]))
+    assert not _in_band(nearest, shoulder, world[goal : goal + 1]).any()

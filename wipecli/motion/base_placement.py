@@ -86,26 +86,11 @@ def place_base(
     targets = [t for t in targets if len(t.nodes)]
     if not targets:
         return start, []
-    world = [t.surface.to_world(t.nodes) for t in targets]
-    centre = np.vstack(world)[:, :2].mean(axis=0)
-    shoulder = _shoulder_offset(ctx, q_home)
-    ranked = []
-    for distance in RING_DISTANCES_M:
-        for bearing in np.arange(0.0, 2.0 * math.pi, BEARING_STEP_RAD):
-            x = centre[0] - distance * math.cos(bearing)
-            y = centre[1] - distance * math.sin(bearing)
-            for offset in YAW_OFFSETS_RAD:
-                pose = (float(x), float(y), float(_wrap(bearing + offset)))
-                band = [_in_band(pose, shoulder, w) for w in world]
-                ways = share(targets, lambda k, i, band=band: band[k][i])
-                nodes = _node_share(targets, band)
-                if nodes > 0.0:
-                    ranked.append((-ways, -nodes, _drive_time(start, pose), pose))
-    ranked.sort()
+    ranked = ranked_poses(targets, start, _shoulder_offset(ctx, q_home))
     best = None
     checked = blocked = 0
-    stowing: dict[str, list[np.ndarray] | None] = {}
-    for _, _, drive_s, pose in ranked:
+    stowing: dict[bytes, list[np.ndarray] | None] = {}
+    for pose in ranked:
         if checked >= IK_CANDIDATES:
             break
         q = _base_q(q_home, pose)
@@ -116,7 +101,7 @@ def place_base(
             blocked += 1
             continue
         checked += 1
-        key = (-_ik_share(ctx, q, targets), drive_s)
+        key = (-_ik_share(ctx, q, targets), _drive_time(start, pose))
         if best is None or key < best[0]:
             best = (key, pose, drive)
     if best is None:
@@ -135,12 +120,43 @@ def place_base(
     return best[1], best[2]
 
 
+def ranked_poses(
+    targets: Sequence[PlacementTarget],
+    start: tuple[float, float, float],
+    shoulder: np.ndarray,
+) -> list[tuple[float, float, float]]:
+    """Candidate base poses (x, y, yaw) best first, by geometry alone.
+
+    On rings around the centroid of the targets' nodes (goal nodes included), facing
+    it give or take :data:`YAW_OFFSETS_RAD`, ranked by the share of the medium whose
+    whole way to the goal lies in the reach band of the shoulder (at ``shoulder`` in
+    the base frame), then by the particle-weighted share of nodes in it, then by the
+    drive's duration from ``start``; poses with no node in the band are left out.
+    """
+    world = [t.surface.to_world(t.nodes) for t in targets]
+    centre = np.vstack(world)[:, :2].mean(axis=0)
+    ranked = []
+    for distance in RING_DISTANCES_M:
+        for bearing in np.arange(0.0, 2.0 * math.pi, BEARING_STEP_RAD):
+            x = centre[0] - distance * math.cos(bearing)
+            y = centre[1] - distance * math.sin(bearing)
+            for offset in YAW_OFFSETS_RAD:
+                pose = (float(x), float(y), float(_wrap(bearing + offset)))
+                band = [_in_band(pose, shoulder, w) for w in world]
+                ways = share(targets, lambda k, i, band=band: band[k][i])
+                nodes = _node_share(targets, band)
+                if nodes > 0.0:
+                    ranked.append((-ways, -nodes, _drive_time(start, pose), pose))
+    ranked.sort()
+    return [pose for *_, pose in ranked]
+
+
 def plan_drive(
     ctx: MotionContext,
     q_start: np.ndarray,
     goal: tuple[float, float, float],
     clear: Clearance | None = None,
-    stowing: dict[str, list[np.ndarray] | None] | None = None,
+    stowing: dict[bytes, list[np.ndarray] | None] | None = None,
 ) -> list[tuple[str, list[np.ndarray]]] | None:
     """A collision-free differential-drive move to ``goal``, or None.
 
@@ -149,8 +165,9 @@ def plan_drive(
     ``transit`` to the stowed posture, then the ``base`` moves. Every point the
     path stores passes ``clear`` (if given; these segments name no surface, so
     the tool must be out of contact with all of them). ``stowing`` keeps the
-    transit to the stowed posture (or None where there is none) for later calls
-    from the same ``q_start``: it does not depend on the goal.
+    transit to the stowed posture (or None where there is none) per start
+    configuration, for later calls from it with the same ``ctx`` and ``clear``: it
+    does not depend on the goal.
     """
     start = (float(q_start[0]), float(q_start[1]), float(q_start[2]))
     moves = base_moves(start, goal)
@@ -162,9 +179,10 @@ def plan_drive(
         q_prev = np.array(q_start)
         if stow:
             stowed = _base_q(ctx.robot.stowed(), start)
-            if "transit" not in stowing:
-                stowing["transit"] = transit(ctx, q_prev, stowed, clear)
-            to_stowed = stowing["transit"]
+            key = np.asarray(q_start, dtype=float).tobytes()
+            if key not in stowing:
+                stowing[key] = transit(ctx, q_prev, stowed, clear)
+            to_stowed = stowing[key]
             if to_stowed is None:
                 continue
             pieces.append(("transit", to_stowed))
