@@ -234,17 +234,24 @@ def _node_share(targets: Sequence[PlacementTarget], band: list[np.ndarray]) -> f
 def _ik_share(ctx: MotionContext, q: np.ndarray, targets: Sequence[PlacementTarget]) -> float:
     """The share of the medium whose way IK reaches from ``q`` (base fixed): a node counts
     as reached when IK solves it at some yaw (the base's heading and three quarter
-    turns) and the robot is free there, the tool touching only the surface's body."""
+    turns) and the robot, holding the action's tool, is free there, the tool touching
+    only the surface's body."""
+    held = ctx.collision
 
     def reaches(k: int, i: int) -> bool:
         target = targets[k]
         allowed = frozenset(target.surface.body)
-        for yaw in (0.0, math.pi / 2.0, math.pi, -math.pi / 2.0):
-            pose = tcp_target(target.surface, target.nodes[i], q[2] + yaw)
-            result = ctx.ik_cold(pose, q, restarts=2)
-            if result.success and ctx.free(result.q, allowed):
-                return True
-        return False
+        if target.tool is not None:
+            ctx.collision = ctx.collisions.get(target.tool, held)
+        try:
+            for yaw in (0.0, math.pi / 2.0, math.pi, -math.pi / 2.0):
+                pose = tcp_target(target.surface, target.nodes[i], q[2] + yaw)
+                result = ctx.ik_cold(pose, q, restarts=2)
+                if result.success and ctx.free(result.q, allowed):
+                    return True
+            return False
+        finally:
+            ctx.collision = held
 
     return share(targets, reaches)
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -69,6 +69,8 @@ class MotionContext:
         failed_from: Per start (the collision model's id and the configuration's
             bytes), how many RRT-Connect transits from it failed without a free step
             out of it (see :func:`~wipecli.motion.transit.transit`).
+        collisions: Per tool name, the collision model with that tool held (for
+            checks on behalf of an action whose tool is not the one held now).
     """
 
     robot: RobotModel
@@ -77,6 +79,7 @@ class MotionContext:
     rng: np.random.Generator
     stats: MotionStats = field(default_factory=MotionStats)
     failed_from: dict[tuple[int, bytes], int] = field(default_factory=dict, repr=False)
+    collisions: Mapping[str, CollisionModel] = field(default_factory=dict, repr=False)
     _reach: tuple[str, float] | None = field(default=None, repr=False)
 
     def out_of_reach(self, q: np.ndarray, position: np.ndarray) -> bool:

@@ -38,12 +38,15 @@ class PlacementTarget:
         weights: (M,) the particles that belong to each node (0 for goal nodes).
         needs: Per node, the node ids that must all be reachable for its particles to
             count: itself and, for a tree, the rest of its way to the goal.
+        tool: The tool the action wipes with (whose collision model checks the robot
+            at its nodes), or None for the one the robot holds.
     """
 
     surface: Surface
     nodes: np.ndarray
     weights: np.ndarray
     needs: tuple[np.ndarray, ...]
+    tool: str | None = None
 
     def value(self, reaches: Callable[[int], bool]) -> float:
         """The particles counted when ``reaches(i)`` tells whether node i is reachable.
@@ -68,7 +71,7 @@ class PlacementTarget:
 
 
 def placement_target(
-    surface: Surface, sdg: Sdg, particles_xy: np.ndarray, reach_m: float
+    surface: Surface, sdg: Sdg, particles_xy: np.ndarray, reach_m: float, tool: str | None = None
 ) -> PlacementTarget:
     """The :class:`PlacementTarget` of an action's SDG over its medium's particles.
 
@@ -77,6 +80,7 @@ def placement_target(
         sdg: The action's SDG.
         particles_xy: (N, 2) the medium's particles, surface frame [m].
         reach_m: How far from a coverage node its particles may lie [m] (d_s).
+        tool: The action's tool (:attr:`PlacementTarget.tool`).
     """
     nodes = np.asarray(sdg.nodes, dtype=float).reshape(-1, 2)
     # a node in no branch (disconnected) is never swept: its particles are nobody's
@@ -93,7 +97,7 @@ def placement_target(
         weights[coverage] = 1.0  # no particle near any node: every node alike
     if sdg.action == "absorb":
         return PlacementTarget(
-            surface, nodes, weights, tuple(np.array([i]) for i in range(len(nodes)))
+            surface, nodes, weights, tuple(np.array([i]) for i in range(len(nodes))), tool
         )
     after = np.full(len(nodes), -1)
     for branch in sdg.branches:
@@ -106,7 +110,7 @@ def placement_target(
             way.append(int(node))
             node = after[node]
         needs.append(np.array(way))
-    return PlacementTarget(surface, nodes, weights, tuple(needs))
+    return PlacementTarget(surface, nodes, weights, tuple(needs), tool)
 
 
 def share(targets: Sequence[PlacementTarget], reaches: Callable[[int, int], bool]) -> float:

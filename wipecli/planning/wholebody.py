@@ -56,22 +56,27 @@ def resolve_whole_body(task: Task, reasoned: Reasoned, setup: Setup, say: Progre
     robot = setup.robot
     held = first_tool(task, reasoned.symbolic)
     movable = movable_joints(robot) & ~slow_joints(robot)
-    ctx = MotionContext(robot, setup.collision[held], movable, np.random.default_rng(task.seed))
+    ctx = MotionContext(
+        robot, setup.collision[held], movable, np.random.default_rng(task.seed),
+        collisions=setup.collision,
+    )  # fmt: skip
     check_start(task, setup, held)
     builder = JointPathBuilder(robot.home())
     targets = [
         placement_target(
-            a.surface, a.sdg, reasoned.initial[a.grounded.medium.name].xy, a.sphere.diameter
-        )
+            a.surface,
+            a.sdg,
+            reasoned.initial[a.grounded.medium.name].xy,
+            a.sphere.diameter,
+            tool=a.grounded.tool.name,
+        )  # fmt: skip
         for a in reasoned.actions
     ]
     # points of segments that name no surface must be out of contact with every one
     everywhere = clear_of(ctx, list(setup.scene.surfaces.values()))
     if robot.robot_file.base_type == "planar" and reasoned.actions:
         say("base placement")
-        pose, drive = place_base(ctx, targets, robot.home(), everywhere)
-        if not drive and pose != tuple(float(v) for v in robot.home()[:3]):
-            log.warning("no collision-free drive to a base pose: wiping from the start pose")
+        _, drive = place_base(ctx, targets, robot.home(), everywhere)
         for kind, configurations in drive:
             builder.add(kind, configurations)
     if reasoned.actions:
