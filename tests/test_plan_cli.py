@@ -353,3 +353,14 @@ def test_a_tool_mounted_into_the_robot_is_bad_input_at_its_mount(tmp_path):
         "the robot in its home posture ("
     ), message
     assert "tool:sponge" in message and "change the tool's mount or mesh" in message
+
+
+def test_crumbs_are_brushed_into_a_tray_corner_without_passing_the_goal(tmp_path):
+    """tasks/examples/tray.yaml: the way into the corner runs along the tray's edges.
+    Without the goal-directed tree's reversal term (sdg.trees.REVERSAL_WEIGHT) the tree
+    brought the crumbs past the goal and turned back there, leaving the pile behind
+    the brush: 4 % collected (measured); with it, 93.6 %."""
+    result = _plan(ROOT / "tasks" / "examples" / "tray.yaml", tmp_path)
+    assert result.exit_code == 0, result.output
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert report["metrics"]["performance"] >= 0.9

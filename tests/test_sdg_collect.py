@@ -188,3 +188,16 @@ def test_to_json_is_plain():
     assert data["nodes"][-1]["kind"] == "goal"
     assert data["branches"][-1]["goal"] == 9
     assert isinstance(data["nodes"][0]["xy"][0], float)
+
+
+def test_a_goal_directed_tree_avoids_turning_back_at_a_parent():
+    """Node 3 may join under 1, whose edge to the goal 0 heads west (3 → 1 heads east and
+    south: a 117° turn back), or under 2, whose edge heads south (a 90° turn). At equal
+    weights the lower index, 1, wins; the reversal term picks 2."""
+    from wipecli.sdg.trees import prim_forest
+
+    points = np.array([[0.0, 0.0], [0.1, 0.0], [0.0, 0.1], [0.05, 0.1]])
+    pairs = np.array([[0, 1], [0, 2], [1, 3], [2, 3]])
+    same = lambda parent, child, length: np.ones_like(length)  # noqa: E731
+    assert prim_forest(points, pairs, [0], weigh=same).tolist() == [-1, 0, 0, 1]
+    assert prim_forest(points, pairs, [0], weigh=same, reversal=1.0).tolist() == [-1, 0, 0, 2]

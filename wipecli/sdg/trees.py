@@ -219,6 +219,9 @@ def shortest_path_forest(
 
 GOAL_WEIGHT = 1.0
 """γ of the goal-directed weights: an edge costs L·(1 + γ·(1 − progress / L))."""
+REVERSAL_WEIGHT = 1.0
+"""β of the goal-directed weights: an edge that turns back at its parent by θ > 90°
+costs β·L·(−cos θ) more (see :func:`goal_weighted_forest`)."""
 
 
 def goal_weighted_forest(
@@ -232,6 +235,19 @@ def goal_weighted_forest(
     L·(1 + γ·(1 − progress / L)): L straight towards the goal, (1 + γ)·L
     across, (1 + 2γ)·L away. On a regular grid, where a plain MST is decided
     by ties, the trees then run towards the goal with short hops and few overlaps.
+
+    An edge that turns back at its parent — by θ > 90° from the parent's own edge
+    towards the goal — costs β·L·(−cos θ) more (β = :data:`REVERSAL_WEIGHT`): the
+    tool turns in place there, and the pile on the old leading face ends up behind
+    the turned footprint and stays. Near a collect goal in a corner, where the
+    sweep rule refuses the direct edges, the tree used to bring the medium past the
+    goal and back: a 0.42 × 0.34 m tray with its goal 6 cm from two edges (GRID,
+    brush 0.12 × 0.05 m, 250 crumbs) collected 4 % without the term, 94 % with it
+    (3 % → 76 % with the goal by the far edge). Benchmarks, seeds 0..4: the
+    Cartesian cells move by −0.1 to +0.9 pp; whole-body on the chopping board, the
+    collect trees of RRT and KDE change a little: execution +0.4 to +2.4 s, the
+    Panda's collect RRT −1.0 pp (also at its Cartesian level: a different branch
+    order), TIAGo's +0.3 pp.
     """
     m = len(points)
     if not roots or len(pairs) == 0:
@@ -246,7 +262,7 @@ def goal_weighted_forest(
         progress = to_goal[child] - to_goal[parent]
         return length * (1.0 + GOAL_WEIGHT) - GOAL_WEIGHT * progress
 
-    return prim_forest(points, pairs, roots, sweep_ok, weigh)
+    return prim_forest(points, pairs, roots, sweep_ok, weigh, reversal=REVERSAL_WEIGHT)
 
 
 def prim_forest(
@@ -255,12 +271,16 @@ def prim_forest(
     roots: list[int],
     sweep_ok: SweepRule = _everything,
     weigh: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray] | None = None,
+    *,
+    reversal: float = 0.0,
 ) -> np.ndarray:
     """Parents of a minimum spanning forest grown from ``roots`` at once (multi-root Prim).
 
     ``weigh(parent, child, length)`` gives the cost of adding ``child`` under
-    ``parent`` (default: the edge length, the paper's plain MST). Ties go to
-    the lower (child, parent) index, so the result is deterministic.
+    ``parent`` (default: the edge length, the paper's plain MST); ``reversal`` adds
+    β·L·max(0, −cos θ) for the turn θ at the parent from the child's edge to the
+    parent's own (known when the parent enters the tree). Ties go to the lower
+    (child, parent) index, so the result is deterministic.
     """
     m = len(points)
     parent = np.full(m, -1, dtype=int)
@@ -284,9 +304,16 @@ def prim_forest(
 
     def enter(node: int) -> None:
         in_tree[node] = True
-        for k in range(start[node], start[node + 1]):
-            if not in_tree[heads[k]]:
-                heapq.heappush(heap, (weights[k], heads[k], node))
+        ks = [k for k in range(start[node], start[node + 1]) if not in_tree[heads[k]]]
+        extra = np.zeros(len(ks))
+        if reversal > 0.0 and parent[node] >= 0 and ks:
+            onward = points[parent[node]] - points[node]
+            incoming = points[node] - points[[heads[k] for k in ks]]  # (K, 2), child → node
+            length = np.maximum(np.linalg.norm(incoming, axis=1), 1e-12)
+            cos = incoming @ onward / (length * max(float(np.linalg.norm(onward)), 1e-12))
+            extra = reversal * length * np.maximum(0.0, -cos)
+        for k, more in zip(ks, extra.tolist(), strict=True):
+            heapq.heappush(heap, (weights[k] + more, heads[k], node))
 
     for root in roots:
         in_tree[root] = True
