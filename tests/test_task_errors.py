@@ -594,3 +594,35 @@ def test_particles_from_a_file_under_an_obstacle_are_kept_with_a_warning(tmp_pat
     assert len(particles.xy0) == 3
     assert "2 of the 3 particles of medium 'breadcrumbs' lie under obstacles" in caplog.text
     assert "2 under 'bread_heel'" in caplog.text
+
+
+def test_a_footprint_of_a_point_or_a_segment_covers_nothing():
+    """An object that reaches the tool's space in one vertex (a cube on its corner) or
+    along an edge projects to no area: it must not block the surface (a one-point
+    "polygon" used to contain every point)."""
+    from wipecli.scene.surface import points_in_convex_polygon
+
+    probe = np.array([[0.0, 0.0], [0.1, 0.1], [0.5, 0.5]])
+    assert not points_in_convex_polygon(probe, np.array([[0.1, 0.1]])).any()
+    assert not points_in_convex_polygon(probe, np.array([[0.0, 0.0], [0.5, 0.5]])).any()
+    triangle = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
+    assert points_in_convex_polygon(probe, triangle).tolist() == [True, True, True]
+
+
+def test_the_tool_space_is_that_of_the_tools_that_can_wipe_the_surface(tmp_path):
+    """A 0.30 m squeegee for granular media beside the sponge: its 0.30 m collision sphere
+    would reach a cabinet 25 cm above the counter, but it cannot wipe the milk there."""
+    from wipecli.scene import build_scene
+    from wipecli.task import load_task
+
+    squeegee = (
+        "  - {name: squeegee, mesh: MESH, area_of_effect: [0.30, 0.05], can_push: [granular]}\n"
+    )
+    text = WALL_CABINET.replace("surfaces:\n", squeegee + "surfaces:\n")
+    text = text.replace("MESH", str(ROOT / "meshes" / "sponge.stl"))
+    file = tmp_path / "counter.yaml"
+    file.write_text(text.replace("HEIGHT", f"{0.9 + 0.25 + 0.35:.4f}"))
+    assert build_scene(load_task(file)).surfaces["counter"].obstacles == ()
+    # were the squeegee able to wipe milk, the cabinet would be in its way
+    file.write_text(file.read_text().replace("can_push: [granular]}", "can_push: [liquid]}"))
+    assert build_scene(load_task(file)).surfaces["counter"].obstacles == ("cabinet",)

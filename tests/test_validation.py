@@ -336,3 +336,19 @@ def test_a_transit_that_touches_the_surface_is_a_violation(robot, valid) -> None
     # the approach's last millimetres touch too, and stay allowed
     approach = next(s for s in segments if s.kind == "approach")
     assert touching & set(range(approach.start, approach.end + 1))
+
+
+def test_a_transit_may_lift_off_from_the_contact_it_follows(robot, valid) -> None:
+    """Where no retract is possible the planner's transit leaves from the surface: the
+    retract relabelled a transit, its first points still touch, and that is allowed."""
+    traj, plane = valid
+    segments = list(traj.segments)
+    k = next(i for i, s in enumerate(segments) if s.kind == "retract")
+    assert segments[k - 1].kind == "contact"
+    segments[k] = dataclasses.replace(segments[k], kind="transit")
+    touching = np.flatnonzero(traj.tool_path.contact)
+    assert touching[-1] > segments[k].start  # it does touch after the contact ends
+    report = validate(
+        dataclasses.replace(traj, segments=tuple(segments)), robot, no_collision, {"plane": plane}
+    )
+    assert report.ok, report.violations[:3]

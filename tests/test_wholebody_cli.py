@@ -530,3 +530,48 @@ def test_a_csv_for_one_action_taken_twice_in_a_row_is_refused(breakfast):
     # the original file's absorb run, then its collect run: each is its plan step
     original = read_csv(path)
     assert _matched(apart, original, action_spans(original.segments), path) == [0, 1]
+
+
+def test_base_placement_weighs_each_action_with_its_own_tool(monkeypatch):
+    """Breakfast absorbs with the sponge and collects with the brush: each placement target
+    carries its action's tool, so IK checks at its nodes hold that tool."""
+    import wipecli.planning.wholebody as wholebody
+    from wipecli import load_task, plan
+
+    seen = []
+
+    class Placed(Exception):
+        pass
+
+    def place_base(ctx, targets, q_home, clear=None):  # noqa: ANN001, ANN202
+        seen.extend((t.surface.name, t.tool) for t in targets)
+        assert set(ctx.collisions) == {"sponge", "brush"}
+        raise Placed
+
+    monkeypatch.setattr(wholebody, "place_base", place_base)
+    with pytest.raises(Placed):
+        plan(load_task(BREAKFAST))
+    assert seen == [("table", "sponge"), ("chopping_board", "brush")]
+
+
+def test_a_collect_goal_no_edge_reaches_is_reported_unreached(tmp_path, caplog):
+    """A goal in the board's corner, 5 mm from two edges: every way in would push the pile
+    off, no node connects, and the report names the goal the tool never reached; the base
+    has nothing worth driving to and says so."""
+    text = (ROOT / "tasks" / "chopping_board.yaml").read_text()
+    assert "collect_goal: [0.34, 0.06]" in text
+    task = tmp_path / "corner.yaml"
+    task.write_text(
+        text.replace("collect_goal: [0.34, 0.06]", "collect_goal: [0.005, 0.005]").replace(
+            "../meshes/", str(ROOT / "meshes") + "/"
+        )
+    )
+    result = CliRunner().invoke(app, ["plan", str(task), "-o", str(tmp_path / "out"), "--quiet"])
+    assert result.exit_code == 1, result.output
+    report = _report(tmp_path / "out")
+    (action,) = report["actions"]
+    assert action["branches"] == 0 and len(action["disconnected_nodes"]) > 0
+    goal = action["nodes"]["valid"]  # the goal node follows the coverage nodes
+    assert action["unreached_goals"] == [goal]
+    assert "no edge into the goal (0.005, 0.005)" in caplog.text
+    assert "no candidate pose around the surface has a node with medium in reach" in caplog.text

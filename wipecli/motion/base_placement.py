@@ -105,12 +105,15 @@ def place_base(
         if best is None or key < best[0]:
             best = (key, pose, drive)
     if best is None:
-        why = (
-            f"the drive to each of the {blocked} free candidate poses around the surface "
-            "(turn in place, one straight drive, turn) collides with the scene"
-            if blocked
-            else f"none of the {len(ranked)} candidate poses around the surface is free"
-        )
+        if not ranked:
+            why = "no candidate pose around the surface has a node with medium in reach"
+        elif blocked:
+            why = (
+                f"the drive to each of the {blocked} free candidate poses around the surface "
+                "(turn in place, one straight drive, turn) collides with the scene"
+            )
+        else:
+            why = f"none of the {len(ranked)} candidate poses around the surface is free"
         logger.warning(
             "the base stays at its start pose: %s; what the arm cannot reach from there is "
             "abandoned",

@@ -44,8 +44,9 @@ def build_scene(task: Task) -> Scene:
     (:func:`carries`: its top within 1 mm of the plane under the surface,
     nothing of it higher) — or else every object that carries it so.
     Its obstacles are the other objects that reach into the space above it where the
-    tool works — from 1 mm above the plane to the top of the largest tool's collision
-    sphere, d_s + 1 mm (:func:`raised_part`) — within its bounds or next to them: within
+    tool works — from 1 mm above the plane to the top of the collision sphere, d_s +
+    1 mm, of the largest tool that can wipe a medium on it (:func:`raised_part`) —
+    within its bounds or next to them: within
     one collision-sphere diameter d_s, the farthest a sphere centred above the surface
     reaches beyond it. An obstacle's footprint is the convex hull of the projection of
     that part of it; an object wholly higher (a wall cabinet) obstructs the robot's
@@ -61,10 +62,9 @@ def build_scene(task: Task) -> Scene:
             raise TaskFileError(
                 str(e), file=task.file, key_path=key_path, line=task.line_of(key_path)
             ) from e
-    margin = max(float(np.hypot(*tool.area_of_effect)) for tool in task.spec.tools)
     surfaces = {}
     for i, spec in enumerate(task.spec.surfaces):
-        surface = _surface(spec, objects, margin)
+        surface = _surface(spec, objects, _sphere_diameter(task, spec.name))
         if spec.body is not None and not carries(
             objects[spec.body], surface.transform, surface.size
         ):
@@ -88,6 +88,14 @@ def build_scene(task: Task) -> Scene:
             )
         surfaces[spec.name] = surface
     return Scene(objects=objects, surfaces=surfaces)
+
+
+def _sphere_diameter(task: Task, surface: str) -> float:
+    """The largest collision-sphere diameter d_s = ‖area_of_effect‖ [m] of the tools that
+    can wipe a medium on ``surface`` (of every tool if none can)."""
+    kinds = {m.kind for m in task.spec.media if m.surface == surface}
+    tools = [t for t in task.spec.tools if kinds & (set(t.can_absorb) | set(t.can_push))]
+    return max(float(np.hypot(*t.area_of_effect)) for t in tools or task.spec.tools)
 
 
 def carries(body: SceneObject, transform: np.ndarray, size: tuple[float, float]) -> bool:

@@ -73,7 +73,13 @@ class Surface:
 
 
 def points_in_convex_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
-    """Which points lie inside a counter-clockwise convex polygon (boundary included)."""
+    """Which points lie inside a counter-clockwise convex polygon (boundary included).
+
+    A "polygon" of fewer than 3 vertices (an object that reaches the space above a
+    surface in a point or along a segment) has no area and holds no point.
+    """
+    if len(polygon) < 3:
+        return np.zeros(len(points), dtype=bool)
     start = polygon
     edge = np.roll(polygon, -1, axis=0) - polygon
     rel = points[:, None, :] - start[None, :, :]

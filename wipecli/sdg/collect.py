@@ -91,10 +91,10 @@ def build_collect(
     )
     if forest.unreached and blocking[goal] is None and not (forest.parent == goal).any():
         logger.warning(
-            "collect: no edge into the goal %s of surface '%s' is free and keeps the medium "
-            "on the surface (the pile on the footprint's leading face, b/2 ahead of the tool, "
-            "would be pushed off an edge or into an obstacle there): none of the %d nodes "
-            "can be connected",
+            "collect: no edge into the goal %s of surface '%s' is both free (its swept "
+            "collision sphere touches no obstacle) and keeps the pushed medium on the surface "
+            "(the pile on the footprint's leading face, b/2 ahead of the tool, would leave "
+            "it): none of the %d nodes can be connected",
             surface.collect_goal,
             surface.name,
             len(forest.unreached),

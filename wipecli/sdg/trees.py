@@ -227,7 +227,8 @@ costs β·L·(−cos θ) more (see :func:`goal_weighted_forest`)."""
 def goal_weighted_forest(
     points: np.ndarray, pairs: np.ndarray, roots: list[int], sweep_ok: SweepRule = _everything
 ) -> np.ndarray:
-    """Parents of a minimum spanning forest over goal-directed weights (DESIGN §3).
+    """Parents of a spanning forest over goal-directed weights (DESIGN §3), grown as
+    :func:`prim_forest` grows it.
 
     Sweeping child → parent over an edge of length L that brings the tool
     ``progress`` closer to the nearest goal (along the free edges, so around
@@ -274,7 +275,9 @@ def prim_forest(
     *,
     reversal: float = 0.0,
 ) -> np.ndarray:
-    """Parents of a minimum spanning forest grown from ``roots`` at once (multi-root Prim).
+    """Parents of a spanning forest grown from ``roots`` at once (multi-root Prim): the
+    minimum one for fixed weights; with ``reversal`` the greedy Prim tree whose
+    costs depend on the parent's own edge.
 
     ``weigh(parent, child, length)`` gives the cost of adding ``child`` under
     ``parent`` (default: the edge length, the paper's plain MST); ``reversal`` adds

@@ -189,15 +189,27 @@ through the 5 mm contact band on their way to and from it)."""
 
 def check_contact_segments(contact: np.ndarray, segments: Sequence[Any]) -> list[Violation]:
     """No point of a transit or base segment touches a surface: the tool may touch a
-    surface only in contact segments and at the ends of the approaches and retracts
-    that lead to and from them (issue 4, DESIGN §1), and the replay counts only the
-    contact segments' points. ``contact`` is the per-point contact flags (checked
-    against the geometry by :func:`check_contact_flags`)."""
+    surface only in contact segments and at the ends of the moves that lead to and
+    from them (issue 4, DESIGN §1), and the replay counts only the contact segments'
+    points. The ends are the approaches and retracts, and the points that a transit
+    right after (before) a contact segment keeps touching from its start (up to its
+    end): the planner's transit that leaves from the surface where no retract was
+    possible. ``contact`` is the per-point contact flags (checked against the
+    geometry by :func:`check_contact_flags`, on each segment's own surface)."""
     found = []
-    for s in segments:
+    for n, s in enumerate(segments):
         if s.kind not in AWAY_KINDS:
             continue
-        for i in np.flatnonzero(np.asarray(contact[s.start : s.end + 1], dtype=bool)):
+        touching = np.asarray(contact[s.start : s.end + 1], dtype=bool).copy()
+        if n > 0 and segments[n - 1].kind == "contact" and segments[n - 1].end + 1 >= s.start:
+            touching[: _leading_run(touching)] = False  # lifting off the surface
+        if (
+            n + 1 < len(segments)
+            and segments[n + 1].kind == "contact"
+            and segments[n + 1].start <= s.end + 1
+        ):
+            touching[len(touching) - _leading_run(touching[::-1]) :] = False  # touching down
+        for i in np.flatnonzero(touching):
             index = int(s.start + i)
             found.append(
                 Violation(
@@ -207,6 +219,12 @@ def check_contact_segments(contact: np.ndarray, segments: Sequence[Any]) -> list
                 )
             )  # fmt: skip
     return found
+
+
+def _leading_run(flags: np.ndarray) -> int:
+    """How many of ``flags`` are True from the first on."""
+    off = np.flatnonzero(~flags)
+    return int(off[0]) if len(off) else len(flags)
 
 
 def check_tool_path(
