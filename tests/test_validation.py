@@ -352,3 +352,27 @@ def test_a_transit_may_lift_off_from_the_contact_it_follows(robot, valid) -> Non
         dataclasses.replace(traj, segments=tuple(segments)), robot, no_collision, {"plane": plane}
     )
     assert report.ok, report.violations[:3]
+
+
+def test_a_transit_after_contact_may_touch_only_where_it_lifts_off(robot, valid) -> None:
+    """The second half of the contact run (the base drives 15 cm in contact) relabelled a
+    transit: it touches far beyond the 5 mm of a lift-off, so those points are violations,
+    and the ones within 5 mm of where the contact ended are not."""
+    from wipecli.trajectory import tcp_poses
+
+    traj, plane = valid
+    segments = list(traj.segments)
+    k = next(i for i, s in enumerate(segments) if s.kind == "contact")
+    contact = segments[k]
+    middle = (contact.start + contact.end) // 2
+    segments[k : k + 1] = [
+        dataclasses.replace(contact, end=middle),
+        dataclasses.replace(contact, kind="transit", start=middle + 1),
+    ]
+    report = validate(
+        dataclasses.replace(traj, segments=tuple(segments)), robot, no_collision, {"plane": plane}
+    )
+    tcp = tcp_poses(robot, traj.positions)[:, :3, 3]
+    far = np.linalg.norm(tcp[middle + 1 : contact.end + 1] - tcp[middle], axis=1) > 0.005
+    expected = {middle + 1 + int(i) for i in np.flatnonzero(far)}
+    assert expected and kinds_at(report, "contact_flag") == expected

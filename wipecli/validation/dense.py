@@ -185,30 +185,39 @@ def check_contact_flags(
 AWAY_KINDS = frozenset({"transit", "base"})
 """Segment kinds whose points must not touch a surface (approaches and retracts pass
 through the 5 mm contact band on their way to and from it)."""
+LIFT_OFF_M = 0.005
+"""How far [m] from the contact segment's end (start) a transit right after (before)
+it may still touch: no farther than the contact band is deep."""
 
 
-def check_contact_segments(contact: np.ndarray, segments: Sequence[Any]) -> list[Violation]:
+def check_contact_segments(
+    contact: np.ndarray, segments: Sequence[Any], tcp: np.ndarray
+) -> list[Violation]:
     """No point of a transit or base segment touches a surface: the tool may touch a
     surface only in contact segments and at the ends of the moves that lead to and
     from them (issue 4, DESIGN §1), and the replay counts only the contact segments'
-    points. The ends are the approaches and retracts, and the points that a transit
-    right after (before) a contact segment keeps touching from its start (up to its
-    end): the planner's transit that leaves from the surface where no retract was
+    points. The ends are the approaches and retracts, and the points from the start
+    (to the end) of a transit right after (before) a contact segment that keep
+    touching within :data:`LIFT_OFF_M` of that segment's last (first) TCP position:
+    the planner's transit that leaves from the surface where no retract was
     possible. ``contact`` is the per-point contact flags (checked against the
-    geometry by :func:`check_contact_flags`, on each segment's own surface)."""
+    geometry by :func:`check_contact_flags`, on each segment's own surface), ``tcp``
+    the (P, 3) TCP positions [m]."""
     found = []
     for n, s in enumerate(segments):
         if s.kind not in AWAY_KINDS:
             continue
         touching = np.asarray(contact[s.start : s.end + 1], dtype=bool).copy()
-        if n > 0 and segments[n - 1].kind == "contact" and segments[n - 1].end + 1 >= s.start:
-            touching[: _leading_run(touching)] = False  # lifting off the surface
-        if (
-            n + 1 < len(segments)
-            and segments[n + 1].kind == "contact"
-            and segments[n + 1].start <= s.end + 1
-        ):
-            touching[len(touching) - _leading_run(touching[::-1]) :] = False  # touching down
+        points = tcp[s.start : s.end + 1]
+        before = segments[n - 1] if n > 0 else None
+        if before is not None and before.kind == "contact" and before.end + 1 >= s.start:
+            near = np.linalg.norm(points - tcp[before.end], axis=1) <= LIFT_OFF_M
+            touching[: _leading_run(touching & near)] = False  # lifting off the surface
+        after = segments[n + 1] if n + 1 < len(segments) else None
+        if after is not None and after.kind == "contact" and after.start <= s.end + 1:
+            near = np.linalg.norm(points - tcp[after.start], axis=1) <= LIFT_OFF_M
+            trailing = _leading_run((touching & near)[::-1])
+            touching[len(touching) - trailing :] = False  # touching down
         for i in np.flatnonzero(touching):
             index = int(s.start + i)
             found.append(

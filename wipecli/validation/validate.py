@@ -139,7 +139,7 @@ def validate(
             for s in traj.segments:
                 names[s.start : s.end + 1] = [s.surface] * (s.end - s.start + 1)
             found += check_contact_flags(poses, contact, names, surfaces)
-    found += check_contact_segments(contact, traj.segments)
+    found += check_contact_segments(contact, traj.segments, tcp)
     report = build_report(found, worst, configurations)
     logger.info(
         "validated %d points (%d configurations checked for collision) in %.3f s: %s",
