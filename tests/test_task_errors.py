@@ -626,3 +626,35 @@ def test_the_tool_space_is_that_of_the_tools_that_can_wipe_the_surface(tmp_path)
     # were the squeegee able to wipe milk, the cabinet would be in its way
     file.write_text(file.read_text().replace("can_push: [granular]}", "can_push: [liquid]}"))
     assert build_scene(load_task(file)).surfaces["counter"].obstacles == ("cabinet",)
+
+
+def test_an_object_that_rises_into_the_tool_space_only_far_away_is_no_obstacle(tmp_path):
+    """A plank slanting up through the table and beyond it: its bounds overlap the
+    board's neighbourhood, but the part of it above the board's plane lies a metre away,
+    beyond d_s of the board, so it obstructs no sweep there."""
+    from wipecli.scene import build_scene
+    from wipecli.task import load_task
+
+    plank = (
+        "  - {name: plank, box: [2.0, 0.2, 0.02], pose: {xyz: [1.3, 0, 0.66], rpy: [0, -0.2, 0]}}\n"
+    )
+    text = TILTED_BOARD.replace("MESH", str(ROOT / "meshes" / "sponge.stl"))
+    text = text.replace("rpy: [0.35, 0, -1.5708]}\n    size", "rpy: [0, 0, -1.5708]}\n    size")
+    text = text.replace(
+        "xyz: [0.8096, 0, 0.7839], rpy: [0.35, 0, -1.5708]",
+        "xyz: [0.82, 0, 0.715], rpy: [0, 0, -1.5708]",
+    )
+    file = tmp_path / "plank.yaml"
+    file.write_text(text + plank)
+    task = load_task(file)
+    from wipecli.scene.build import raised_part
+    from wipecli.spatial import invert, transform_points
+
+    scene = build_scene(task)
+    surface = scene.surfaces["board"]
+    local = transform_points(invert(surface.transform), scene.objects["plank"].vertices)
+    # the plank reaches within d_s of the board, and above its plane, but not both at once
+    assert local[:, 1].min() < 0.4 and local[:, 2].max() > 0.01
+    raised = raised_part(local, scene.objects["plank"].faces, 0.001, 0.123)
+    assert len(raised) and raised[:, 1].min() > 0.4 + 0.123
+    assert "plank" not in surface.obstacles

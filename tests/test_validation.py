@@ -319,13 +319,14 @@ def test_a_point_in_contact_outside_a_contact_run_follows_the_node_it_lands_on_o
     assert np.array_equal(alone[1], tcp[1]) and np.isnan(alone[[0, 2]]).all()
 
 
-def test_a_transit_that_touches_the_surface_is_a_violation(robot, valid) -> None:
-    """The contact segment relabelled a transit: its points touch the plane, which only a
-    contact segment (and an approach's or retract's end) may."""
+@pytest.mark.parametrize("kind", ["transit", "base"])
+def test_a_transit_that_touches_the_surface_is_a_violation(robot, valid, kind) -> None:
+    """The contact segment relabelled a transit (a base move): its points touch the plane,
+    which only a contact segment (and an approach's or retract's end) may."""
     traj, plane = valid
     segments = list(traj.segments)
     k = next(i for i, s in enumerate(segments) if s.kind == "contact")
-    segments[k] = dataclasses.replace(segments[k], kind="transit")
+    segments[k] = dataclasses.replace(segments[k], kind=kind)
     report = validate(
         dataclasses.replace(traj, segments=tuple(segments)), robot, no_collision, {"plane": plane}
     )
