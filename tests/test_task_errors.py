@@ -474,6 +474,11 @@ def test_a_misspelt_key_is_named_rather_than_the_key_it_misses(tmp_path):
     ), message
 
 
+def _with_sponge(template: str) -> str:
+    """A task template with the shipped sponge mesh for its MESH placeholder."""
+    return template.replace("MESH", str(ROOT / "meshes" / "sponge.stl"))
+
+
 TILTED_BOARD = """
 name: tilted
 goal: (skimmed sand board)
@@ -503,7 +508,7 @@ def test_an_object_rising_above_a_tilted_surface_beyond_its_edge_covers_only_tha
     from wipecli.task import load_task
 
     file = tmp_path / "tilted.yaml"
-    file.write_text(TILTED_BOARD.replace("MESH", str(ROOT / "meshes" / "sponge.stl")))
+    file.write_text(_with_sponge(TILTED_BOARD))
     result = _check(file)
     assert result.exit_code == 0, result.output
     surface = build_scene(load_task(file)).surfaces["board"]
@@ -567,7 +572,7 @@ def test_an_object_above_the_tools_reach_is_no_obstacle_to_the_surface(tmp_path,
     from wipecli.task import load_task
 
     file = tmp_path / "counter.yaml"
-    text = WALL_CABINET.replace("MESH", str(ROOT / "meshes" / "sponge.stl"))
+    text = _with_sponge(WALL_CABINET)
     file.write_text(text.replace("HEIGHT", f"{bottom + 0.35:.4f}"))
     assert _check(file).exit_code == 0
     task = load_task(file)
@@ -618,8 +623,7 @@ def test_the_tool_space_is_that_of_the_tools_that_can_wipe_the_surface(tmp_path)
     squeegee = (
         "  - {name: squeegee, mesh: MESH, area_of_effect: [0.30, 0.05], can_push: [granular]}\n"
     )
-    text = WALL_CABINET.replace("surfaces:\n", squeegee + "surfaces:\n")
-    text = text.replace("MESH", str(ROOT / "meshes" / "sponge.stl"))
+    text = _with_sponge(WALL_CABINET.replace("surfaces:\n", squeegee + "surfaces:\n"))
     file = tmp_path / "counter.yaml"
     file.write_text(text.replace("HEIGHT", f"{0.9 + 0.25 + 0.35:.4f}"))
     assert build_scene(load_task(file)).surfaces["counter"].obstacles == ()
@@ -633,24 +637,23 @@ def test_an_object_that_rises_into_the_tool_space_only_far_away_is_no_obstacle(t
     board's neighbourhood, but the part of it above the board's plane lies a metre away,
     beyond d_s of the board, so it obstructs no sweep there."""
     from wipecli.scene import build_scene
+    from wipecli.scene.build import raised_part
+    from wipecli.spatial import invert, transform_points
     from wipecli.task import load_task
 
     plank = (
         "  - {name: plank, box: [2.0, 0.2, 0.02], pose: {xyz: [1.3, 0, 0.66], rpy: [0, -0.2, 0]}}\n"
     )
-    text = TILTED_BOARD.replace("MESH", str(ROOT / "meshes" / "sponge.stl"))
-    text = text.replace("rpy: [0.35, 0, -1.5708]}\n    size", "rpy: [0, 0, -1.5708]}\n    size")
+    text = _with_sponge(TILTED_BOARD).replace(
+        "rpy: [0.35, 0, -1.5708]}\n    size", "rpy: [0, 0, -1.5708]}\n    size"
+    )
     text = text.replace(
         "xyz: [0.8096, 0, 0.7839], rpy: [0.35, 0, -1.5708]",
         "xyz: [0.82, 0, 0.715], rpy: [0, 0, -1.5708]",
     )
     file = tmp_path / "plank.yaml"
     file.write_text(text + plank)
-    task = load_task(file)
-    from wipecli.scene.build import raised_part
-    from wipecli.spatial import invert, transform_points
-
-    scene = build_scene(task)
+    scene = build_scene(load_task(file))
     surface = scene.surfaces["board"]
     local = transform_points(invert(surface.transform), scene.objects["plank"].vertices)
     # the plank reaches within d_s of the board, and above its plane, but not both at once

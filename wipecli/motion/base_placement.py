@@ -147,7 +147,7 @@ def ranked_poses(
                 pose = (float(x), float(y), float(_wrap(bearing + offset)))
                 band = [_in_band(pose, shoulder, w) for w in world]
                 ways = share(targets, lambda k, i, band=band: band[k][i])
-                nodes = _node_share(targets, band)
+                nodes = share(targets, lambda k, i, band=band: band[k][i], ways=False)
                 if nodes > 0.0:
                     ranked.append((-ways, -nodes, _drive_time(start, pose), pose))
     ranked.sort()
@@ -221,17 +221,6 @@ def _in_band(
                          pose[1] + s * shoulder[0] + c * shoulder[1], shoulder[2]])  # fmt: skip
     d = np.linalg.norm(points - position, axis=1)
     return (d >= REACH_BAND_M[0]) & (d <= REACH_BAND_M[1])
-
-
-def _node_share(targets: Sequence[PlacementTarget], band: list[np.ndarray]) -> float:
-    """The particle-weighted share of each target's nodes in the band, their ways aside;
-    the mean over the targets, as :func:`~wipecli.motion.placement_value.share` takes it."""
-    shares = [
-        float(t.weights[b].sum()) / float(t.weights.sum())
-        for t, b in zip(targets, band, strict=True)
-        if t.weights.sum() > 0.0
-    ]
-    return sum(shares) / len(shares) if shares else 0.0
 
 
 def _ik_share(ctx: MotionContext, q: np.ndarray, targets: Sequence[PlacementTarget]) -> float:

@@ -48,8 +48,10 @@ class PlacementTarget:
     needs: tuple[np.ndarray, ...]
     tool: str | None = None
 
-    def value(self, reaches: Callable[[int], bool]) -> float:
-        """The particles counted when ``reaches(i)`` tells whether node i is reachable.
+    def value(self, reaches: Callable[[int], bool], ways: bool = True) -> float:
+        """The particles counted when ``reaches(i)`` tells whether node i is reachable:
+        those of the nodes whose whole way is reachable (or, without ``ways``, that are
+        reachable themselves).
 
         Each node is asked at most once, and a node's way is asked from the goal end
         (shared by many nodes' ways), stopping at the first node out of reach.
@@ -65,7 +67,7 @@ class PlacementTarget:
             sum(
                 self.weights[i]
                 for i in np.flatnonzero(self.weights > 0.0)
-                if all(reachable(int(j)) for j in self.needs[i][::-1])
+                if all(reachable(int(j)) for j in (self.needs[i][::-1] if ways else (i,)))
             )
         )
 
@@ -113,15 +115,18 @@ def placement_target(
     return PlacementTarget(surface, nodes, weights, tuple(needs), tool)
 
 
-def share(targets: Sequence[PlacementTarget], reaches: Callable[[int, int], bool]) -> float:
-    """The mean over the targets of the share [0, 1] of each one's particles counted, when
-    ``reaches(t, i)`` tells whether node i of target t is reachable.
+def share(
+    targets: Sequence[PlacementTarget], reaches: Callable[[int, int], bool], ways: bool = True
+) -> float:
+    """The mean over the targets of the share [0, 1] of each one's particles counted
+    (:meth:`PlacementTarget.value`), when ``reaches(t, i)`` tells whether node i of
+    target t is reachable.
 
     Each wiping action counts alike, whatever its particle count: a pose that serves a
     goal's every action in part beats one that serves its larger medium alone.
     """
     shares = [
-        t.value(lambda i, k=k: reaches(k, i)) / float(t.weights.sum())
+        t.value(lambda i, k=k: reaches(k, i), ways) / float(t.weights.sum())
         for k, t in enumerate(targets)
         if t.weights.sum() > 0.0
     ]

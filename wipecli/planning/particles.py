@@ -69,17 +69,16 @@ def initial_particles(task: Task, medium: str, surface: Surface) -> Particles:
 
 
 def _warn_under_obstacles(xy: np.ndarray, surface: Surface, medium: str, file: str) -> None:
-    counts = {
-        name: int(points_in_convex_polygon(xy, polygon).sum())
-        for name, polygon in surface.footprints.items()
+    under = {
+        name: points_in_convex_polygon(xy, polygon) for name, polygon in surface.footprints.items()
     }
-    listed = ", ".join(f"{n} under '{name}'" for name, n in counts.items() if n)
+    listed = ", ".join(f"{int(m.sum())} under '{name}'" for name, m in under.items() if m.any())
     if listed:
         logger.warning(
             "%s: %s of the %d particles of medium '%s' lie under obstacles (%s); the tool "
             "cannot reach them there",
             file,
-            int(surface.blocked(xy).sum()),
+            int(np.logical_or.reduce(list(under.values())).sum()),
             len(xy),
             medium,
             listed,

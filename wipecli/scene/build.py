@@ -146,6 +146,17 @@ def raised_part(local: np.ndarray, faces: np.ndarray, low: float, high: float) -
     return np.vstack(parts)
 
 
+def _near(points: np.ndarray, size: tuple[float, float], margin: float) -> bool:
+    """Whether the bounding box of ``points`` (surface frame) comes within ``margin`` [m]
+    of the surface's bounds."""
+    return bool(
+        points[:, 0].max() >= -margin
+        and points[:, 0].min() <= size[0] + margin
+        and points[:, 1].max() >= -margin
+        and points[:, 1].min() <= size[1] + margin
+    )
+
+
 def _surface(spec: SurfaceSpec, objects: dict[str, SceneObject], margin: float) -> Surface:
     transform = pose_matrix(spec.pose.xyz, spec.pose.rpy)
     transform.setflags(write=False)
@@ -156,12 +167,7 @@ def _surface(spec: SurfaceSpec, objects: dict[str, SceneObject], margin: float) 
     footprints: dict[str, np.ndarray] = {}
     for name, obj in objects.items():
         local = transform_points(to_surface, obj.vertices)
-        near = (
-            local[:, 0].max() >= -margin
-            and local[:, 0].min() <= size[0] + margin
-            and local[:, 1].max() >= -margin
-            and local[:, 1].min() <= size[1] + margin
-        )
+        near = _near(local, size, margin)
         top = local[:, 2].max()
         if (
             spec.body is None
@@ -174,12 +180,7 @@ def _surface(spec: SurfaceSpec, objects: dict[str, SceneObject], margin: float) 
         if name in body or not near or top <= TOUCH_TOLERANCE_M:
             continue
         raised = raised_part(local, obj.faces, TOUCH_TOLERANCE_M, margin + TOUCH_TOLERANCE_M)
-        if not len(raised) or not (
-            raised[:, 0].max() >= -margin
-            and raised[:, 0].min() <= size[0] + margin
-            and raised[:, 1].max() >= -margin
-            and raised[:, 1].min() <= size[1] + margin
-        ):
+        if not len(raised) or not _near(raised, size, margin):
             continue  # it is in the tool's way only away from the surface, or above it
         obstacles.append(name)
         # the convex hull of the projection of what is in the tool's way: exact for boxes
