@@ -79,6 +79,24 @@ def test_in_contact_uses_distance_and_tilt_bounds():
     assert CONTACT_DISTANCE_M == 0.005
 
 
+def test_contact_ends_at_the_surface_reach_beyond_its_bounds():
+    """On the plane and facing it, the TCP touches the surface only within its reach of
+    the rectangle: a far surface whose plane passes through the hand is not touched."""
+    reach = 0.06
+    positions = [
+        (0.5, 0.5, 0.0),  # inside
+        (1.0 + 0.99 * reach, 0.5, 0.0),  # just within reach beside an edge
+        (1.0 + 1.01 * reach, 0.5, 0.0),
+        (-0.04, -0.04, 0.0),  # beside a corner: 5.7 cm from it
+        (-0.05, -0.05, 0.0),  # 7.1 cm from it
+        (3.0, 2.0, 0.0),  # across the room
+    ]
+    down = [(0.0, 0.0, -1.0)] * len(positions)
+    touching = in_contact(positions, down, SIZE, reach).tolist()
+    assert touching == [True, True, False, True, False, False]
+    assert in_contact(positions, down).all()  # the unbounded plane of DESIGN §3
+
+
 def test_footprint_yaw_is_the_projected_tcp_x_angle():
     yaw = footprint_yaw([(math.cos(0.7), math.sin(0.7), 0.3), (0.0, -2.0, 0.1)])
     np.testing.assert_allclose(yaw, [0.7, -math.pi / 2])

@@ -355,6 +355,29 @@ def test_a_tool_mounted_into_the_robot_is_bad_input_at_its_mount(tmp_path):
     assert "tool:sponge" in message and "change the tool's mount or mesh" in message
 
 
+def test_a_surface_across_the_room_at_hand_height_leaves_the_plan_valid(tmp_path):
+    """A shelf 2.8 m away whose plane lies at the height of TIAGo's TCP in its home
+    posture: with contact on the unbounded plane, the start counted as touching it, and
+    the plan failed validation (contact_flag, tcp_deviation at point 0; measured). Its
+    surface reaches only r_s beyond its bounds."""
+    shelf = (
+        "  - name: shelf\n"
+        "    pose: {xyz: [-2.0, 2.0, 0.88], rpy: [0.0, 0.0, 0.0]}\n"
+        "    size: [0.5, 0.5]\n"
+        "    body: shelfbox\n"
+        "media:"
+    )
+    task, _ = _board_with(tmp_path, "media:", shelf)
+    text = task.read_text().rstrip("\n")
+    box = "  - {name: shelfbox, box: [0.5, 0.5, 0.88], pose: {xyz: [-1.75, 2.25, 0.44]}}\n"
+    at = text.index("planner:")
+    task.write_text(text[:at] + box + text[at:] + "\n")
+    result = CliRunner().invoke(app, ["plan", str(task), "-o", str(tmp_path / "out"), "--quiet"])
+    assert result.exit_code == 0, result.output
+    report = json.loads((tmp_path / "out" / "report.json").read_text())
+    assert report["validation"]["ok"]
+
+
 def test_crumbs_are_brushed_into_a_tray_corner_without_passing_the_goal(tmp_path):
     """tasks/examples/tray.yaml: the way into the corner runs along the tray's edges.
     Without the goal-directed tree's reversal term (sdg.trees.REVERSAL_WEIGHT) the tree

@@ -14,6 +14,8 @@ from wipecli.errors import GoalError
 from wipecli.symbolic import PlanStep, SymbolicPlan, initial_facts, problem_pddl, solve_goal
 from wipecli.task.schema import TaskSpec
 
+ROOT = Path(__file__).resolve().parents[1]
+
 
 def _tool(name: str, absorb: list[str], push: list[str]) -> dict[str, Any]:
     return {"name": name, "area_of_effect": [0.10, 0.07], "can_absorb": absorb, "can_push": push}
@@ -386,6 +388,21 @@ def test_missing_problem_and_domain_files_name_their_keys(tmp_path: Path) -> Non
     assert error.key_path == ("problem",) and "nowhere.pddl" in str(error)
     error = _error(_spec("(absorbed water table)", domain="nowhere.pddl"), tmp_path)
     assert error.key_path == ("domain",) and error.file == tmp_path / "task.yaml"
+
+
+def test_a_domain_whose_plan_takes_an_action_wipecli_cannot_carry_out_is_rejected(
+    tmp_path: Path,
+) -> None:
+    """A domain with `absorb` renamed `soak` plans `soak(sponge, water, table)`: nothing
+    of wipecli would wipe it, and the plan used to report the goal as reached, 100 %."""
+    text = (ROOT / "tasks" / "domain.pddl").read_text()
+    assert "(:action absorb" in text
+    (tmp_path / "d.pddl").write_text(text.replace("(:action absorb", "(:action soak"))
+    error = _error(_spec("(absorbed water table)", domain="d.pddl"), tmp_path)
+    assert error.file == tmp_path / "d.pddl"
+    assert text.count("\n", 0, text.index("(:action absorb")) + 1 == error.line
+    assert "takes action 'soak' (soak(sponge, water, table))" in error.message, error.message
+    assert "absorb" in error.valid
 
 
 def test_task_without_any_goal_says_how_to_give_one(tmp_path: Path) -> None:

@@ -19,9 +19,12 @@ DT = 0.02
 
 @dataclasses.dataclass
 class Plane:
-    """A surface frame: horizontal plane through the TCP of the home posture."""
+    """A surface: horizontal, 40 × 20 cm, its corner 10 cm behind and right of the TCP
+    of the home posture; the TCP stays in contact within 6 cm of its bounds."""
 
     transform: np.ndarray
+    size: tuple[float, float] = (0.4, 0.2)
+    reach: float = 0.06
 
 
 @pytest.fixture(scope="module")
@@ -58,7 +61,7 @@ def build_trajectory(robot) -> tuple[Trajectory, Plane]:
     torso, arm_1, base_x = (_joint(robot, n) for n in ("torso_lift_joint", "arm_1_joint", "base_x"))
     home = robot.home()
     plane = np.eye(4)
-    plane[:3, 3] = robot.tcp_pose(home)[:3, 3]
+    plane[:3, 3] = robot.tcp_pose(home)[:3, 3] - (0.1, 0.1, 0.0)
     above = home.copy()
     above[torso] += 0.05
     start = above.copy()

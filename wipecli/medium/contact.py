@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Literal
+from typing import Literal, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -30,16 +30,60 @@ Effect = Literal["absorb", "push"]
 EFFECTS: tuple[str, ...] = ("absorb", "push")
 
 
-def in_contact(tcp_positions_s: ArrayLike, tcp_z_axes_s: ArrayLike) -> np.ndarray:
-    """Which tool-path samples are in contact (DESIGN §3).
+class ContactSurface(Protocol):
+    """What the contact test needs of a surface (``wipecli.scene.Surface`` has it)."""
 
-    Contact when ``|z| <= CONTACT_DISTANCE_M`` and the angle between TCP +z and
-    the surface's -normal (0, 0, -1) is ``<= CONTACT_ANGLE_RAD``; both bounds
-    included.
+    @property
+    def transform(self) -> np.ndarray:
+        """World pose of the surface frame, 4×4, at a corner; +z is the normal."""
+        ...
+
+    @property
+    def size(self) -> tuple[float, float]:
+        """Extent (x, y) [m] along the frame's axes."""
+        ...
+
+    @property
+    def reach(self) -> float:
+        """How far [m] beyond its bounds a TCP can still be in contact with it."""
+        ...
+
+
+def within_reach(
+    xy_s: ArrayLike, size: tuple[float, float] | None, reach: float = math.inf
+) -> np.ndarray:
+    """Which surface-frame points (x, y) lie within ``reach`` [m] of the rectangle
+    [0, size_x] × [0, size_y] (all of them if ``size`` is None or ``reach`` infinite)."""
+    xy = np.atleast_2d(np.asarray(xy_s, dtype=np.float64))
+    if size is None or math.isinf(reach):
+        return np.ones(len(xy), dtype=bool)
+    dx = np.maximum(np.maximum(-xy[:, 0], xy[:, 0] - size[0]), 0.0)
+    dy = np.maximum(np.maximum(-xy[:, 1], xy[:, 1] - size[1]), 0.0)
+    return np.hypot(dx, dy) <= reach
+
+
+def in_contact(
+    tcp_positions_s: ArrayLike,
+    tcp_z_axes_s: ArrayLike,
+    size: tuple[float, float] | None = None,
+    reach: float = math.inf,
+) -> np.ndarray:
+    """Which tool-path samples are in contact (DESIGN §3, over the surface's area).
+
+    Contact when ``|z| <= CONTACT_DISTANCE_M``, the angle between TCP +z and the
+    surface's -normal (0, 0, -1) is ``<= CONTACT_ANGLE_RAD`` (both bounds
+    included), and the TCP's projection lies within ``reach`` of the surface's
+    rectangle (:func:`within_reach`). DESIGN §3 leaves the plane unbounded; then a
+    surface across the room whose plane passes through the hand would count a
+    transit as touching it. With ``reach`` the half-diagonal r_s of the largest
+    footprint that wipes there, no footprint beyond it overlaps the surface, so the
+    particles fare exactly as on the unbounded plane.
 
     Args:
         tcp_positions_s: (M, 3) TCP origins in the surface frame [m].
         tcp_z_axes_s: (M, 3) TCP +z axes in the surface frame (any length > 0).
+        size: The surface's extent (x, y) [m]; None for the unbounded plane.
+        reach: How far beyond the rectangle the TCP may be [m].
 
     Returns:
         (M,) bool.
@@ -52,26 +96,40 @@ def in_contact(tcp_positions_s: ArrayLike, tcp_z_axes_s: ArrayLike) -> np.ndarra
     if np.any((lateral == 0.0) & (z[:, 2] == 0.0)):
         raise ValueError("a TCP z axis has zero length")
     tilt = np.arctan2(lateral, -z[:, 2])
-    return (np.abs(p[:, 2]) <= CONTACT_DISTANCE_M) & (tilt <= CONTACT_ANGLE_RAD)
+    touching = (np.abs(p[:, 2]) <= CONTACT_DISTANCE_M) & (tilt <= CONTACT_ANGLE_RAD)
+    return touching & within_reach(p[:, :2], size, reach)
+
+
+def in_contact_with_surface(
+    positions_w: ArrayLike, z_axes_w: ArrayLike, surface: ContactSurface
+) -> tuple[np.ndarray, np.ndarray]:
+    """World-frame TCP samples in contact with ``surface``, and their surface-frame positions.
+
+    Returns:
+        ``(contact, local)``: (M,) bool and (M, 3) TCP origins in the surface frame [m].
+    """
+    transform = np.asarray(surface.transform, dtype=np.float64)
+    rotation, origin = transform[:3, :3], transform[:3, 3]
+    p = np.atleast_2d(np.asarray(positions_w, dtype=np.float64))
+    z = np.atleast_2d(np.asarray(z_axes_w, dtype=np.float64))
+    local = (p - origin) @ rotation
+    return in_contact(local, z @ rotation, surface.size, surface.reach), local
 
 
 def in_contact_with_any(
-    positions_w: ArrayLike, z_axes_w: ArrayLike, surface_transforms: Iterable[np.ndarray]
+    positions_w: ArrayLike, z_axes_w: ArrayLike, surfaces: Iterable[ContactSurface]
 ) -> np.ndarray:
-    """World-frame TCP samples in contact with any of the surfaces (4×4 world poses).
+    """World-frame TCP samples in contact with any of ``surfaces``.
 
     Args:
         positions_w: (M, 3) TCP origins in the world frame [m].
         z_axes_w: (M, 3) TCP +z axes in the world frame.
-        surface_transforms: World poses of the surface frames.
+        surfaces: The surfaces (frame, extent and reach).
     """
     p = np.atleast_2d(np.asarray(positions_w, dtype=np.float64))
-    z = np.atleast_2d(np.asarray(z_axes_w, dtype=np.float64))
     flags = np.zeros(len(p), dtype=bool)
-    for transform in surface_transforms:
-        rotation = np.asarray(transform, dtype=np.float64)[:3, :3]
-        origin = np.asarray(transform, dtype=np.float64)[:3, 3]
-        flags |= in_contact((p - origin) @ rotation, z @ rotation)
+    for surface in surfaces:
+        flags |= in_contact_with_surface(p, z_axes_w, surface)[0]
     return flags
 
 
@@ -126,13 +184,20 @@ class ToolSamples:
             object.__setattr__(self, name, value)
 
     @classmethod
-    def from_tcp_poses(cls, positions_s: ArrayLike, rotations_s: ArrayLike) -> ToolSamples:
+    def from_tcp_poses(
+        cls,
+        positions_s: ArrayLike,
+        rotations_s: ArrayLike,
+        size: tuple[float, float] | None = None,
+        reach: float = math.inf,
+    ) -> ToolSamples:
         """Samples from TCP poses in the surface frame; contact and yaw from the geometry.
 
         Args:
             positions_s: (M, 3) TCP origins in the surface frame [m].
             rotations_s: (M, 3, 3) TCP orientations in the surface frame (columns
                 are the TCP axes).
+            size, reach: The surface's extent and reach (see :func:`in_contact`).
         """
         p = np.atleast_2d(np.asarray(positions_s, dtype=np.float64))
         r = np.asarray(rotations_s, dtype=np.float64).reshape(-1, 3, 3)
@@ -140,7 +205,7 @@ class ToolSamples:
             x=p[:, 0],
             y=p[:, 1],
             yaw=footprint_yaw(r[:, :, 0]),
-            contact=in_contact(p, r[:, :, 2]),
+            contact=in_contact(p, r[:, :, 2], size, reach),
             z=p[:, 2],
         )
 

@@ -133,16 +133,16 @@ Clearance = Callable[[np.ndarray], bool]
 def clear_of(ctx: MotionContext, surfaces: Sequence[Surface]) -> Clearance:
     """Whether a configuration keeps the TCP out of contact with every one of ``surfaces``.
 
-    Contact is geometric (DESIGN §3): the TCP within 5 mm of a surface's unbounded
-    plane, facing it. A transit point that passes through a plane so (beside the
-    surface, e.g. under a windshield's lower edge) would be a contact point of the
-    trajectory, far from anything it could follow, and validation rejects it.
+    Contact is geometric (DESIGN §3): the TCP within 5 mm of a surface's plane,
+    facing it, within the surface's reach of its bounds. A transit point that passes
+    through a plane so (just beside the surface, e.g. under a windshield's lower
+    edge) would be a contact point of the trajectory, far from anything it could
+    follow, and validation rejects it.
     """
-    transforms = [s.transform for s in surfaces]
 
     def clear(q: np.ndarray) -> bool:
         pose = ctx.robot.tcp_pose(q)
-        return not in_contact_with_any(pose[None, :3, 3], pose[None, :3, 2], transforms)[0]
+        return not in_contact_with_any(pose[None, :3, 3], pose[None, :3, 2], surfaces)[0]
 
     return clear
 

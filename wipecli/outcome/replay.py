@@ -59,13 +59,12 @@ def tool_samples(
     to_surface = np.linalg.inv(surface.transform)
     positions = path.positions[start:stop] @ to_surface[:3, :3].T + to_surface[:3, 3]
     rotations = np.einsum("ij,sjk->sik", to_surface[:3, :3], path.rotations[start:stop])
-    return ToolSamples.from_tcp_poses(positions, rotations)
+    return ToolSamples.from_tcp_poses(positions, rotations, surface.size, surface.reach)
 
 
 def contact_flags(path: ToolPath, surfaces: list[Surface]) -> np.ndarray:
     """Per sample, whether the geometry puts the TCP in contact with any of ``surfaces``."""
-    transforms = [s.transform for s in surfaces]
-    return in_contact_with_any(path.positions, path.rotations[:, :, 2], transforms)
+    return in_contact_with_any(path.positions, path.rotations[:, :, 2], surfaces)
 
 
 def replay_action(

@@ -199,13 +199,13 @@ def segment_contact(
     move) is in contact if it touches any surface. This is the rule validation
     checks the flags against.
     """
-    everything = [s.transform for s in surfaces.values()]
+    everything = list(surfaces.values())
     flags = np.zeros(len(poses), dtype=bool)
     for segment in segments:
         span = slice(segment.start, segment.end + 1)
         named = surfaces.get(segment.surface) if segment.surface else None
-        transforms = [named.transform] if named is not None else everything
-        flags[span] = in_contact_with_any(poses[span, :3, 3], poses[span, :3, 2], transforms)
+        touched = [named] if named is not None else everything
+        flags[span] = in_contact_with_any(poses[span, :3, 3], poses[span, :3, 2], touched)
     return flags
 
 

@@ -197,4 +197,5 @@ def _surface(spec: SurfaceSpec, objects: dict[str, SceneObject], margin: float) 
         body=tuple(body),
         obstacles=tuple(obstacles),
         footprints=footprints,
+        reach=margin / 2.0,
     )

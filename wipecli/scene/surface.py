@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,6 +28,9 @@ class Surface:
         footprints: Per obstacle, its footprint on the surface: the convex hull
             (K, 2) of the projection of its part in that space, in the surface
             frame [m], counter-clockwise.
+        reach: How far [m] beyond its bounds the TCP can still be in contact with it:
+            r_s = d_s / 2 of the largest tool that can wipe a medium on it, the
+            farthest any such footprint reaches from the TCP (infinite: the whole plane).
     """
 
     name: str
@@ -37,6 +41,7 @@ class Surface:
     body: tuple[str, ...]
     obstacles: tuple[str, ...]
     footprints: dict[str, np.ndarray]
+    reach: float = math.inf
 
     @property
     def normal(self) -> np.ndarray:

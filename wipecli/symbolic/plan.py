@@ -9,6 +9,8 @@ GoalSource = Literal["--goal", "trajectory", "problem", "goal"]
 
 #: The domain's wiping actions; each one is grounded to an SDG in stage 3 (Sec. 4).
 WIPING_ACTIONS: tuple[str, ...] = ("absorb", "collect", "skim")
+#: The domain's tool changes: the robot holds the tool a wiping step names, so they move nothing.
+TOOL_ACTIONS: tuple[str, ...] = ("grasp", "release")
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,7 @@ from wipecli.symbolic.domain import DomainInfo, domain_file, load_domain, read_t
 from wipecli.symbolic.explain import unreachable_reasons
 from wipecli.symbolic.goal import GoalOrigin, check_goal, parse_goal
 from wipecli.symbolic.order import step_order
-from wipecli.symbolic.plan import PlanStep, SymbolicPlan
+from wipecli.symbolic.plan import TOOL_ACTIONS, WIPING_ACTIONS, PlanStep, SymbolicPlan
 from wipecli.symbolic.problem import (
     SECTION_TYPES,
     Atom,
@@ -243,6 +243,23 @@ def _check_problem_objects(
         )
 
 
+def _check_executable(actions: tuple[PlanStep, ...], domain: DomainInfo, goal: str) -> None:
+    """Refuse a plan with a step that wipecli cannot carry out (a domain of the user's
+    own may name its actions otherwise), at that action in the domain file."""
+    known = WIPING_ACTIONS + TOOL_ACTIONS
+    for step in actions:
+        if step.name not in known:
+            found = re.search(rf"\(\s*:action\s+{re.escape(step.name)}\b", domain.text, re.I)
+            raise GoalError(
+                f"the plan for goal {goal} takes action '{step.name}' ({step}), which wipecli "
+                "cannot carry out: it executes only the actions of its library, so a domain "
+                "of your own must name them as tasks/domain.pddl does",
+                file=domain.file,
+                line=None if found is None else domain.text.count("\n", 0, found.start()) + 1,
+                valid=known,
+            )
+
+
 def _plan(
     spec: TaskSpec,
     domain: DomainInfo,
@@ -266,6 +283,7 @@ def _plan(
         why = "; ".join(reasons) if reasons else "the planner found no plan from the initial state"
         raise origin.error(f"goal {goal_text} cannot be achieved: {why}.")
     actions = tuple(PlanStep(name, tuple(objects.spell(a) for a in args)) for name, args in steps)
+    _check_executable(actions, domain, goal_text)
     return SymbolicPlan(
         goal=goal_text, goal_source=origin.source, actions=actions, problem_pddl=text
     )

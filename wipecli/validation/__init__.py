@@ -4,7 +4,7 @@
 ``to_json()`` is the ``validation`` part of ``report.json`` (DESIGN §2.5).
 """
 
-from wipecli.validation.dense import CollisionCheck, SurfaceFrame, subdivisions
+from wipecli.validation.dense import CollisionCheck, subdivisions
 from wipecli.validation.report import (
     LIMIT_KINDS,
     MAX_LISTED_VIOLATIONS,
@@ -19,7 +19,6 @@ __all__ = [
     "MAX_LISTED_VIOLATIONS",
     "VIOLATION_KINDS",
     "CollisionCheck",
-    "SurfaceFrame",
     "Tolerances",
     "ValidationReport",
     "Violation",

@@ -12,11 +12,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 
-from wipecli.medium.contact import in_contact
+from wipecli.medium.contact import ContactSurface, in_contact_with_surface
 from wipecli.robot.model import RobotModel
 from wipecli.trajectory.kinematics import tcp_poses
 from wipecli.trajectory.trajectory import TrajectoryToolPath
@@ -29,15 +29,6 @@ tool held and the surface wiped there); the tool touching that surface's body is
 when ``in_contact``."""
 
 _CEIL_SLACK = 1e-9  # a step of exactly 1 cm or 0.01 rad needs no extra subdivision
-
-
-class SurfaceFrame(Protocol):
-    """What validation needs of a surface: its frame (``wipecli.scene.Surface`` has it)."""
-
-    @property
-    def transform(self) -> np.ndarray:
-        """World pose of the surface frame, 4×4; +z is the normal."""
-        ...
 
 
 def subdivisions(
@@ -151,7 +142,7 @@ def check_contact_flags(
     poses: np.ndarray,
     contact: np.ndarray,
     point_surfaces: list[str | None],
-    surfaces: Mapping[str, SurfaceFrame],
+    surfaces: Mapping[str, ContactSurface],
 ) -> list[Violation]:
     """The contact flag of each point agrees with the geometry (DESIGN §3 Contact).
 
@@ -163,9 +154,7 @@ def check_contact_flags(
     geometric = np.zeros(len(poses), dtype=bool)
     height = np.full(len(poses), np.inf)
     for name, surface in surfaces.items():
-        rotation, origin = surface.transform[:3, :3], surface.transform[:3, 3]
-        local = (poses[:, :3, 3] - origin) @ rotation
-        touching = in_contact(local, poses[:, :3, 2] @ rotation)
+        touching, local = in_contact_with_surface(poses[:, :3, 3], poses[:, :3, 2], surface)
         mine = np.array([s == name or s not in surfaces for s in point_surfaces])
         geometric |= mine & touching
         height = np.where(mine & (np.abs(local[:, 2]) < np.abs(height)), local[:, 2], height)

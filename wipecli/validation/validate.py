@@ -16,12 +16,12 @@ import numpy as np
 
 from wipecli.errors import TrajectoryFileError
 from wipecli.medium import in_contact_with_any
+from wipecli.medium.contact import ContactSurface
 from wipecli.robot.model import RobotModel
 from wipecli.trajectory.kinematics import tcp_poses
 from wipecli.trajectory.trajectory import Trajectory
 from wipecli.validation.dense import (
     CollisionCheck,
-    SurfaceFrame,
     check_collisions,
     check_contact_flags,
     check_contact_segments,
@@ -70,7 +70,7 @@ def validate(
     traj: Trajectory,
     robot: RobotModel,
     collides: CollisionCheck | None = None,
-    surfaces: Mapping[str, SurfaceFrame] | None = None,
+    surfaces: Mapping[str, ContactSurface] | None = None,
     *,
     tolerances: Tolerances = Tolerances(),
 ) -> ValidationReport:
@@ -116,9 +116,8 @@ def validate(
     if tool_path is not None:
         contact = np.asarray(tool_path.contact)
     elif surfaces:
-        transforms = [np.asarray(f.transform) for f in surfaces.values()]
         contact = in_contact_with_any(
-            poses[:, :3, 3], poses[:, :3, 2], transforms
+            poses[:, :3, 3], poses[:, :3, 2], surfaces.values()
         )  # geometry decides
     else:
         contact = np.zeros(len(traj), dtype=bool)
