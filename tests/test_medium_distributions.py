@@ -127,6 +127,15 @@ def test_from_file_errors_name_the_file_and_line(tmp_path, text, line, message):
     assert f"bad.csv, line {line}:" in str(caught.value)
 
 
+def test_from_file_holds_at_most_max_count_particles(tmp_path):
+    path = tmp_path / "many.csv"
+    path.write_text("x,y\n" + "0.1,0.1\n\n" * 3)
+    assert len(distributions.from_file(path, max_count=3)) == 3
+    with pytest.raises(ParticleFileError, match="more than 2 particles") as info:
+        distributions.from_file(path, max_count=2)
+    assert info.value.line == 6  # the third particle's row; blank rows do not count
+
+
 def test_from_file_missing_file_is_a_value_error(tmp_path):
     with pytest.raises(ValueError, match="cannot read particle file"):
         distributions.from_file(tmp_path / "missing.csv")

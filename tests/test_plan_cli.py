@@ -177,6 +177,24 @@ def test_an_output_that_is_a_file_is_bad_input_and_stays_as_it_was(tmp_path):
     assert out.read_text() == "mine" and sorted(tmp_path.iterdir()) == [out]
 
 
+@pytest.mark.parametrize("command", ["plan", "simulate"])
+def test_an_empty_output_folder_is_bad_input_not_the_current_one(tmp_path, monkeypatch, command):
+    """`-o "$OUT"` with OUT unset: the empty path used to mean the current folder, whose
+    trajectory files a --cartesian plan then removed."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "trajectory.yaml").write_text("mine")
+    task = str(ROOT / "tasks" / "chopping_board.yaml")
+    args = (
+        ["plan", task, "--cartesian"]
+        if command == "plan"
+        else ["simulate", "x.yaml", "--task", task]
+    )
+    result = CliRunner().invoke(app, [*args, "-o", ""])
+    assert result.exit_code == 2, result.output
+    assert "the output folder is empty" in " ".join(result.output.split())
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["trajectory.yaml"]
+
+
 def test_check_loads_the_robot_file_as_plan_does(tmp_path):
     """A robot file whose URDF does not exist fails `wipe check`, not only `wipe plan`."""
     robot = (ROOT / "robots" / "tiago.yaml").read_text()

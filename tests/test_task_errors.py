@@ -73,6 +73,12 @@ CASES = [
         ["less than or equal to 100000", "(got 100000000000)"],
     ),
     (
+        "too-many-clusters",
+        [(("media", 0, "particles", "clusters"), 10**9)],
+        "media[0].particles.clusters",
+        ["less than or equal to 100000", "(got 1000000000)"],
+    ),
+    (
         "grid-spacing-below-a-centimetre",
         [(("planner", "grid"), {"spacing": 0.0001})],
         "planner.grid.spacing",
@@ -309,6 +315,25 @@ def test_bad_task_file_exits_2_naming_the_problem(tmp_path, case, edits, key, wo
     assert re.match(where, output), f"{where!r} does not start {output!r}"
     for word in words:
         assert word in output, f"{word!r} not in {output!r}"
+
+
+@pytest.mark.parametrize(
+    "vertices",
+    [
+        "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nf 1 2 3\n",  # one triangle
+        "v 0 0 0\nv 0.1 0 0\nv 0.1 0.1 0\nv 0 0.1 0\nf 1 2 3\nf 1 3 4\n",  # a flat cloth
+    ],
+    ids=["triangle", "square"],
+)
+def test_a_flat_tool_mesh_is_bad_input_at_its_key(tmp_path, vertices):
+    """The tool's collision shape is its mesh's convex hull: one of a triangle stopped
+    the check with an internal QhullError (exit 1)."""
+    (tmp_path / "flat.obj").write_text(vertices)
+    file = _task_file(tmp_path, [(("tools", 0, "mesh"), "flat.obj")])
+    result = _check(file)
+    assert result.exit_code == 2, result.output
+    assert result.output.startswith(f"error: {file}:"), result.output
+    assert "key 'tools[0].mesh': 'flat.obj' is flat" in result.output
 
 
 def test_the_unmodified_base_task_is_valid(tmp_path):

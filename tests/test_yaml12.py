@@ -55,3 +55,23 @@ def test_malformed_yaml_reports_a_line(tmp_path):
         load_yaml(path)
     assert info.value.line == 2
     assert str(info.value).startswith(f"{path}:2: malformed YAML: expected ',' or ']'")
+
+
+def test_nested_aliases_that_expand_without_end_are_refused(tmp_path):
+    """A "billion laughs" file: nine levels of ten aliases each would be 10^9 values."""
+    levels = ["a0: &a0 [x, x, x, x, x, x, x, x, x, x]"]
+    levels += [f"a{k}: &a{k} [{', '.join([f'*a{k - 1}'] * 10)}]" for k in range(1, 9)]
+    with pytest.raises(TaskFileError) as info:
+        load_yaml(write(tmp_path, "\n".join(levels) + "\n"))
+    assert "aliases (*name) repeat too much" in str(info.value)
+
+
+def test_an_alias_inside_the_value_it_names_is_refused(tmp_path):
+    with pytest.raises(TaskFileError) as info:
+        load_yaml(write(tmp_path, "a: &a\n  - *a\n"))
+    assert info.value.key_path == ("a", 0) and "would hold itself" in str(info.value)
+
+
+def test_an_alias_repeats_its_value(tmp_path):
+    doc = load_yaml(write(tmp_path, "p: &p {xyz: [0, 1, 2]}\nq: *p\n"))
+    assert doc.data["q"] == {"xyz": [0, 1, 2]} and doc.lines[("q", "xyz")] == 1

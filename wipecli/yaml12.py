@@ -98,13 +98,33 @@ class YamlDocument:
         return nearest_line(self.lines, key_path)
 
 
-def _build(
-    node: yaml.Node, path: KeyPath, lines: dict[KeyPath, int], file: Path, error: type[InputError]
+ALIAS_ALLOWANCE = 100_000
+"""Values a document may hold beyond one per character of its text: YAML aliases repeat
+what they point at, and nested ones (a "billion laughs" file) would expand without end."""
+
+
+class _Budget:
+    """How many more values the document being built may hold, and the collections being
+    built (an alias to one of them would hold itself)."""
+
+    def __init__(self, left: int) -> None:
+        self.left = left
+        self.open: set[int] = set()
+
+
+def _collection(
+    node: yaml.MappingNode | yaml.SequenceNode,
+    path: KeyPath,
+    lines: dict[KeyPath, int],
+    file: Path,
+    error: type[InputError],
+    budget: _Budget,
 ) -> Any:
+    """The dict or list of a mapping or sequence node, its keys' lines noted."""
     if isinstance(node, yaml.MappingNode):
         result: dict[Any, Any] = {}
         for key_node, value_node in node.value:
-            key = _build(key_node, path, lines, file, error)
+            key = _build(key_node, path, lines, file, error, budget)
             if not isinstance(key, str | int | float | bool) or key is None:
                 raise error(
                     "a mapping key must be a plain scalar",
@@ -121,14 +141,45 @@ def _build(
                     line=key_node.start_mark.line + 1,
                 )
             lines[path + (key,)] = key_node.start_mark.line + 1
-            result[key] = _build(value_node, path + (key,), lines, file, error)
+            result[key] = _build(value_node, path + (key,), lines, file, error, budget)
         return result
-    if isinstance(node, yaml.SequenceNode):
-        items = []
-        for index, item in enumerate(node.value):
-            lines[path + (index,)] = item.start_mark.line + 1
-            items.append(_build(item, path + (index,), lines, file, error))
-        return items
+    items = []
+    for index, item in enumerate(node.value):
+        lines[path + (index,)] = item.start_mark.line + 1
+        items.append(_build(item, path + (index,), lines, file, error, budget))
+    return items
+
+
+def _build(
+    node: yaml.Node,
+    path: KeyPath,
+    lines: dict[KeyPath, int],
+    file: Path,
+    error: type[InputError],
+    budget: _Budget,
+) -> Any:
+    budget.left -= 1
+    if budget.left < 0:
+        raise error(
+            "the document expands to more values than its text holds and "
+            f"{ALIAS_ALLOWANCE} more: its aliases (*name) repeat too much; write the values out",
+            file=file,
+            key_path=path,
+            line=node.start_mark.line + 1,
+        )
+    if isinstance(node, yaml.MappingNode | yaml.SequenceNode):
+        if id(node) in budget.open:
+            raise error(
+                "an alias (*name) inside the value it names: the value would hold itself",
+                file=file,
+                key_path=path,
+                line=node.start_mark.line + 1,
+            )
+        budget.open.add(id(node))
+        try:
+            return _collection(node, path, lines, file, error, budget)
+        finally:
+            budget.open.discard(id(node))
     if node.tag not in (_TAG_BOOL, _TAG_NULL, _TAG_INT, _TAG_FLOAT, "tag:yaml.org,2002:str"):
         raise error(
             f"unsupported YAML tag '{node.tag}'",
@@ -157,7 +208,8 @@ def load_yaml(path: Path, error: type[InputError] = TaskFileError) -> YamlDocume
 
     Raises:
         TaskFileError: (or ``error``) the file is unreadable, is not valid YAML,
-            has duplicate keys or unsupported tags.
+            has duplicate keys or unsupported tags, or its aliases expand it beyond
+            :data:`ALIAS_ALLOWANCE` values more than its text has characters.
     """
     try:
         text = Path(path).read_text(encoding="utf-8")
@@ -178,5 +230,5 @@ def load_yaml(path: Path, error: type[InputError] = TaskFileError) -> YamlDocume
     lines: dict[KeyPath, int] = {}
     if node is None:
         return YamlDocument(None, lines)
-    data = _build(node, (), lines, Path(path), error)
+    data = _build(node, (), lines, Path(path), error, _Budget(len(text) + ALIAS_ALLOWANCE))
     return YamlDocument(data, lines)

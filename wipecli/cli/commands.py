@@ -97,13 +97,30 @@ SeedOpt = Annotated[
     int | None,
     typer.Option("--seed", help="Set every medium's particle seed and the planner seed."),
 ]
+
+
+def _folder(value: str) -> Path:
+    """An output folder; an empty one (an unset shell variable, say) is refused rather
+    than taken as the current folder."""
+    if not value.strip():
+        raise typer.BadParameter("the output folder is empty; give one (-o . for this folder)")
+    return Path(value)
+
+
 OutOpt = Annotated[
-    Path | None, typer.Option("-o", "--out", help="Output folder (default: out/<task name>/).")
-]
+    Path | None,
+    typer.Option(
+        "-o", "--out", parser=_folder, metavar="OUT",
+        help="Output folder (default: out/<task name>/).",
+    ),
+]  # fmt: skip
 ReplayOutOpt = Annotated[
     Path | None,
-    typer.Option("-o", "--out", help="Output folder (default: out/<task name>/simulate/)."),
-]
+    typer.Option(
+        "-o", "--out", parser=_folder, metavar="OUT",
+        help="Output folder (default: out/<task name>/simulate/).",
+    ),
+]  # fmt: skip
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print the report as JSON on stdout.")]
 QuietOpt = Annotated[
     bool,

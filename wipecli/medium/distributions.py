@@ -15,7 +15,7 @@ from __future__ import annotations
 import csv
 import math
 import operator
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import numpy as np
@@ -218,7 +218,27 @@ def cluster_centres(
     )
 
 
-def from_file(path: str | Path, *, size: tuple[float, float] | None = None) -> np.ndarray:
+def _rows(reader: Iterator[list[str]], max_count: int | None, path: Path) -> list[list[str]]:
+    """The header and the rows of a CSV reader, refusing more than ``max_count`` non-blank
+    rows after the header."""
+    rows: list[list[str]] = []
+    filled = 0
+    for row in reader:
+        rows.append(row)
+        if len(rows) > 1 and any(cell.strip() for cell in row):
+            filled += 1
+            if max_count is not None and filled > max_count:
+                raise ParticleFileError(
+                    f"more than {max_count} particles: a medium has at most {max_count}",
+                    path=path,
+                    line=len(rows),
+                )
+    return rows
+
+
+def from_file(
+    path: str | Path, *, size: tuple[float, float] | None = None, max_count: int | None = None
+) -> np.ndarray:
     """Particles read from a CSV file with a header naming columns ``x`` and ``y``.
 
     Extra columns are ignored; blank lines are skipped. Positions are in the
@@ -228,6 +248,8 @@ def from_file(path: str | Path, *, size: tuple[float, float] | None = None) -> n
         path: The CSV file.
         size: Surface extent ``(size_x, size_y)`` [m]; if given, every particle
             must lie inside the closed surface rectangle.
+        max_count: The most particles the file may hold (reading stops at the row
+            beyond them).
 
     Returns:
         (N, 2) positions in the surface frame [m].
@@ -240,7 +262,7 @@ def from_file(path: str | Path, *, size: tuple[float, float] | None = None) -> n
     size_array = None if size is None else _check_size(size)
     try:
         with path.open(newline="", encoding="utf-8") as handle:
-            rows = list(csv.reader(handle))
+            rows = _rows(csv.reader(handle), max_count, path)
     except (OSError, UnicodeDecodeError, csv.Error) as e:
         raise ParticleFileError(f"cannot read particle file: {e}", path=path) from e
     if not rows:

@@ -10,6 +10,7 @@ from wipecli.errors import TaskFileError
 from wipecli.medium import Particles
 from wipecli.medium import distributions as dist
 from wipecli.scene.surface import Surface, points_in_convex_polygon
+from wipecli.task.schema import MAX_PARTICLES
 from wipecli.task.task import Task
 
 logger = logging.getLogger(__name__)
@@ -31,7 +32,7 @@ def initial_particles(task: Task, medium: str, surface: Surface) -> Particles:
     key_path = ("media", index, "particles")
     try:
         if spec.file is not None:
-            xy = dist.from_file(task.resolve(spec.file), size=surface.size)
+            xy = dist.from_file(task.resolve(spec.file), size=surface.size, max_count=MAX_PARTICLES)
             _warn_under_obstacles(xy, surface, medium, spec.file)
         else:
             rng = np.random.default_rng(spec.seed)

@@ -15,6 +15,9 @@ from wipecli.task.schema import TaskSpec
 from wipecli.task.task import Task
 from wipecli.yaml12 import YamlDocument, load_yaml
 
+FLAT_RATIO = 1e-6
+"""A mesh whose thinnest spread is at most this fraction of its widest is flat."""
+
 if typing.TYPE_CHECKING:
     from wipecli.robot.robot_file import RobotFile
 
@@ -155,7 +158,7 @@ class _Checker:
                     )
         for i, tool in enumerate(spec.tools):
             if tool.mesh is not None:
-                self._mesh_readable(tool.mesh, ("tools", i, "mesh"))
+                self._mesh_readable(tool.mesh, ("tools", i, "mesh"), solid=True)
         for i, obj in enumerate(spec.scene):
             if obj.mesh is not None:
                 self._mesh_readable(obj.mesh, ("scene", i, "mesh"))
@@ -190,14 +193,29 @@ class _Checker:
         if not path.is_file():
             self.fail(f"file '{relative}' not found (looked for {path})", key_path)
 
-    def _mesh_readable(self, relative: str, key_path: KeyPath) -> None:
+    def _mesh_readable(self, relative: str, key_path: KeyPath, solid: bool = False) -> None:
+        """The mesh file reads as triangles; with ``solid`` (a tool's, whose collision
+        shape is its convex hull) they must also span a volume."""
+        import numpy as np
+
         from wipecli.scene.objects import load_mesh
 
         self._file_exists(relative, key_path)
         try:
-            load_mesh((self.file.parent / relative).resolve())
+            mesh = load_mesh((self.file.parent / relative).resolve())
         except Exception as e:  # trimesh raises many kinds for files it cannot read
             self.fail(f"'{relative}' is not a readable triangle mesh ({e})", key_path)
+        if solid:
+            spread = np.asarray(mesh.vertices, dtype=float)
+            spread = spread - spread.mean(axis=0)
+            extent = np.linalg.svd(spread, compute_uv=False) if len(spread) >= 3 else [0.0]
+            if len(extent) < 3 or extent[2] <= FLAT_RATIO * extent[0]:
+                self.fail(
+                    f"'{relative}' is flat: a tool's collision shape is the convex hull of "
+                    "its mesh, which needs vertices that span a volume (at least 4, not "
+                    "all in one plane)",
+                    key_path,
+                )
 
 
 def _load_robot(spec: TaskSpec, file: Path, doc: YamlDocument) -> RobotFile:

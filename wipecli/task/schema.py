@@ -149,7 +149,7 @@ class ParticlesSpec(_Strict):
 
     count: Annotated[int, Field(ge=1, le=MAX_PARTICLES, strict=True)] | None = None
     distribution: Literal["uniform", "clusters"] = "uniform"
-    clusters: Annotated[int, Field(ge=1, strict=True)] = 3
+    clusters: Annotated[int, Field(ge=1, le=MAX_PARTICLES, strict=True)] = 3
     sigma: Positive = 0.03
     uniform_fraction: Fraction = 0.0
     seed: Seed = 0
