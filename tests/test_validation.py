@@ -342,6 +342,22 @@ def test_a_transit_that_touches_the_surface_is_a_violation(robot, valid, kind) -
     assert touching & set(range(approach.start, approach.end + 1))
 
 
+def test_a_transit_point_only_flagged_in_contact_is_one_wrong_flag(robot, valid) -> None:
+    """Off the surface in a transit, flagged in contact: the flag is wrong, and the point
+    touches nothing (the transit check follows the geometry, not the flag)."""
+    traj, plane = valid
+    k = traj.segments[0].start + 1
+    assert traj.segments[0].kind == "transit" and not traj.tool_path.contact[k]
+    contact = np.array(traj.tool_path.contact)
+    contact[k] = True
+    flipped = dataclasses.replace(
+        traj, tool_path=dataclasses.replace(traj.tool_path, contact=contact)
+    )
+    report = validate(flipped, robot, no_collision, {"plane": plane})
+    assert report.counts == {"contact_flag": 1}
+    assert "is flagged in contact, but the geometry says otherwise" in report.violations[0].detail
+
+
 def test_a_transit_may_lift_off_from_the_contact_it_follows(robot, valid) -> None:
     """Where no retract is possible the planner's transit leaves from the surface: the
     retract relabelled a transit, its first points still touch, and that is allowed."""

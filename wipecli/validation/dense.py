@@ -138,19 +138,15 @@ def _deviation(index: int, value: float, limit: float, where: str) -> Violation:
     )  # fmt: skip
 
 
-def check_contact_flags(
-    poses: np.ndarray,
-    contact: np.ndarray,
-    point_surfaces: list[str | None],
-    surfaces: Mapping[str, ContactSurface],
-) -> list[Violation]:
-    """The contact flag of each point agrees with the geometry (DESIGN §3 Contact).
+def geometric_contact(
+    poses: np.ndarray, point_surfaces: list[str | None], surfaces: Mapping[str, ContactSurface]
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per point, whether the geometry puts the TCP in contact (DESIGN §3 Contact), and
+    its height [m] above the nearest plane it is checked against.
 
     A point is checked against its segment's surface; a point whose segment names
     no surface of ``surfaces`` is in contact if it touches any of them.
     """
-    if not surfaces:
-        return []
     geometric = np.zeros(len(poses), dtype=bool)
     height = np.full(len(poses), np.inf)
     for name, surface in surfaces.items():
@@ -158,6 +154,13 @@ def check_contact_flags(
         mine = np.array([s == name or s not in surfaces for s in point_surfaces])
         geometric |= mine & touching
         height = np.where(mine & (np.abs(local[:, 2]) < np.abs(height)), local[:, 2], height)
+    return geometric, height
+
+
+def check_contact_flags(
+    contact: np.ndarray, geometric: np.ndarray, height: np.ndarray
+) -> list[Violation]:
+    """The contact flag of each point agrees with the geometry (:func:`geometric_contact`)."""
     found = []
     for i in np.flatnonzero(geometric != contact):
         says = "in contact" if contact[i] else "not in contact"
@@ -189,8 +192,8 @@ def check_contact_segments(
     (to the end) of a transit right after (before) a contact segment that keep
     touching within :data:`LIFT_OFF_M` of that segment's last (first) TCP position:
     the planner's transit that leaves from the surface where no retract was
-    possible. ``contact`` is the per-point contact flags (checked against the
-    geometry by :func:`check_contact_flags`, on each segment's own surface), ``tcp``
+    possible. ``contact`` is per point whether the TCP touches (by the geometry where
+    the surfaces are known, :func:`geometric_contact`; else the file's flags), ``tcp``
     the (P, 3) TCP positions [m]."""
     found = []
     for n, s in enumerate(segments):

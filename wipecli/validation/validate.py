@@ -27,6 +27,7 @@ from wipecli.validation.dense import (
     check_contact_segments,
     check_tcp_deviation,
     check_tool_path,
+    geometric_contact,
     interior_samples,
     subdivisions,
 )
@@ -131,14 +132,17 @@ def validate(
     if tool_path is not None and np.isfinite(np.asarray(tool_path.ref)).any():
         deviations, worst = check_tcp_deviation(robot, tcp, tool_path, samples, tol.tcp_deviation_m)
         found += deviations
+    touching = contact
     if tool_path is not None:
         found += check_tool_path(tool_path, poses, tol.tool_path_m, tol.tool_path_rad)
         if surfaces:
             names = [None] * len(traj)
             for s in traj.segments:
                 names[s.start : s.end + 1] = [s.surface] * (s.end - s.start + 1)
-            found += check_contact_flags(poses, contact, names, surfaces)
-    found += check_contact_segments(contact, traj.segments, tcp)
+            touching, height = geometric_contact(poses, names, surfaces)
+            found += check_contact_flags(contact, touching, height)
+    # where the tool touches, not where the file says so (a wrong flag is reported above)
+    found += check_contact_segments(touching, traj.segments, tcp)
     report = build_report(found, worst, configurations)
     logger.info(
         "validated %d points (%d configurations checked for collision) in %.3f s: %s",
