@@ -420,8 +420,28 @@ def test_a_yaml_file_without_a_seed_says_why_it_may_have_none(planned, tmp_path,
     with caplog.at_level("WARNING"):
         result = CliRunner().invoke(app, args)
     assert result.exit_code == 0, result.output
-    assert "unseeded.yaml records no seed (its task's media and planner seeds differ)" in (
-        caplog.text
+    assert (
+        "unseeded.yaml records no seed (wipe plan writes none when its task's media and "
+        "planner seeds differ)" in caplog.text
+    )
+
+
+def test_a_file_whose_base_starts_away_from_the_tasks_start_is_checked_with_a_warning(
+    planned, tmp_path, caplog
+):
+    """The planned file against the task with TIAGo started 3 m away: nothing in the
+    file drives it from there, and validation says so beside its verdict."""
+    text = TASK.read_text().replace("base: [0.0, 0.0, 0.0]", "base: [-3.0, 2.0, 1.0]")
+    moved = tmp_path / "chopping_board.yaml"
+    moved.write_text(text.replace("../meshes/", f"{ROOT / 'meshes'}/"))
+    with caplog.at_level("WARNING"):
+        result = CliRunner().invoke(
+            app, ["validate", str(planned / "trajectory.yaml"), "--task", str(moved)]
+        )
+    assert result.exit_code == 0, result.output
+    assert (
+        "base starts at [0.000, 0.000, 0.000], not at the task's robot.base "
+        "[-3.000, 2.000, 1.000]" in caplog.text
     )
 
 

@@ -21,6 +21,7 @@ from wipecli.planning.outcome import below_minimum, untouched
 from wipecli.planning.particles import initial_particles
 from wipecli.planning.result import ActionPlan, PlanResult
 from wipecli.planning.setup import Setup, prepare
+from wipecli.robot.model import BASE_JOINTS
 from wipecli.symbolic import PlanStep, SymbolicPlan, plan_symbolic
 from wipecli.task.task import Task
 from wipecli.trajectory import Trajectory, load_trajectory
@@ -58,7 +59,7 @@ def _load(path: Path | str, task: Task, seed: int | None) -> tuple[Task, Traject
         why = (
             "a CSV file does not"
             if path.suffix.lower() == ".csv"
-            else "its task's media and planner seeds differ"
+            else "wipe plan writes none when its task's media and planner seeds differ"
         )
         log.warning(
             "%s records no seed (%s): replaying over the task file's particles; give --seed "
@@ -297,7 +298,31 @@ def _replayed(
     task, trajectory, symbolic = _load(path, task, seed)
     setup = prepare(task, whole_body=True)
     _check_joints(trajectory, setup, Path(path))
+    _warn_elsewhere(trajectory, setup, task)
     return task, _labelled(trajectory, task, symbolic, Path(path)), symbolic, setup
+
+
+START_TOLERANCE = 0.01
+"""How far [m or rad] a file's first base pose may lie from the task's start unremarked."""
+
+
+def _warn_elsewhere(trajectory: Trajectory, setup: Setup, task: Task) -> None:
+    """Warn when the file's base starts away from the task's ``robot.base``: the robot
+    would have to get there first, which nothing in the file does."""
+    robot = setup.robot
+    base = [robot.joint_names.index(n) for n in BASE_JOINTS if n in robot.joint_names]
+    if not base or not len(trajectory.positions):
+        return
+    first = np.asarray(trajectory.positions[0])[base]
+    start = robot.home()[base]
+    if np.max(np.abs(first - start)) > START_TOLERANCE:
+        log.warning(
+            "the trajectory's base starts at [%s], not at the task's robot.base [%s] (%s): "
+            "it is checked and replayed from where it starts",
+            ", ".join(f"{v:.3f}" for v in first),
+            ", ".join(f"{v:.3f}" for v in start),
+            task.file,
+        )
 
 
 def _validation(
