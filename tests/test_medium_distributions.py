@@ -112,6 +112,7 @@ def test_from_file_with_only_a_header_is_rejected(tmp_path):
         ("x,y\n0.1,0.1\n0.2,abc\n", 3, "y must be a number"),
         ("x,y\n0.1,nan\n", 2, "must be finite"),
         ("x,y\n0.1\n", 2, "expected 2 columns"),
+        ("x,y\n0.1,0.1\n0.1,0.1,0.2\n", 3, "expected 2 columns, got 3"),
         ("a,b\n0.1,0.1\n", 1, "must name columns 'x' and 'y'"),
         ("", 1, "empty file"),
         ("x,y\n0.1,0.1\n0.5,0.1\n", 3, "outside the surface"),

@@ -274,6 +274,30 @@ def test_malformed_csv_names_column_and_line(tmp_path: Path) -> None:
     assert info.value.key_path == (NAMES[1],) and info.value.line == 6
 
 
+def test_a_csv_with_a_byte_order_mark_reads_as_without(tmp_path: Path) -> None:
+    traj = make_trajectory()
+    path = tmp_path / "exported.csv"
+    path.write_bytes(b"\xef\xbb\xbf" + write_csv(traj).encode())
+    assert_same(traj, read_csv(path), csv=True)
+
+
+def test_a_csv_contact_column_without_the_tool_path_is_refused(tmp_path: Path) -> None:
+    """Without the tcp columns the tool path is computed, and a contact column would be
+    silently dropped."""
+    rows = [line.split(",") for line in write_csv(make_trajectory()).splitlines()]
+    keep = [i for i, name in enumerate(rows[0]) if not name.startswith("tcp_")]
+    path = tmp_path / "partial.csv"
+    path.write_text("\n".join(",".join(row[i] for i in keep) for row in rows) + "\n")
+    with pytest.raises(TrajectoryFileError, match="a contact column needs") as info:
+        read_csv(path)
+    assert info.value.key_path == ("contact",) and info.value.line == 1
+
+
+def test_a_folder_is_no_trajectory_file(tmp_path: Path) -> None:
+    with pytest.raises(TrajectoryFileError, match="is a folder"):
+        load_trajectory(tmp_path)
+
+
 def test_unreadable_and_empty_files_are_input_errors(tmp_path: Path) -> None:
     with pytest.raises(TrajectoryFileError, match="cannot read"):
         read_yaml(tmp_path / "missing.yaml")

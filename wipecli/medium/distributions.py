@@ -241,7 +241,8 @@ def from_file(
 ) -> np.ndarray:
     """Particles read from a CSV file with a header naming columns ``x`` and ``y``.
 
-    Extra columns are ignored; blank lines are skipped. Positions are in the
+    Columns other than x and y are ignored, but every row has as many cells as the
+    header; blank lines are skipped. Positions are in the
     surface frame [m]. A medium has at least one particle.
 
     Args:
@@ -279,7 +280,7 @@ def from_file(
     for line, row in enumerate(rows[1:], start=2):
         if not any(cell.strip() for cell in row):
             continue
-        if len(row) <= max(ix, iy):
+        if len(row) != len(header):
             raise ParticleFileError(
                 f"expected {len(header)} columns, got {len(row)}", path=path, line=line
             )

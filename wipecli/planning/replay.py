@@ -135,7 +135,8 @@ def _spans(trajectory: Trajectory, symbolic: SymbolicPlan, file: Path) -> list[A
         raise TrajectoryFileError(
             f"the file has no segments, so nothing tells which of its points belong to which "
             f"of the plan's {len(steps)} wiping actions for {symbolic.goal}; label its segments "
-            "(DESIGN §2.4), or if it performs only one of them, give --goal for that one",
+            "(the README's Trajectory file), or if it performs only one of them, give --goal "
+            "for that one",
             file=file,
             key_path=("segments",),
             valid=[str(step) for step in steps],

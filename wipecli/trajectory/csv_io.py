@@ -63,7 +63,8 @@ def read_csv(path: Path | str) -> Trajectory:
     """
     path = Path(path)
     try:
-        with path.open(encoding="utf-8", newline="") as handle:
+        # utf-8-sig: a byte-order mark (spreadsheet exports write one) is no part of the header
+        with path.open(encoding="utf-8-sig", newline="") as handle:
             rows = list(csv.reader(handle))
     except (OSError, UnicodeDecodeError, csv.Error) as e:
         raise TrajectoryFileError(f"cannot read the CSV file: {e}", file=path) from e
@@ -137,6 +138,9 @@ def _tool_path(
 ) -> TrajectoryToolPath | None:
     """The tool path of the tcp and contact columns; None if they are absent or all empty."""
     present = [c for c in TCP_COLUMNS if c in column]
+    if not present and "contact" in column:
+        expected = ",".join((*TCP_COLUMNS, "contact"))
+        raise fail(f"a contact column needs the tool path's columns {expected}", "contact", 1)
     if not present or all(not row[column[c]] for row in rows for c in present):
         return None
     if len(present) != len(TCP_COLUMNS) or "contact" not in column:

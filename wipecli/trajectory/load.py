@@ -20,6 +20,10 @@ def load_trajectory(path: Path | str) -> Trajectory:
             file, the key path and the line).
     """
     path = Path(path)
+    if path.is_dir():
+        raise TrajectoryFileError(
+            "is a folder; give its trajectory.yaml or trajectory.csv", file=path
+        )
     reader = READERS.get(path.suffix.lower())
     if reader is None:
         raise TrajectoryFileError(
