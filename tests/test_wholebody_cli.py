@@ -247,6 +247,8 @@ MISLABELLED = [
     ("action: collect", "action: scrub", "segments[3]",
      "contact segment's action scrub(breadcrumbs, chopping_board)"),
     ("surface: chopping_board", "surface: nowhere", "segments[3]", "collect(breadcrumbs, nowhere)"),
+    ("surface: chopping_board", "surface: null", "segments[3].surface",
+     "a contact segment of collect names its medium but no surface"),
     ("kind: transit, action: collect", "kind: transit, action: scrub", "segments[1]",
      "transit segment's action scrub(breadcrumbs, chopping_board)"),
     ("kind: transit, action: collect, medium: breadcrumbs, surface: chopping_board",

@@ -84,8 +84,18 @@ def _load(path: Path | str, task: Task, seed: int | None) -> tuple[Task, Traject
 
 def _check_labels(trajectory: Trajectory, symbolic: SymbolicPlan, file: Path) -> None:
     """Every segment that names an action names a wiping step of the plan (its medium
-    and surface too, where it names them), whatever its kind."""
+    and surface too, where it names them), whatever its kind; one that names its medium
+    names its surface, and the other way round."""
     for index, s in enumerate(trajectory.segments):
+        if s.action is not None and (s.medium is None) != (s.surface is None):
+            named, missing = ("medium", "surface") if s.surface is None else ("surface", "medium")
+            raise TrajectoryFileError(
+                f"a {s.kind} segment of {s.action} names its {named} but no {missing}: "
+                "name both (or, as a CSV file does, neither)",
+                file=file,
+                key_path=("segments", index, missing),
+                line=trajectory.line_of(("segments", index)),
+            )
         if s.action is not None and not any(
             _fits(step, s.action, s.medium, s.surface) for step in symbolic.wiping_actions
         ):

@@ -226,7 +226,11 @@ def _parse(path: Path) -> RobotFile:
     for key, posture in (("home", home), ("stowed", stowed)):
         missing = [name for name in active if name not in posture]
         if missing:
-            raise r.error(f"posture misses active joints {missing}", (key,))
+            raise r.error(
+                f"posture misses active joints {missing}: every joint of active_joints needs "
+                "a home and a stowed position (is one of them misspelt there?)",
+                (key,),
+            )
     return RobotFile(
         name=r.get("name", kind=str),
         file=path,
