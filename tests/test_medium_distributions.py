@@ -128,6 +128,12 @@ def test_from_file_errors_name_the_file_and_line(tmp_path, text, line, message):
     assert f"bad.csv, line {line}:" in str(caught.value)
 
 
+def test_from_file_reads_past_a_byte_order_mark(tmp_path):
+    path = tmp_path / "exported.csv"
+    path.write_bytes(b"\xef\xbb\xbfx,y\n0.2,0.1\n")
+    np.testing.assert_array_equal(distributions.from_file(path, size=SIZE), [[0.2, 0.1]])
+
+
 def test_from_file_holds_at_most_max_count_particles(tmp_path):
     path = tmp_path / "many.csv"
     path.write_text("x,y\n" + "0.1,0.1\n\n" * 3)

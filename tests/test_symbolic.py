@@ -397,10 +397,13 @@ def test_a_domain_whose_plan_takes_an_action_wipecli_cannot_carry_out_is_rejecte
     of wipecli would wipe it, and the plan used to report the goal as reached, 100 %."""
     text = (ROOT / "tasks" / "domain.pddl").read_text()
     assert "(:action absorb" in text
-    (tmp_path / "d.pddl").write_text(text.replace("(:action absorb", "(:action soak"))
+    # neither a comment nor a longer name is the action
+    text = "; (:action soak is below\n" + text.replace("(:action absorb", "(:action soak")
+    text = text.replace("(:action skim", "(:action soak-more")
+    (tmp_path / "d.pddl").write_text(text)
     error = _error(_spec("(absorbed water table)", domain="d.pddl"), tmp_path)
     assert error.file == tmp_path / "d.pddl"
-    assert text.count("\n", 0, text.index("(:action absorb")) + 1 == error.line
+    assert text.count("\n", 0, text.index("(:action soak\n")) + 1 == error.line
     assert "takes action 'soak' (soak(sponge, water, table))" in error.message, error.message
     assert "absorb" in error.valid
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -10,7 +11,7 @@ from test_sdg_scenes import make_surface
 
 from wipecli.medium import Particles
 from wipecli.medium.contact import ToolSamples, apply_tool_path
-from wipecli.outcome.replay import tool_samples
+from wipecli.outcome.replay import contact_flags, tool_samples
 from wipecli.sdg.graph import Branch, make_sdg
 from wipecli.toolpath.ideal import (
     PUSH_KEEP_RAD,
@@ -19,6 +20,7 @@ from wipecli.toolpath.ideal import (
     default_yaw,
     ideal_tool_path,
 )
+from wipecli.toolpath.path import Segment, ToolPath
 
 SPONGE = (0.10, 0.07)
 
@@ -128,3 +130,25 @@ def test_a_tool_already_down_may_keep_its_yaw_on_a_short_first_edge():
     assert branch_yaws(points, SPONGE[0], 0.7, keep_short=True, first_default=False) == [0.7, 0.7]
     down = branch_yaws(points, SPONGE[0], 0.7, keep_short=True)
     assert down[0] == pytest.approx(default_yaw(np.array([1.0, 0.0]), 0.7))
+
+
+def test_the_replay_sweeps_onto_the_surface_from_beyond_its_reach():
+    """Two samples on the plane, pushing: one 30 cm beyond the +x edge, one over the
+    surface. Only the second is flagged in contact (beyond r_s no footprint touches the
+    surface), but the move between them sweeps the surface all the same, as on DESIGN
+    §3's unbounded plane: ending the replay at the reach would leave these crumbs alone."""
+    surface, _ = make_surface((0.4, 0.3), [])
+    surface = dataclasses.replace(surface, reach=math.hypot(*SPONGE) / 2)
+    down = np.diag([1.0, -1.0, -1.0])  # TCP +z into the surface, +x along the surface's
+    path = ToolPath(
+        np.array([[0.7, 0.15, 0.0], [0.2, 0.15, 0.0]]),
+        np.array([down, down]),
+        np.full((2, 3), np.nan),
+        (Segment("contact", 0, 1, "skim", "m", "s"),),
+    )
+    assert contact_flags(path, [surface]).tolist() == [False, True]
+    samples = tool_samples(path, surface)
+    assert samples.contact.tolist() == [True, True]
+    crumbs = Particles.from_positions(np.array([[0.38, 0.15], [0.3, 0.16]]))
+    after, _ = apply_tool_path(crumbs, samples, SPONGE, "push", surface.size)
+    assert np.all(after.xy[:, 0] < 0.2)  # both carried along to the end pose's face

@@ -293,6 +293,18 @@ def test_a_csv_contact_column_without_the_tool_path_is_refused(tmp_path: Path) -
     assert info.value.key_path == ("contact",) and info.value.line == 1
 
 
+def test_csv_contact_flags_with_empty_tool_path_cells_are_refused(tmp_path: Path) -> None:
+    rows = [line.split(",") for line in write_csv(make_trajectory()).splitlines()]
+    tcp = [i for i, name in enumerate(rows[0]) if name.startswith("tcp_")]
+    for row in rows[1:]:
+        for i in tcp:
+            row[i] = ""
+    path = tmp_path / "flags.csv"
+    path.write_text("\n".join(",".join(row) for row in rows) + "\n")
+    with pytest.raises(TrajectoryFileError, match="contact flags without the tool path"):
+        read_csv(path)
+
+
 def test_a_folder_is_no_trajectory_file(tmp_path: Path) -> None:
     with pytest.raises(TrajectoryFileError, match="is a folder"):
         load_trajectory(tmp_path)

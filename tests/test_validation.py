@@ -358,6 +358,19 @@ def test_a_transit_point_only_flagged_in_contact_is_one_wrong_flag(robot, valid)
     assert "is flagged in contact, but the geometry says otherwise" in report.violations[0].detail
 
 
+def test_a_contact_point_beyond_the_surfaces_reach_says_how_far(robot, valid) -> None:
+    """The same plane, its rectangle moved 1 m away: every contact point lies on the plane
+    but beyond its reach, flagged in contact against a geometry that says no."""
+    traj, plane = valid
+    far = np.array(plane.transform)
+    far[0, 3] += 1.0
+    report = validate(traj, robot, no_collision, {"plane": Plane(far)})
+    flagged = set(np.flatnonzero(traj.tool_path.contact))
+    assert kinds_at(report, "contact_flag") == flagged
+    detail = next(v.detail for v in report.violations if v.kind == "contact_flag")
+    assert "mm beyond the surface's reach)" in detail
+
+
 def test_a_transit_may_lift_off_from_the_contact_it_follows(robot, valid) -> None:
     """Where no retract is possible the planner's transit leaves from the surface: the
     retract relabelled a transit, its first points still touch, and that is allowed."""

@@ -445,6 +445,14 @@ def test_a_file_whose_base_starts_away_from_the_tasks_start_is_checked_with_a_wa
         "base starts at [0.000, 0.000, 0.000], not at the task's robot.base "
         "[-3.000, 2.000, 1.000]" in caplog.text
     )
+    caplog.clear()
+    turned = text.replace("base: [-3.0, 2.0, 1.0]", "base: [0.0, 0.0, 6.2831853072]")
+    moved.write_text(turned.replace("../meshes/", f"{ROOT / 'meshes'}/"))
+    with caplog.at_level("WARNING"):
+        result = CliRunner().invoke(
+            app, ["validate", str(planned / "trajectory.yaml"), "--task", str(moved)]
+        )
+    assert "base starts at" not in caplog.text  # a whole turn is where it started
 
 
 def test_simulate_reports_an_action_the_file_never_performs_as_failed(breakfast, tmp_path):

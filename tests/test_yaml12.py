@@ -72,6 +72,11 @@ def test_an_alias_inside_the_value_it_names_is_refused(tmp_path):
     assert info.value.key_path == ("a", 0) and "would hold itself" in str(info.value)
 
 
+def test_lists_nested_too_deeply_to_read_are_an_input_error(tmp_path):
+    with pytest.raises(TaskFileError, match="nests its lists and mappings too deeply"):
+        load_yaml(write(tmp_path, "a: " + "[" * 2000 + "]" * 2000 + "\n"))
+
+
 def test_an_alias_repeats_its_value(tmp_path):
     doc = load_yaml(write(tmp_path, "p: &p {xyz: [0, 1, 2]}\nq: *p\n"))
     assert doc.data["q"] == {"xyz": [0, 1, 2]} and doc.lines[("q", "xyz")] == 1

@@ -103,6 +103,9 @@ ALIAS_ALLOWANCE = 100_000
 what they point at, and nested ones (a "billion laughs" file) would expand without end."""
 
 
+_TOO_DEEP = "the document nests its lists and mappings too deeply to read"
+
+
 class _Budget:
     """How many more values the document being built may hold, and the collections being
     built (an alias to one of them would hold itself)."""
@@ -218,6 +221,8 @@ def load_yaml(path: Path, error: type[InputError] = TaskFileError) -> YamlDocume
     loader = _Loader(text)
     try:
         node = loader.get_single_node()
+    except RecursionError as e:  # PyYAML composes nested collections recursively
+        raise error(_TOO_DEEP, file=path) from e
     except yaml.MarkedYAMLError as e:
         mark = e.problem_mark or e.context_mark
         line = mark.line + 1 if mark is not None else None
@@ -230,5 +235,8 @@ def load_yaml(path: Path, error: type[InputError] = TaskFileError) -> YamlDocume
     lines: dict[KeyPath, int] = {}
     if node is None:
         return YamlDocument(None, lines)
-    data = _build(node, (), lines, Path(path), error, _Budget(len(text) + ALIAS_ALLOWANCE))
+    try:
+        data = _build(node, (), lines, Path(path), error, _Budget(len(text) + ALIAS_ALLOWANCE))
+    except RecursionError as e:
+        raise error(_TOO_DEEP, file=path) from e
     return YamlDocument(data, lines)

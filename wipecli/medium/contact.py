@@ -49,6 +49,20 @@ class ContactSurface(Protocol):
         ...
 
 
+REACH_SLACK_M = 1e-9
+"""A point this far beyond the reach still lies within it (as the footprint's boundary
+includes points a rounding error outside)."""
+
+
+def beyond_bounds(xy_s: ArrayLike, size: tuple[float, float]) -> np.ndarray:
+    """(M,) distance [m] of surface-frame points (x, y) from the rectangle
+    [0, size_x] × [0, size_y]; 0 inside it."""
+    xy = np.atleast_2d(np.asarray(xy_s, dtype=np.float64))
+    dx = np.maximum(np.maximum(-xy[:, 0], xy[:, 0] - size[0]), 0.0)
+    dy = np.maximum(np.maximum(-xy[:, 1], xy[:, 1] - size[1]), 0.0)
+    return np.hypot(dx, dy)
+
+
 def within_reach(
     xy_s: ArrayLike, size: tuple[float, float] | None, reach: float = math.inf
 ) -> np.ndarray:
@@ -57,9 +71,7 @@ def within_reach(
     xy = np.atleast_2d(np.asarray(xy_s, dtype=np.float64))
     if size is None or math.isinf(reach):
         return np.ones(len(xy), dtype=bool)
-    dx = np.maximum(np.maximum(-xy[:, 0], xy[:, 0] - size[0]), 0.0)
-    dy = np.maximum(np.maximum(-xy[:, 1], xy[:, 1] - size[1]), 0.0)
-    return np.hypot(dx, dy) <= reach
+    return beyond_bounds(xy, size) <= reach + REACH_SLACK_M
 
 
 def in_contact(
@@ -76,8 +88,10 @@ def in_contact(
     rectangle (:func:`within_reach`). DESIGN §3 leaves the plane unbounded; then a
     surface across the room whose plane passes through the hand would count a
     transit as touching it. With ``reach`` the half-diagonal r_s of the largest
-    footprint that wipes there, no footprint beyond it overlaps the surface, so the
-    particles fare exactly as on the unbounded plane.
+    footprint that wipes there, no footprint at a sample beyond it overlaps the
+    surface. The particle replay (:meth:`ToolSamples.from_tcp_poses`) still takes
+    the unbounded plane: a move from beyond the reach onto the surface sweeps it
+    between its samples.
 
     Args:
         tcp_positions_s: (M, 3) TCP origins in the surface frame [m].
@@ -184,20 +198,14 @@ class ToolSamples:
             object.__setattr__(self, name, value)
 
     @classmethod
-    def from_tcp_poses(
-        cls,
-        positions_s: ArrayLike,
-        rotations_s: ArrayLike,
-        size: tuple[float, float] | None = None,
-        reach: float = math.inf,
-    ) -> ToolSamples:
-        """Samples from TCP poses in the surface frame; contact and yaw from the geometry.
+    def from_tcp_poses(cls, positions_s: ArrayLike, rotations_s: ArrayLike) -> ToolSamples:
+        """Samples from TCP poses in the surface frame; contact (on the unbounded plane,
+        DESIGN §3) and yaw from the geometry.
 
         Args:
             positions_s: (M, 3) TCP origins in the surface frame [m].
             rotations_s: (M, 3, 3) TCP orientations in the surface frame (columns
                 are the TCP axes).
-            size, reach: The surface's extent and reach (see :func:`in_contact`).
         """
         p = np.atleast_2d(np.asarray(positions_s, dtype=np.float64))
         r = np.asarray(rotations_s, dtype=np.float64).reshape(-1, 3, 3)
@@ -205,7 +213,7 @@ class ToolSamples:
             x=p[:, 0],
             y=p[:, 1],
             yaw=footprint_yaw(r[:, :, 0]),
-            contact=in_contact(p, r[:, :, 2], size, reach),
+            contact=in_contact(p, r[:, :, 2]),
             z=p[:, 2],
         )
 

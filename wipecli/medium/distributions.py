@@ -262,7 +262,8 @@ def from_file(
     path = Path(path)
     size_array = None if size is None else _check_size(size)
     try:
-        with path.open(newline="", encoding="utf-8") as handle:
+        # utf-8-sig: a byte-order mark (spreadsheet exports write one) is no part of the header
+        with path.open(newline="", encoding="utf-8-sig") as handle:
             rows = _rows(csv.reader(handle), max_count, path)
     except (OSError, UnicodeDecodeError, csv.Error) as e:
         raise ParticleFileError(f"cannot read particle file: {e}", path=path) from e

@@ -54,12 +54,18 @@ class ActionOutcome:
 def tool_samples(
     path: ToolPath, surface: Surface, start: int = 0, end: int | None = None
 ) -> ToolSamples:
-    """The samples [start, end] of a world-frame tool path as the contact model sees them."""
+    """The samples [start, end] of a world-frame tool path as the contact model sees them.
+
+    Contact here is DESIGN §3's to the letter, on the surface's unbounded plane: the
+    replay interpolates between consecutive samples on it, and a move from beyond the
+    surface's reach onto it sweeps the surface on the way. Only the flags of the tool
+    path (:func:`contact_flags`) end at the reach.
+    """
     stop = len(path) if end is None else end + 1
     to_surface = np.linalg.inv(surface.transform)
     positions = path.positions[start:stop] @ to_surface[:3, :3].T + to_surface[:3, 3]
     rotations = np.einsum("ij,sjk->sik", to_surface[:3, :3], path.rotations[start:stop])
-    return ToolSamples.from_tcp_poses(positions, rotations, surface.size, surface.reach)
+    return ToolSamples.from_tcp_poses(positions, rotations)
 
 
 def contact_flags(path: ToolPath, surfaces: list[Surface]) -> np.ndarray:

@@ -326,7 +326,10 @@ def _warn_elsewhere(trajectory: Trajectory, setup: Setup, task: Task) -> None:
         return
     first = np.asarray(trajectory.positions[0])[base]
     start = robot.home()[base]
-    if np.max(np.abs(first - start)) > START_TOLERANCE:
+    away = np.abs(first - start)
+    turn = [k for k, i in enumerate(base) if robot.joint_names[i] == "base_yaw"]
+    away[turn] = np.abs((first[turn] - start[turn] + np.pi) % (2.0 * np.pi) - np.pi)
+    if np.max(away) > START_TOLERANCE:
         log.warning(
             "the trajectory's base starts at [%s], not at the task's robot.base [%s] (%s): "
             "it is checked and replayed from where it starts",

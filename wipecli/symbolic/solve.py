@@ -249,13 +249,17 @@ def _check_executable(actions: tuple[PlanStep, ...], domain: DomainInfo, goal: s
     known = WIPING_ACTIONS + TOOL_ACTIONS
     for step in actions:
         if step.name not in known:
-            found = re.search(rf"\(\s*:action\s+{re.escape(step.name)}\b", domain.text, re.I)
+            action = re.compile(rf"\(\s*:action\s+{re.escape(step.name)}(?=[\s()]|$)", re.I)
+            lines = domain.text.splitlines()
+            line = next(
+                (n for n, text in enumerate(lines, 1) if action.search(text.split(";")[0])), None
+            )
             raise GoalError(
                 f"the plan for goal {goal} takes action '{step.name}' ({step}), which wipecli "
                 "cannot carry out: it executes only the actions of its library, so a domain "
                 "of your own must name them as tasks/domain.pddl does",
                 file=domain.file,
-                line=None if found is None else domain.text.count("\n", 0, found.start()) + 1,
+                line=line,
                 valid=known,
             )
 

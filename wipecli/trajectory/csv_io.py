@@ -142,6 +142,8 @@ def _tool_path(
         expected = ",".join((*TCP_COLUMNS, "contact"))
         raise fail(f"a contact column needs the tool path's columns {expected}", "contact", 1)
     if not present or all(not row[column[c]] for row in rows for c in present):
+        if "contact" in column and any(row[column["contact"]].strip() for row in rows):
+            raise fail("contact flags without the tool path's tcp values", "contact", 1)
         return None
     if len(present) != len(TCP_COLUMNS) or "contact" not in column:
         expected = ",".join((*TCP_COLUMNS, "contact"))

@@ -12,11 +12,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from wipecli.medium.contact import ContactSurface, in_contact_with_surface
+from wipecli.medium.contact import ContactSurface, beyond_bounds, in_contact_with_surface
 from wipecli.robot.model import RobotModel
 from wipecli.trajectory.kinematics import tcp_poses
 from wipecli.trajectory.trajectory import TrajectoryToolPath
@@ -100,15 +101,19 @@ def check_tcp_deviation(
     samples: tuple[np.ndarray, np.ndarray, np.ndarray],
     tolerance_m: float = 0.01,
 ) -> tuple[list[Violation], float]:
-    """TCP distance from ``ref`` at contact points, and inside intervals between two of them.
+    """TCP distance from ``ref`` at the points that have one, and inside intervals between
+    two of them.
 
+    The planner gives a reference to its contact points. A point that has one is
+    checked whatever its flag says: a contact point that drifted off its surface's
+    reach is no longer flagged in contact, and its drift is a deviation all the same.
     Inside such an interval the reference is the linear interpolation of the two
     refs; forward kinematics is computed only for those samples.
 
     Returns:
         The violations and the largest deviation found [m] (0 without contact).
     """
-    has_ref = tool_path.contact & ~np.isnan(tool_path.ref).any(axis=1)
+    has_ref = ~np.isnan(tool_path.ref).any(axis=1)
     found: list[Violation] = []
     deviation = np.linalg.norm(tcp_xyz - np.where(has_ref[:, None], tool_path.ref, 0.0), axis=1)
     deviation = np.where(has_ref, deviation, 0.0)
@@ -138,37 +143,55 @@ def _deviation(index: int, value: float, limit: float, where: str) -> Violation:
     )  # fmt: skip
 
 
+@dataclass(frozen=True)
+class GeometricContact:
+    """Per point, what the geometry says of its contact (DESIGN §3 Contact).
+
+    Attributes:
+        touching: (P,) whether the TCP is in contact.
+        height: (P,) its height [m] above the nearest plane it is checked against.
+        beyond: (P,) how far [m] its projection lies beyond that surface's reach.
+    """
+
+    touching: np.ndarray
+    height: np.ndarray
+    beyond: np.ndarray
+
+
 def geometric_contact(
     poses: np.ndarray, point_surfaces: list[str | None], surfaces: Mapping[str, ContactSurface]
-) -> tuple[np.ndarray, np.ndarray]:
-    """Per point, whether the geometry puts the TCP in contact (DESIGN §3 Contact), and
-    its height [m] above the nearest plane it is checked against.
+) -> GeometricContact:
+    """Per point, whether the geometry puts the TCP in contact, and where it is.
 
     A point is checked against its segment's surface; a point whose segment names
     no surface of ``surfaces`` is in contact if it touches any of them.
     """
-    geometric = np.zeros(len(poses), dtype=bool)
+    touching = np.zeros(len(poses), dtype=bool)
     height = np.full(len(poses), np.inf)
+    beyond = np.zeros(len(poses))
     for name, surface in surfaces.items():
-        touching, local = in_contact_with_surface(poses[:, :3, 3], poses[:, :3, 2], surface)
+        on, local = in_contact_with_surface(poses[:, :3, 3], poses[:, :3, 2], surface)
         mine = np.array([s == name or s not in surfaces for s in point_surfaces])
-        geometric |= mine & touching
-        height = np.where(mine & (np.abs(local[:, 2]) < np.abs(height)), local[:, 2], height)
-    return geometric, height
+        touching |= mine & on
+        nearer = mine & (np.abs(local[:, 2]) < np.abs(height))
+        height = np.where(nearer, local[:, 2], height)
+        outside = np.maximum(beyond_bounds(local[:, :2], surface.size) - surface.reach, 0.0)
+        beyond = np.where(nearer, outside, beyond)
+    return GeometricContact(touching, height, beyond)
 
 
-def check_contact_flags(
-    contact: np.ndarray, geometric: np.ndarray, height: np.ndarray
-) -> list[Violation]:
+def check_contact_flags(contact: np.ndarray, geometry: GeometricContact) -> list[Violation]:
     """The contact flag of each point agrees with the geometry (:func:`geometric_contact`)."""
     found = []
-    for i in np.flatnonzero(geometric != contact):
+    for i in np.flatnonzero(geometry.touching != contact):
         says = "in contact" if contact[i] else "not in contact"
+        where = f"TCP {geometry.height[i] * 1000:.1f} mm from the plane"
+        if geometry.beyond[i] > 0.0:
+            where += f", {geometry.beyond[i] * 1000:.1f} mm beyond the surface's reach"
         found.append(
             Violation(
-                int(i), "contact_flag", None, float(height[i]), 0.005,
-                f"point {i} is flagged {says}, but the geometry says otherwise "
-                f"(TCP {height[i] * 1000:.1f} mm from the plane)",
+                int(i), "contact_flag", None, float(geometry.height[i]), 0.005,
+                f"point {i} is flagged {says}, but the geometry says otherwise ({where})",
             )
         )  # fmt: skip
     return found

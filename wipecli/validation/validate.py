@@ -90,8 +90,9 @@ def validate(
         collides: ``collides(q, index, in_contact) -> colliding pair names``
             (:data:`~wipecli.validation.dense.CollisionCheck`); collisions are not
             checked if None.
-        surfaces: The task's surfaces by name (``wipecli.scene.Surface`` or anything
-            with a ``transform``); contact flags are not checked if None or empty.
+        surfaces: The task's surfaces by name (``wipecli.scene.Surface``, or anything
+            with its ``transform``, ``size`` and ``reach``); contact flags are not
+            checked if None or empty.
         tolerances: The bounds; DESIGN §3's by default.
 
     Returns:
@@ -139,8 +140,9 @@ def validate(
             names = [None] * len(traj)
             for s in traj.segments:
                 names[s.start : s.end + 1] = [s.surface] * (s.end - s.start + 1)
-            touching, height = geometric_contact(poses, names, surfaces)
-            found += check_contact_flags(contact, touching, height)
+            geometry = geometric_contact(poses, names, surfaces)
+            found += check_contact_flags(contact, geometry)
+            touching = geometry.touching
     # where the tool touches, not where the file says so (a wrong flag is reported above)
     found += check_contact_segments(touching, traj.segments, tcp)
     report = build_report(found, worst, configurations)
