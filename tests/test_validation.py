@@ -371,6 +371,25 @@ def test_a_contact_point_beyond_the_surfaces_reach_says_how_far(robot, valid) ->
     assert "mm beyond the surface's reach)" in detail
 
 
+def test_a_transit_that_touches_another_surface_is_a_violation(robot, valid) -> None:
+    """A second surface under the first transit's start: the transit names the first
+    surface, yet touching any surface in a transit would push what lies there."""
+    from wipecli.trajectory import tcp_poses
+
+    traj, plane = valid
+    transit = traj.segments[0]
+    assert transit.kind == "transit"
+    start = tcp_poses(robot, traj.positions[:1])[0]
+    assert start[2, 2] < -0.99  # the tool faces down
+    other = np.eye(4)
+    other[:3, 3] = start[:3, 3] - (0.01, 0.01, 0.0)
+    surfaces = {"plane": plane, "other": Plane(other, size=(0.02, 0.02), reach=0.0)}
+    report = validate(traj, robot, no_collision, surfaces)
+    touching = kinds_at(report, "contact_flag")
+    assert 0 in touching and touching <= set(range(transit.start, transit.end + 1))
+    assert validate(traj, robot, no_collision, {"plane": plane}).ok
+
+
 def test_a_transit_may_lift_off_from_the_contact_it_follows(robot, valid) -> None:
     """Where no retract is possible the planner's transit leaves from the surface: the
     retract relabelled a transit, its first points still touch, and that is allowed."""

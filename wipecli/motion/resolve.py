@@ -97,6 +97,7 @@ class ActionResolver:
         labels: dict[str, str],
         yaw: float,
         keep_short: bool = False,
+        clear: Clearance | None = None,
     ) -> None:
         self.ctx = ctx
         self.builder = builder
@@ -106,7 +107,8 @@ class ActionResolver:
         self.labels = labels
         self.keep_short = keep_short
         self.allowed = frozenset(surface.body)
-        self.clear = clear_of(ctx, [surface])
+        # transits stay out of contact with every surface the caller names (default: this one)
+        self.clear = clear if clear is not None else clear_of(ctx, [surface])
         self.motion = ActionMotion(yaw=yaw)
 
     def resolve(self, sdg: Sdg) -> ActionMotion:
@@ -259,7 +261,7 @@ class ActionResolver:
     def _transit_clearance(self, q_from: np.ndarray) -> Clearance:
         """What each stored point of a transit from ``q_from`` must pass.
 
-        Out of contact with the surface — except, for a transit that leaves from the
+        Out of contact with every surface — except, for a transit that leaves from the
         surface itself (no retract was possible), the points still within
         :data:`LIFT_OFF_M` of where it lifts off: validation holds those to that node.
         """

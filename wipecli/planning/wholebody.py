@@ -38,6 +38,7 @@ from wipecli.timing import TimedPath, time_parameterize
 from wipecli.toolpath.path import Segment, ToolPath
 from wipecli.trajectory import Trajectory, forward_tool_path, tcp_poses
 from wipecli.validation import ValidationReport, validate
+from wipecli.validation.dense import AWAY_KINDS
 
 log = logging.getLogger(__name__)
 
@@ -101,7 +102,7 @@ def resolve_whole_body(task: Task, reasoned: Reasoned, setup: Setup, say: Progre
         resolver = ActionResolver(
             ctx, builder, action.surface, yaw_offsets(g.tool),
             (float(g.tool.area_of_effect[0]), float(g.tool.area_of_effect[1])),
-            labels, yaw, keep_short=g.action.effect == "absorb",
+            labels, yaw, keep_short=g.action.effect == "absorb", clear=everywhere,
         )  # fmt: skip
         motion = resolver.resolve(action.sdg)
         yaw = motion.yaw
@@ -196,15 +197,16 @@ def segment_contact(
     """Per TCP pose whether it is in contact with its segment's surface (DESIGN §3).
 
     The geometry decides; a point of a segment that names no surface (a base
-    move) is in contact if it touches any surface. This is the rule validation
-    checks the flags against.
+    move), or of a transit, is in contact if it touches any surface. This is the
+    rule validation checks the flags against.
     """
     everything = list(surfaces.values())
     flags = np.zeros(len(poses), dtype=bool)
     for segment in segments:
         span = slice(segment.start, segment.end + 1)
         named = surfaces.get(segment.surface) if segment.surface else None
-        touched = [named] if named is not None else everything
+        mine = named is not None and segment.kind not in AWAY_KINDS
+        touched = [named] if mine else everything
         flags[span] = in_contact_with_any(poses[span, :3, 3], poses[span, :3, 2], touched)
     return flags
 

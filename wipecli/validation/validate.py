@@ -21,6 +21,7 @@ from wipecli.robot.model import RobotModel
 from wipecli.trajectory.kinematics import tcp_poses
 from wipecli.trajectory.trajectory import Trajectory
 from wipecli.validation.dense import (
+    AWAY_KINDS,
     CollisionCheck,
     check_collisions,
     check_contact_flags,
@@ -137,9 +138,10 @@ def validate(
     if tool_path is not None:
         found += check_tool_path(tool_path, poses, tol.tool_path_m, tol.tool_path_rad)
         if surfaces:
-            names = [None] * len(traj)
-            for s in traj.segments:
-                names[s.start : s.end + 1] = [s.surface] * (s.end - s.start + 1)
+            names: list[str | None] = [None] * len(traj)
+            for s in traj.segments:  # a transit's points must not touch any surface
+                name = None if s.kind in AWAY_KINDS else s.surface
+                names[s.start : s.end + 1] = [name] * (s.end - s.start + 1)
             geometry = geometric_contact(poses, names, surfaces)
             found += check_contact_flags(contact, geometry)
             touching = geometry.touching
