@@ -605,3 +605,22 @@ def test_a_collect_goal_no_edge_reaches_is_reported_unreached(tmp_path, caplog):
     assert action["unreached_goals"] == [goal]
     assert "no edge into the goal (0.005, 0.005)" in caplog.text
     assert "no candidate pose around the surface has a node with medium in reach" in caplog.text
+
+
+def test_turning_in_place_pushes_no_crumb_off_the_board(tmp_path):
+    """The Panda mounted behind the board turns the sponge in place 2.5 cm from its front
+    edge. With IK solved only to its 0.1 mm success tolerance the TCP drifted 0.1 mm
+    there, past the contact model's threshold for a push, and the crumbs inside the turned
+    footprint were pushed along the drift: 2 off the board in a collect (measured)."""
+    text = (ROOT / "tasks" / "chopping_board_panda.yaml").read_text()
+    old = "base: [0.75, -0.45, 0.752, 1.5707963]"
+    assert old in text
+    task = tmp_path / "panda_back.yaml"
+    edited = text.replace(old, "base: [1.07, 0.0, 0.752, 3.14159265]")
+    task.write_text(edited.replace("../meshes/", f"{ROOT / 'meshes'}/"))
+    out = tmp_path / "out"
+    result = CliRunner().invoke(app, ["plan", str(task), "-o", str(out), "--quiet"])
+    assert result.exit_code == 0, result.output
+    report = _report(out)
+    assert report["particles"]["breadcrumbs"]["off"] == 0
+    assert report["metrics"]["performance"] >= 0.97

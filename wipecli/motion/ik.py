@@ -40,6 +40,11 @@ class IkOptions:
 
     Attributes:
         position_tolerance_m: Success when the TCP origin is this close to the target's [m].
+        aim_tolerance_m: Iterations go on until it is this close [m], while they make
+            progress; success is still judged by ``position_tolerance_m``. A tool turning
+            in place must stay put closer than the contact model's 0.1 mm below which a
+            move pushes nothing: two solutions of the same point 0.1 mm apart each way
+            would drag the whole footprint's content along their difference.
         orientation_tolerance_rad: ... and the rotation between them this small [rad].
         max_iterations: Iterations per start.
         max_step: Cap on each iteration's joint step, max-norm [rad or m].
@@ -59,6 +64,7 @@ class IkOptions:
     """
 
     position_tolerance_m: float = 1e-4
+    aim_tolerance_m: float = 2e-5
     orientation_tolerance_rad: float = 1e-3
     max_iterations: int = 100
     max_step: float = 0.2
@@ -254,11 +260,13 @@ def _descend(
     lwa = pin.LOCAL_WORLD_ALIGNED
     o = options  # short: read on every iteration
     tol_p, tol_o = o.position_tolerance_m, o.orientation_tolerance_rad
+    aim_p = min(o.aim_tolerance_m, tol_p)
     max_p, max_o = o.max_position_step_m, o.max_orientation_step_rad
     stall = max(o.stall_iterations, 1)
     error = np.empty(6)
     checkpoint = math.inf
     iteration = 0
+    within: tuple[np.ndarray, float, float] | None = None  # the last pose within tolerance
     while True:
         jacobian = pin.computeFrameJacobian(model, data, q, frame, lwa)  # also sets oMf[frame]
         placement = data.oMf[frame]
@@ -267,7 +275,9 @@ def _descend(
         dw = pin.log3(rotation.T @ r_des)
         pos_err = math.sqrt(dp @ dp)
         ori_err = math.sqrt(dw @ dw)
-        if (pos_err <= tol_p and ori_err <= tol_o) or iteration >= o.max_iterations:
+        if pos_err <= tol_p and ori_err <= tol_o:
+            within = (q.copy(), pos_err, ori_err)
+        if (pos_err <= aim_p and ori_err <= tol_o) or iteration >= o.max_iterations:
             break
         if iteration % stall == 0:
             if pos_err + ori_err > o.stall_ratio * checkpoint:
@@ -286,8 +296,11 @@ def _descend(
         )  # fmt: skip
         np.maximum(q, setup.lower, out=q)
         np.minimum(q, setup.upper, out=q)
-    q.setflags(write=False)
     success = pos_err <= tol_p and ori_err <= tol_o
+    if not success and within is not None:  # aiming closer lost it: go back
+        q, pos_err, ori_err = within
+        success = True
+    q.setflags(write=False)
     return IkResult(q, success, iteration, pos_err, ori_err)
 
 
