@@ -45,3 +45,17 @@ def test_other_actions_show_the_states_alone():
     # an absorbed particle is drawn where it was absorbed from, the others where they ended
     assert groups["absorbed"][1] == [[0.01, 0.0]]
     assert groups["off"][1] == [[0.5, -0.1]]
+
+
+def test_the_picture_reaches_every_particle_pushed_off():
+    """Particles pushed 10 cm past two edges: the drawn area holds them (it used to end
+    3 cm past the surface, so the picture showed fewer off particles than its legend)."""
+    from wipecli.report.plot import _extent
+
+    xy = np.array([[0.2, 0.1], [0.5, 0.1], [0.2, -0.1]])
+    final = Particles(xy0=xy, xy=xy, state=[ON, OFF, OFF])
+    plan = SimpleNamespace(outcome=SimpleNamespace(particles=final))
+    low, high = _extent(plan, SimpleNamespace(size=(0.4, 0.3)))
+    margin = 0.08 * 0.4
+    np.testing.assert_allclose(low, [-margin, -0.1 - margin])
+    np.testing.assert_allclose(high, [0.5 + margin, 0.3 + margin])

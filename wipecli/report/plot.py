@@ -33,6 +33,7 @@ def outcome_png(result: PlanResult) -> bytes:
     for row, plan in enumerate(result.actions):
         surface = result.scene.surfaces[plan.grounded.surface]
         sx, sy = surface.size
+        low, high = _extent(plan, surface)
         for ax in axes[row]:
             ax.add_patch(Rectangle((0, 0), sx, sy, fill=False, lw=1.5, color="black"))
             for name, footprint in surface.footprints.items():
@@ -42,9 +43,8 @@ def outcome_png(result: PlanResult) -> bytes:
                     ax.annotate(name, centre, ha="center", va="center", fontsize=7)
             for edge in surface.skim_edges if plan.grounded.name == "skim" else ():
                 ax.plot(*_edge_line(edge, sx, sy), color="#ff7f0e", lw=4, alpha=0.6)
-            margin = 0.08 * max(sx, sy)
-            ax.set_xlim(-margin, sx + margin)
-            ax.set_ylim(-margin, sy + margin)
+            ax.set_xlim(low[0], high[0])
+            ax.set_ylim(low[1], high[1])
             ax.set_aspect("equal")
             ax.set_xlabel("surface x [m]")
             ax.set_ylabel("surface y [m]")
@@ -86,6 +86,16 @@ def outcome_png(result: PlanResult) -> bytes:
     figure.savefig(buffer, format="png", dpi=110, bbox_inches="tight", metadata={"Software": None})
     plt.close(figure)
     return buffer.getvalue()
+
+
+def _extent(plan, surface) -> tuple[np.ndarray, np.ndarray]:  # noqa: ANN001
+    """The corners of the area drawn: the surface and every particle after the action
+    (those pushed off too), with a margin of 8 % of the surface's longer side."""
+    margin = 0.08 * max(surface.size)
+    final = plan.outcome.particles.xy
+    low = final.min(axis=0, initial=0.0)
+    high = np.maximum(np.asarray(surface.size, dtype=float), final.max(axis=0, initial=0.0))
+    return low - margin, high + margin
 
 
 def _after_groups(plan, surface) -> list[tuple[np.ndarray, np.ndarray, str, str]]:  # noqa: ANN001
