@@ -586,8 +586,9 @@ def test_base_placement_weighs_each_action_with_its_own_tool(monkeypatch):
 
 def test_a_collect_goal_no_edge_reaches_is_reported_unreached(tmp_path, caplog):
     """A goal in the board's corner, 5 mm from two edges: every way in would push the pile
-    off, no node connects, and the report names the goal the tool never reached; the base
-    has nothing worth driving to and says so."""
+    off, no node connects, and the report names the goal the tool never reached and why.
+    The base, with nothing to sweep, stays: it used to say "no candidate pose … has a node
+    with medium in reach", which blamed the wrong thing."""
     text = (ROOT / "tasks" / "chopping_board.yaml").read_text()
     assert "collect_goal: [0.34, 0.06]" in text
     task = tmp_path / "corner.yaml"
@@ -604,7 +605,12 @@ def test_a_collect_goal_no_edge_reaches_is_reported_unreached(tmp_path, caplog):
     goal = action["nodes"]["valid"]  # the goal node follows the coverage nodes
     assert action["unreached_goals"] == [goal]
     assert "no edge into the goal (0.005, 0.005)" in caplog.text
-    assert "no candidate pose around the surface has a node with medium in reach" in caplog.text
+    assert "no candidate pose" not in caplog.text
+    (problem,) = report["problems"]
+    assert problem.endswith(
+        "the SDG has no branch: none of its 27 nodes connects to a goal by an edge that is "
+        "free and keeps the pushed medium on the surface)"
+    ), problem
 
 
 def test_turning_in_place_pushes_no_crumb_off_the_board(tmp_path):

@@ -83,7 +83,8 @@ def place_base(
         The pose and the drive as (segment kind, configurations) pieces.
     """
     start = (float(q_home[0]), float(q_home[1]), float(q_home[2]))
-    targets = [t for t in targets if len(t.nodes)]
+    # an SDG without a branch sweeps nothing (its own warning says why): no node to reach
+    targets = [t for t in targets if len(t.nodes) and float(np.sum(t.weights)) > 0.0]
     if not targets:
         return start, []
     ranked = ranked_poses(targets, start, _shoulder_offset(ctx, q_home))

@@ -9,6 +9,7 @@ from wipecli.medium import Particles
 from wipecli.outcome.replay import replay_action, tool_samples
 from wipecli.planning.reasoning import Reasoned
 from wipecli.planning.result import ActionPlan
+from wipecli.sdg.graph import Sdg
 from wipecli.toolpath.path import ToolPath
 
 
@@ -18,6 +19,22 @@ def untouched(grounded: GroundedAction) -> str:
         f"{grounded.name} {grounded.medium.name} on {grounded.surface}: the tool never touches "
         "the surface"
     )
+
+
+def _no_branch(sdg: Sdg | None) -> str:
+    """Why an SDG gave the tool nothing to sweep, if it did not: its goal is blocked, or
+    no node connects to a goal."""
+    if sdg is None or sdg.branches:
+        return ""
+    if sdg.blocked_goals:
+        (_, obstacle), *_ = sdg.blocked_goals
+        return f"; the goal's collision sphere touches '{obstacle}', so no edge reaches it"
+    if sdg.disconnected:
+        return (
+            f"; the SDG has no branch: none of its {len(sdg.disconnected)} nodes connects to "
+            "a goal by an edge that is free and keeps the pushed medium on the surface"
+        )
+    return ""
 
 
 def below_minimum(performance: float, minimum: float | None) -> str | None:
@@ -67,7 +84,7 @@ def predict(
             why = f"{len(nodes.valid)} valid of {nodes.generated} coverage nodes"
             if abandoned is not None and abandoned[k]:
                 why += f", {abandoned[k]} abandoned: no IK solution from the base pose"
-            problems.append(f"{untouched(g)} ({why})")
+            problems.append(f"{untouched(g)} ({why}{_no_branch(action.sdg)})")
         actions.append(
             ActionPlan(
                 g, action.nodes, action.sdg, action.sphere.radius, start, end, before, outcome
