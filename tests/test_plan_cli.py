@@ -128,6 +128,20 @@ def test_auto_plans_all_three_strategies_and_keeps_the_best(tmp_path):
     alternatives = report["alternatives"]
     assert [a["strategy"] for a in alternatives] == ["grid", "rrt", "kde"]
     assert report["metrics"]["performance"] == max(a["performance"] for a in alternatives)
+    assert all(a["ok"] for a in alternatives)
+
+
+def test_auto_says_which_strategy_a_message_comes_from(caplog):
+    import logging
+
+    from wipecli.planning.pipeline import _messages_named
+
+    with caplog.at_level("WARNING"), _messages_named("kde"):
+        logging.getLogger("wipecli.sdg.collect").warning("collect: %d nodes cannot be connected", 3)
+    logging.getLogger("wipecli.sdg.collect").warning("after")
+    assert [r.getMessage() for r in caplog.records] == [
+        "kde: collect: 3 nodes cannot be connected", "after",
+    ]  # fmt: skip
 
 
 def test_a_folder_in_the_way_of_an_output_file_is_bad_input_and_nothing_is_written(tmp_path):

@@ -11,7 +11,10 @@ from __future__ import annotations
 
 import logging
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 
@@ -47,7 +50,10 @@ def plan(task: Task, *, cartesian: bool = False, progress: Progress | None = Non
     strategy = task.spec.planner.strategy
     if strategy != "auto":
         return _plan(task, strategy, cartesian, setup, say)
-    results = [_plan(task, name, cartesian, setup, say) for name in STRATEGIES]
+    results = []
+    for name in STRATEGIES:
+        with _messages_named(name):
+            results.append(_plan(task, name, cartesian, setup, say))
     best = max(results, key=_rank)
     alternatives = tuple(
         {
@@ -57,12 +63,32 @@ def plan(task: Task, *, cartesian: bool = False, progress: Progress | None = Non
             "execution_time_s": r.execution_time_s,
             "computation_time_s": r.timings_s["computation"],
             "valid": r.validation.ok if r.validation is not None else None,
+            "ok": r.ok,
         }
         for r in results
     )
     timings = dict(best.timings_s)
     timings["computation"] = sum(r.timings_s["computation"] for r in results)
     return replace(best, alternatives=alternatives, timings_s=timings)
+
+
+@contextmanager
+def _messages_named(strategy: str) -> Iterator[None]:
+    """Within it, wipecli's log messages start with ``strategy``: an ``auto`` plan runs all
+    three, and a warning of one it does not keep must say whose it is."""
+    previous = logging.getLogRecordFactory()
+
+    def named(*args: Any, **kwargs: Any) -> logging.LogRecord:
+        record = previous(*args, **kwargs)
+        if record.name.startswith("wipecli"):
+            record.msg = f"{strategy}: {record.msg}"
+        return record
+
+    logging.setLogRecordFactory(named)
+    try:
+        yield
+    finally:
+        logging.setLogRecordFactory(previous)
 
 
 def _rank(result: PlanResult) -> tuple:
