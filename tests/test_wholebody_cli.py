@@ -308,7 +308,7 @@ def test_a_csv_segment_of_another_action_names_its_first_row(planned, tmp_path, 
     path = tmp_path / "edited.csv"
     path.write_text("".join(rows))
     text = _rejected(command, path, tmp_path)
-    assert f"edited.csv:{first + 1}, key 'segments[3]': a contact segment's action scrub " in text
+    assert f"edited.csv:{first + 1}, key 'segment': a contact segment's action scrub " in text
 
 
 def test_validate_says_how_many_violations_it_did_not_list(planned, tmp_path):
@@ -355,6 +355,7 @@ def test_actions_in_another_order_than_the_plans_are_bad_input(breakfast, tmp_pa
     text = " ".join(result.output.split())
     expected = f"key 'segments[{first}]': a contact segment's action absorb(milk, table) is not"
     assert f"{expected} the next step of the plan" in text, text
+    assert "the file's contact runs come in another (give the goal it was planned for" in text
 
 
 def test_simulate_reports_a_replay_below_min_performance_as_failed(planned, tmp_path):

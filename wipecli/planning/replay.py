@@ -117,13 +117,30 @@ def _label_error(
     of the plan."""
     s = trajectory.segments[index]
     what = s.action if s.medium is None else f"{s.action}({s.medium}, {s.surface})"
+    steps = symbolic.wiping_actions
+    order = ""
+    if which == "the next" and any(_fits(step, s.action, s.medium, s.surface) for step in steps):
+        order = (
+            f": the plan takes {', '.join(str(step) for step in steps)} in this order, and "
+            "the file's contact runs come in another (give the goal it was planned for "
+            "with --goal)"
+        )
+    key_path, line = _segment_where(trajectory, index, file)
     return TrajectoryFileError(
-        f"a {s.kind} segment's action {what} is not {which} step of the plan for {symbolic.goal}",
+        f"a {s.kind} segment's action {what} is not {which} step of the plan for "
+        f"{symbolic.goal}{order}",
         file=file,
-        key_path=("segments", index),
-        line=trajectory.line_of(("segments", index)),
-        valid=[str(step) for step in symbolic.wiping_actions],
+        key_path=key_path,
+        line=line,
+        valid=[str(step) for step in steps],
     )
+
+
+def _segment_where(trajectory: Trajectory, index: int, file: Path) -> tuple[tuple, int | None]:
+    """The key and line of segment ``index``; a CSV file has no ``segments`` key, but a
+    ``segment`` column, whose cell in the segment's first row the line is."""
+    line = trajectory.line_of(("segments", index))
+    return (("segment",) if file.suffix.lower() == ".csv" else ("segments", index)), line
 
 
 def _spans(trajectory: Trajectory, symbolic: SymbolicPlan, file: Path) -> list[ActionSpan]:
@@ -192,14 +209,15 @@ def _matched(
         if i + 1 < len(spans) and matched[i + 1] < again:
             continue
         index = _first_segment(trajectory, span)
+        key_path, line = _segment_where(trajectory, index, file)
         raise TrajectoryFileError(
             f"the file names only its contact segments' action, and the plan for "
             f"{symbolic.goal} takes {steps[k].name} again ({steps[k]}, then {steps[again]}) "
             "before the file's next contact of another action: nothing tells their points "
             "apart; replay the YAML file, whose segments name their medium and surface",
             file=file,
-            key_path=("segments", index),
-            line=trajectory.line_of(("segments", index)),
+            key_path=key_path,
+            line=line,
         )
     return matched
 
