@@ -32,10 +32,14 @@ def test_contact_points_are_kept_as_given_with_their_references():
     refs = [np.array([1.0, 2.0, 3.0]), np.array([1.0, 2.5, 3.0])]
     builder.add("contact", contact, refs, action="absorb")
     path = builder.build()
-    assert len(path) == 4
-    contact_segment = path.segments[1]
-    assert (contact_segment.kind, contact_segment.start, contact_segment.end) == ("contact", 2, 3)
-    assert np.array_equal(path.ref[2:], refs)
+    # the 4 cm touch-down onto the first contact point is split, and goes to the approach
+    assert len(path) == 5
+    approach, contact_segment = path.segments
+    assert (approach.kind, approach.start, approach.end) == ("approach", 0, 2)
+    np.testing.assert_allclose(path.positions[2], [0.03, 0.0])
+    assert (contact_segment.kind, contact_segment.start, contact_segment.end) == ("contact", 3, 4)
+    assert np.array_equal(path.ref[3:], refs) and np.isnan(path.ref[:3]).all()
+    np.testing.assert_array_equal(path.positions[3:], contact)
 
 
 def test_a_split_move_takes_the_time_the_limits_really_allow():

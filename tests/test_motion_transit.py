@@ -11,6 +11,7 @@ from conftest import TASKS
 from wipecli.motion.joint_path import FREE_STEP, straight_fill
 from wipecli.motion.path_following import tcp_target
 from wipecli.motion.transit import (
+    BAND_HEIGHTS_M,
     clear_of,
     normal_line,
     retract_heights,
@@ -149,7 +150,9 @@ def test_a_normal_line_step_the_ik_cannot_make_is_halved():
     surface = _board_surface()
     ctx, xy = _StepLimitedIk(surface), np.array([0.2, 0.1])
     line = normal_line(ctx, surface, frozenset(), np.zeros(1), xy, 0.0, np.array([0.01, 0.02]))
-    assert [round(float(q[0]), 4) for q in line] == [0.005, 0.01, 0.015, 0.02]
+    # through the contact band in short steps, then the 1 cm steps halved
+    band = [0.0025, 0.005]
+    assert [round(float(q[0]), 4) for q in line] == [*band, 0.01, 0.015, 0.02]
     # two halvings at most: a 3 cm step would need three
     assert normal_line(ctx, surface, frozenset(), np.zeros(1), xy, 0.0, np.array([0.03])) is None
 
@@ -295,13 +298,14 @@ def test_an_arm_that_cannot_rise_level_retracts_leaning_the_tool_the_more_the_hi
 
     arm = _FoldedArm(_board_surface(), lean=np.radians(2.0) / 0.01)  # 2° more per centimetre
     up, xy = _retract_of(arm)
-    assert up is not None and len(up) == len(retract_heights())
-    assert np.allclose([q[2] for q in up], retract_heights())  # the whole height
+    heights = np.concatenate([BAND_HEIGHTS_M, retract_heights()])  # through the band first
+    assert up is not None and len(up) == len(heights)
+    assert np.allclose([q[2] for q in up], heights)  # the whole height
     assert all(np.allclose(q[:2], xy) for q in up)  # along the normal over the node
     tilts = np.array([q[3] for q in up])
-    assert np.all(tilts >= retract_heights() * arm.lean - 1e-9)  # each enough for its height
+    assert np.all(tilts >= heights * arm.lean - 1e-9)  # each enough for its height
     assert np.all(np.diff(tilts) >= -1e-9)  # never leaning back
-    assert np.all(tilts <= retract_heights() * arm.lean + TILT_STEP_RAD)  # the smallest step up
+    assert np.all(tilts <= heights * arm.lean + TILT_STEP_RAD)  # the smallest step up
     assert _retract_of(_FoldedArm(arm.surface, lean=arm.lean, most=np.radians(8.0)))[0] is None
 
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -81,10 +81,14 @@ class JointPathBuilder:
 
         Segments run back to back: the first also owns the start point 0. Off the
         surface (every kind but ``contact``) straight moves are split into steps of
-        at most :data:`FREE_STEP`.
+        at most :data:`FREE_STEP`, and so is the step from the move before a contact
+        segment onto its first point (the points go to that move: the touch-down).
         """
         if not configurations:
             return
+        if kind == "contact" and self._segments and self._segments[-1].kind != "contact":
+            self._fill_towards(np.asarray(configurations[0], dtype=float))
+            self._segments[-1] = replace(self._segments[-1], end=len(self._q) - 1)
         start = len(self._q) if self._segments else 0
         for i, q in enumerate(configurations):
             q = np.array(q, dtype=float)

@@ -25,6 +25,13 @@ Algorithm 1's 0.1 rad does not apply; the straight move between the points is
 collision-checked as validation checks it."""
 
 
+BAND_HEIGHTS_M = np.array([0.5, 1.0]) * CONTACT_DISTANCE_M
+"""Heights [m] a move off (onto) the surface passes the contact band at, each solved on the
+normal. Between two IK solutions 1 cm apart the straight joint move bends the TCP off the
+normal; in the band a sideways step of 0.1 mm is a push (DESIGN §3), which drags what
+lies under the footprint to its edge: a Panda touching down with its elbow folded did so
+by 0.3–0.6 mm, and its collect on the chopping board (GRID, seed 2) ended at 0 %. Steps
+a quarter as long bend it a sixteenth as much."""
 NORMAL_SPLITS = 2
 """Times a step of the normal line that IK cannot make is halved before giving up."""
 NORMAL_TOLERANCE_M = 0.01
@@ -48,13 +55,19 @@ def normal_line(
     ``q_from`` is at height ``start`` [m] with footprint yaw ``yaw``. Above the first height the
     yaw turns by ``turn`` [rad] in proportion to the height (clear of the surface the
     tool may turn; the first step is a pure lift). ``tilt`` (3×3, TCP frame) turns the
-    tool at every height, the first included (a retract that leans the tool). A step
+    tool at every height, the first included (a retract that leans the tool). From the
+    surface (``start`` 0) the move first passes the contact band at
+    :data:`BAND_HEIGHTS_M`. A step
     IK cannot make within :data:`NORMAL_STEP_RAD` (it stalls at a joint limit, or
     jumps) is halved, up to :data:`NORMAL_SPLITS` times. None if it still fails or
     anything collides.
     """
     first = float(heights[0]) if len(heights) else 0.0
     rise = float(heights[-1]) - first if len(heights) else 0.0
+    if start <= 0.0 and len(heights):
+        # through the contact band in short steps, each solved on the normal
+        below = np.less(BAND_HEIGHTS_M, first - 1e-9)
+        heights = np.concatenate([BAND_HEIGHTS_M[below], heights])
 
     def pose(height: float) -> np.ndarray:
         share = 1.0 if rise <= 0.0 else min(max((height - first) / rise, 0.0), 1.0)
