@@ -106,99 +106,74 @@ what they point at, and nested ones (a "billion laughs" file) would expand witho
 _TOO_DEEP = "the document nests its lists and mappings too deeply to read"
 
 
-class _Budget:
-    """How many more values the document being built may hold, and the collections being
-    built (an alias to one of them would hold itself)."""
+class _Builder:
+    """Builds the Python value of a node tree, noting each key path's line.
 
-    def __init__(self, left: int) -> None:
+    It refuses a document that expands to more than ``left`` values (aliases repeat
+    what they point at) and an alias inside the collection it names (which would hold
+    itself): ``open`` holds the collections being built.
+    """
+
+    def __init__(self, file: Path, error: type[InputError], left: int) -> None:
+        self.file = file
+        self.error = error
         self.left = left
+        self.lines: dict[KeyPath, int] = {}
         self.open: set[int] = set()
 
+    def _fail(self, message: str, path: KeyPath, node: yaml.Node) -> InputError:
+        return self.error(message, file=self.file, key_path=path, line=node.start_mark.line + 1)
 
-def _collection(
-    node: yaml.MappingNode | yaml.SequenceNode,
-    path: KeyPath,
-    lines: dict[KeyPath, int],
-    file: Path,
-    error: type[InputError],
-    budget: _Budget,
-) -> Any:
-    """The dict or list of a mapping or sequence node, its keys' lines noted."""
-    if isinstance(node, yaml.MappingNode):
-        result: dict[Any, Any] = {}
-        for key_node, value_node in node.value:
-            key = _build(key_node, path, lines, file, error, budget)
-            if not isinstance(key, str | int | float | bool) or key is None:
-                raise error(
-                    "a mapping key must be a plain scalar",
-                    file=file,
-                    key_path=path,
-                    line=key_node.start_mark.line + 1,
-                )
-            key = str(key) if not isinstance(key, str) else key
-            if key in result:
-                raise error(
-                    f"duplicate key '{key}'",
-                    file=file,
-                    key_path=path + (key,),
-                    line=key_node.start_mark.line + 1,
-                )
-            lines[path + (key,)] = key_node.start_mark.line + 1
-            result[key] = _build(value_node, path + (key,), lines, file, error, budget)
-        return result
-    items = []
-    for index, item in enumerate(node.value):
-        lines[path + (index,)] = item.start_mark.line + 1
-        items.append(_build(item, path + (index,), lines, file, error, budget))
-    return items
-
-
-def _build(
-    node: yaml.Node,
-    path: KeyPath,
-    lines: dict[KeyPath, int],
-    file: Path,
-    error: type[InputError],
-    budget: _Budget,
-) -> Any:
-    budget.left -= 1
-    if budget.left < 0:
-        raise error(
-            "the document expands to more values than its text holds and "
-            f"{ALIAS_ALLOWANCE} more: its aliases (*name) repeat too much; write the values out",
-            file=file,
-            key_path=path,
-            line=node.start_mark.line + 1,
-        )
-    if isinstance(node, yaml.MappingNode | yaml.SequenceNode):
-        if id(node) in budget.open:
-            raise error(
-                "an alias (*name) inside the value it names: the value would hold itself",
-                file=file,
-                key_path=path,
-                line=node.start_mark.line + 1,
+    def build(self, node: yaml.Node, path: KeyPath) -> Any:
+        self.left -= 1
+        if self.left < 0:
+            raise self._fail(
+                "the document expands to more values than its text holds and "
+                f"{ALIAS_ALLOWANCE} more: its aliases (*name) repeat too much; write the "
+                "values out",
+                path,
+                node,
             )
-        budget.open.add(id(node))
+        if isinstance(node, yaml.MappingNode | yaml.SequenceNode):
+            if id(node) in self.open:
+                raise self._fail(
+                    "an alias (*name) inside the value it names: the value would hold itself",
+                    path,
+                    node,
+                )
+            self.open.add(id(node))
+            try:
+                return self._collection(node, path)
+            finally:
+                self.open.discard(id(node))
+        if node.tag not in (_TAG_BOOL, _TAG_NULL, _TAG_INT, _TAG_FLOAT, "tag:yaml.org,2002:str"):
+            raise self._fail(f"unsupported YAML tag '{node.tag}'", path, node)
         try:
-            return _collection(node, path, lines, file, error, budget)
-        finally:
-            budget.open.discard(id(node))
-    if node.tag not in (_TAG_BOOL, _TAG_NULL, _TAG_INT, _TAG_FLOAT, "tag:yaml.org,2002:str"):
-        raise error(
-            f"unsupported YAML tag '{node.tag}'",
-            file=file,
-            key_path=path,
-            line=node.start_mark.line + 1,
-        )
-    try:
-        return _scalar(node)
-    except ValueError as e:  # an integer beyond Python's digit limit for conversion
-        raise error(
-            f"the number is too long to read ({len(node.value)} characters)",
-            file=file,
-            key_path=path,
-            line=node.start_mark.line + 1,
-        ) from e
+            return _scalar(node)
+        except ValueError as e:  # an integer beyond Python's digit limit for conversion
+            raise self._fail(
+                f"the number is too long to read ({len(node.value)} characters)", path, node
+            ) from e
+
+    def _collection(self, node: yaml.MappingNode | yaml.SequenceNode, path: KeyPath) -> Any:
+        """The dict or list of a mapping or sequence node, its keys' lines noted."""
+        if isinstance(node, yaml.MappingNode):
+            result: dict[Any, Any] = {}
+            for key_node, value_node in node.value:
+                key = self.build(key_node, path)
+                if not isinstance(key, str | int | float | bool) or key is None:
+                    raise self._fail("a mapping key must be a plain scalar", path, key_node)
+                key = str(key) if not isinstance(key, str) else key
+                if key in result:
+                    raise self._fail(f"duplicate key '{key}'", path + (key,), key_node)
+                self.lines[path + (key,)] = key_node.start_mark.line + 1
+                result[key] = self.build(value_node, path + (key,))
+            return result
+        items = []
+        for index, item in enumerate(node.value):
+            self.lines[path + (index,)] = item.start_mark.line + 1
+            items.append(self.build(item, path + (index,)))
+        return items
 
 
 def load_yaml(path: Path, error: type[InputError] = TaskFileError) -> YamlDocument:
@@ -232,11 +207,11 @@ def load_yaml(path: Path, error: type[InputError] = TaskFileError) -> YamlDocume
         raise error(f"malformed YAML: {e}", file=path) from e
     finally:
         loader.dispose()
-    lines: dict[KeyPath, int] = {}
     if node is None:
-        return YamlDocument(None, lines)
+        return YamlDocument(None, {})
+    builder = _Builder(Path(path), error, len(text) + ALIAS_ALLOWANCE)
     try:
-        data = _build(node, (), lines, Path(path), error, _Budget(len(text) + ALIAS_ALLOWANCE))
+        data = builder.build(node, ())
     except RecursionError as e:
         raise error(_TOO_DEEP, file=path) from e
-    return YamlDocument(data, lines)
+    return YamlDocument(data, builder.lines)
