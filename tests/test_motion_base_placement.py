@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -9,7 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from wipecli.motion.base_placement import base_moves, plan_drive
+from wipecli.motion.base_drive import base_moves, plan_drive, route_moves
 from wipecli.motion.joint_path import straight_fill
 from wipecli.timing import sideways_speed
 
@@ -156,7 +157,7 @@ def test_base_moves_never_slide_sideways_and_take_the_smaller_turn(start, goal):
 def test_the_arm_is_stowed_for_a_drive_it_blocks_and_the_stow_is_planned_once(board, monkeypatch):
     """A clearance that only a stowed arm passes: every drive stows first, and placement's
     many candidate drives from one start share one planned stow."""
-    from wipecli.motion import base_placement
+    from wipecli.motion import base_drive
 
     ctx, _, _ = board
     start = ctx.robot.home()
@@ -172,10 +173,87 @@ def test_the_arm_is_stowed_for_a_drive_it_blocks_and_the_stow_is_planned_once(bo
         planned.append(q_to)
         return [np.array(q_to)]
 
-    monkeypatch.setattr(base_placement, "transit", stow)
+    monkeypatch.setattr(base_drive, "transit", stow)
     stowing: dict = {}
     for goal in ((-0.3, 0.2, 0.5), (0.2, -0.3, -0.4)):
         drive = plan_drive(ctx, start, goal, clear=only_stowed, stowing=stowing)
         assert [kind for kind, _ in drive] == ["transit", "base"]
         assert np.allclose(drive[-1][1][-1][:3], goal)
     assert len(planned) == 1
+
+
+# --- routes: several legs around the furniture ---------------------------------------------
+
+
+def assert_legs(start, moves) -> np.ndarray:
+    """Each move a turn in place or a straight drive along the heading; yaw continuous."""
+    poses = np.array([start, *moves], dtype=float)
+    step = np.diff(poses, axis=0)
+    moved = np.hypot(step[:, 0], step[:, 1]) > 0.0
+    turned = np.abs(step[:, 2]) > 1e-9
+    assert not np.any(moved & turned), "a move both drives and turns"
+    assert np.all(np.abs(step[:, 2]) <= math.pi + 1e-12), "a turn of more than π"
+    times = np.arange(len(poses), dtype=float)
+    np.testing.assert_allclose(sideways_speed(poses, times, NAMES), 0.0, atol=1e-8)
+    return poses
+
+
+@settings(max_examples=100, deadline=None)
+@given(
+    st.tuples(st.floats(-2, 2), st.floats(-2, 2), st.floats(-10, 10)),
+    st.lists(st.tuples(st.floats(-2, 2), st.floats(-2, 2)), min_size=1, max_size=4),
+    st.floats(-math.pi, math.pi),
+)
+def test_route_moves_pass_every_point_and_turn_least(start, points, final_yaw):
+    moves = route_moves(start, points, final_yaw)
+    poses = assert_legs(start, moves)
+    visited = [tuple(p[:2]) for p in poses]
+    position = start[:2]
+    for p in points:
+        if math.hypot(p[0] - position[0], p[1] - position[1]) >= 1e-6:
+            assert p in visited
+            position = p
+    np.testing.assert_allclose(poses[-1, :2], position, atol=1e-12)
+    assert math.remainder(poses[-1, 2] - final_yaw, 2 * math.pi) == pytest.approx(0.0, abs=1e-9)
+    # no way of driving the legs, each forward or in reverse, turns less
+    legs, position = [], start[:2]
+    for p in points:
+        if math.hypot(p[0] - position[0], p[1] - position[1]) >= 1e-6:
+            legs.append(math.atan2(p[1] - position[1], p[0] - position[0]))
+            position = p
+    best = math.inf
+    for ways in itertools.product((0.0, math.pi), repeat=len(legs)):
+        yaw, turned = start[2], 0.0
+        for angle, way in zip(legs, ways, strict=True):
+            turn = math.remainder(angle + way - yaw, 2 * math.pi)
+            turned, yaw = turned + abs(turn), yaw + turn
+        best = min(best, turned + abs(math.remainder(final_yaw - yaw, 2 * math.pi)))
+    assert total_turn(poses) == pytest.approx(best, abs=1e-9)
+
+
+def test_a_drive_the_table_blocks_goes_around_it(board):
+    """Across the table's corner no turn-drive-turn is free; a route of legs is, and
+    every configuration it stores and passes through is free."""
+    from conftest import TASKS
+
+    from wipecli.motion.base_route import RouteMap, floor_footprints
+    from wipecli.scene import build_scene
+    from wipecli.task import load_task
+
+    ctx, _, _ = board
+    start = ctx.robot.home()
+    goal = (0.95, 0.95, math.pi)
+    assert plan_drive(ctx, start, goal) is None
+    scene = build_scene(load_task(TASKS / "chopping_board.yaml"))
+    routes = RouteMap(floor_footprints(scene.objects.values()), 0.27)
+    drive = plan_drive(ctx, start, goal, routes=routes)
+    assert drive is not None and drive[-1][0] == "base"
+    configurations = drive[-1][1]
+    assert np.allclose(configurations[-1][:2], goal[:2])
+    assert math.remainder(configurations[-1][2] - goal[2], 2 * math.pi) == pytest.approx(0.0)
+    poses = assert_legs(tuple(start[:3]), [tuple(q[:3]) for q in configurations])
+    assert np.sum(np.hypot(*np.diff(poses[:, :2], axis=0).T) > 0.0) >= 2  # two legs or more
+    q_prev = drive[0][1][0] if drive[0][0] == "transit" else start
+    for q in configurations:
+        assert ctx.free(q) and ctx.segment_free(q_prev, q)
+        q_prev = q

@@ -16,6 +16,7 @@ from wipecli.timing import (
     TimingMethod,
     check_limits,
     sideways_speed,
+    time_in_pieces,
     time_parameterize,
 )
 from wipecli.timing.toppra_law import toppra_duration
@@ -181,3 +182,34 @@ def _tiago_names() -> list[str]:
     return ["base_x", "base_y", "base_yaw", "torso_lift_joint"] + [
         f"arm_{k}_joint" for k in range(1, 8)
     ]
+
+
+def test_pieces_are_each_timed_under_their_own_limits_and_meet_at_rest() -> None:
+    """Two drives along x then y: each piece's base limits apply to it alone, the path
+    rests where they meet, and the result is the two timings one after the other."""
+    first = np.column_stack([np.linspace(0.0, 1.0, 51), np.zeros(51)])
+    second = np.column_stack([np.ones(51), np.linspace(0.0, 1.0, 51)])
+    q = np.vstack([first, second[1:]])
+    slow, fast = np.array([0.5, 1e-6]), np.array([1e-6, 0.5])
+    accel_x, accel_y = np.array([1.0, 1e-6]), np.array([1e-6, 1.0])
+    timed = time_in_pieces(q, [(50, slow, accel_x), (100, fast, accel_y)])
+    alone = [time_parameterize(first, slow, accel_x), time_parameterize(second, fast, accel_y)]
+    assert np.array_equal(timed.times[:51], alone[0].times)
+    assert np.allclose(timed.times[50:] - timed.times[50], alone[1].times, atol=1e-9)
+    independent_check(first, time_parameterize(first, slow, accel_x), slow, accel_x)
+    # with one piece it is time_parameterize itself
+    whole = time_in_pieces(q, [(100, V_TIAGO[:2], A_TIAGO[:2])])
+    assert np.array_equal(whole.times, time_parameterize(q, V_TIAGO[:2], A_TIAGO[:2]).times)
+    # within the larger of both limits everywhere, and at rest where the pieces meet
+    independent_check(q, timed, np.maximum(slow, fast), np.maximum(accel_x, accel_y))
+    t = timed.times
+    into, out = (q[50] - q[49]) / (t[50] - t[49]), (q[51] - q[50]) / (t[51] - t[50])
+    assert np.all(np.abs(into) <= 1.01 * accel_x * 0.5 * (t[50] - t[49]))
+    assert np.all(np.abs(out) <= 1.01 * accel_y * 0.5 * (t[51] - t[50]))
+
+
+@pytest.mark.parametrize("ends", [[], [50], [60, 50, 100], [0, 100], [100, 120]])
+def test_pieces_that_do_not_cover_the_path_in_order_are_refused(ends: list[int]) -> None:
+    q = line(1.0, 101)
+    with pytest.raises(TimingError, match="pieces must end"):
+        time_in_pieces(q, [(end, [1.0], [2.0]) for end in ends])

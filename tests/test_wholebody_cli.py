@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -574,7 +575,7 @@ def test_base_placement_weighs_each_action_with_its_own_tool(monkeypatch):
     class Placed(Exception):
         pass
 
-    def place_base(ctx, targets, q_home, clear=None):  # noqa: ANN001, ANN202
+    def place_base(ctx, targets, q_home, clear=None, routes=None):  # noqa: ANN001, ANN202
         seen.extend((t.surface.name, t.tool) for t in targets)
         assert set(ctx.collisions) == {"sponge", "brush"}
         raise Placed
@@ -631,3 +632,25 @@ def test_turning_in_place_pushes_no_crumb_off_the_board(tmp_path):
     report = _report(out)
     assert report["particles"]["breadcrumbs"]["off"] == 0
     assert report["metrics"]["performance"] >= 0.97
+
+
+def test_a_robot_starting_beside_the_table_drives_around_its_corner(tmp_path):
+    """From beside the table no single turn-drive-turn reaches a pose in front of the
+    board (it wiped 35 % from the best pose it could reach): the base drives round the
+    table's corner in legs, each straight along its heading, and wipes all of it."""
+    text = TASK.read_text().replace("base: [0.0, 0.0, 0.0]", "base: [0.45, -0.84, 1.5708]")
+    task = tmp_path / "beside.yaml"
+    task.write_text(text.replace("../meshes/", f"{ROOT / 'meshes'}/"))
+    out = tmp_path / "plan"
+    result = CliRunner().invoke(app, ["plan", str(task), "-o", str(out), "--strategy", "grid"])
+    assert result.exit_code == 0, result.output
+    report = _report(out)
+    assert report["validation"]["ok"] is True
+    assert report["metrics"]["performance"] >= 0.95
+    trajectory = read_yaml(out / "trajectory.yaml")
+    (base,) = [s for s in trajectory.segments if s.kind == "base"]
+    xy = trajectory.positions[base.start : base.end + 1, :2]
+    steps = np.diff(xy, axis=0)
+    steps = steps[np.linalg.norm(steps, axis=1) > 1e-9]
+    headings = {round(math.atan2(y, x) % math.pi, 6) for x, y in steps}
+    assert len(headings) >= 2  # two straight drives along different lines

@@ -7,7 +7,9 @@ goal lies in a reach band around the shoulder
 nodes in it; the best few where the robot (held or stowed arm) is free and that
 the base can drive to are ranked by the share IK actually reaches, then by how
 short the drive is. TIAGo's base is differential-drive: it turns in place,
-drives straight (forward or in reverse) and turns again (DESIGN §2.3).
+drives straight (forward or in reverse) and turns again, in several such legs
+around the furniture when the straight way is blocked
+(:mod:`~wipecli.motion.base_drive`, DESIGN §2.3).
 """
 
 from __future__ import annotations
@@ -18,10 +20,12 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from wipecli.motion.base_drive import base_moves, base_q, drive_time, plan_drive, wrap
+from wipecli.motion.base_route import RouteMap
 from wipecli.motion.context import MotionContext
 from wipecli.motion.path_following import tcp_target
 from wipecli.motion.placement_value import PlacementTarget, share
-from wipecli.motion.transit import Clearance, path_clear, transit
+from wipecli.motion.transit import Clearance
 from wipecli.robot.model import RobotModel
 
 RING_DISTANCES_M = (0.45, 0.55, 0.65, 0.75, 0.85)
@@ -36,33 +40,12 @@ IK_CANDIDATES = 6
 logger = logging.getLogger(__name__)
 
 
-def _base_q(q: np.ndarray, pose: tuple[float, float, float]) -> np.ndarray:
-    out = np.array(q, dtype=float)
-    out[:3] = pose
-    return out
-
-
-def _drive_time(a: tuple[float, float, float], b: tuple[float, float, float]) -> float:
-    """Duration estimate [s] of the drive :func:`base_moves` makes, at 1 rad/s and 0.5 m/s."""
-    total, previous = 0.0, a
-    for pose in base_moves(a, b):
-        total += (
-            abs(pose[2] - previous[2])
-            + math.hypot(pose[0] - previous[0], pose[1] - previous[1]) / 0.5
-        )
-        previous = pose
-    return total
-
-
-def _wrap(angle: float) -> float:
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
-
-
 def place_base(
     ctx: MotionContext,
     targets: Sequence[PlacementTarget],
     q_home: np.ndarray,
     clear: Clearance | None = None,
+    routes: RouteMap | None = None,
 ) -> tuple[tuple[float, float, float], list[tuple[str, list[np.ndarray]]]]:
     """The base pose (x, y, yaw) for wiping ``targets`` and the drive there [m, rad].
 
@@ -78,6 +61,9 @@ def place_base(
         targets: Per wiping action what it needs reached (:func:`placement_target`).
         q_home: The configuration at the start pose.
         clear: What every point of the drive must pass (:func:`plan_drive`).
+        routes: The waypoints around the floor footprints, for drives that one
+            turn–drive–turn cannot make (:func:`plan_drive`); without them only
+            those are tried.
 
     Returns:
         The pose and the drive as (segment kind, configurations) pieces.
@@ -94,15 +80,16 @@ def place_base(
     for pose in ranked:
         if checked >= IK_CANDIDATES:
             break
-        q = _base_q(q_home, pose)
-        if not ctx.free(q) or not ctx.free(_base_q(ctx.robot.stowed(), pose)):
+        q = base_q(q_home, pose)
+        if not ctx.free(q) or not ctx.free(base_q(ctx.robot.stowed(), pose)):
             continue
-        drive = plan_drive(ctx, q_home, pose, clear, stowing)
+        drive = plan_drive(ctx, q_home, pose, clear, stowing, routes)
         if drive is None:
             blocked += 1
             continue
         checked += 1
-        key = (-_ik_share(ctx, q, targets), _drive_time(start, pose))
+        moves = [(float(c[0]), float(c[1]), float(c[2])) for c in drive[-1][1]] if drive else []
+        key = (-_ik_share(ctx, q, targets), drive_time(start, moves))
         if best is None or key < best[0]:
             best = (key, pose, drive)
     if best is None:
@@ -111,7 +98,7 @@ def place_base(
         elif blocked:
             why = (
                 f"the drive to each of the {blocked} free candidate poses around the surface "
-                "(turn in place, one straight drive, turn) collides with the scene"
+                "(turns in place and straight drives) collides with the scene"
             )
         else:
             why = f"none of the {len(ranked)} candidate poses around the surface is free"
@@ -145,67 +132,19 @@ def ranked_poses(
             x = centre[0] - distance * math.cos(bearing)
             y = centre[1] - distance * math.sin(bearing)
             for offset in YAW_OFFSETS_RAD:
-                pose = (float(x), float(y), float(_wrap(bearing + offset)))
+                pose = (float(x), float(y), float(wrap(bearing + offset)))
                 band = [_in_band(pose, shoulder, w) for w in world]
                 ways = share(targets, lambda k, i, band=band: band[k][i])
                 nodes = share(targets, lambda k, i, band=band: band[k][i], ways=False)
                 if nodes > 0.0:
-                    ranked.append((-ways, -nodes, _drive_time(start, pose), pose))
+                    ranked.append((-ways, -nodes, drive_time(start, base_moves(start, pose)), pose))
     ranked.sort()
     return [pose for *_, pose in ranked]
 
 
-def plan_drive(
-    ctx: MotionContext,
-    q_start: np.ndarray,
-    goal: tuple[float, float, float],
-    clear: Clearance | None = None,
-    stowing: dict[bytes, list[np.ndarray] | None] | None = None,
-) -> list[tuple[str, list[np.ndarray]]] | None:
-    """A collision-free differential-drive move to ``goal``, or None.
-
-    The arm is held as it is; if the robot would collide, the arm is stowed
-    first. Returns (segment kind, configurations) pieces: an optional arm
-    ``transit`` to the stowed posture, then the ``base`` moves. Every point the
-    path stores passes ``clear`` (if given; these segments name no surface, so
-    the tool must be out of contact with all of them). ``stowing`` keeps the
-    transit to the stowed posture (or None where there is none) per start
-    configuration, for later calls from it with the same ``ctx`` and ``clear``: it
-    does not depend on the goal.
-    """
-    start = (float(q_start[0]), float(q_start[1]), float(q_start[2]))
-    moves = base_moves(start, goal)
-    if not moves:
-        return []
-    stowing = {} if stowing is None else stowing
-    for stow in (False, True):
-        pieces: list[tuple[str, list[np.ndarray]]] = []
-        q_prev = np.array(q_start)
-        if stow:
-            stowed = _base_q(ctx.robot.stowed(), start)
-            key = np.asarray(q_start, dtype=float).tobytes()
-            if key not in stowing:
-                stowing[key] = transit(ctx, q_prev, stowed, clear)
-            to_stowed = stowing[key]
-            if to_stowed is None:
-                continue
-            pieces.append(("transit", to_stowed))
-            q_prev = stowed
-        configurations = []
-        for pose in moves:
-            q = _base_q(q_prev, pose)
-            if not (ctx.free(q) and ctx.segment_free(q_prev, q) and path_clear(clear, q_prev, q)):
-                break
-            configurations.append(q)
-            q_prev = q
-        else:
-            return [*pieces, ("base", configurations)]
-    return None
-
-
 def _shoulder_offset(ctx: MotionContext, q_home: np.ndarray) -> np.ndarray:
     """The shoulder (first arm joint) in the base frame: (x, y, z) [m]."""
-    q = _base_q(q_home, (0.0, 0.0, 0.0))
+    q = base_q(q_home, (0.0, 0.0, 0.0))
     names = ctx.robot.joint_names
     first_arm = next((n for n in names[3:] if "arm" in n), names[3])
     frame = ctx.robot.frame_pose(q, first_arm.replace("_joint", "_link"))
@@ -292,31 +231,3 @@ def choose_slow_joints(
         if score >= 1.0:
             break
     return best[1]
-
-
-def base_moves(
-    start: tuple[float, float, float], goal: tuple[float, float, float]
-) -> list[tuple[float, float, float]]:
-    """Differential-drive waypoints start → goal: turn in place, drive straight, turn.
-
-    Drives forward or in reverse, whichever turns less; the yaw is unwrapped.
-    """
-    dx, dy = goal[0] - start[0], goal[1] - start[1]
-    distance = math.hypot(dx, dy)
-    final_yaw = start[2] + _wrap(goal[2] - start[2])
-    if distance < 1e-6:
-        return [] if abs(final_yaw - start[2]) < 1e-9 else [(start[0], start[1], final_yaw)]
-    heading = math.atan2(dy, dx)
-    options = []
-    for h in (heading, heading + math.pi):
-        h_unwrapped = start[2] + _wrap(h - start[2])
-        end = h_unwrapped + _wrap(goal[2] - h_unwrapped)
-        options.append((abs(h_unwrapped - start[2]) + abs(end - h_unwrapped), h_unwrapped, end))
-    _, h, end = min(options)
-    moves = []
-    if abs(h - start[2]) > 1e-9:
-        moves.append((start[0], start[1], h))
-    moves.append((goal[0], goal[1], h))
-    if abs(end - h) > 1e-9:
-        moves.append((goal[0], goal[1], end))
-    return moves

@@ -1,8 +1,9 @@
 """Whole-body planning: SDGs → joint path → timed, validated trajectory (stages 6–10).
 
-Until base placement with capability maps lands, a planar base drives once, from
-its start to one pose chosen by a reachability heuristic, and stands still while
-wiping (:mod:`wipecli.motion.base_placement`).
+Until base placement with capability maps lands, a planar base drives from its
+start to one pose chosen by a reachability heuristic (:mod:`wipecli.motion.base_placement`;
+the drive, around the furniture where needed: :mod:`wipecli.motion.base_drive`) and
+stands still while wiping.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from wipecli.motion.base_placement import (
     place_base,
     slow_joints,
 )
+from wipecli.motion.base_route import RouteMap, floor_footprints
 from wipecli.motion.context import MotionContext
 from wipecli.motion.free_dof import yaw_offsets
 from wipecli.motion.joint_path import JointPath, JointPathBuilder
@@ -34,7 +36,7 @@ from wipecli.robot.model import RobotModel
 from wipecli.scene import Surface
 from wipecli.symbolic import SymbolicPlan
 from wipecli.task.task import Task
-from wipecli.timing import TimedPath, time_parameterize
+from wipecli.timing import TimedPath, time_in_pieces, time_parameterize
 from wipecli.toolpath.path import Segment, ToolPath
 from wipecli.trajectory import Trajectory, forward_tool_path, tcp_poses
 from wipecli.validation import ValidationReport, validate
@@ -77,7 +79,11 @@ def resolve_whole_body(task: Task, reasoned: Reasoned, setup: Setup, say: Progre
     everywhere = clear_of(ctx, list(setup.scene.surfaces.values()))
     if robot.robot_file.base_type == "planar" and reasoned.actions:
         say("base placement")
-        _, drive = place_base(ctx, targets, robot.home(), everywhere)
+        routes = RouteMap(
+            floor_footprints(setup.scene.objects.values()),
+            robot.robot_file.footprint_radius_m,
+        )
+        _, drive = place_base(ctx, targets, robot.home(), everywhere, routes)
         for kind, configurations in drive:
             builder.add(kind, configurations)
     if reasoned.actions:
@@ -109,37 +115,53 @@ def resolve_whole_body(task: Task, reasoned: Reasoned, setup: Setup, say: Progre
         motions.append(motion)
     say("timing")
     path = builder.build()
-    v_max, a_max = _drive_limits(robot, path)
-    timed = time_parameterize(path.positions, v_max, a_max)
+    if len(path.positions) < 2:
+        timed = time_parameterize(path.positions, robot.velocity, robot.acceleration)
+    else:
+        timed = time_in_pieces(path.positions, _timing_pieces(robot, path))
     trajectory = _trajectory(task, reasoned, robot, path, timed)
     return WholeBody(trajectory, tuple(motions), asdict(ctx.stats))
 
 
-def _drive_limits(robot: RobotModel, path: JointPath) -> tuple[np.ndarray, np.ndarray]:
-    """Per-joint limits under which the base's straight drive respects its forward limits.
+def _timing_pieces(robot: RobotModel, path: JointPath) -> list[tuple[int, np.ndarray, np.ndarray]]:
+    """Pieces of the path with their limits (:func:`~wipecli.timing.time_in_pieces`):
+    one per heading the base drives straight along, cut where it turns in place
+    between two drives.
 
-    The base drives once, along one heading θ: giving base_x and base_y the
-    forward limits times |cos θ| and |sin θ| makes the norm of their velocity and
-    acceleration the forward ones (DESIGN §2.3). The base stands still otherwise.
+    Along a drive of heading θ, giving base_x and base_y the forward limits times
+    |cos θ| and |sin θ| makes the norm of their velocity and acceleration the forward
+    ones (DESIGN §2.3); base_x and base_y move nowhere else, so everything else in
+    the piece keeps its limits.
     """
     v_max, a_max = np.array(robot.velocity), np.array(robot.acceleration)
+    last = len(path.positions) - 1
     if robot.joint_names[:2] != ("base_x", "base_y"):
-        return v_max, a_max
-    moves = [
-        np.diff(path.positions[max(s.start - 1, 0) : s.end + 1, :2], axis=0)
-        for s in path.segments
-        if s.kind == "base"
-    ]
-    steps = np.vstack([np.zeros((0, 2)), *moves])
-    steps = steps[np.linalg.norm(steps, axis=1) > 1e-9]
-    if len(steps) == 0:
-        return v_max, a_max
-    direction = np.abs(steps[0]) / np.linalg.norm(steps[0])
-    for i in (0, 1):
-        share = max(float(direction[i]), 1e-6)
-        v_max[i] *= share
-        a_max[i] *= share
-    return v_max, a_max
+        return [(last, v_max, a_max)]
+    steps = np.diff(path.positions[:, :2], axis=0)
+    length = np.linalg.norm(steps, axis=1)
+    pieces: list[tuple[int, np.ndarray, np.ndarray]] = []
+    heading: np.ndarray | None = None
+    end_of_drive = 0
+    for i in np.flatnonzero(length > 1e-9).tolist():
+        direction = steps[i] / length[i]
+        across = 0.0 if heading is None else heading[0] * direction[1] - heading[1] * direction[0]
+        if abs(across) > 1e-6:
+            pieces.append((end_of_drive, *_heading_limits(v_max, a_max, heading)))
+        heading = direction
+        end_of_drive = i + 1
+    if heading is None:
+        return [(last, v_max, a_max)]
+    return [*pieces, (last, *_heading_limits(v_max, a_max, heading))]
+
+
+def _heading_limits(
+    v_max: np.ndarray, a_max: np.ndarray, heading: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    share = np.maximum(np.abs(heading), 1e-6)
+    v, a = np.array(v_max), np.array(a_max)
+    v[:2] *= share
+    a[:2] *= share
+    return v, a
 
 
 def _contact_refs(ref: np.ndarray, contact: np.ndarray, tcp: np.ndarray) -> np.ndarray:

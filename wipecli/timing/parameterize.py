@@ -28,6 +28,7 @@ as a script, had the discrete timing at 2–93 %, median 67 %, of toppra's.)
 from __future__ import annotations
 
 import logging
+from collections.abc import Sequence
 from enum import StrEnum
 
 import numpy as np
@@ -132,3 +133,42 @@ def time_parameterize(
     times = np.concatenate([[0], np.cumsum(ticks.astype(np.int64))]) / _TICKS_PER_S
     logger.debug("timed %d waypoints (%s): %.3f s", len(q), method.value, times[-1])
     return timed_from_times(q, times)
+
+
+def time_in_pieces(
+    waypoints: np.ndarray,
+    pieces: Sequence[tuple[int, np.ndarray, np.ndarray]],
+    method: TimingMethod = TimingMethod.DISCRETE,
+) -> TimedPath:
+    """Time a path whose limits change from piece to piece, at rest where they change.
+
+    Each piece is timed by :func:`time_parameterize` on its own, so the path comes to
+    rest at every waypoint where two pieces meet (a planar base does there anyway:
+    it stops to turn in place between straight drives of other headings).
+
+    Args:
+        waypoints: ``(P, n)`` joint positions.
+        pieces: ``(end, v_max, a_max)`` in order: piece k runs from the previous
+            piece's end waypoint (0 for the first) to its own ``end``, the last to
+            ``P − 1``, under its own ``(n,)`` limits.
+        method: As for :func:`time_parameterize`.
+
+    Returns:
+        The :class:`TimedPath` of all ``P`` waypoints.
+
+    Raises:
+        TimingError: Pieces that do not run forward from 0 to ``P − 1``, or what
+            :func:`time_parameterize` refuses.
+    """
+    q = np.asarray(waypoints, dtype=float)
+    ends = [int(end) for end, _, _ in pieces]
+    starts = [0, *ends[:-1]]
+    if not ends or ends[-1] != len(q) - 1 or any(b <= a for a, b in zip(starts, ends, strict=True)):
+        raise TimingError(f"pieces must end at increasing waypoints up to {len(q) - 1}: {ends}")
+    times = [np.zeros(1)]
+    begin = 0
+    for end, v_max, a_max in pieces:
+        part = time_parameterize(q[begin : end + 1], v_max, a_max, method).times
+        times.append(times[-1][-1] + part[1:])
+        begin = end
+    return timed_from_times(q, np.concatenate(times))

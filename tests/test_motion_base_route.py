@@ -1,0 +1,137 @@
+"""Routes for the base around floor footprints: hulls, clearance, the visibility graph."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from wipecli.motion.base_route import (
+    WAYPOINT_MARGIN_M,
+    RouteMap,
+    clearance,
+    floor_footprints,
+    footprint,
+)
+
+SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+
+
+def test_a_footprint_is_the_counter_clockwise_hull_with_outward_normals():
+    inside = np.array([[0.5, 0.5], [0.2, 0.7]])
+    f = footprint("box", np.vstack([SQUARE[::-1], inside]))
+    assert len(f.vertices) == 4
+    area = 0.5 * np.sum(
+        f.vertices[:, 0] * np.roll(f.vertices[:, 1], -1)
+        - np.roll(f.vertices[:, 0], -1) * f.vertices[:, 1]
+    )
+    assert math.isclose(area, 1.0)  # positive: counter-clockwise
+    centre = f.vertices.mean(axis=0)
+    mid = 0.5 * (f.vertices + np.roll(f.vertices, -1, axis=0))
+    assert np.all(np.sum((mid - centre) * f.normals, axis=1) > 0.0)
+
+
+def test_clearance_is_the_distance_beside_an_edge_and_negative_inside():
+    f = footprint("box", SQUARE)
+    got = f.clearance(np.array([[1.3, 0.5], [0.5, -0.2], [0.5, 0.5], [0.9, 0.5]]))
+    assert np.allclose(got, [0.3, 0.2, -0.5, -0.1])
+
+
+def test_a_grown_corner_keeps_the_distance_from_both_edges():
+    f = footprint("box", SQUARE)
+    corners = f.corners(0.25)
+    assert np.allclose(f.clearance(corners), 0.25)
+    assert {tuple(c) for c in np.round(corners, 9)} == {
+        (-0.25, -0.25), (1.25, -0.25), (1.25, 1.25), (-0.25, 1.25)
+    }  # fmt: skip
+
+
+def test_an_object_seen_edge_on_is_still_a_polygon():
+    f = footprint("plate", np.array([[0.0, 0.0], [1.0, 0.0], [0.5, 0.0]]))
+    assert len(f.vertices) == 4
+    assert np.all(f.clearance(np.array([[0.5, 0.0]])) < 0.0)
+    assert np.all(f.clearance(np.array([[0.5, 0.1]])) > 0.09)
+
+
+def test_only_objects_reaching_above_the_floor_are_footprints():
+    from conftest import TASKS
+
+    from wipecli.scene import build_scene
+    from wipecli.task import load_task
+
+    scene = build_scene(load_task(TASKS / "chopping_board.yaml"))
+    names = {f.name for f in floor_footprints(scene.objects.values())}
+    assert names == set(scene.objects)
+    table = next(f for f in floor_footprints(scene.objects.values()) if f.name == "table")
+    assert np.allclose(np.sort(table.vertices[:, 0]), [0.55, 0.55, 1.35, 1.35])
+
+
+def test_the_route_around_a_box_runs_corner_to_corner_and_keeps_clear():
+    routes = RouteMap([footprint("box", SQUARE)], radius=0.3)
+    start, goal = np.array([-1.0, 0.5]), np.array([2.0, 0.5])
+    assert not routes.leg_clear(start, goal)
+    route = routes.shortest(start, goal)
+    assert route is not None and route[0] == 0 and route[-1] == 1
+    points = routes.points(start, goal, route)
+    assert len(points) == 4  # start, two corners on one side, goal
+    grown = 0.3 + WAYPOINT_MARGIN_M
+    assert np.allclose(clearance(routes.footprints, points[1:-1]), grown)
+    for a, b in zip(points[:-1], points[1:], strict=True):
+        assert routes.leg_clear(a, b)
+    # leaving the first leg out, the route goes another way
+    again = routes.shortest(start, goal, {(route[0], route[1]), (route[1], route[0])})
+    assert again is not None and again[1] != route[1]
+
+
+def test_a_leg_may_start_as_close_as_its_start_but_get_no_closer():
+    routes = RouteMap([footprint("box", SQUARE)], radius=0.3)
+    close = np.array([1.1, 0.5])  # 0.1 m from the box, closer than the radius
+    assert routes.leg_clear(close, np.array([2.0, 0.5]))  # moving away
+    assert not routes.leg_clear(close, np.array([1.05, 2.0]))  # closer on the way
+    assert routes.leg_clear(close, np.array([1.1, 2.0]))  # along the edge, as close
+
+
+def test_no_route_when_the_goal_is_walled_in():
+    walls = [
+        footprint("w1", np.array([[-2.0, 1.0], [2.0, 1.0], [2.0, 1.1], [-2.0, 1.1]])),
+        footprint("w2", np.array([[-2.0, -1.1], [2.0, -1.1], [2.0, -1.0], [-2.0, -1.0]])),
+        footprint("w3", np.array([[1.0, -2.0], [1.1, -2.0], [1.1, 2.0], [1.0, 2.0]])),
+        footprint("w4", np.array([[-1.1, -2.0], [-1.0, -2.0], [-1.0, 2.0], [-1.1, 2.0]])),
+    ]
+    routes = RouteMap(walls, radius=0.3)
+    assert routes.shortest(np.array([0.0, 0.0]), np.array([3.0, 0.0])) is None
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    boxes=st.lists(
+        st.tuples(
+            st.floats(-2.0, 2.0), st.floats(-2.0, 2.0), st.floats(0.1, 1.0), st.floats(0.1, 1.0)
+        ),
+        min_size=1,
+        max_size=4,
+    ),
+    start=st.tuples(st.floats(-4.0, 4.0), st.floats(-4.0, 4.0)),
+    goal=st.tuples(st.floats(-4.0, 4.0), st.floats(-4.0, 4.0)),
+)
+def test_every_leg_of_a_route_keeps_the_radius_or_its_ends_distance(boxes, start, goal):
+    footprints = [
+        footprint(f"b{i}", np.array([[x, y], [x + w, y], [x + w, y + h], [x, y + h]]))
+        for i, (x, y, w, h) in enumerate(boxes)
+    ]
+    routes = RouteMap(footprints, radius=0.3)
+    start, goal = np.array(start), np.array(goal)
+    route = routes.shortest(start, goal)
+    if route is None:
+        return
+    points = routes.points(start, goal, route)
+    assert np.allclose(points[0], start) and np.allclose(points[-1], goal)
+    for a, b in zip(points[:-1], points[1:], strict=True):
+        n = int(np.ceil(np.linalg.norm(b - a) / 0.005)) + 2
+        samples = a + (b - a) * np.linspace(0.0, 1.0, n)[:, None]
+        gaps = clearance(footprints, samples)
+        ends = float(np.min(clearance(footprints, np.array([a, b]))))
+        # sampled twice as densely as the route map does: within what a 2 cm step can hide
+        assert np.all(gaps >= min(0.3, ends) - 0.01)

@@ -1,0 +1,189 @@
+"""The differential-drive move of a planar base to a pose (DESIGN §2.3).
+
+TIAGo's base turns in place and drives straight, forward or in reverse; it never
+moves sideways. A drive is one turn–drive–turn when that is free, else a route of
+several legs around the scene's floor footprints (:mod:`~wipecli.motion.base_route`),
+each leg a turn in place and a straight drive, every point checked against the
+full collision model.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from wipecli.motion.base_route import RouteMap
+from wipecli.motion.context import MotionContext
+from wipecli.motion.transit import Clearance, path_clear, transit
+
+Pose = tuple[float, float, float]
+"""A base pose (x, y, yaw) [m, m, rad]."""
+
+ROUTES_TRIED = 8
+"""Routes checked in full before a drive is given up (a failed leg is left out of the next)."""
+BASE_SPEED_MPS = 0.5
+YAW_SPEED_RADPS = 1.0
+
+
+def wrap(angle: float) -> float:
+    """``angle`` in [−π, π)."""
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def base_q(q: np.ndarray, pose: Pose) -> np.ndarray:
+    """``q`` with its base joints set to ``pose``."""
+    out = np.array(q, dtype=float)
+    out[:3] = pose
+    return out
+
+
+def drive_time(start: Pose, moves: Sequence[Pose]) -> float:
+    """Duration estimate [s] of ``moves`` from ``start``, at 1 rad/s and 0.5 m/s."""
+    total, previous = 0.0, start
+    for pose in moves:
+        total += abs(pose[2] - previous[2]) / YAW_SPEED_RADPS
+        total += math.hypot(pose[0] - previous[0], pose[1] - previous[1]) / BASE_SPEED_MPS
+        previous = pose
+    return total
+
+
+def route_moves(start: Pose, points: Sequence[Sequence[float]], final_yaw: float) -> list[Pose]:
+    """Differential-drive waypoints from ``start`` through ``points`` (x, y), then a
+    turn to ``final_yaw``: per leg a turn in place and a straight drive.
+
+    Each leg is driven forward or in reverse, whichever makes the turns of the
+    whole route smallest; the yaw is unwrapped. Legs shorter than 1 µm are skipped.
+    """
+    position = (start[0], start[1])
+    legs = []
+    for x, y in points:
+        if math.hypot(x - position[0], y - position[1]) >= 1e-6:
+            legs.append(((float(x), float(y)), math.atan2(y - position[1], x - position[0])))
+            position = (float(x), float(y))
+    # per leg and way of driving it: (total turning so far, yaw, the choices that led here)
+    states: list[tuple[float, float, tuple[int, ...]]] = [(0.0, start[2], ())]
+    for _, angle in legs:
+        options = []
+        for way in (0, 1):
+            best = None
+            for turned, yaw, ways in states:
+                heading = yaw + wrap(angle + way * math.pi - yaw)
+                candidate = (turned + abs(heading - yaw), heading, (*ways, way))
+                if best is None or candidate[:1] < best[:1]:
+                    best = candidate
+            options.append(best)
+        states = options  # type: ignore[assignment]
+    closing = [(turned + abs(wrap(final_yaw - yaw)), ways) for turned, yaw, ways in states]
+    _, ways = min(closing)
+    moves: list[Pose] = []
+    yaw, position = start[2], (start[0], start[1])
+    for ((x, y), angle), way in zip(legs, ways, strict=True):
+        heading = yaw + wrap(angle + way * math.pi - yaw)
+        if abs(heading - yaw) > 1e-9:
+            moves.append((position[0], position[1], heading))
+        moves.append((x, y, heading))
+        yaw, position = heading, (x, y)
+    end = yaw + wrap(final_yaw - yaw)
+    if abs(end - yaw) > 1e-9:
+        moves.append((position[0], position[1], end))
+    return moves
+
+
+def base_moves(start: Pose, goal: Pose) -> list[Pose]:
+    """Differential-drive waypoints start → goal: turn in place, drive straight, turn.
+
+    Drives forward or in reverse, whichever turns less; the yaw is unwrapped.
+    """
+    return route_moves(start, [goal[:2]], goal[2])
+
+
+def plan_drive(
+    ctx: MotionContext,
+    q_start: np.ndarray,
+    goal: Pose,
+    clear: Clearance | None = None,
+    stowing: dict[bytes, list[np.ndarray] | None] | None = None,
+    routes: RouteMap | None = None,
+) -> list[tuple[str, list[np.ndarray]]] | None:
+    """A collision-free differential-drive move to ``goal``, or None.
+
+    The arm is held as it is; if the robot would collide, the arm is stowed
+    first. With either arm, one turn–drive–turn is tried first, then (given
+    ``routes``) up to :data:`ROUTES_TRIED` routes around the floor footprints,
+    quickest first. Returns (segment kind, configurations) pieces: an optional arm
+    ``transit`` to the stowed posture, then the ``base`` moves. Every point the
+    path stores passes ``clear`` (if given; these segments name no surface, so
+    the tool must be out of contact with all of them). ``stowing`` keeps the
+    transit to the stowed posture (or None where there is none) per start
+    configuration, for later calls from it with the same ``ctx`` and ``clear``: it
+    does not depend on the goal.
+    """
+    start: Pose = (float(q_start[0]), float(q_start[1]), float(q_start[2]))
+    if not base_moves(start, goal):
+        return []
+    stowing = {} if stowing is None else stowing
+    for stow in (False, True):
+        pieces: list[tuple[str, list[np.ndarray]]] = []
+        q_from = np.array(q_start)
+        if stow:
+            stowed = base_q(ctx.robot.stowed(), start)
+            key = np.asarray(q_start, dtype=float).tobytes()
+            if key not in stowing:
+                stowing[key] = transit(ctx, q_from, stowed, clear)
+            to_stowed = stowing[key]
+            if to_stowed is None:
+                continue
+            pieces.append(("transit", to_stowed))
+            q_from = stowed
+        configurations, _ = _drive(ctx, q_from, base_moves(start, goal), clear)
+        if configurations is None and routes is not None:
+            configurations = _route(ctx, q_from, start, goal, clear, routes)
+        if configurations is not None:
+            return [*pieces, ("base", configurations)]
+    return None
+
+
+def _drive(
+    ctx: MotionContext, q_from: np.ndarray, moves: Sequence[Pose], clear: Clearance | None
+) -> tuple[list[np.ndarray] | None, int]:
+    """The configurations of ``moves`` with the arm of ``q_from``, or None and the
+    index of the first move that collides."""
+    configurations = []
+    q_prev = q_from
+    for i, pose in enumerate(moves):
+        q = base_q(q_prev, pose)
+        if not (ctx.free(q) and ctx.segment_free(q_prev, q) and path_clear(clear, q_prev, q)):
+            return None, i
+        configurations.append(q)
+        q_prev = q
+    return configurations, len(moves)
+
+
+def _route(
+    ctx: MotionContext,
+    q_from: np.ndarray,
+    start: Pose,
+    goal: Pose,
+    clear: Clearance | None,
+    routes: RouteMap,
+) -> list[np.ndarray] | None:
+    """The configurations of the quickest route whose every move is free, or None."""
+    blocked: set[tuple[int, int]] = set()
+    for _ in range(ROUTES_TRIED):
+        route = routes.shortest(np.array(start[:2]), np.array(goal[:2]), blocked)
+        if route is None:
+            return None
+        points = routes.points(np.array(start[:2]), np.array(goal[:2]), route)
+        moves = route_moves(start, points[1:], goal[2])
+        configurations, failed = _drive(ctx, q_from, moves, clear)
+        if configurations is not None:
+            return configurations
+        # the leg of the failed move: a turn in place belongs to the leg it starts
+        before = [start, *moves][:failed]
+        drives = sum(a[:2] != b[:2] for a, b in zip(before, moves[:failed], strict=True))
+        leg = min(drives + 1, len(route) - 1)
+        blocked.add((route[leg - 1], route[leg]))
+        blocked.add((route[leg], route[leg - 1]))
+    return None

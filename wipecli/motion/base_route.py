@@ -1,0 +1,213 @@
+"""Routes for a planar base around the scene's floor footprints (a visibility graph).
+
+When no single turn–drive–turn reaches a base pose, the base drives in legs
+through waypoints beside the obstacles. Each scene object standing on the floor
+is seen from above as the convex hull of its vertices; the base, a disc of its
+footprint radius r, keeps r + :data:`WAYPOINT_MARGIN_M` from it at a waypoint
+and at least r along a leg. Waypoints sit at the corners of every hull grown by
+that distance (the mitred corners of the offset polygon), so the shortest route
+runs from corner to corner, as in a visibility graph. This is only a plan of
+where to drive: every leg is checked afterwards against the full collision model.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from collections.abc import Collection, Iterable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from wipecli.scene.objects import SceneObject
+
+WAYPOINT_MARGIN_M = 0.10
+"""Clearance a waypoint keeps beyond the base's footprint radius [m]."""
+FLOOR_HEIGHT_M = 0.02
+"""Objects lower than this (a mat, a rug) are driven over [m]."""
+SAMPLE_STEP_M = 0.02
+"""Spacing of the points at which a leg's clearance is measured [m]."""
+LEG_OVERHEAD_S = 1.0
+"""Time a leg costs beyond its length at full speed: speeding up, slowing down and
+the turn in place before it (about 0.5 s each at TIAGo's limits) [s]."""
+MITRE_LIMIT = 3.0
+"""A corner's waypoint lies at most this many offsets from its vertex (sharp corners)."""
+
+
+@dataclass(frozen=True)
+class Footprint:
+    """One obstacle seen from above: a convex polygon, counter-clockwise.
+
+    Attributes:
+        name: The scene object's name.
+        vertices: (V, 2) corners [m], counter-clockwise, V ≥ 3.
+        normals: (V, 2) outward unit normal of the edge from vertex i to i + 1.
+        offsets: (V,) ``normals[i] · vertices[i]``: the edge's line is n · p = offset.
+    """
+
+    name: str
+    vertices: np.ndarray
+    normals: np.ndarray
+    offsets: np.ndarray
+
+    def clearance(self, points: np.ndarray) -> np.ndarray:
+        """(N,) signed distance of ``points`` (N, 2) from the polygon's edge lines [m].
+
+        The largest ``n · p − offset``: exact inside and beside an edge, an
+        underestimate near a corner, where the mitred waypoints lie.
+        """
+        return np.max(points @ self.normals.T - self.offsets[None, :], axis=1)
+
+    def corners(self, distance: float) -> np.ndarray:
+        """(V, 2) the corners of the polygon grown by ``distance`` (mitred)."""
+        before = np.roll(self.normals, 1, axis=0)  # the edge ending at each vertex
+        bisector = before + self.normals
+        norm = np.linalg.norm(bisector, axis=1, keepdims=True)
+        bisector = bisector / np.maximum(norm, 1e-12)
+        cos_half = np.sum(bisector * self.normals, axis=1)
+        reach = distance / np.maximum(cos_half, 1.0 / MITRE_LIMIT)
+        return self.vertices + bisector * reach[:, None]
+
+
+def _hull(points: np.ndarray) -> np.ndarray:
+    """Counter-clockwise convex hull of (N, 2) points (Andrew's monotone chain)."""
+    pts = sorted({(round(float(x), 9), round(float(y), 9)) for x, y in points})
+    if len(pts) <= 2:
+        return np.array(pts, dtype=float)
+
+    def half(seq: Iterable[tuple[float, float]]) -> list[tuple[float, float]]:
+        out: list[tuple[float, float]] = []
+        for p in seq:
+            while len(out) >= 2:
+                (ax, ay), (bx, by) = out[-2], out[-1]
+                if (bx - ax) * (p[1] - ay) - (by - ay) * (p[0] - ax) > 1e-12:
+                    break
+                out.pop()
+            out.append(p)
+        return out
+
+    lower, upper = half(pts), half(reversed(pts))
+    return np.array(lower[:-1] + upper[:-1], dtype=float)
+
+
+def footprint(name: str, xy: np.ndarray) -> Footprint:
+    """The footprint of points ``xy`` (N, 2) seen from above: their convex hull.
+
+    A hull of fewer than three corners (an object seen edge-on) is widened by
+    1 mm on each side, so it is still a polygon.
+    """
+    hull = _hull(np.asarray(xy, dtype=float).reshape(-1, 2))
+    if len(hull) < 3:
+        a, b = hull[0], hull[-1]
+        along = b - a if np.linalg.norm(b - a) > 1e-9 else np.array([1e-3, 0.0])
+        side = np.array([-along[1], along[0]]) / np.linalg.norm(along) * 1e-3
+        hull = _hull(np.array([a - side, a + side, b - side, b + side]))
+    edges = np.roll(hull, -1, axis=0) - hull
+    normals = np.column_stack([edges[:, 1], -edges[:, 0]])
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    return Footprint(name, hull, normals, np.sum(normals * hull, axis=1))
+
+
+def floor_footprints(objects: Iterable[SceneObject]) -> tuple[Footprint, ...]:
+    """The footprints of the scene objects the base cannot drive over.
+
+    Objects whose top is below :data:`FLOOR_HEIGHT_M` are left out. An object
+    higher up (a wall cabinet) is kept: the robot's torso or arm would meet it.
+    """
+    return tuple(
+        footprint(o.name, o.vertices[:, :2])
+        for o in objects
+        if float(o.aabb[1][2]) >= FLOOR_HEIGHT_M
+    )
+
+
+def clearance(footprints: Sequence[Footprint], points: np.ndarray) -> np.ndarray:
+    """(N,) the smallest signed distance of ``points`` (N, 2) from any footprint [m]."""
+    points = np.asarray(points, dtype=float).reshape(-1, 2)
+    if not footprints:
+        return np.full(len(points), np.inf)
+    return np.min([f.clearance(points) for f in footprints], axis=0)
+
+
+class RouteMap:
+    """Waypoints around the footprints and the legs between them that keep clear.
+
+    Args:
+        footprints: The obstacles seen from above.
+        radius: The base's footprint radius [m].
+    """
+
+    def __init__(self, footprints: Sequence[Footprint], radius: float) -> None:
+        self.footprints = tuple(footprints)
+        self.radius = float(radius)
+        grown = self.radius + WAYPOINT_MARGIN_M
+        corners = [f.corners(grown) for f in self.footprints]
+        points = np.vstack([np.zeros((0, 2)), *corners])
+        keep = clearance(self.footprints, points) >= grown - 1e-6
+        self.waypoints = points[keep]
+
+    def leg_clear(self, a: np.ndarray, b: np.ndarray) -> bool:
+        """Whether driving a → b keeps the footprint radius from every obstacle.
+
+        A leg may come as close as its own ends are (the start and the base pose
+        often stand closer), but no closer.
+        """
+        a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+        n = max(2, int(math.ceil(float(np.linalg.norm(b - a)) / SAMPLE_STEP_M)) + 1)
+        samples = a + (b - a) * np.linspace(0.0, 1.0, n)[:, None]
+        gaps = clearance(self.footprints, samples)
+        need = min(self.radius, float(gaps[0]), float(gaps[-1])) - 1e-6
+        return bool(np.all(gaps >= need))
+
+    def shortest(
+        self,
+        start: np.ndarray,
+        goal: np.ndarray,
+        blocked: Collection[tuple[int, int]] = (),
+    ) -> list[int] | None:
+        """The quickest route start → goal as node ids (0 = start, 1 = goal, then
+        waypoints 2…), or None; legs in ``blocked`` are not used.
+
+        A leg costs its length at 0.5 m/s plus :data:`LEG_OVERHEAD_S` (Dijkstra
+        over the visibility graph; legs are checked when first used).
+        """
+        nodes = self._nodes(start, goal)
+        best = {0: 0.0}
+        came: dict[int, int] = {}
+        heap = [(0.0, 0)]
+        done: set[int] = set()
+        verdicts: dict[tuple[int, int], bool] = {}
+        while heap:
+            cost, node = heapq.heappop(heap)
+            if node in done:
+                continue
+            if node == 1:
+                route = [1]
+                while route[-1] != 0:
+                    route.append(came[route[-1]])
+                return route[::-1]
+            done.add(node)
+            for other in range(len(nodes)):
+                if other in done or other == node or (node, other) in blocked:
+                    continue
+                length = float(np.linalg.norm(nodes[other] - nodes[node]))
+                step = cost + length / 0.5 + LEG_OVERHEAD_S
+                if step >= best.get(other, math.inf):
+                    continue
+                key = (min(node, other), max(node, other))
+                if key not in verdicts:
+                    verdicts[key] = self.leg_clear(nodes[node], nodes[other])
+                if verdicts[key]:
+                    best[other] = step
+                    came[other] = node
+                    heapq.heappush(heap, (step, other))
+        return None
+
+    def points(self, start: np.ndarray, goal: np.ndarray, route: Sequence[int]) -> np.ndarray:
+        """(L + 1, 2) the positions of a route's nodes [m]."""
+        return self._nodes(start, goal)[list(route)]
+
+    def _nodes(self, start: np.ndarray, goal: np.ndarray) -> np.ndarray:
+        """(2 + W, 2) start, goal, then the waypoints."""
+        ends = np.array([start, goal], dtype=float).reshape(2, 2)
+        return np.vstack([ends, self.waypoints])
