@@ -251,7 +251,10 @@ def test_a_short_retract_is_taken_with_a_warning(caplog):
     resolver = ActionResolver(arm, None, surface, np.zeros(1), (0.10, 0.07), {}, 0.0)  # type: ignore[arg-type]
     up, turned = resolver._retract(np.array([*xy, 0.0]), xy, 0.0)
     assert up is not None and len(up) == 1 and turned == 0.0
-    assert "the arm cannot rise further than 10 mm here: a short retract" in caplog.text
+    assert (
+        "the arm cannot rise further than 10 mm from (0.200, 0.100) m on 'chopping_board': "
+        "a short retract" in caplog.text
+    )
 
 
 def test_an_arm_that_can_only_rise_a_centimetre_gets_a_short_retract():
