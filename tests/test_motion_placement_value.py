@@ -118,12 +118,12 @@ def test_the_best_ranked_base_pose_reaches_the_whole_way_not_only_the_medium():
     assert not _in_band(nearest, shoulder, world[goal : goal + 1]).any()
 
 
-def test_the_ik_share_checks_each_action_with_its_own_tool():
+def test_theik_share_checks_each_action_with_its_own_tool():
     """A goal of two actions with two tools: the robot at an action's nodes is checked
     holding that action's tool, and the held tool is back afterwards."""
     from types import SimpleNamespace
 
-    from wipecli.motion.base_placement import _ik_share
+    from wipecli.motion.base_placement import ik_share
 
     seen = []
     sponge, brush = object(), object()
@@ -141,8 +141,8 @@ def test_the_ik_share_checks_each_action_with_its_own_tool():
     nodes = np.array([[0.1, 0.1], [0.2, 0.1]])
     sdg = make_sdg("absorb", nodes, ("coverage",) * 2, [Branch((0, 1))])
     target = placement_target(SURFACE, sdg, nodes, reach_m=0.1, tool="brush")
-    assert _ik_share(ctx, np.zeros(3), [target]) == 1.0
+    assert ik_share(ctx, np.zeros(3), [target]) == 1.0
     assert seen and all(model is brush for model in seen)
     assert ctx.collision is sponge
     held = placement_target(SURFACE, sdg, nodes, reach_m=0.1)  # no tool: the one held
-    assert _ik_share(ctx, np.zeros(3), [held]) == 0.0
+    assert ik_share(ctx, np.zeros(3), [held]) == 0.0

@@ -575,12 +575,13 @@ def test_base_placement_weighs_each_action_with_its_own_tool(monkeypatch):
     class Placed(Exception):
         pass
 
-    def place_base(ctx, targets, q_home, clear=None, routes=None):  # noqa: ANN001, ANN202
+    def choose_base_pose(ctx, targets, q_home, clear=None, routes=None):  # noqa: ANN001, ANN202
         seen.extend((t.surface.name, t.tool) for t in targets)
         assert set(ctx.collisions) == {"sponge", "brush"}
         raise Placed
 
-    monkeypatch.setattr(wholebody, "place_base", place_base)
+    # the first placement is for both surfaces together
+    monkeypatch.setattr(wholebody, "choose_base_pose", choose_base_pose)
     with pytest.raises(Placed):
         plan(load_task(BREAKFAST))
     assert seen == [("table", "sponge"), ("chopping_board", "brush")]
@@ -654,3 +655,54 @@ def test_a_robot_starting_beside_the_table_drives_around_its_corner(tmp_path):
     steps = steps[np.linalg.norm(steps, axis=1) > 1e-9]
     headings = {round(math.atan2(y, x) % math.pi, 6) for x, y in steps}
     assert len(headings) >= 2  # two straight drives along different lines
+
+
+def test_actions_on_two_surfaces_get_a_base_pose_each_when_one_pose_serves_one_badly(tmp_path):
+    """Breakfast, seed 5: from the one pose placed for both surfaces the brush collected
+    30.8 % of the crumbs; the base now drives on to a pose of the board's own and collects
+    99 %, and the drive between the surfaces is a base segment of its own."""
+    out = tmp_path / "plan"
+    args = ["plan", str(BREAKFAST), "-o", str(out), "--seed", "5", "--quiet"]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 0, result.output
+    report = _report(out)
+    assert report["validation"]["ok"] is True
+    assert [a["metrics"]["performance"] >= 0.95 for a in report["actions"]] == [True, True]
+    trajectory = read_yaml(out / "trajectory.yaml")
+    contact = [s for s in trajectory.segments if s.kind == "contact"]
+    first_board = next(s.start for s in contact if s.surface == "chopping_board")
+    last_table = max(s.end for s in contact if s.surface == "table")
+    between = [s for s in trajectory.segments if s.kind == "base" and s.start > last_table]
+    assert between and all(s.end < first_board for s in between)
+    poses = {tuple(np.round(a["clusters"][0]["base_pose"], 6)) for a in report["actions"]}
+    assert len(poses) == 2
+
+
+def test_surfaces_share_a_base_pose_unless_a_pose_of_its_own_reaches_clearly_more(monkeypatch):
+    import wipecli.planning.wholebody as wholebody
+    from wipecli.motion.base_placement import BasePlacement
+
+    table, board = object(), object()
+    reached = {}  # share IK reaches, by (pose, target)
+
+    def choose(ctx, targets, q_start, clear=None, routes=None):  # noqa: ANN001, ANN202
+        pose = (1.0, 0.0, 0.0) if len(targets) == 2 else (2.0, 0.0, 0.0)
+        return BasePlacement(pose, [("base", [len(targets)])], reached[pose, targets[0]], None)
+
+    def share(ctx, q, targets):  # noqa: ANN001, ANN202
+        return reached[tuple(float(v) for v in q[:3]), targets[0]]
+
+    monkeypatch.setattr(wholebody, "choose_base_pose", choose)
+    monkeypatch.setattr(wholebody, "ik_share", share)
+    runs = {0: [table], 2: [board]}
+    q = np.zeros(4)
+    together, alone = (1.0, 0.0, 0.0), (2.0, 0.0, 0.0)
+    cases = ((1.0, 1.0, False), (0.5, 0.55, False), (0.5, 0.56, True))
+    for shared_board, own_board, split in cases:
+        reached[together, table] = reached[alone, table] = 1.0
+        reached[together, board], reached[alone, board] = shared_board, own_board
+        got, drives = wholebody._share_a_pose(None, q, runs, None, None)
+        if split:
+            assert got == runs and drives == {}  # the board's own drive starts at the table
+        else:
+            assert got == {0: [table, board]} and drives == {0: [("base", [2])]}

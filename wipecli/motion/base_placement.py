@@ -17,6 +17,7 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 
@@ -40,21 +41,70 @@ IK_CANDIDATES = 6
 logger = logging.getLogger(__name__)
 
 
+Drive = list[tuple[str, list[np.ndarray]]]
+"""A drive of the base: (segment kind, configurations) pieces (:func:`plan_drive`)."""
+
+
+class BasePlacement(NamedTuple):
+    """The outcome of :func:`choose_base_pose`.
+
+    Attributes:
+        pose: The base pose (x, y, yaw) [m, rad]; the start pose if the base stays.
+        drive: The drive there; empty if the base stays.
+        share: The share of the targets' medium whose way IK reaches from ``pose``
+            (0 when the base stays for want of a candidate).
+        problem: Why the base stays at its start pose, or None.
+    """
+
+    pose: tuple[float, float, float]
+    drive: Drive
+    share: float
+    problem: str | None
+
+
 def place_base(
     ctx: MotionContext,
     targets: Sequence[PlacementTarget],
     q_home: np.ndarray,
     clear: Clearance | None = None,
     routes: RouteMap | None = None,
-) -> tuple[tuple[float, float, float], list[tuple[str, list[np.ndarray]]]]:
+) -> tuple[tuple[float, float, float], Drive]:
+    """:func:`choose_base_pose`, warning when the base stays at its start pose.
+
+    Returns:
+        The pose and the drive as (segment kind, configurations) pieces.
+    """
+    placed = choose_base_pose(ctx, targets, q_home, clear, routes)
+    warn_if_staying(placed)
+    return placed.pose, placed.drive
+
+
+def warn_if_staying(placed: BasePlacement) -> None:
+    """Warn that the base stays at its start pose, and why, if it does."""
+    if placed.problem is not None:
+        logger.warning(
+            "the base stays at its start pose: %s; what the arm cannot reach from there is "
+            "abandoned",
+            placed.problem,
+        )
+
+
+def choose_base_pose(
+    ctx: MotionContext,
+    targets: Sequence[PlacementTarget],
+    q_home: np.ndarray,
+    clear: Clearance | None = None,
+    routes: RouteMap | None = None,
+) -> BasePlacement:
     """The base pose (x, y, yaw) for wiping ``targets`` and the drive there [m, rad].
 
     Candidates are ranked by the share of the medium whose way to the goal lies in
     the reach band (:mod:`~wipecli.motion.placement_value`), then by the share of
     particle-weighted nodes in it; the best few whose pose and whose drive from the
     start are collision-free are ranked by the share whose way IK reaches, then by
-    the drive's duration. When no candidate can be driven to, the base stays where
-    it is (the report then lists the nodes it cannot reach).
+    the drive's duration. When no candidate can be driven to, or IK reaches nothing
+    from any, the base stays where it is (the report then lists the nodes it cannot
+    reach).
 
     Args:
         ctx: The motion context (robot with a planar base).
@@ -64,15 +114,12 @@ def place_base(
         routes: The waypoints around the floor footprints, for drives that one
             turn–drive–turn cannot make (:func:`plan_drive`); without them only
             those are tried.
-
-    Returns:
-        The pose and the drive as (segment kind, configurations) pieces.
     """
     start = (float(q_home[0]), float(q_home[1]), float(q_home[2]))
     # an SDG without a branch sweeps nothing (its own warning says why): no node to reach
     targets = [t for t in targets if len(t.nodes) and float(np.sum(t.weights)) > 0.0]
     if not targets:
-        return start, []
+        return BasePlacement(start, [], 0.0, None)
     ranked = ranked_poses(targets, start, _shoulder_offset(ctx, q_home))
     best = None
     checked = blocked = 0
@@ -89,26 +136,28 @@ def place_base(
             continue
         checked += 1
         moves = [(float(c[0]), float(c[1]), float(c[2])) for c in drive[-1][1]] if drive else []
-        key = (-_ik_share(ctx, q, targets), drive_time(start, moves))
+        share = ik_share(ctx, q, targets)
+        key = (-share, drive_time(start, moves))
         if best is None or key < best[0]:
-            best = (key, pose, drive)
-    if best is None:
-        if not ranked:
-            why = "no candidate pose around the surface has a node with medium in reach"
-        elif blocked:
-            why = (
-                f"the drive to each of the {blocked} free candidate poses around the surface "
-                "(turns in place and straight drives) collides with the scene"
-            )
-        else:
-            why = f"none of the {len(ranked)} candidate poses around the surface is free"
-        logger.warning(
-            "the base stays at its start pose: %s; what the arm cannot reach from there is "
-            "abandoned",
-            why,
+            best = (key, BasePlacement(pose, drive, share, None))
+    if best is not None and best[1].share > 0.0:
+        return best[1]
+    if best is not None:
+        why = (
+            f"IK reaches none of the medium's ways to its goal from any of the {checked} "
+            "candidate poses checked around the surface (it may lie beyond the arm's reach "
+            "from every side)"
         )
-        return start, []
-    return best[1], best[2]
+    elif not ranked:
+        why = "no candidate pose around the surface has a node with medium in reach"
+    elif blocked:
+        why = (
+            f"the drive to each of the {blocked} free candidate poses around the surface "
+            "(turns in place and straight drives) collides with the scene"
+        )
+    else:
+        why = f"none of the {len(ranked)} candidate poses around the surface is free"
+    return BasePlacement(start, [], 0.0, why)
 
 
 def ranked_poses(
@@ -163,7 +212,7 @@ def _in_band(
     return (d >= REACH_BAND_M[0]) & (d <= REACH_BAND_M[1])
 
 
-def _ik_share(ctx: MotionContext, q: np.ndarray, targets: Sequence[PlacementTarget]) -> float:
+def ik_share(ctx: MotionContext, q: np.ndarray, targets: Sequence[PlacementTarget]) -> float:
     """The share of the medium whose way IK reaches from ``q`` (base fixed): a node counts
     as reached when IK solves it at some yaw (the base's heading and three quarter
     turns) and the robot, holding the action's tool, is free there, the tool touching
@@ -211,7 +260,7 @@ def choose_slow_joints(
     ctx: MotionContext, q: np.ndarray, targets: Sequence[PlacementTarget]
 ) -> np.ndarray:
     """``q`` with its slow joints set where IK reaches the most of the medium's ways
-    without them (:func:`_ik_share`).
+    without them (:func:`ik_share`).
 
     Heights are tried from the home height outwards; the first that reaches all of
     it wins, else the best. ``ctx.movable`` must already exclude them.
@@ -225,7 +274,7 @@ def choose_slow_joints(
         candidate[slow] = np.clip(height, ctx.robot.lower[slow], ctx.robot.upper[slow])
         if not ctx.free(candidate):
             continue
-        score = _ik_share(ctx, candidate, targets)
+        score = ik_share(ctx, candidate, targets)
         if score > best[0]:
             best = (score, candidate)
         if score >= 1.0:

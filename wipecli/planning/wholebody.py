@@ -3,7 +3,8 @@
 Until base placement with capability maps lands, a planar base drives from its
 start to one pose chosen by a reachability heuristic (:mod:`wipecli.motion.base_placement`;
 the drive, around the furniture where needed: :mod:`wipecli.motion.base_drive`) and
-stands still while wiping.
+stands still while wiping; with actions on several surfaces, to one pose per surface
+when that reaches clearly more (:func:`_share_a_pose`).
 """
 
 from __future__ import annotations
@@ -12,23 +13,29 @@ import logging
 import time
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass
+from itertools import groupby
 
 import numpy as np
 
 from wipecli.medium import in_contact_with_any
+from wipecli.motion.base_drive import base_q
 from wipecli.motion.base_placement import (
+    Drive,
+    choose_base_pose,
     choose_slow_joints,
+    ik_share,
     place_base,
     slow_joints,
+    warn_if_staying,
 )
 from wipecli.motion.base_route import RouteMap, floor_footprints
 from wipecli.motion.context import MotionContext
 from wipecli.motion.free_dof import yaw_offsets
 from wipecli.motion.joint_path import JointPath, JointPathBuilder
 from wipecli.motion.kinematics import movable_joints
-from wipecli.motion.placement_value import placement_target
+from wipecli.motion.placement_value import PlacementTarget, placement_target
 from wipecli.motion.resolve import ActionMotion, ActionResolver
-from wipecli.motion.transit import clear_of, transit
+from wipecli.motion.transit import Clearance, clear_of, transit
 from wipecli.motion.yaw_reference import reference_yaw
 from wipecli.planning.reasoning import Progress, Reasoned
 from wipecli.planning.setup import Setup, check_start, first_tool
@@ -77,31 +84,30 @@ def resolve_whole_body(task: Task, reasoned: Reasoned, setup: Setup, say: Progre
     ]
     # points of segments that name no surface must be out of contact with every one
     everywhere = clear_of(ctx, list(setup.scene.surfaces.values()))
-    if robot.robot_file.base_type == "planar" and reasoned.actions:
-        say("base placement")
+    routes = None
+    if robot.robot_file.base_type == "planar":
         routes = RouteMap(
             floor_footprints(setup.scene.objects.values()),
             robot.robot_file.footprint_radius_m,
         )
-        _, drive = place_base(ctx, targets, robot.home(), everywhere, routes)
-        for kind, configurations in drive:
-            builder.add(kind, configurations)
-    if reasoned.actions:
-        posture = choose_slow_joints(ctx, builder.last, targets)
-        if not np.array_equal(posture, builder.last):
-            lift = transit(ctx, builder.last, posture, everywhere)
-            if lift is None:
-                log.warning(
-                    "no collision-free move of the slow joints to their wiping values: they stay"
-                )
-            else:
-                builder.add("transit", lift)
+    # a base pose for each run of actions that follow one another on a surface
+    runs: dict[int, list[PlacementTarget]] = {}
+    surfaces = [a.surface.name for a in reasoned.actions]
+    for _, run in groupby(range(len(surfaces)), key=surfaces.__getitem__):
+        ids = list(run)
+        runs[ids[0]] = [targets[k] for k in ids]
+    drives: dict[int, Drive] = {}
+    if routes is not None and len(runs) > 1:
+        say("base placement")
+        runs, drives = _share_a_pose(ctx, builder.last, runs, everywhere, routes)
     motions = []
     yaw = 0.0
-    for action in reasoned.actions:
+    for i, action in enumerate(reasoned.actions):
         g = action.grounded
-        say(f"{g.name} {g.medium.name}: whole-body path following")
         ctx.collision = setup.collision[g.tool.name]
+        if i in runs:
+            _take_position(ctx, builder, runs[i], everywhere, routes, say, drives.get(i))
+        say(f"{g.name} {g.medium.name}: whole-body path following")
         labels = {"action": g.name, "medium": g.medium.name, "surface": action.surface.name}
         nodes = action.sdg.nodes[list(action.sdg.coverage_ids)]
         yaw = reference_yaw(ctx, action.surface, nodes, builder.last, yaw)
@@ -121,6 +127,70 @@ def resolve_whole_body(task: Task, reasoned: Reasoned, setup: Setup, say: Progre
         timed = time_in_pieces(path.positions, _timing_pieces(robot, path))
     trajectory = _trajectory(task, reasoned, robot, path, timed)
     return WholeBody(trajectory, tuple(motions), asdict(ctx.stats))
+
+
+OWN_POSE_GAIN = 0.05
+"""How much more of a run's medium [share] a pose of its own must reach than the pose
+shared by all runs for the base to drive between the surfaces."""
+
+
+def _share_a_pose(
+    ctx: MotionContext,
+    q_start: np.ndarray,
+    runs: dict[int, list[PlacementTarget]],
+    clear: Clearance,
+    routes: RouteMap,
+) -> tuple[dict[int, list[PlacementTarget]], dict[int, Drive]]:
+    """Whether the runs of actions on different surfaces share one base pose.
+
+    They do (one run of all targets, with its drive) unless, for some run, the pose
+    placed for that run alone reaches a larger share of its medium by IK
+    (:func:`~wipecli.motion.base_placement.ik_share`) than the shared pose does, by
+    more than :data:`OWN_POSE_GAIN`: then each run gets its own pose, and the first
+    run's drive from the start is the one placed here.
+    """
+    every = [t for run in runs.values() for t in run]
+    together = choose_base_pose(ctx, every, q_start, clear, routes)
+    shared = base_q(q_start, together.pose)
+    first = min(runs)
+    for start, run in runs.items():
+        reached = ik_share(ctx, shared, run)
+        if reached >= 1.0:
+            continue
+        alone = choose_base_pose(ctx, run, q_start, clear, routes)
+        if alone.share > reached + OWN_POSE_GAIN:
+            # the first run's drive from the start is this one; the others' start elsewhere
+            return runs, ({first: alone.drive} if start == first else {})
+    warn_if_staying(together)
+    return {first: every}, {first: together.drive}
+
+
+def _take_position(
+    ctx: MotionContext,
+    builder: JointPathBuilder,
+    targets: list[PlacementTarget],
+    clear: Clearance,
+    routes: RouteMap | None,
+    say: Progress,
+    drive: Drive | None = None,
+) -> None:
+    """Drive a planar base to the pose for ``targets`` (with ``routes``; ``drive`` if it
+    is planned already), then set the slow joints (TIAGo's torso) for them: the path's
+    next segments."""
+    if routes is not None:
+        if drive is None:
+            say("base placement")
+            _, drive = place_base(ctx, targets, builder.last, clear, routes)
+        for kind, configurations in drive:
+            builder.add(kind, configurations)
+    posture = choose_slow_joints(ctx, builder.last, targets)
+    if np.array_equal(posture, builder.last):
+        return
+    lift = transit(ctx, builder.last, posture, clear)
+    if lift is None:
+        log.warning("no collision-free move of the slow joints to their wiping values: they stay")
+    else:
+        builder.add("transit", lift)
 
 
 def _timing_pieces(robot: RobotModel, path: JointPath) -> list[tuple[int, np.ndarray, np.ndarray]]:
