@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from wipecli.motion.base_route import (
+    OUTER_DIRECTIONS,
     WAYPOINT_MARGIN_M,
     RouteMap,
     clearance,
@@ -16,6 +18,7 @@ from wipecli.motion.base_route import (
     footprint,
 )
 
+ROOT = Path(__file__).resolve().parents[1]
 SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
 
 
@@ -55,21 +58,63 @@ def test_an_object_seen_edge_on_is_still_a_polygon():
     assert np.all(f.clearance(np.array([[0.5, 0.1]])) > 0.09)
 
 
-def test_only_objects_reaching_above_the_floor_are_footprints():
+def test_only_objects_reaching_above_the_floor_are_footprints(tmp_path):
     from conftest import TASKS
 
     from wipecli.scene import build_scene
     from wipecli.task import load_task
 
-    scene = build_scene(load_task(TASKS / "chopping_board.yaml"))
-    names = {f.name for f in floor_footprints(scene.objects.values())}
-    assert names == set(scene.objects)
-    table = next(f for f in floor_footprints(scene.objects.values()) if f.name == "table")
+    text = (TASKS / "chopping_board.yaml").read_text().replace("../meshes/", f"{ROOT}/meshes/")
+    rug = "  - {name: rug, box: [1.0, 0.6, 0.01], pose: {xyz: [-0.8, 0.0, 0.005]}}\n"
+    task = tmp_path / "rug.yaml"
+    task.write_text(text.replace("scene:\n", "scene:\n" + rug))
+    scene = build_scene(load_task(task))
+    footprints = floor_footprints(scene.objects.values())
+    assert {f.name for f in footprints} == set(scene.objects) - {"rug"}
+    table = next(f for f in footprints if f.name == "table")
     assert np.allclose(np.sort(table.vertices[:, 0]), [0.55, 0.55, 1.35, 1.35])
 
 
+def test_a_sharp_corner_gets_a_waypoint_off_each_edge():
+    wedge = footprint("wedge", np.array([[0.0, 0.0], [2.0, 0.2], [2.0, -0.2]]))
+    corners = wedge.corners(0.3)
+    assert len(corners) == 4  # two mitred corners, the 11° tip bevelled
+    assert np.allclose(wedge.clearance(corners), 0.3)
+    assert np.all(np.linalg.norm(corners - [0.0, 0.0], axis=1).min() < 0.31)
+
+
+def test_a_point_or_a_many_cornered_object_is_a_small_polygon_around_it():
+    point = footprint("pin", np.array([[1.0, 2.0], [1.0, 2.0]]))
+    assert len(point.vertices) == 4
+    assert point.clearance(np.array([[1.0, 2.0]]))[0] < 0.0
+    assert point.clearance(np.array([[1.0, 50.0]]))[0] > 47.0  # no endless wall
+    angles = np.linspace(0.0, 2.0 * np.pi, 48, endpoint=False)
+    rim = 0.25 * np.column_stack([np.cos(angles), np.sin(angles)])
+    stool = footprint("stool", rim)
+    assert len(stool.vertices) == OUTER_DIRECTIONS
+    gaps = stool.clearance(rim)
+    assert np.all(gaps <= 1e-8) and np.all(gaps >= -0.006)  # around the rim, within 6 mm
+
+
+def test_a_footprint_inside_another_is_left_out_and_legs_are_checked_once(monkeypatch):
+    table = footprint("table", SQUARE)
+    board = footprint("board", 0.5 + 0.2 * (SQUARE - 0.5))
+    routes = RouteMap([table, board], radius=0.3, speed=0.5)
+    assert [f.name for f in routes.footprints] == ["table"]
+    checked = []
+    leg_clear = routes.leg_clear
+    monkeypatch.setattr(routes, "leg_clear", lambda a, b: checked.append(1) or leg_clear(a, b))
+    start, goal = np.array([-1.0, 0.5]), np.array([2.0, 0.5])
+    first = routes.shortest(start, goal)
+    once = len(checked)
+    assert first is not None and routes.shortest(start + [0.0, 0.1], goal) is not None
+    # the second search checks only the legs out of its start and into its goal
+    assert len(checked) - once <= 2 * (len(routes.waypoints) + 1)
+    assert len(checked) - once < once
+
+
 def test_the_route_around_a_box_runs_corner_to_corner_and_keeps_clear():
-    routes = RouteMap([footprint("box", SQUARE)], radius=0.3)
+    routes = RouteMap([footprint("box", SQUARE)], radius=0.3, speed=0.5)
     start, goal = np.array([-1.0, 0.5]), np.array([2.0, 0.5])
     assert not routes.leg_clear(start, goal)
     route = routes.shortest(start, goal)
@@ -86,7 +131,7 @@ def test_the_route_around_a_box_runs_corner_to_corner_and_keeps_clear():
 
 
 def test_a_leg_may_start_as_close_as_its_start_but_get_no_closer():
-    routes = RouteMap([footprint("box", SQUARE)], radius=0.3)
+    routes = RouteMap([footprint("box", SQUARE)], radius=0.3, speed=0.5)
     close = np.array([1.1, 0.5])  # 0.1 m from the box, closer than the radius
     assert routes.leg_clear(close, np.array([2.0, 0.5]))  # moving away
     assert not routes.leg_clear(close, np.array([1.05, 2.0]))  # closer on the way
@@ -100,7 +145,7 @@ def test_no_route_when_the_goal_is_walled_in():
         footprint("w3", np.array([[1.0, -2.0], [1.1, -2.0], [1.1, 2.0], [1.0, 2.0]])),
         footprint("w4", np.array([[-1.1, -2.0], [-1.0, -2.0], [-1.0, 2.0], [-1.1, 2.0]])),
     ]
-    routes = RouteMap(walls, radius=0.3)
+    routes = RouteMap(walls, radius=0.3, speed=0.5)
     assert routes.shortest(np.array([0.0, 0.0]), np.array([3.0, 0.0])) is None
 
 
@@ -116,22 +161,26 @@ def test_no_route_when_the_goal_is_walled_in():
     start=st.tuples(st.floats(-4.0, 4.0), st.floats(-4.0, 4.0)),
     goal=st.tuples(st.floats(-4.0, 4.0), st.floats(-4.0, 4.0)),
 )
-def test_every_leg_of_a_route_keeps_the_radius_or_its_ends_distance(boxes, start, goal):
+def test_every_leg_keeps_from_each_obstacle_the_radius_or_its_ends_distance(boxes, start, goal):
     footprints = [
         footprint(f"b{i}", np.array([[x, y], [x + w, y], [x + w, y + h], [x, y + h]]))
         for i, (x, y, w, h) in enumerate(boxes)
     ]
-    routes = RouteMap(footprints, radius=0.3)
+    routes = RouteMap(footprints, radius=0.3, speed=0.5)
     start, goal = np.array(start), np.array(goal)
     route = routes.shortest(start, goal)
     if route is None:
         return
     points = routes.points(start, goal, route)
     assert np.allclose(points[0], start) and np.allclose(points[-1], goal)
+    # a footprint the map leaves out lies within one it keeps
+    for f in footprints:
+        assert any(np.all(k.clearance(f.vertices) <= 1e-9) for k in routes.footprints)
     for a, b in zip(points[:-1], points[1:], strict=True):
         n = int(np.ceil(np.linalg.norm(b - a) / 0.005)) + 2
         samples = a + (b - a) * np.linspace(0.0, 1.0, n)[:, None]
-        gaps = clearance(footprints, samples)
-        ends = float(np.min(clearance(footprints, np.array([a, b]))))
-        # sampled twice as densely as the route map does: within what a 2 cm step can hide
-        assert np.all(gaps >= min(0.3, ends) - 0.01)
+        for f in routes.footprints:
+            gaps = f.clearance(samples)
+            ends = min(float(gaps[0]), float(gaps[-1]))
+            # sampled four times as densely as the route map: within what a 2 cm step hides
+            assert np.all(gaps >= max(0.0, min(0.3, ends)) - 0.01)

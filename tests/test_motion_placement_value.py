@@ -109,7 +109,7 @@ def test_the_best_ranked_base_pose_reaches_the_whole_way_not_only_the_medium():
     crumbs = np.repeat(nodes[:5], 4, axis=0)  # 4 crumbs on each of the first five nodes
     target = placement_target(surface, sdg, crumbs, reach_m=0.12)
     start, shoulder = (-1.5, 0.1, 0.0), np.zeros(3)
-    ranked = ranked_poses([target], start, shoulder)
+    ranked = ranked_poses([target], start, shoulder, (0.5, 1.0))
     world = surface.to_world(nodes)
     assert _in_band(ranked[0], shoulder, world).all()
     # a ranking by crumby nodes alone would have taken a nearer pose that misses the goal

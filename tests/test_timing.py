@@ -213,3 +213,8 @@ def test_pieces_that_do_not_cover_the_path_in_order_are_refused(ends: list[int])
     q = line(1.0, 101)
     with pytest.raises(TimingError, match="pieces must end"):
         time_in_pieces(q, [(end, [1.0], [2.0]) for end in ends])
+
+
+def test_one_waypoint_in_pieces_takes_no_time() -> None:
+    timed = time_in_pieces(np.zeros((1, 2)), [])
+    assert timed.duration == 0.0 and timed.times.tolist() == [0.0]

@@ -17,14 +17,13 @@ import numpy as np
 from wipecli.motion.base_route import RouteMap
 from wipecli.motion.context import MotionContext
 from wipecli.motion.transit import Clearance, path_clear, transit
+from wipecli.robot.model import RobotModel
 
 Pose = tuple[float, float, float]
 """A base pose (x, y, yaw) [m, m, rad]."""
 
 ROUTES_TRIED = 8
 """Routes checked in full before a drive is given up (a failed leg is left out of the next)."""
-BASE_SPEED_MPS = 0.5
-YAW_SPEED_RADPS = 1.0
 
 
 def wrap(angle: float) -> float:
@@ -39,14 +38,20 @@ def base_q(q: np.ndarray, pose: Pose) -> np.ndarray:
     return out
 
 
-def drive_time(start: Pose, moves: Sequence[Pose]) -> float:
-    """Duration estimate [s] of ``moves`` from ``start``, at 1 rad/s and 0.5 m/s."""
+def drive_time(start: Pose, moves: Sequence[Pose], speeds: tuple[float, float]) -> float:
+    """Duration estimate [s] of ``moves`` from ``start`` at ``speeds``: the base's
+    forward [m/s] and yaw [rad/s] speed limits."""
     total, previous = 0.0, start
     for pose in moves:
-        total += abs(pose[2] - previous[2]) / YAW_SPEED_RADPS
-        total += math.hypot(pose[0] - previous[0], pose[1] - previous[1]) / BASE_SPEED_MPS
+        total += abs(pose[2] - previous[2]) / speeds[1]
+        total += math.hypot(pose[0] - previous[0], pose[1] - previous[1]) / speeds[0]
         previous = pose
     return total
+
+
+def base_speeds(robot: RobotModel) -> tuple[float, float]:
+    """A planar base's forward [m/s] and yaw [rad/s] speed limits (base_x, base_yaw)."""
+    return float(robot.velocity[0]), float(robot.velocity[2])
 
 
 def route_moves(start: Pose, points: Sequence[Sequence[float]], final_yaw: float) -> list[Pose]:
@@ -67,14 +72,12 @@ def route_moves(start: Pose, points: Sequence[Sequence[float]], final_yaw: float
     for _, angle in legs:
         options = []
         for way in (0, 1):
-            best = None
+            reached = []
             for turned, yaw, ways in states:
                 heading = yaw + wrap(angle + way * math.pi - yaw)
-                candidate = (turned + abs(heading - yaw), heading, (*ways, way))
-                if best is None or candidate[:1] < best[:1]:
-                    best = candidate
-            options.append(best)
-        states = options  # type: ignore[assignment]
+                reached.append((turned + abs(heading - yaw), heading, (*ways, way)))
+            options.append(min(reached, key=lambda state: state[0]))
+        states = options
     closing = [(turned + abs(wrap(final_yaw - yaw)), ways) for turned, yaw, ways in states]
     _, ways = min(closing)
     moves: list[Pose] = []
@@ -180,10 +183,16 @@ def _route(
         configurations, failed = _drive(ctx, q_from, moves, clear)
         if configurations is not None:
             return configurations
-        # the leg of the failed move: a turn in place belongs to the leg it starts
-        before = [start, *moves][:failed]
-        drives = sum(a[:2] != b[:2] for a, b in zip(before, moves[:failed], strict=True))
-        leg = min(drives + 1, len(route) - 1)
+        leg = min(leg_of_move(start, moves, failed), len(route) - 1)
         blocked.add((route[leg - 1], route[leg]))
         blocked.add((route[leg], route[leg - 1]))
     return None
+
+
+def leg_of_move(start: Pose, moves: Sequence[Pose], index: int) -> int:
+    """The leg (1 for the first) that move ``index`` of ``moves`` belongs to: a drive
+    to its leg's end, or a turn in place at its leg's start (the final turn at the
+    goal counts with the last leg, one past it)."""
+    before = [start, *moves][:index]
+    drives = sum(a[:2] != b[:2] for a, b in zip(before, moves[:index], strict=True))
+    return drives + 1

@@ -21,7 +21,14 @@ from typing import NamedTuple
 
 import numpy as np
 
-from wipecli.motion.base_drive import base_moves, base_q, drive_time, plan_drive, wrap
+from wipecli.motion.base_drive import (
+    base_moves,
+    base_q,
+    base_speeds,
+    drive_time,
+    plan_drive,
+    wrap,
+)
 from wipecli.motion.base_route import RouteMap
 from wipecli.motion.context import MotionContext
 from wipecli.motion.path_following import tcp_target
@@ -120,7 +127,8 @@ def choose_base_pose(
     targets = [t for t in targets if len(t.nodes) and float(np.sum(t.weights)) > 0.0]
     if not targets:
         return BasePlacement(start, [], 0.0, None)
-    ranked = ranked_poses(targets, start, _shoulder_offset(ctx, q_home))
+    speeds = base_speeds(ctx.robot)
+    ranked = ranked_poses(targets, start, _shoulder_offset(ctx, q_home), speeds)
     best = None
     checked = blocked = 0
     stowing: dict[bytes, list[np.ndarray] | None] = {}
@@ -137,7 +145,7 @@ def choose_base_pose(
         checked += 1
         moves = [(float(c[0]), float(c[1]), float(c[2])) for c in drive[-1][1]] if drive else []
         share = ik_share(ctx, q, targets)
-        key = (-share, drive_time(start, moves))
+        key = (-share, drive_time(start, moves, speeds))
         if best is None or key < best[0]:
             best = (key, BasePlacement(pose, drive, share, None))
     if best is not None and best[1].share > 0.0:
@@ -164,6 +172,7 @@ def ranked_poses(
     targets: Sequence[PlacementTarget],
     start: tuple[float, float, float],
     shoulder: np.ndarray,
+    speeds: tuple[float, float],
 ) -> list[tuple[float, float, float]]:
     """Candidate base poses (x, y, yaw) best first, by geometry alone.
 
@@ -171,7 +180,8 @@ def ranked_poses(
     it give or take :data:`YAW_OFFSETS_RAD`, ranked by the share of the medium whose
     whole way to the goal lies in the reach band of the shoulder (at ``shoulder`` in
     the base frame), then by the particle-weighted share of nodes in it, then by the
-    drive's duration from ``start``; poses with no node in the band are left out.
+    drive's duration from ``start`` at ``speeds`` (:func:`drive_time`); poses with no
+    node in the band are left out.
     """
     world = [t.surface.to_world(t.nodes) for t in targets]
     centre = np.vstack(world)[:, :2].mean(axis=0)
@@ -186,7 +196,8 @@ def ranked_poses(
                 ways = share(targets, lambda k, i, band=band: band[k][i])
                 nodes = share(targets, lambda k, i, band=band: band[k][i], ways=False)
                 if nodes > 0.0:
-                    ranked.append((-ways, -nodes, drive_time(start, base_moves(start, pose)), pose))
+                    time = drive_time(start, base_moves(start, pose), speeds)
+                    ranked.append((-ways, -nodes, time, pose))
     ranked.sort()
     return [pose for *_, pose in ranked]
 

@@ -4,8 +4,8 @@ When no single turn–drive–turn reaches a base pose, the base drives in legs
 through waypoints beside the obstacles. Each scene object standing on the floor
 is seen from above as the convex hull of its vertices; the base, a disc of its
 footprint radius r, keeps r + :data:`WAYPOINT_MARGIN_M` from it at a waypoint
-and at least r along a leg. Waypoints sit at the corners of every hull grown by
-that distance (the mitred corners of the offset polygon), so the shortest route
+and at least r along a leg (or as much as the leg's ends keep, if less). Waypoints
+sit at the corners of every hull grown by that distance, so the shortest route
 runs from corner to corner, as in a visibility graph. This is only a plan of
 where to drive: every leg is checked afterwards against the full collision model.
 """
@@ -31,7 +31,12 @@ LEG_OVERHEAD_S = 1.0
 """Time a leg costs beyond its length at full speed: speeding up, slowing down and
 the turn in place before it (about 0.5 s each at TIAGo's limits) [s]."""
 MITRE_LIMIT = 3.0
-"""A corner's waypoint lies at most this many offsets from its vertex (sharp corners)."""
+"""A corner's waypoint lies at most this many offsets from its vertex; a sharper
+corner gets two, one off each edge."""
+MAX_CORNERS = 12
+"""A footprint with more corners is replaced by an outer polygon of fewer (:func:`footprint`)."""
+OUTER_DIRECTIONS = 16
+"""Edge directions of that outer polygon."""
 
 
 @dataclass(frozen=True)
@@ -59,14 +64,24 @@ class Footprint:
         return np.max(points @ self.normals.T - self.offsets[None, :], axis=1)
 
     def corners(self, distance: float) -> np.ndarray:
-        """(V, 2) the corners of the polygon grown by ``distance`` (mitred)."""
+        """(W, 2) the corners of the polygon grown by ``distance``, each at that distance.
+
+        A corner is mitred (one point on the bisector); one sharper than the mitre
+        limit, whose mitre would reach far out, is bevelled: a point off each of its
+        two edges.
+        """
         before = np.roll(self.normals, 1, axis=0)  # the edge ending at each vertex
         bisector = before + self.normals
         norm = np.linalg.norm(bisector, axis=1, keepdims=True)
         bisector = bisector / np.maximum(norm, 1e-12)
         cos_half = np.sum(bisector * self.normals, axis=1)
-        reach = distance / np.maximum(cos_half, 1.0 / MITRE_LIMIT)
-        return self.vertices + bisector * reach[:, None]
+        mitred = cos_half >= 1.0 / MITRE_LIMIT
+        reach = distance / np.where(mitred, cos_half, 1.0)
+        points = [self.vertices[mitred] + bisector[mitred] * reach[mitred, None]]
+        sharp = ~mitred
+        points += [self.vertices[sharp] + before[sharp] * distance,
+                   self.vertices[sharp] + self.normals[sharp] * distance]  # fmt: skip
+        return np.vstack(points)
 
 
 def _hull(points: np.ndarray) -> np.ndarray:
@@ -93,19 +108,41 @@ def _hull(points: np.ndarray) -> np.ndarray:
 def footprint(name: str, xy: np.ndarray) -> Footprint:
     """The footprint of points ``xy`` (N, 2) seen from above: their convex hull.
 
-    A hull of fewer than three corners (an object seen edge-on) is widened by
-    1 mm on each side, so it is still a polygon.
+    A hull of fewer than three corners (an object seen edge-on, or a point) is
+    widened by 1 mm on each side, so it is still a polygon. A hull of more than
+    :data:`MAX_CORNERS` corners (a cylinder's, a scanned mesh's) is replaced by the
+    polygon around it whose edges face :data:`OUTER_DIRECTIONS` directions evenly
+    spread (it contains the hull, 5 mm wider for a 25 cm cylinder), so a route has
+    few corners to try.
     """
     hull = _hull(np.asarray(xy, dtype=float).reshape(-1, 2))
     if len(hull) < 3:
         a, b = hull[0], hull[-1]
         along = b - a if np.linalg.norm(b - a) > 1e-9 else np.array([1e-3, 0.0])
         side = np.array([-along[1], along[0]]) / np.linalg.norm(along) * 1e-3
-        hull = _hull(np.array([a - side, a + side, b - side, b + side]))
+        ahead = along / np.linalg.norm(along) * 1e-3
+        hull = _hull(np.array([a - side - ahead, a + side - ahead, b - side + ahead,
+                               b + side + ahead]))  # fmt: skip
+    elif len(hull) > MAX_CORNERS:
+        hull = _outer_polygon(hull, OUTER_DIRECTIONS)
     edges = np.roll(hull, -1, axis=0) - hull
     normals = np.column_stack([edges[:, 1], -edges[:, 0]])
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
     return Footprint(name, hull, normals, np.sum(normals * hull, axis=1))
+
+
+def _outer_polygon(hull: np.ndarray, directions: int) -> np.ndarray:
+    """The counter-clockwise polygon bounded by the supporting lines of ``hull`` with
+    outward normals at ``directions`` evenly spread angles: it contains the hull."""
+    angles = 2.0 * np.pi * np.arange(directions) / directions
+    normals = np.column_stack([np.cos(angles), np.sin(angles)])
+    support = np.max(hull @ normals.T, axis=0)
+    corners = []
+    for k in range(directions):
+        n1, n2 = normals[k], normals[(k + 1) % directions]
+        ends = [support[k], support[(k + 1) % directions]]
+        corners.append(np.linalg.solve(np.array([n1, n2]), ends))
+    return _hull(np.array(corners))
 
 
 def floor_footprints(objects: Iterable[SceneObject]) -> tuple[Footprint, ...]:
@@ -132,32 +169,51 @@ def clearance(footprints: Sequence[Footprint], points: np.ndarray) -> np.ndarray
 class RouteMap:
     """Waypoints around the footprints and the legs between them that keep clear.
 
+    A footprint inside another (a board on a table) is left out: the outer one is
+    always the nearer. Legs between two waypoints are checked once and kept for
+    later routes.
+
     Args:
         footprints: The obstacles seen from above.
         radius: The base's footprint radius [m].
+        speed: The base's forward speed limit, for the time a leg takes [m/s].
     """
 
-    def __init__(self, footprints: Sequence[Footprint], radius: float) -> None:
-        self.footprints = tuple(footprints)
+    def __init__(self, footprints: Sequence[Footprint], radius: float, speed: float) -> None:
+        within = [[bool(np.all(o.clearance(f.vertices) <= 1e-9)) for o in footprints]
+                  for f in footprints]  # fmt: skip
+        # of footprints inside one another both ways (the same outline twice) the first stays
+        self.footprints = tuple(
+            f for i, f in enumerate(footprints)
+            if not any(
+                j != i and within[i][j] and (not within[j][i] or j < i)
+                for j in range(len(footprints))
+            )
+        )  # fmt: skip
         self.radius = float(radius)
+        self.speed = float(speed)
         grown = self.radius + WAYPOINT_MARGIN_M
         corners = [f.corners(grown) for f in self.footprints]
         points = np.vstack([np.zeros((0, 2)), *corners])
         keep = clearance(self.footprints, points) >= grown - 1e-6
         self.waypoints = points[keep]
+        self._legs: dict[tuple[int, int], bool] = {}
 
     def leg_clear(self, a: np.ndarray, b: np.ndarray) -> bool:
         """Whether driving a → b keeps the footprint radius from every obstacle.
 
-        A leg may come as close as its own ends are (the start and the base pose
-        often stand closer), but no closer.
+        A leg may come as close to an obstacle as its own ends are (the start and the
+        base pose often stand closer), but no closer, and never into it.
         """
         a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
         n = max(2, int(math.ceil(float(np.linalg.norm(b - a)) / SAMPLE_STEP_M)) + 1)
         samples = a + (b - a) * np.linspace(0.0, 1.0, n)[:, None]
-        gaps = clearance(self.footprints, samples)
-        need = min(self.radius, float(gaps[0]), float(gaps[-1])) - 1e-6
-        return bool(np.all(gaps >= need))
+        for f in self.footprints:
+            gaps = f.clearance(samples)
+            need = max(0.0, min(self.radius, float(gaps[0]), float(gaps[-1])))
+            if np.any(gaps < need - 1e-6):
+                return False
+        return True
 
     def shortest(
         self,
@@ -168,7 +224,7 @@ class RouteMap:
         """The quickest route start → goal as node ids (0 = start, 1 = goal, then
         waypoints 2…), or None; legs in ``blocked`` are not used.
 
-        A leg costs its length at 0.5 m/s plus :data:`LEG_OVERHEAD_S` (Dijkstra
+        A leg costs its length at :attr:`speed` plus :data:`LEG_OVERHEAD_S` (Dijkstra
         over the visibility graph; legs are checked when first used).
         """
         nodes = self._nodes(start, goal)
@@ -176,7 +232,7 @@ class RouteMap:
         came: dict[int, int] = {}
         heap = [(0.0, 0)]
         done: set[int] = set()
-        verdicts: dict[tuple[int, int], bool] = {}
+        ends: dict[tuple[int, int], bool] = {}  # legs from the start or to the goal
         while heap:
             cost, node = heapq.heappop(heap)
             if node in done:
@@ -191,10 +247,11 @@ class RouteMap:
                 if other in done or other == node or (node, other) in blocked:
                     continue
                 length = float(np.linalg.norm(nodes[other] - nodes[node]))
-                step = cost + length / 0.5 + LEG_OVERHEAD_S
+                step = cost + length / self.speed + LEG_OVERHEAD_S
                 if step >= best.get(other, math.inf):
                     continue
                 key = (min(node, other), max(node, other))
+                verdicts = ends if key[0] < 2 else self._legs
                 if key not in verdicts:
                     verdicts[key] = self.leg_clear(nodes[node], nodes[other])
                 if verdicts[key]:

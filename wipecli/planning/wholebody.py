@@ -18,7 +18,7 @@ from itertools import groupby
 import numpy as np
 
 from wipecli.medium import in_contact_with_any
-from wipecli.motion.base_drive import base_q
+from wipecli.motion.base_drive import base_q, base_speeds
 from wipecli.motion.base_placement import (
     Drive,
     choose_base_pose,
@@ -43,7 +43,7 @@ from wipecli.robot.model import RobotModel
 from wipecli.scene import Surface
 from wipecli.symbolic import SymbolicPlan
 from wipecli.task.task import Task
-from wipecli.timing import TimedPath, time_in_pieces, time_parameterize
+from wipecli.timing import TimedPath, time_in_pieces
 from wipecli.toolpath.path import Segment, ToolPath
 from wipecli.trajectory import Trajectory, forward_tool_path, tcp_poses
 from wipecli.validation import ValidationReport, validate
@@ -89,6 +89,7 @@ def resolve_whole_body(task: Task, reasoned: Reasoned, setup: Setup, say: Progre
         routes = RouteMap(
             floor_footprints(setup.scene.objects.values()),
             robot.robot_file.footprint_radius_m,
+            base_speeds(robot)[0],
         )
     # a base pose for each run of actions that follow one another on a surface
     runs: dict[int, list[PlacementTarget]] = {}
@@ -121,10 +122,7 @@ def resolve_whole_body(task: Task, reasoned: Reasoned, setup: Setup, say: Progre
         motions.append(motion)
     say("timing")
     path = builder.build()
-    if len(path.positions) < 2:
-        timed = time_parameterize(path.positions, robot.velocity, robot.acceleration)
-    else:
-        timed = time_in_pieces(path.positions, _timing_pieces(robot, path))
+    timed = time_in_pieces(path.positions, _timing_pieces(robot, path))
     trajectory = _trajectory(task, reasoned, robot, path, timed)
     return WholeBody(trajectory, tuple(motions), asdict(ctx.stats))
 

@@ -150,7 +150,8 @@ def time_in_pieces(
         waypoints: ``(P, n)`` joint positions.
         pieces: ``(end, v_max, a_max)`` in order: piece k runs from the previous
             piece's end waypoint (0 for the first) to its own ``end``, the last to
-            ``P − 1``, under its own ``(n,)`` limits.
+            ``P − 1``, under its own ``(n,)`` limits (none needed for one waypoint:
+            duration 0).
         method: As for :func:`time_parameterize`.
 
     Returns:
@@ -161,6 +162,8 @@ def time_in_pieces(
             :func:`time_parameterize` refuses.
     """
     q = np.asarray(waypoints, dtype=float)
+    if len(q) == 1:
+        return TimedPath(np.zeros(1), np.zeros_like(q), np.zeros_like(q))
     ends = [int(end) for end, _, _ in pieces]
     starts = [0, *ends[:-1]]
     if not ends or ends[-1] != len(q) - 1 or any(b <= a for a, b in zip(starts, ends, strict=True)):

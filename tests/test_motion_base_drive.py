@@ -245,7 +245,7 @@ def test_a_drive_the_table_blocks_goes_around_it(board):
     goal = (0.95, 0.95, math.pi)
     assert plan_drive(ctx, start, goal) is None
     scene = build_scene(load_task(TASKS / "chopping_board.yaml"))
-    routes = RouteMap(floor_footprints(scene.objects.values()), 0.27)
+    routes = RouteMap(floor_footprints(scene.objects.values()), 0.27, 0.5)
     drive = plan_drive(ctx, start, goal, routes=routes)
     assert drive is not None and drive[-1][0] == "base"
     configurations = drive[-1][1]
@@ -253,7 +253,94 @@ def test_a_drive_the_table_blocks_goes_around_it(board):
     assert math.remainder(configurations[-1][2] - goal[2], 2 * math.pi) == pytest.approx(0.0)
     poses = assert_legs(tuple(start[:3]), [tuple(q[:3]) for q in configurations])
     assert np.sum(np.hypot(*np.diff(poses[:, :2], axis=0).T) > 0.0) >= 2  # two legs or more
-    q_prev = drive[0][1][0] if drive[0][0] == "transit" else start
+    q_prev = drive[0][1][-1] if drive[0][0] == "transit" else start
     for q in configurations:
         assert ctx.free(q) and ctx.segment_free(q_prev, q)
         q_prev = q
+
+
+class _HiddenPost:
+    """A motion context whose robot collides with a post the route map does not know of."""
+
+    def __init__(self, centre, radius):  # noqa: ANN001
+        self.centre, self.radius = np.asarray(centre, dtype=float), radius
+
+    def free(self, q, allowed=frozenset()):  # noqa: ANN001, ANN201
+        return float(np.linalg.norm(np.asarray(q[:2]) - self.centre)) > self.radius
+
+    def segment_free(self, a, b, allowed=frozenset()):  # noqa: ANN001, ANN201
+        return all(self.free(a + (b - a) * t) for t in np.linspace(0.0, 1.0, 201))
+
+
+def test_a_route_whose_leg_collides_is_replaced_by_one_without_that_leg():
+    """The route map knows a box; the robot also meets a post beside its shorter way round.
+    The first route's leg past the post fails the full check and is left out: the drive
+    returned goes round the other side, and every move of it is free."""
+    from wipecli.motion.base_drive import _route
+    from wipecli.motion.base_route import RouteMap, footprint
+
+    box = footprint("box", np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]))
+    routes = RouteMap([box], radius=0.3, speed=0.5)
+    start, goal = (-1.0, 0.4, 0.0), (2.0, 0.4, 0.0)
+    first = routes.points(np.array(start[:2]), np.array(goal[:2]),
+                          routes.shortest(np.array(start[:2]), np.array(goal[:2])))  # fmt: skip
+    side = np.sign(first[1][1] - 0.5)  # the side of the box the quickest route passes
+    ctx = _HiddenPost(centre=(0.5, 0.5 + side * 0.9), radius=0.3)
+    q = np.array([*start, 0.0])
+    configurations = _route(ctx, q, start, goal, None, routes)  # type: ignore[arg-type]
+    assert configurations is not None
+    passed = [c[:2] for c in configurations]
+    assert all(np.sign(p[1] - 0.5) != side for p in passed if 0.0 <= p[0] <= 1.0)
+    previous = q
+    for c in configurations:
+        assert ctx.free(c) and ctx.segment_free(previous, c)
+        previous = c
+    np.testing.assert_allclose(configurations[-1][:2], goal[:2])
+
+
+class _Limits:
+    """The joint names and limits _timing_pieces reads from a robot model."""
+
+    joint_names = ("base_x", "base_y", "base_yaw", "arm_1_joint")
+    velocity = np.array([0.5, 0.5, 1.0, 1.0])
+    acceleration = np.array([1.0, 1.0, 2.0, 2.0])
+
+
+def _pieces(poses):  # noqa: ANN001, ANN202
+    from wipecli.motion.joint_path import JointPath
+    from wipecli.planning.wholebody import _timing_pieces
+    from wipecli.toolpath.path import Segment
+
+    q = np.column_stack([np.asarray(poses, dtype=float), np.zeros(len(poses))])
+    path = JointPath(q, np.full((len(q), 3), np.nan), (Segment("base", 0, len(q) - 1),))
+    return _timing_pieces(_Limits(), path)  # type: ignore[arg-type]
+
+
+def test_each_drive_heading_is_a_piece_with_its_share_of_the_forward_limits():
+    # drive along +x, turn, drive along +y, turn: cut where the second drive's turn starts
+    poses = [(0, 0, 0), (0.5, 0, 0), (1.0, 0, 0), (1.0, 0, 1.57), (1.0, 0.5, 1.57), (1.0, 0.5, 0)]
+    (end_x, v_x, a_x), (end_y, v_y, a_y) = _pieces(poses)
+    assert (end_x, end_y) == (2, 5)
+    np.testing.assert_allclose(v_x[:2], [0.5, 0.5e-6])
+    np.testing.assert_allclose(v_y[:2], [0.5e-6, 0.5])
+    np.testing.assert_allclose(a_y[:2], [1e-6, 1.0])
+    assert v_x[2:].tolist() == [1.0, 1.0] and a_x[2:].tolist() == [2.0, 2.0]
+    # out and back along one line is one heading, and one piece
+    (only,) = _pieces([(0, 0, 0.4), (0.3, 0.2, 0.4), (0.0, 0.0, 0.4)])
+    assert only[0] == 2
+    np.testing.assert_allclose(only[1][:2], 0.5 * np.abs([0.3, 0.2]) / math.hypot(0.3, 0.2))
+    # a base that never drives keeps the plain limits
+    (still,) = _pieces([(0, 0, 0), (0, 0, 1.0), (0, 0, 2.0)])
+    assert still[0] == 2 and still[1].tolist() == _Limits.velocity.tolist()
+
+
+def test_a_failed_move_is_charged_to_its_leg():
+    from wipecli.motion.base_drive import leg_of_move
+
+    start = (0.0, 0.0, 0.0)
+    # turn, drive to (1, 1), turn, drive to (2, 1), turn at the goal
+    moves = route_moves(start, [(1.0, 1.0), (2.0, 1.0)], math.pi / 2)
+    assert [leg_of_move(start, moves, i) for i in range(len(moves))] == [1, 1, 2, 2, 3]
+    # a first leg driven without a turn
+    moves = route_moves(start, [(1.0, 0.0), (1.0, 1.0)], math.pi / 2)
+    assert [leg_of_move(start, moves, i) for i in range(len(moves))] == [1, 2, 2]
