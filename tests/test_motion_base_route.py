@@ -93,7 +93,7 @@ def test_a_point_or_a_many_cornered_object_is_a_small_polygon_around_it():
     stool = footprint("stool", rim)
     assert len(stool.vertices) == OUTER_DIRECTIONS
     gaps = stool.clearance(rim)
-    assert np.all(gaps <= 1e-8) and np.all(gaps >= -0.006)  # around the rim, within 6 mm
+    assert np.all(gaps <= 1e-8) and np.all(gaps >= -0.021)  # around the rim, within 2 cm
 
 
 def test_a_footprint_inside_another_is_left_out_and_legs_are_checked_once(monkeypatch):

@@ -33,9 +33,9 @@ the turn in place before it (about 0.5 s each at TIAGo's limits) [s]."""
 MITRE_LIMIT = 3.0
 """A corner's waypoint lies at most this many offsets from its vertex; a sharper
 corner gets two, one off each edge."""
-MAX_CORNERS = 12
+MAX_CORNERS = 8
 """A footprint with more corners is replaced by an outer polygon of fewer (:func:`footprint`)."""
-OUTER_DIRECTIONS = 16
+OUTER_DIRECTIONS = 8
 """Edge directions of that outer polygon."""
 
 
@@ -112,7 +112,7 @@ def footprint(name: str, xy: np.ndarray) -> Footprint:
     widened by 1 mm on each side, so it is still a polygon. A hull of more than
     :data:`MAX_CORNERS` corners (a cylinder's, a scanned mesh's) is replaced by the
     polygon around it whose edges face :data:`OUTER_DIRECTIONS` directions evenly
-    spread (it contains the hull, 5 mm wider for a 25 cm cylinder), so a route has
+    spread (it contains the hull, 2 cm wider for a 25 cm cylinder), so a route has
     few corners to try.
     """
     hull = _hull(np.asarray(xy, dtype=float).reshape(-1, 2))
@@ -198,6 +198,9 @@ class RouteMap:
         keep = clearance(self.footprints, points) >= grown - 1e-6
         self.waypoints = points[keep]
         self._legs: dict[tuple[int, int], bool] = {}
+        boxes = [(f.vertices.min(axis=0), f.vertices.max(axis=0)) for f in self.footprints]
+        self._low = np.array([lo for lo, _ in boxes]).reshape(-1, 2) - self.radius
+        self._high = np.array([hi for _, hi in boxes]).reshape(-1, 2) + self.radius
 
     def leg_clear(self, a: np.ndarray, b: np.ndarray) -> bool:
         """Whether driving a → b keeps the footprint radius from every obstacle.
@@ -208,7 +211,10 @@ class RouteMap:
         a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
         n = max(2, int(math.ceil(float(np.linalg.norm(b - a)) / SAMPLE_STEP_M)) + 1)
         samples = a + (b - a) * np.linspace(0.0, 1.0, n)[:, None]
-        for f in self.footprints:
+        # only footprints whose box, grown by the radius, meets the leg's can be too near
+        near = np.all((self._low <= np.maximum(a, b)) & (self._high >= np.minimum(a, b)), axis=1)
+        for k in np.flatnonzero(near).tolist():
+            f = self.footprints[k]
             gaps = f.clearance(samples)
             need = max(0.0, min(self.radius, float(gaps[0]), float(gaps[-1])))
             if np.any(gaps < need - 1e-6):
@@ -224,17 +230,20 @@ class RouteMap:
         """The quickest route start → goal as node ids (0 = start, 1 = goal, then
         waypoints 2…), or None; legs in ``blocked`` are not used.
 
-        A leg costs its length at :attr:`speed` plus :data:`LEG_OVERHEAD_S` (Dijkstra
-        over the visibility graph; legs are checked when first used).
+        A leg costs its length at :attr:`speed` plus :data:`LEG_OVERHEAD_S` (A* over
+        the visibility graph, guided by the straight distance to the goal; legs are
+        checked when first used).
         """
         nodes = self._nodes(start, goal)
+        ahead = np.linalg.norm(nodes - nodes[1], axis=1) / self.speed  # never more than left
         best = {0: 0.0}
         came: dict[int, int] = {}
-        heap = [(0.0, 0)]
+        heap = [(float(ahead[0]), 0)]
         done: set[int] = set()
         ends: dict[tuple[int, int], bool] = {}  # legs from the start or to the goal
         while heap:
-            cost, node = heapq.heappop(heap)
+            _, node = heapq.heappop(heap)
+            cost = best[node]
             if node in done:
                 continue
             if node == 1:
@@ -257,7 +266,7 @@ class RouteMap:
                 if verdicts[key]:
                     best[other] = step
                     came[other] = node
-                    heapq.heappush(heap, (step, other))
+                    heapq.heappush(heap, (step + float(ahead[other]), other))
         return None
 
     def points(self, start: np.ndarray, goal: np.ndarray, route: Sequence[int]) -> np.ndarray:
