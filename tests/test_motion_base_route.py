@@ -58,7 +58,7 @@ def test_an_object_seen_edge_on_is_still_a_polygon():
     assert np.all(f.clearance(np.array([[0.5, 0.1]])) > 0.09)
 
 
-def test_only_objects_reaching_above_the_floor_are_footprints(tmp_path):
+def test_every_scene_object_is_a_footprint_even_a_rug(tmp_path):
     from conftest import TASKS
 
     from wipecli.scene import build_scene
@@ -70,7 +70,7 @@ def test_only_objects_reaching_above_the_floor_are_footprints(tmp_path):
     task.write_text(text.replace("scene:\n", "scene:\n" + rug))
     scene = build_scene(load_task(task))
     footprints = floor_footprints(scene.objects.values())
-    assert {f.name for f in footprints} == set(scene.objects) - {"rug"}
+    assert {f.name for f in footprints} == set(scene.objects)  # the rug too: wheels touch it
     table = next(f for f in footprints if f.name == "table")
     assert np.allclose(np.sort(table.vertices[:, 0]), [0.55, 0.55, 1.35, 1.35])
 
@@ -184,3 +184,23 @@ def test_every_leg_keeps_from_each_obstacle_the_radius_or_its_ends_distance(boxe
             ends = min(float(gaps[0]), float(gaps[-1]))
             # sampled four times as densely as the route map: within what a 2 cm step hides
             assert np.all(gaps >= max(0.0, min(0.3, ends)) - 0.01)
+
+
+def test_a_door_a_little_wider_than_the_base_is_used_when_the_way_round_is_long():
+    """A 6 m wall with a 0.62 m door (4 cm to spare each side of a 0.27 m radius): the
+    wide waypoints leave no way through it, the narrow ones do, at a small cost."""
+    wall = [
+        footprint("left", np.array([[-0.05, -3.0], [0.05, -3.0], [0.05, -0.31], [-0.05, -0.31]])),
+        footprint("right", np.array([[-0.05, 0.31], [0.05, 0.31], [0.05, 3.0], [-0.05, 3.0]])),
+    ]
+    routes = RouteMap(wall, radius=0.27, speed=0.5)
+    start, goal = np.array([-1.0, 0.0]), np.array([1.0, 0.0])
+    points = routes.points(start, goal, routes.shortest(start, goal))
+    assert np.all(np.abs(points[:, 1]) < 0.31)  # through the door
+    length = float(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)))
+    assert length < 2.2
+    # a door the base does not fit through is not taken
+    tight = [footprint(f.name, f.vertices * [1.0, 0.85]) for f in wall]  # 0.53 m
+    tight_routes = RouteMap(tight, radius=0.27, speed=0.5)
+    around = tight_routes.points(start, goal, tight_routes.shortest(start, goal))
+    assert np.max(np.abs(around[:, 1])) > 2.5

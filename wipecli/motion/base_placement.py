@@ -158,10 +158,16 @@ def choose_base_pose(
         )
     elif not ranked:
         why = "no candidate pose around the surface has a node with medium in reach"
+    elif blocked and routes is not None:
+        why = (
+            f"no collision-free drive, straight or in legs around the obstacles, reaches "
+            f"any of the {blocked} free candidate poses around the surface (is the start "
+            "closed in?)"
+        )
     elif blocked:
         why = (
             f"the drive to each of the {blocked} free candidate poses around the surface "
-            "(turns in place and straight drives) collides with the scene"
+            "(turn in place, straight drive, turn) collides with the scene"
         )
     else:
         why = f"none of the {len(ranked)} candidate poses around the surface is free"

@@ -4,8 +4,9 @@ When no single turn–drive–turn reaches a base pose, the base drives in legs
 through waypoints beside the obstacles. Each scene object standing on the floor
 is seen from above as the convex hull of its vertices; the base, a disc of its
 footprint radius r, keeps r + :data:`WAYPOINT_MARGIN_M` from it at a waypoint
-and at least r along a leg (or as much as the leg's ends keep, if less). Waypoints
-sit at the corners of every hull grown by that distance, so the shortest route
+(r + :data:`NARROW_MARGIN_M` at a cost, for narrow passages) and at least r along
+a leg (or as much as the leg's ends keep, if less). Waypoints sit at the corners
+of every hull grown by that distance, so the shortest route
 runs from corner to corner, as in a visibility graph. This is only a plan of
 where to drive: every leg is checked afterwards against the full collision model.
 """
@@ -23,8 +24,11 @@ from wipecli.scene.objects import SceneObject
 
 WAYPOINT_MARGIN_M = 0.10
 """Clearance a waypoint keeps beyond the base's footprint radius [m]."""
-FLOOR_HEIGHT_M = 0.02
-"""Objects lower than this (a mat, a rug) are driven over [m]."""
+NARROW_MARGIN_M = 0.02
+"""The clearance of the waypoints a narrow passage needs (a door 5 cm wider than the
+base): used only at the cost of :data:`NARROW_PENALTY_S` each [m]."""
+NARROW_PENALTY_S = 2.0
+"""What a route pays for each waypoint closer than :data:`WAYPOINT_MARGIN_M` [s]."""
 SAMPLE_STEP_M = 0.02
 """Spacing of the points at which a leg's clearance is measured [m]."""
 LEG_OVERHEAD_S = 1.0
@@ -146,16 +150,10 @@ def _outer_polygon(hull: np.ndarray, directions: int) -> np.ndarray:
 
 
 def floor_footprints(objects: Iterable[SceneObject]) -> tuple[Footprint, ...]:
-    """The footprints of the scene objects the base cannot drive over.
-
-    Objects whose top is below :data:`FLOOR_HEIGHT_M` are left out. An object
-    higher up (a wall cabinet) is kept: the robot's torso or arm would meet it.
-    """
-    return tuple(
-        footprint(o.name, o.vertices[:, :2])
-        for o in objects
-        if float(o.aabb[1][2]) >= FLOOR_HEIGHT_M
-    )
+    """The footprints of the scene objects, every one an obstacle to the base as the
+    collision model sees it: a rug its wheels would touch, and a wall cabinet its
+    torso or arm might meet even where the base would pass under it."""
+    return tuple(footprint(o.name, o.vertices[:, :2]) for o in objects)
 
 
 def clearance(footprints: Sequence[Footprint], points: np.ndarray) -> np.ndarray:
@@ -192,11 +190,15 @@ class RouteMap:
         )  # fmt: skip
         self.radius = float(radius)
         self.speed = float(speed)
-        grown = self.radius + WAYPOINT_MARGIN_M
-        corners = [f.corners(grown) for f in self.footprints]
-        points = np.vstack([np.zeros((0, 2)), *corners])
-        keep = clearance(self.footprints, points) >= grown - 1e-6
-        self.waypoints = points[keep]
+        waypoints, penalties = [np.zeros((0, 2))], [np.zeros(0)]
+        for margin, penalty in ((WAYPOINT_MARGIN_M, 0.0), (NARROW_MARGIN_M, NARROW_PENALTY_S)):
+            grown = self.radius + margin
+            points = np.vstack([np.zeros((0, 2)), *(f.corners(grown) for f in self.footprints)])
+            points = points[clearance(self.footprints, points) >= grown - 1e-6]
+            waypoints.append(points)
+            penalties.append(np.full(len(points), penalty))
+        self.waypoints = np.vstack(waypoints)
+        self._penalty = np.concatenate([[0.0, 0.0], *penalties])  # start and goal first
         self._legs: dict[tuple[int, int], bool] = {}
         boxes = [(f.vertices.min(axis=0), f.vertices.max(axis=0)) for f in self.footprints]
         self._low = np.array([lo for lo, _ in boxes]).reshape(-1, 2) - self.radius
@@ -230,7 +232,8 @@ class RouteMap:
         """The quickest route start → goal as node ids (0 = start, 1 = goal, then
         waypoints 2…), or None; legs in ``blocked`` are not used.
 
-        A leg costs its length at :attr:`speed` plus :data:`LEG_OVERHEAD_S` (A* over
+        A leg costs its length at :attr:`speed` plus :data:`LEG_OVERHEAD_S`, and
+        :data:`NARROW_PENALTY_S` more into a narrow waypoint (A* over
         the visibility graph, guided by the straight distance to the goal; legs are
         checked when first used).
         """
@@ -256,7 +259,7 @@ class RouteMap:
                 if other in done or other == node or (node, other) in blocked:
                     continue
                 length = float(np.linalg.norm(nodes[other] - nodes[node]))
-                step = cost + length / self.speed + LEG_OVERHEAD_S
+                step = cost + length / self.speed + LEG_OVERHEAD_S + self._penalty[other]
                 if step >= best.get(other, math.inf):
                     continue
                 key = (min(node, other), max(node, other))
