@@ -419,3 +419,35 @@ def test_crumbs_are_brushed_into_a_tray_corner_without_passing_the_goal(tmp_path
     assert result.exit_code == 0, result.output
     report = json.loads((tmp_path / "report.json").read_text())
     assert report["metrics"]["performance"] >= 0.9
+
+
+def test_the_tray_collects_as_well_from_behind_the_wall_as_from_its_own_start(tmp_path):
+    """The goal's subtrees are ordered around it from the side nearer the tool. From
+    [2, 0, 0], behind the wall, that order had the later sweeps push the pile on past
+    the goal to the tray's edge: 62.8 % against 93.6 % (measured). Both orders are now
+    simulated and the better kept."""
+    text = (ROOT / "tasks" / "examples" / "tray.yaml").read_text()
+    assert "base: [0.0, 0.0, 0.0]" in text
+    moved = tmp_path / "tray.yaml"
+    moved.write_text(
+        text.replace("base: [0.0, 0.0, 0.0]", "base: [2.0, 0.0, 0.0]").replace(
+            "../../meshes/", f"{ROOT / 'meshes'}/"
+        )
+    )
+    result = _plan(moved, tmp_path / "out")
+    assert result.exit_code == 0, result.output
+    report = json.loads((tmp_path / "out" / "report.json").read_text())
+    assert report["metrics"]["performance"] >= 0.9
+
+
+def test_a_collect_keeps_the_builders_subtree_order_unless_the_reverse_collects_more():
+    from wipecli.planning.root_order import candidate_orders, subtrees
+    from wipecli.sdg.graph import Branch
+
+    branches = (Branch((1, 2)), Branch((3, 2, 0), goal=0), Branch((4, 0), goal=0),
+                Branch((5, 6)), Branch((7, 6, 0), goal=0))  # fmt: skip
+    groups = subtrees(branches)
+    assert [len(g) for g in groups] == [2, 1, 2]
+    assert all(g[-1].goal == 0 for g in groups)
+    assert candidate_orders(3) == [(0, 1, 2), (2, 1, 0)]
+    assert candidate_orders(1) == [(0,)]

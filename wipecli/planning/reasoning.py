@@ -12,6 +12,7 @@ from wipecli.coverage import COVERAGE, CollisionSphere, CoverageInput
 from wipecli.coverage.nodes import CoverageNodes
 from wipecli.medium import Particles, ParticleState, footprint_yaw
 from wipecli.planning.particles import initial_particles
+from wipecli.planning.root_order import best_root_order
 from wipecli.scene import Scene, Surface
 from wipecli.sdg import SDG_BUILDERS
 from wipecli.sdg.graph import Sdg
@@ -93,10 +94,11 @@ def reason(
             nodes.valid, surface, sphere, local[:2], tree=task.spec.planner.tree,
             footprint=footprint,
         )  # fmt: skip
+        initial_yaw = float(footprint_yaw(x_axis[None, :])[0])
+        sdg = best_root_order(sdg, grounded, surface, particles, sphere.radius, initial_yaw)
         ideal = ideal_tool_path(
             sdg, surface, footprint, action=step.name, medium=grounded.medium.name,
-            initial_yaw=float(footprint_yaw(x_axis[None, :])[0]),
-            keep_short=grounded.action.effect == "absorb",
+            initial_yaw=initial_yaw, keep_short=grounded.action.effect == "absorb",
         )  # fmt: skip
         if len(ideal):
             tcp_world = ideal.positions[-1]

@@ -1,0 +1,90 @@
+"""The order a collect SDG's subtrees arrive at the goal in, chosen by simulating it.
+
+Each subtree of the goal brings its pile to the goal from its own side, and the
+sweep of a later one passes through the goal and pushes what lies there on, b/2
+ahead of the tool (DESIGN §3). So the order matters: a tray collected from the
+side of its start ended at 62.8 % in one order and 93.6 % in the other. The
+builder's order (:mod:`wipecli.sdg.branches`: around the goal, from the side
+nearer the tool) is the first candidate, the same cycle the other way round the
+second. Each is executed with the ideal tool pose over the medium (at most
+:data:`SAMPLE_PARTICLES` of it, every k-th, so a large surface stays quick) and
+the one that collects more is kept; a tie keeps the builder's, so the result is
+deterministic.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from wipecli.actions.library import GroundedAction
+from wipecli.medium.particles import Particles
+from wipecli.outcome.replay import replay_action, tool_samples
+from wipecli.scene.surface import Surface
+from wipecli.sdg.graph import Branch, Sdg
+from wipecli.toolpath.ideal import ideal_tool_path
+
+SAMPLE_PARTICLES = 400
+"""Particles the candidate orders are simulated with, at most."""
+
+
+def subtrees(branches: tuple[Branch, ...]) -> list[tuple[Branch, ...]]:
+    """The branches grouped by the subtree of the goal they sweep, in order: each
+    group ends with the branch that reaches the goal."""
+    groups: list[tuple[Branch, ...]] = []
+    current: list[Branch] = []
+    for branch in branches:
+        current.append(branch)
+        if branch.goal is not None:
+            groups.append(tuple(current))
+            current = []
+    if current:
+        groups.append(tuple(current))
+    return groups
+
+
+def candidate_orders(count: int) -> list[tuple[int, ...]]:
+    """The builder's order of ``count`` subtrees, then the same cycle the other way."""
+    forward = tuple(range(count))
+    return [forward] if count < 2 else [forward, forward[::-1]]
+
+
+def best_root_order(
+    sdg: Sdg,
+    grounded: GroundedAction,
+    surface: Surface,
+    particles: Particles,
+    r_s: float,
+    initial_yaw: float,
+) -> Sdg:
+    """``sdg`` with its goal's subtrees in the order whose ideal execution collects more
+    of ``particles`` (the builder's own order unless the reverse collects more).
+
+    Args:
+        sdg: A collect SDG.
+        grounded: The collect action, its tool and medium.
+        surface: The surface it works on.
+        particles: The medium before the action.
+        r_s: The collision sphere's radius, the collect goal's (Eq. 5).
+        initial_yaw: The footprint yaw the tool starts with [rad].
+    """
+    groups = subtrees(sdg.branches)
+    if sdg.action != "collect" or len(groups) < 2 or groups[-1][-1].goal is None:
+        return sdg
+    footprint = tuple(float(v) for v in grounded.tool.area_of_effect)
+    step = max(1, -(-len(particles.xy) // SAMPLE_PARTICLES))
+    sample = Particles(particles.xy0[::step], particles.xy[::step], particles.state[::step])
+    best, chosen = -np.inf, sdg
+    for order in candidate_orders(len(groups)):
+        branches = tuple(b for k in order for b in groups[k])
+        edges = tuple(edge for branch in branches for edge in branch.edges)
+        candidate = replace(sdg, branches=branches, edges=edges, nodes=np.array(sdg.nodes))
+        path = ideal_tool_path(
+            candidate, surface, footprint, action=grounded.name, medium=grounded.medium.name,
+            initial_yaw=initial_yaw,
+        )  # fmt: skip
+        outcome = replay_action(grounded, surface, sample, tool_samples(path, surface), r_s)
+        if outcome.performance > best + 1e-12:
+            best, chosen = outcome.performance, candidate
+    return chosen
