@@ -118,7 +118,7 @@ def test_the_best_ranked_base_pose_reaches_the_whole_way_not_only_the_medium():
     assert not _in_band(nearest, shoulder, world[goal : goal + 1]).any()
 
 
-def test_theik_share_checks_each_action_with_its_own_tool():
+def test_the_ik_share_checks_each_action_with_its_own_tool():
     """A goal of two actions with two tools: the robot at an action's nodes is checked
     holding that action's tool, and the held tool is back afterwards."""
     from types import SimpleNamespace
@@ -146,3 +146,24 @@ def test_theik_share_checks_each_action_with_its_own_tool():
     assert ctx.collision is sponge
     held = placement_target(SURFACE, sdg, nodes, reach_m=0.1)  # no tool: the one held
     assert ik_share(ctx, np.zeros(3), [held]) == 0.0
+
+
+def test_the_base_stays_when_ik_reaches_nothing_from_any_candidate(board, monkeypatch):
+    """Driving to the least bad of poses that reach nothing only costs time: breakfast's
+    milk out of reach from every side sent the base 17.7 s behind the wall and back."""
+    import wipecli.motion.base_placement as base_placement
+
+    ctx, surface, _ = board
+    nodes = np.array([[0.1, 0.1], [0.2, 0.1], [0.3, 0.15]])
+    sdg = make_sdg("absorb", nodes, ("coverage",) * 3, [Branch((0, 1, 2))])
+    target = placement_target(surface, sdg, nodes, reach_m=0.1)
+    start = ctx.robot.home()
+    monkeypatch.setattr(base_placement, "ik_share", lambda ctx, q, targets: 0.0)
+    placed = base_placement.choose_base_pose(ctx, [target], start)
+    assert placed.drive == [] and placed.share == 0.0
+    assert np.allclose(placed.pose, start[:3])
+    assert "IK reaches none of the medium's ways" in placed.problem
+    # where IK reaches some of it, the base drives
+    monkeypatch.setattr(base_placement, "ik_share", lambda ctx, q, targets: 0.5)
+    moved = base_placement.choose_base_pose(ctx, [target], start)
+    assert moved.problem is None and moved.drive and moved.share == 0.5
