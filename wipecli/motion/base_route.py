@@ -1,13 +1,14 @@
 """Routes for a planar base around the scene's floor footprints (a visibility graph).
 
 When no single turn–drive–turn reaches a base pose, the base drives in legs
-through waypoints beside the obstacles. Each scene object standing on the floor
-is seen from above as the convex hull of its vertices; the base, a disc of its
+through waypoints beside the obstacles. Each scene object (a rug and a wall
+cabinet too: the collision model refuses both) is seen from above as the convex
+hull of its vertices; the base, a disc of its
 footprint radius r, keeps r + :data:`WAYPOINT_MARGIN_M` from it at a waypoint
 (r + :data:`NARROW_MARGIN_M` at a cost, for narrow passages) and at least r along
 a leg (or as much as the leg's ends keep, if less). Waypoints sit at the corners
-of every hull grown by that distance, so the shortest route
-runs from corner to corner, as in a visibility graph. This is only a plan of
+of every hull grown by that distance, so the shortest route runs from corner to
+corner, as in a visibility graph. This is only a plan of
 where to drive: every leg is checked afterwards against the full collision model.
 """
 
