@@ -188,19 +188,26 @@ def test_every_leg_keeps_from_each_obstacle_the_radius_or_its_ends_distance(boxe
 
 def test_a_door_a_little_wider_than_the_base_is_used_when_the_way_round_is_long():
     """A 6 m wall with a 0.62 m door (4 cm to spare each side of a 0.27 m radius): the
-    wide waypoints leave no way through it, the narrow ones do, at a small cost."""
+    wide waypoints leave no way through it (only round the wall, 7.7 m), the narrow ones
+    do, at a small cost."""
     wall = [
         footprint("left", np.array([[-0.05, -3.0], [0.05, -3.0], [0.05, -0.31], [-0.05, -0.31]])),
         footprint("right", np.array([[-0.05, 0.31], [0.05, 0.31], [0.05, 3.0], [-0.05, 3.0]])),
     ]
     routes = RouteMap(wall, radius=0.27, speed=0.5)
-    start, goal = np.array([-1.0, 0.0]), np.array([1.0, 0.0])
-    points = routes.points(start, goal, routes.shortest(start, goal))
-    assert np.all(np.abs(points[:, 1]) < 0.31)  # through the door
+    start, goal = np.array([-1.0, 1.0]), np.array([1.0, -1.0])  # no straight way through
+    route = routes.shortest(start, goal)
+    points = routes.points(start, goal, route)
+    assert any(routes._penalty[k] > 0.0 for k in route)  # by a narrow waypoint
+    crossing = np.flatnonzero(np.diff(np.sign(points[:, 0])))[0]
+    a, b = points[crossing], points[crossing + 1]
+    assert abs(a[1] + (b[1] - a[1]) * (-a[0]) / (b[0] - a[0])) < 0.31  # through the door
     length = float(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)))
-    assert length < 2.2
+    assert length < 3.5
     # a door the base does not fit through is not taken
     tight = [footprint(f.name, f.vertices * [1.0, 0.85]) for f in wall]  # 0.53 m
     tight_routes = RouteMap(tight, radius=0.27, speed=0.5)
+    # and footprints far from every other get no narrow waypoints
+    assert len(RouteMap([footprint("box", SQUARE)], 0.27, 0.5).waypoints) == 4
     around = tight_routes.points(start, goal, tight_routes.shortest(start, goal))
     assert np.max(np.abs(around[:, 1])) > 2.5

@@ -440,7 +440,7 @@ def test_the_tray_collects_as_well_from_behind_the_wall_as_from_its_own_start(tm
     assert report["metrics"]["performance"] >= 0.9
 
 
-def test_a_collect_keeps_the_builders_subtree_order_unless_the_reverse_collects_more():
+def test_a_collects_branches_group_by_the_goals_subtrees_and_two_orders_are_tried():
     from wipecli.planning.root_order import candidate_orders, subtrees
     from wipecli.sdg.graph import Branch
 
@@ -451,3 +451,40 @@ def test_a_collect_keeps_the_builders_subtree_order_unless_the_reverse_collects_
     assert all(g[-1].goal == 0 for g in groups)
     assert candidate_orders(3) == [(0, 1, 2), (2, 1, 0)]
     assert candidate_orders(1) == [(0,)]
+
+
+def test_the_reverse_subtree_order_is_kept_only_when_it_collects_more(monkeypatch):
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    import wipecli.planning.root_order as root_order
+    from wipecli.medium.particles import Particles
+    from wipecli.sdg.graph import Branch, make_sdg
+
+    nodes = np.array([[0.0, 0.0], [0.1, 0.0], [0.0, 0.1], [0.05, 0.05]])
+    branches = [Branch((0, 3), goal=3), Branch((1, 3), goal=3), Branch((2, 3), goal=3)]
+    sdg = make_sdg("collect", nodes, ("coverage",) * 3 + ("goal",), branches)
+    grounded = SimpleNamespace(
+        name="collect", tool=SimpleNamespace(area_of_effect=(0.1, 0.07)),
+        medium=SimpleNamespace(name="crumbs"),
+    )  # fmt: skip
+    particles = Particles(np.zeros((3, 2)), np.zeros((3, 2)), np.zeros(3, dtype=np.int8))
+    scores = {}
+
+    def replay(grounded, surface, sample, samples, r_s):  # noqa: ANN001, ANN202
+        return SimpleNamespace(performance=scores[calls.pop(0)])
+
+    def path(candidate, *args, **kwargs):  # noqa: ANN001, ANN002, ANN003, ANN202
+        calls.append(candidate.branches[0].node_ids[0])  # which subtree comes first
+        return None
+
+    monkeypatch.setattr(root_order, "replay_action", replay)
+    monkeypatch.setattr(root_order, "ideal_tool_path", path)
+    monkeypatch.setattr(root_order, "tool_samples", lambda path, surface: None)
+    for forward, backward, first in ((0.5, 0.6, 2), (0.6, 0.6, 0), (0.7, 0.6, 0)):
+        calls: list[int] = []
+        scores.update({0: forward, 2: backward})
+        chosen = root_order.best_root_order(sdg, grounded, None, particles, 0.06, 0.0)
+        assert chosen.branches[0].node_ids[0] == first
+        assert [e for b in chosen.branches for e in b.edges] == list(chosen.edges)

@@ -26,8 +26,9 @@ from wipecli.scene.objects import SceneObject
 WAYPOINT_MARGIN_M = 0.10
 """Clearance a waypoint keeps beyond the base's footprint radius [m]."""
 NARROW_MARGIN_M = 0.02
-"""The clearance of the waypoints a narrow passage needs (a door 5 cm wider than the
-base): used only at the cost of :data:`NARROW_PENALTY_S` each [m]."""
+"""The clearance of the waypoints a narrow passage needs (a door 4 cm wider than the
+base), around footprints that another comes closer to than two wide margins allow:
+used only at the cost of :data:`NARROW_PENALTY_S` each [m]."""
 NARROW_PENALTY_S = 2.0
 """What a route pays for each waypoint closer than :data:`WAYPOINT_MARGIN_M` [s]."""
 SAMPLE_STEP_M = 0.02
@@ -191,10 +192,18 @@ class RouteMap:
         )  # fmt: skip
         self.radius = float(radius)
         self.speed = float(speed)
+        # narrow passages lie between footprints closer than two wide waypoint margins
+        gap = 2.0 * (self.radius + WAYPOINT_MARGIN_M)
+        crowded = [
+            any(o is not f and float(np.min(f.clearance(o.vertices))) < gap
+                for o in self.footprints)
+            for f in self.footprints
+        ]  # fmt: skip
         waypoints, penalties = [np.zeros((0, 2))], [np.zeros(0)]
         for margin, penalty in ((WAYPOINT_MARGIN_M, 0.0), (NARROW_MARGIN_M, NARROW_PENALTY_S)):
             grown = self.radius + margin
-            points = np.vstack([np.zeros((0, 2)), *(f.corners(grown) for f in self.footprints)])
+            near = [f for f, c in zip(self.footprints, crowded, strict=True) if c or not penalty]
+            points = np.vstack([np.zeros((0, 2)), *(f.corners(grown) for f in near)])
             points = points[clearance(self.footprints, points) >= grown - 1e-6]
             waypoints.append(points)
             penalties.append(np.full(len(points), penalty))
@@ -234,43 +243,45 @@ class RouteMap:
         waypoints 2…), or None; legs in ``blocked`` are not used.
 
         A leg costs its length at :attr:`speed` plus :data:`LEG_OVERHEAD_S`, and
-        :data:`NARROW_PENALTY_S` more into a narrow waypoint (A* over
-        the visibility graph, guided by the straight distance to the goal; legs are
-        checked when first used).
+        :data:`NARROW_PENALTY_S` more into a narrow waypoint. A* over the visibility
+        graph, guided by the straight distance to the goal; a leg is checked only when
+        the search reaches a node by it (lazily), so most legs are never checked.
         """
         nodes = self._nodes(start, goal)
-        ahead = np.linalg.norm(nodes - nodes[1], axis=1) / self.speed  # never more than left
-        best = {0: 0.0}
+        # never more than what is left: the straight time, and one more leg but at the goal
+        ahead = np.linalg.norm(nodes - nodes[1], axis=1) / self.speed + LEG_OVERHEAD_S
+        ahead[1] = 0.0
+        # entries: (cost so far + straight time to the goal, cost so far, node, reached from)
+        heap: list[tuple[float, float, int, int]] = [(float(ahead[0]), 0.0, 0, -1)]
         came: dict[int, int] = {}
-        heap = [(float(ahead[0]), 0)]
         done: set[int] = set()
         ends: dict[tuple[int, int], bool] = {}  # legs from the start or to the goal
         while heap:
-            _, node = heapq.heappop(heap)
-            cost = best[node]
+            _, cost, node, parent = heapq.heappop(heap)
             if node in done:
                 continue
+            if parent >= 0:
+                key = (min(node, parent), max(node, parent))
+                verdicts = ends if key[0] < 2 else self._legs
+                if key not in verdicts:
+                    verdicts[key] = self.leg_clear(nodes[parent], nodes[node])
+                if not verdicts[key]:
+                    continue
+                came[node] = parent
             if node == 1:
                 route = [1]
                 while route[-1] != 0:
                     route.append(came[route[-1]])
                 return route[::-1]
             done.add(node)
+            lengths = np.linalg.norm(nodes - nodes[node], axis=1) / self.speed
+            steps = cost + lengths + LEG_OVERHEAD_S + self._penalty
             for other in range(len(nodes)):
                 if other in done or other == node or (node, other) in blocked:
                     continue
-                length = float(np.linalg.norm(nodes[other] - nodes[node]))
-                step = cost + length / self.speed + LEG_OVERHEAD_S + self._penalty[other]
-                if step >= best.get(other, math.inf):
-                    continue
-                key = (min(node, other), max(node, other))
-                verdicts = ends if key[0] < 2 else self._legs
-                if key not in verdicts:
-                    verdicts[key] = self.leg_clear(nodes[node], nodes[other])
-                if verdicts[key]:
-                    best[other] = step
-                    came[other] = node
-                    heapq.heappush(heap, (step + float(ahead[other]), other))
+                heapq.heappush(
+                    heap, (float(steps[other] + ahead[other]), float(steps[other]), other, node)
+                )
         return None
 
     def points(self, start: np.ndarray, goal: np.ndarray, route: Sequence[int]) -> np.ndarray:

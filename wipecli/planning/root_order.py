@@ -65,7 +65,8 @@ def best_root_order(
         sdg: A collect SDG.
         grounded: The collect action, its tool and medium.
         surface: The surface it works on.
-        particles: The medium before the action.
+        particles: The medium the order is simulated over (the caller's: the
+            medium as the task gives it).
         r_s: The collision sphere's radius, the collect goal's (Eq. 5).
         initial_yaw: The footprint yaw the tool starts with [rad].
     """
