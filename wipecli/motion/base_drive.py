@@ -21,6 +21,8 @@ from wipecli.robot.model import RobotModel
 
 Pose = tuple[float, float, float]
 """A base pose (x, y, yaw) [m, m, rad]."""
+Drive = list[tuple[str, list[np.ndarray]]]
+"""A drive of the base: (segment kind, configurations) pieces (:func:`plan_drive`)."""
 
 ROUTES_TRIED = 8
 """Routes checked in full before a drive is given up (a failed leg is left out of the next)."""
@@ -109,7 +111,7 @@ def plan_drive(
     clear: Clearance | None = None,
     stowing: dict[bytes, list[np.ndarray] | None] | None = None,
     routes: RouteMap | None = None,
-) -> list[tuple[str, list[np.ndarray]]] | None:
+) -> Drive | None:
     """A collision-free differential-drive move to ``goal``, or None.
 
     The arm is held as it is; if the robot would collide, the arm is stowed
@@ -124,11 +126,12 @@ def plan_drive(
     does not depend on the goal.
     """
     start: Pose = (float(q_start[0]), float(q_start[1]), float(q_start[2]))
-    if not base_moves(start, goal):
+    moves = base_moves(start, goal)
+    if not moves:
         return []
     stowing = {} if stowing is None else stowing
     for stow in (False, True):
-        pieces: list[tuple[str, list[np.ndarray]]] = []
+        pieces: Drive = []
         q_from = np.array(q_start)
         if stow:
             stowed = base_q(ctx.robot.stowed(), start)
@@ -140,7 +143,7 @@ def plan_drive(
                 continue
             pieces.append(("transit", to_stowed))
             q_from = stowed
-        configurations, _ = _drive(ctx, q_from, base_moves(start, goal), clear)
+        configurations, _ = _drive(ctx, q_from, moves, clear)
         if configurations is None and routes is not None:
             configurations = _route(ctx, q_from, start, goal, clear, routes)
         if configurations is not None:

@@ -22,6 +22,7 @@ from typing import NamedTuple
 import numpy as np
 
 from wipecli.motion.base_drive import (
+    Drive,
     base_moves,
     base_q,
     base_speeds,
@@ -46,10 +47,6 @@ REACH_BAND_M = (0.25, 0.80)
 IK_CANDIDATES = 6
 
 logger = logging.getLogger(__name__)
-
-
-Drive = list[tuple[str, list[np.ndarray]]]
-"""A drive of the base: (segment kind, configurations) pieces (:func:`plan_drive`)."""
 
 
 class BasePlacement(NamedTuple):

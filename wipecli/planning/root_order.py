@@ -14,15 +14,13 @@ deterministic.
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 
 from wipecli.actions.library import GroundedAction
 from wipecli.medium.particles import Particles
 from wipecli.outcome.replay import replay_action, tool_samples
 from wipecli.scene.surface import Surface
-from wipecli.sdg.graph import Branch, Sdg
+from wipecli.sdg.graph import Branch, Sdg, make_sdg
 from wipecli.toolpath.ideal import ideal_tool_path
 
 SAMPLE_PARTICLES = 400
@@ -78,9 +76,11 @@ def best_root_order(
     sample = Particles(particles.xy0[::step], particles.xy[::step], particles.state[::step])
     best, chosen = -np.inf, sdg
     for order in candidate_orders(len(groups)):
-        branches = tuple(b for k in order for b in groups[k])
-        edges = tuple(edge for branch in branches for edge in branch.edges)
-        candidate = replace(sdg, branches=branches, edges=edges, nodes=np.array(sdg.nodes))
+        candidate = make_sdg(
+            sdg.action, sdg.nodes, sdg.node_kind, [b for k in order for b in groups[k]],
+            disconnected=sdg.disconnected, long_edges=sdg.long_edges, tree=sdg.tree,
+            blocked_goals=sdg.blocked_goals,
+        )  # fmt: skip
         path = ideal_tool_path(
             candidate, surface, footprint, action=grounded.name, medium=grounded.medium.name,
             initial_yaw=initial_yaw,

@@ -18,9 +18,8 @@ from itertools import groupby
 import numpy as np
 
 from wipecli.medium import in_contact_with_any
-from wipecli.motion.base_drive import base_q, base_speeds
+from wipecli.motion.base_drive import Drive, base_q, base_speeds
 from wipecli.motion.base_placement import (
-    Drive,
     choose_base_pose,
     choose_slow_joints,
     ik_share,
