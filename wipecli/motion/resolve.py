@@ -1,7 +1,9 @@
 """Whole-body resolution of an action's SDG into joint motion (Sec. 5.1, DESIGN §1 stage 7).
 
-Branches are resolved in the SDG's order (collect and skim leaf → root). For
-each branch the first node is solved by IK from the current configuration (or
+Branches are resolved in the SDG's order (collect and skim leaf → root). Each
+branch is held in its default yaws or their twins, as
+:mod:`~wipecli.motion.yaw_sequence` chooses over the branches ahead. For each
+branch the first node is solved by IK from the current configuration (or
 in the IK solution a look-ahead along the branch prefers,
 :mod:`~wipecli.motion.look_ahead`), the tool approaches it along the surface
 normal, every edge is followed with
@@ -13,6 +15,7 @@ follow splits the branch (lift off, transit, approach again).
 from __future__ import annotations
 
 import logging
+import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 
@@ -34,6 +37,7 @@ from wipecli.motion.transit import (
     transit,
 )
 from wipecli.motion.yaw_reference import branch_twin
+from wipecli.motion.yaw_sequence import twin_choices
 from wipecli.scene.surface import Surface
 from wipecli.sdg.graph import Sdg
 from wipecli.spatial import rpy_to_matrix
@@ -57,6 +61,11 @@ TILT_DIRECTIONS = 8
 SEARCH_YAWS = 4
 """Yaws, spread over the free DOF, at which a node no warm start reaches is searched
 with several distinct IK solutions before it is abandoned."""
+HORIZON = 3
+"""Branches, the next one included, over which :func:`~wipecli.motion.yaw_sequence.twin_choices`
+weighs the next branch's twin. Measured on the chopping board (collect and skim, 3
+strategies, seeds 0..4, TIAGo and Panda): 2, 3 and 5 give execution times within 0.4 s
+of each other per cell; the search grows with it."""
 
 
 @dataclass
@@ -113,15 +122,35 @@ class ActionResolver:
 
     def resolve(self, sdg: Sdg) -> ActionMotion:
         """Resolve every branch of ``sdg`` in order."""
-        for index, branch in enumerate(sdg.branches):
-            points = branch_waypoints(sdg, branch, self.footprint)
-            self._branch(index, list(branch.node_ids), points)
+        a = self.footprint[0]
+        every = [branch_waypoints(sdg, branch, self.footprint) for branch in sdg.branches]
+        # each branch's default yaws as from the action's start (a labelling: the
+        # twins, turned by π, are the other choice)
+        own = [branch_yaws(points, a, self.motion.yaw, self.keep_short) for points in every]
+        for index, (branch, points) in enumerate(zip(sdg.branches, every, strict=True)):
+            window = slice(index, index + HORIZON)
+            twins = twin_choices(
+                self.ctx, self.surface, list(zip(every[window], own[window], strict=True)),
+                self.builder.last,
+            )  # fmt: skip
+            held = None
+            if twins is not None and own[index]:
+                held = own[index][0] + (math.pi if twins[0] else 0.0)
+            self._branch(index, list(branch.node_ids), points, held)
         return self.motion
 
-    def _branch(self, index: int, node_ids: list[int], points: np.ndarray) -> None:
+    def _branch(
+        self, index: int, node_ids: list[int], points: np.ndarray, held: float | None = None
+    ) -> None:
+        """Resolve one branch, its first edge at ``held`` [rad] or its twin, whichever is
+        that up to whole turns; with ``held`` None, its default yaws or their twins by
+        :func:`~wipecli.motion.yaw_reference.branch_twin`."""
         a, b = self.footprint
         yaws = branch_yaws(points, a, self.motion.yaw, self.keep_short)
-        yaws = branch_twin(self.ctx, self.surface, points, yaws, self.builder.last)
+        if held is None:
+            yaws = branch_twin(self.ctx, self.surface, points, yaws, self.builder.last)
+        elif yaws and math.cos(yaws[0] - held) < 0.0:
+            yaws = [y + math.pi for y in yaws]
         i = 0
         while i < len(node_ids):
             run = self._look_ahead(points, yaws) if i == 0 else None

@@ -106,10 +106,12 @@ TWIN_MARGIN = 0.02
 joint's range from the limits; below it, the twin yaws (turned by π) are tried."""
 
 
-def chain_margin(
+def chain(
     ctx: MotionContext, surface: Surface, points: np.ndarray, yaws: list[float], q: np.ndarray
-) -> tuple[int, float]:
-    """(IK failures, smallest limit margin) along a branch's nodes, warm-started from ``q``.
+) -> tuple[int, float, np.ndarray | None, np.ndarray]:
+    """Along a branch's nodes, warm-started from ``q``: the IK failures, the smallest
+    limit margin, the first node's configuration (None if the warm start does not
+    reach it) and the last configuration reached (``q`` if none).
 
     Each node is solved with the yaw the tool arrives with and the one it leaves
     with (a turn in place happens there), each warm-started at the previous one.
@@ -119,14 +121,23 @@ def chain_margin(
         poses.append((points[i], yaws[i - 1]))
         if i < len(yaws) and yaws[i] != yaws[i - 1]:
             poses.append((points[i], yaws[i]))
-    failures, margin = 0, math.inf
-    for xy, yaw in poses:
+    failures, margin, first = 0, math.inf, None
+    for k, (xy, yaw) in enumerate(poses):
         result = ctx.ik(tcp_target(surface, xy, yaw), q)
         if not result.success:
             failures += 1
             continue
         q = result.q
+        first = q if k == 0 else first
         margin = min(margin, limit_margin(ctx, q))
+    return failures, margin, first, np.asarray(q)
+
+
+def chain_margin(
+    ctx: MotionContext, surface: Surface, points: np.ndarray, yaws: list[float], q: np.ndarray
+) -> tuple[int, float]:
+    """(IK failures, smallest limit margin) of :func:`chain`."""
+    failures, margin, _, _ = chain(ctx, surface, points, yaws, q)
     return failures, margin
 
 
