@@ -182,6 +182,32 @@ def test_an_interrupt_while_renaming_leaves_no_temporary_file(tmp_path, monkeypa
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.json", "b.csv"]
 
 
+def test_a_failing_cleanup_does_not_hide_why_the_write_failed(tmp_path, monkeypatch):
+    """A read-only file system refuses to remove even a temporary file it never made."""
+    from wipecli.errors import InputError
+    from wipecli.output import write
+
+    def refuse(self, *args, **kwargs):  # noqa: ANN001, ANN002, ANN003, ANN202
+        raise OSError(30, "Read-only file system")
+
+    monkeypatch.setattr(write.Path, "write_bytes", refuse)
+    monkeypatch.setattr(write.Path, "unlink", refuse)
+    with pytest.raises(InputError, match="cannot write the output folder .*Read-only file system"):
+        write.write_files(tmp_path, {"a.json": b"{}"})
+
+
+@pytest.mark.parametrize("sub", ["", "new/deeper"])
+def test_an_output_folder_that_cannot_be_written_is_refused_before_planning(
+    tmp_path, monkeypatch, sub
+):
+    from wipecli.output import write
+
+    monkeypatch.setattr(write.os, "access", lambda path, mode: Path(path) != tmp_path)
+    result = _plan(ROOT / "tasks" / "chopping_board.yaml", tmp_path / sub)
+    assert result.exit_code == 2, result.output
+    assert f"{tmp_path} is not writable" in " ".join(result.output.split())
+
+
 def test_an_output_that_is_a_file_is_bad_input_and_stays_as_it_was(tmp_path):
     out = tmp_path / "taken"
     out.write_text("mine")

@@ -394,6 +394,19 @@ def test_missing_task_file(tmp_path):
     assert result.exit_code == 2 and "no such task file" in result.output
 
 
+def test_a_symbolic_link_loop_is_bad_input_as_the_task_or_a_file_it_names(tmp_path):
+    loop = tmp_path / "loop.yaml"
+    loop.symlink_to(loop)
+    result = _check(loop)
+    assert result.exit_code == 2, result.output
+    assert f"error: {loop}: cannot read the file:" in " ".join(result.output.split())
+    mesh = tmp_path / "loop.stl"
+    mesh.symlink_to(mesh)
+    result = _check(_task_file(tmp_path, [(("tools", 0, "mesh"), "loop.stl")]))
+    assert result.exit_code == 2, result.output
+    assert "tools[0].mesh" in result.output and "cannot read 'loop.stl'" in result.output
+
+
 def test_a_folder_given_as_the_task_file(tmp_path):
     result = _check(tmp_path)
     assert result.exit_code == 2, result.output

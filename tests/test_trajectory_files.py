@@ -274,6 +274,16 @@ def test_malformed_csv_names_column_and_line(tmp_path: Path) -> None:
     assert info.value.key_path == (NAMES[1],) and info.value.line == 6
 
 
+def test_an_unknown_column_after_the_labels_is_named_not_taken_for_a_joint(tmp_path: Path) -> None:
+    rows = [line.split(",") for line in write_csv(make_trajectory()).splitlines()]
+    rows = [[*row, "effort" if i == 0 else "0"] for i, row in enumerate(rows)]
+    path = tmp_path / "extra.csv"
+    path.write_text("\n".join(",".join(row) for row in rows) + "\n")
+    with pytest.raises(TrajectoryFileError, match="unknown column 'effort'") as info:
+        read_csv(path)
+    assert info.value.line == 1 and "joint_names" not in str(info.value)
+
+
 def test_a_csv_with_a_byte_order_mark_reads_as_without(tmp_path: Path) -> None:
     traj = make_trajectory()
     path = tmp_path / "exported.csv"

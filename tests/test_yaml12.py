@@ -46,6 +46,17 @@ def test_duplicate_keys_are_an_error_with_their_line(tmp_path):
     assert "duplicate key 'a'" in str(info.value)
 
 
+@pytest.mark.parametrize("text, line", [("\0\0", 1), ("name: x\n\x01goal: y\n", 2)])
+def test_a_control_character_is_malformed_yaml_with_its_line(tmp_path, text, line):
+    """The YAML reader refuses them before parsing starts (it used to escape as an
+    internal error)."""
+    path = write(tmp_path, text)
+    with pytest.raises(TaskFileError) as info:
+        load_yaml(path)
+    assert info.value.line == line
+    assert "malformed YAML: special characters are not allowed #x000" in str(info.value)
+
+
 def test_malformed_yaml_reports_a_line(tmp_path):
     # The flow sequence opened on line 1 is never closed, so the plain scalar "2"
     # runs on into line 2 ("2 b"); the ':' after "b" on line 2 is the problem.

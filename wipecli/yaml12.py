@@ -193,7 +193,12 @@ def load_yaml(path: Path, error: type[InputError] = TaskFileError) -> YamlDocume
         text = Path(path).read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as e:
         raise error(f"cannot read the file: {e}", file=path) from e
-    loader = _Loader(text)
+    try:
+        loader = _Loader(text)
+    except yaml.reader.ReaderError as e:  # the reader refuses control characters up front
+        line = text.count("\n", 0, e.position) + 1
+        code = ord(e.character) if isinstance(e.character, str) else int(e.character)
+        raise error(f"malformed YAML: {e.reason} #x{code:04x}", file=path, line=line) from e
     try:
         node = loader.get_single_node()
     except RecursionError as e:  # PyYAML composes nested collections recursively

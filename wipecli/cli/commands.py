@@ -41,6 +41,13 @@ GoalOpt = Annotated[
         "--goal", help="A PDDL goal that replaces the task's, e.g. '(absorbed water table)'."
     ),
 ]
+ReplayGoalOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--goal",
+        help="A PDDL goal that replaces the one the trajectory records (default: that one).",
+    ),
+]
 
 
 def _version(value: bool) -> None:
@@ -90,12 +97,16 @@ StrategyOpt = Annotated[
     str | None,
     typer.Option(
         "--strategy",
-        help="Coverage strategy: grid, rrt, kde, or auto (all three, keep the best).",
+        help="Coverage strategy: grid, rrt, kde, or auto (all three, keep the best); "
+        "default: the task's planner.strategy (kde if it names none).",
     ),
 ]
 SeedOpt = Annotated[
     int | None,
-    typer.Option("--seed", help="Set every medium's particle seed and the planner seed."),
+    typer.Option(
+        "--seed",
+        help="Set every medium's particle seed and the planner seed (default: the task's).",
+    ),
 ]
 
 
@@ -229,7 +240,7 @@ def simulate(
     trajectory: TrajectoryArg,
     task: TaskOpt,
     out: ReplayOutOpt = None,
-    goal: GoalOpt = None,
+    goal: ReplayGoalOpt = None,
     seed: ReplaySeedOpt = None,
     json_output: JsonOpt = False,
     debug: Debug = False,
@@ -261,7 +272,7 @@ def simulate(
 def validate_command(
     trajectory: TrajectoryArg,
     task: TaskOpt,
-    goal: GoalOpt = None,
+    goal: ReplayGoalOpt = None,
     seed: ReplaySeedOpt = None,
     json_output: JsonOpt = False,
     debug: Debug = False,

@@ -10,6 +10,7 @@ from rich.table import Table
 
 from wipecli.cli.running import stderr, stdout
 from wipecli.report.markdown import nothing_wiped
+from wipecli.validation import Tolerances
 
 
 def add_row(table: Table, *cells: str) -> None:
@@ -144,7 +145,8 @@ def print_validation(report: Any) -> None:
     deviation_text = (
         "TCP deviation not checked (no contact point of the file has an SDG reference)"
         if deviation is None
-        else f"largest TCP deviation in contact {1000 * deviation:.1f} mm"
+        else f"largest TCP deviation in contact {1000 * deviation:.1f} mm (allowed "
+        f"{1000 * Tolerances().tcp_deviation_m:.0f} mm)"
     )
     stderr.print(
         f"{verdict}: {report.collisions} of {report.configurations} configurations "

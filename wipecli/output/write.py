@@ -7,6 +7,7 @@ half-written. Files of the other mode left by an earlier run are removed.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 from pathlib import Path
@@ -28,17 +29,22 @@ def json_text(data: Any) -> str:
 
 
 def check_folder(out: Path) -> None:
-    """Refuse an output that is a file (before any work for it is done).
+    """Refuse an output that is a file, or a folder (or the nearest existing folder
+    above one still to be made) that this process may not write, before any work for
+    it is done.
 
     Raises:
-        InputError: ``out`` is a file, or the system cannot tell what it is.
+        InputError: ``out`` is a file or not writable, or the system cannot tell.
     """
     try:
         is_file = out.exists() and not out.is_dir()
+        existing = next(p for p in (out, *out.absolute().parents) if p.exists())
     except OSError as e:
         raise InputError(f"cannot write the output folder {out}: {e.strerror or e}") from e
     if is_file:
         raise InputError(f"cannot write into {out}: it is a file; the output (-o) is a folder")
+    if existing.is_dir() and not os.access(existing, os.W_OK | os.X_OK):
+        raise InputError(f"cannot write the output folder {out}: {existing} is not writable")
 
 
 def write_files(out: Path, files: dict[str, bytes], remove: tuple[str, ...] = ()) -> list[Path]:
@@ -74,7 +80,11 @@ def write_files(out: Path, files: dict[str, bytes], remove: tuple[str, ...] = ()
             raise InputError(f"cannot write the output folder {out}: {e.strerror or e}") from e
     finally:  # after a failure or an interrupt; after success there is nothing left to remove
         for temp, _ in temporary:
-            temp.unlink(missing_ok=True)
+            # a folder that refused to hold it may refuse its removal too (a read-only
+            # file system does, even for a file never made): that must not replace
+            # the error that says why the write failed
+            with contextlib.suppress(OSError):
+                temp.unlink(missing_ok=True)
     return [final for _, final in temporary]
 
 

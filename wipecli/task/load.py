@@ -34,7 +34,10 @@ def load_task(path: Path | str, goal: str | None = None) -> Task:
             file, the key path, the line and, for unknown names, the valid ones.
         RobotFileError: the robot file the task names is invalid.
     """
-    file = Path(path).resolve()
+    try:
+        file = Path(path).resolve()
+    except (OSError, RuntimeError) as e:  # RuntimeError: a symbolic link loop (Python 3.11)
+        raise TaskFileError(f"cannot read the file: {e}", file=path) from e
     if file.is_dir():
         raise TaskFileError("is a folder, not a task file", file=path)
     if not file.is_file():
@@ -187,7 +190,10 @@ class _Checker:
             names.add(obj.name)
 
     def _file_exists(self, relative: str, key_path: KeyPath) -> None:
-        path = (self.file.parent / relative).resolve()
+        try:
+            path = (self.file.parent / relative).resolve()
+        except (OSError, RuntimeError) as e:  # RuntimeError: a symbolic link loop
+            self.fail(f"cannot read '{relative}': {e}", key_path)
         if path.is_dir():
             self.fail(f"'{relative}' is a folder, not a file ({path})", key_path)
         if not path.is_file():

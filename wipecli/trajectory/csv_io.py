@@ -76,9 +76,18 @@ def read_csv(path: Path | str) -> Trajectory:
     if not rows or not rows[0] or rows[0][0] != "time":
         raise fail("the header must start with 'time'", None, 1)
     header = rows[0]
-    known = [c for c in header[1:] if c in TCP_COLUMNS + LABEL_COLUMNS]
-    names = header[1 : len(header) - len(known)]
-    if known != [c for c in TCP_COLUMNS + LABEL_COLUMNS if c in known] or not names:
+    optional = TCP_COLUMNS + LABEL_COLUMNS
+    # the joints run up to the first of the optional columns, which end the header
+    end = next((i for i, c in enumerate(header) if i > 0 and c in optional), len(header))
+    names, known = header[1:end], header[end:]
+    stray = [c for c in known if c not in optional]
+    if stray:
+        raise fail(
+            f"unknown column '{stray[0]}': after the joints only {', '.join(optional)} may follow",
+            None,
+            1,
+        )
+    if known != [c for c in optional if c in known] or not names:
         expected = ",".join(("time", "<joint names...>", *TCP_COLUMNS, *LABEL_COLUMNS))
         raise fail(f"unexpected header; expected {expected}", None, 1)
     if len(set(header)) != len(header):
