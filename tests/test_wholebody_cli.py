@@ -706,3 +706,18 @@ def test_surfaces_share_a_base_pose_unless_a_pose_of_its_own_reaches_clearly_mor
             assert got == runs and drives == {}  # the board's own drive starts at the table
         else:
             assert got == {0: [table, board]} and drives == {0: [("base", [2])]}
+
+
+def test_a_trajectory_for_another_robot_is_refused_for_its_robot_before_its_task(planned):
+    """The Panda's task has another name too; the robot is the mismatch that tells."""
+    out = planned
+    panda = ROOT / "tasks" / "chopping_board_panda.yaml"
+    for command in ("validate", "simulate"):
+        args = [command, str(out / "trajectory.yaml"), "--task", str(panda)]
+        if command == "simulate":
+            args += ["-o", str(out / "refused")]
+        result = CliRunner().invoke(app, args)
+        assert result.exit_code == 2, result.output
+        text = " ".join(result.output.split())
+        assert "key 'robot': the trajectory is for robot 'tiago', the task uses 'panda'" in text
+        assert not (out / "refused").exists()

@@ -40,19 +40,20 @@ def _load(path: Path | str, task: Task, seed: int | None) -> tuple[Task, Traject
     """
     path = Path(path)
     trajectory = load_trajectory(path)
-    if trajectory.task is not None and trajectory.task != task.name:
-        raise TrajectoryFileError(
-            f"the trajectory is for task '{trajectory.task}', not '{task.name}'",
-            file=path,
-            key_path=("task",),
-            line=trajectory.line_of(("task",)),
-        )
+    # the robot first: a trajectory for another robot is the more telling mismatch
     if trajectory.robot is not None and trajectory.robot != task.robot.name:
         raise TrajectoryFileError(
             f"the trajectory is for robot '{trajectory.robot}', the task uses '{task.robot.name}'",
             file=path,
             key_path=("robot",),
             line=trajectory.line_of(("robot",)),
+        )
+    if trajectory.task is not None and trajectory.task != task.name:
+        raise TrajectoryFileError(
+            f"the trajectory is for task '{trajectory.task}', not '{task.name}'",
+            file=path,
+            key_path=("task",),
+            line=trajectory.line_of(("task",)),
         )
     goal = task.goal_override
     if seed is None and trajectory.seed is None:
