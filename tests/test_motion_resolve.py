@@ -9,6 +9,7 @@ import numpy as np
 from wipecli.motion.joint_path import FREE_STEP, JointPathBuilder
 from wipecli.motion.resolve import ActionResolver
 from wipecli.sdg.graph import Branch, make_sdg
+from wipecli.toolpath.ideal import branch_yaws
 
 
 def _resolve(board, action: str, points: np.ndarray, branches: list[tuple[int, ...]]):  # noqa: ANN001, ANN202
@@ -47,33 +48,54 @@ def _first_contact_yaw(board, path) -> float:  # noqa: ANN001
     return math.atan2(x_axis[1], x_axis[0])
 
 
-def test_each_branch_is_held_as_the_twin_choice_says_and_branch_by_branch_without_one(
-    board, monkeypatch
-):
+def _contact_yaws(board, path) -> list[float]:  # noqa: ANN001
+    """The footprint yaw [rad] each contact run starts with."""
+    ctx, surface, _ = board
+    inverse = surface.transform[:3, :3].T
+    yaws = []
+    for contact in (s for s in path.segments if s.kind == "contact"):
+        x_axis = inverse @ ctx.robot.tcp_pose(path.positions[contact.start])[:3, 0]
+        yaws.append(math.atan2(x_axis[1], x_axis[0]))
+    return yaws
+
+
+def _same_yaw(a: float, b: float) -> bool:
+    return abs(math.remainder(a - b, 2.0 * math.pi)) < 1e-3
+
+
+def test_each_branch_is_held_in_the_yaws_the_twin_choice_costed(board, monkeypatch):
+    """Two branches, the first held in its twin: the second's own yaws are then worked
+    out from the twin's end, and each branch comes down at the first yaw the choice was
+    given for the state it picked."""
     from wipecli.motion import resolve
 
-    points = np.array([[0.15, 0.12], [0.15, 0.06]])
-    calls = []
+    points = np.array([[0.15, 0.12], [0.15, 0.06], [0.30, 0.12], [0.30, 0.06], [0.24, 0.06]])
+    costed = []
 
-    def choose(flags):  # noqa: ANN001, ANN202
-        def twin_choices(ctx, surface, branches, q):  # noqa: ANN001, ANN202
-            calls.append(len(branches))
-            return flags
+    def twin_choices(ctx, surface, branches, q):  # noqa: ANN001, ANN202
+        flag = len(costed) == 0  # the first branch takes its twin, the second its own
+        costed.append(branches[0][1][0] + (math.pi if flag else 0.0))
+        return [flag] + [False] * (len(branches) - 1)
 
-        return twin_choices
+    monkeypatch.setattr(resolve, "twin_choices", twin_choices)
+    _, path = _resolve(board, "collect", points, [(0, 1), (2, 3, 4)])
+    yaws = _contact_yaws(board, path)
+    assert len(costed) == 2 and len(yaws) == 2
+    assert all(_same_yaw(y, c) for y, c in zip(yaws, costed, strict=True))
+    # the first branch's own default yaw, from the action's start at 225°, turned by π
+    own = branch_yaws(points[:2], 0.10, math.radians(225.0))[0]
+    assert _same_yaw(yaws[0], own + math.pi)
 
-    yaws = {}
-    for flags in ([False], [True]):
-        monkeypatch.setattr(resolve, "twin_choices", choose(flags))
-        _, path = _resolve(board, "collect", points, [(0, 1)])
-        yaws[flags[0]] = _first_contact_yaw(board, path)
-    # the same footprint, turned by π
-    assert abs(math.cos(yaws[True] - yaws[False]) + 1.0) < 1e-3
-    # no choice: the branch-by-branch rule decides
+
+def test_without_a_twin_choice_each_branch_is_decided_by_itself(board, monkeypatch):
+    from wipecli.motion import resolve
+
     kept = []
-    monkeypatch.setattr(resolve, "twin_choices", choose(None))
+    monkeypatch.setattr(resolve, "twin_choices", lambda ctx, surface, branches, q: None)
     monkeypatch.setattr(
         resolve, "branch_twin", lambda ctx, surface, points, yaws, q: kept.append(yaws) or yaws
     )
-    _resolve(board, "collect", points, [(0, 1)])
-    assert len(kept) == 1 and calls == [1, 1, 1]
+    points = np.array([[0.15, 0.12], [0.15, 0.06]])
+    _, path = _resolve(board, "collect", points, [(0, 1)])
+    own = branch_yaws(points, 0.10, math.radians(225.0))
+    assert kept == [own] and _same_yaw(_contact_yaws(board, path)[0], own[0])

@@ -122,35 +122,44 @@ class ActionResolver:
 
     def resolve(self, sdg: Sdg) -> ActionMotion:
         """Resolve every branch of ``sdg`` in order."""
-        a = self.footprint[0]
         every = [branch_waypoints(sdg, branch, self.footprint) for branch in sdg.branches]
-        # each branch's default yaws as from the action's start (a labelling: the
-        # twins, turned by π, are the other choice)
-        own = [branch_yaws(points, a, self.motion.yaw, self.keep_short) for points in every]
         for index, (branch, points) in enumerate(zip(sdg.branches, every, strict=True)):
-            window = slice(index, index + HORIZON)
-            twins = twin_choices(
-                self.ctx, self.surface, list(zip(every[window], own[window], strict=True)),
-                self.builder.last,
-            )  # fmt: skip
-            held = None
-            if twins is not None and own[index]:
-                held = own[index][0] + (math.pi if twins[0] else 0.0)
-            self._branch(index, list(branch.node_ids), points, held)
+            self._branch(index, list(branch.node_ids), points, self._held(every[index:]))
         return self.motion
 
+    def _held(self, ahead: list[np.ndarray]) -> list[float] | None:
+        """The yaws the first of the branches ``ahead`` is held in: its default yaws from
+        the current one or their twins, as :func:`~wipecli.motion.yaw_sequence.twin_choices`
+        weighs them over :data:`HORIZON` branches; None where it makes no choice."""
+        a = self.footprint[0]
+        own: list[list[float]] = []
+        yaw = self.motion.yaw
+        for points in ahead[:HORIZON]:
+            # each branch's own yaws as from where the one before ends (a labelling: the
+            # twins, turned by π, are the other choice)
+            own.append(branch_yaws(points, a, yaw, self.keep_short))
+            yaw = own[-1][-1] if own[-1] else yaw
+        if not own[0]:
+            return None
+        twins = twin_choices(
+            self.ctx, self.surface, list(zip(ahead[:HORIZON], own, strict=True)), self.builder.last
+        )
+        if twins is None:
+            return None
+        return [y + math.pi for y in own[0]] if twins[0] else own[0]
+
     def _branch(
-        self, index: int, node_ids: list[int], points: np.ndarray, held: float | None = None
+        self, index: int, node_ids: list[int], points: np.ndarray, held: list[float] | None = None
     ) -> None:
-        """Resolve one branch, its first edge at ``held`` [rad] or its twin, whichever is
-        that up to whole turns; with ``held`` None, its default yaws or their twins by
+        """Resolve one branch, held in the yaws ``held`` (one per edge [rad]); with
+        ``held`` None, in its default yaws or their twins by
         :func:`~wipecli.motion.yaw_reference.branch_twin`."""
         a, b = self.footprint
-        yaws = branch_yaws(points, a, self.motion.yaw, self.keep_short)
         if held is None:
+            yaws = branch_yaws(points, a, self.motion.yaw, self.keep_short)
             yaws = branch_twin(self.ctx, self.surface, points, yaws, self.builder.last)
-        elif yaws and math.cos(yaws[0] - held) < 0.0:
-            yaws = [y + math.pi for y in yaws]
+        else:
+            yaws = list(held)
         i = 0
         while i < len(node_ids):
             run = self._look_ahead(points, yaws) if i == 0 else None
