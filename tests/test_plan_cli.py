@@ -202,10 +202,23 @@ def test_an_output_folder_that_cannot_be_written_is_refused_before_planning(
 ):
     from wipecli.output import write
 
-    monkeypatch.setattr(write.os, "access", lambda path, mode: Path(path) != tmp_path)
+    monkeypatch.setattr(write.os, "access", lambda path, mode, **_: Path(path) != tmp_path)
     result = _plan(ROOT / "tasks" / "chopping_board.yaml", tmp_path / sub)
     assert result.exit_code == 2, result.output
     assert f"{tmp_path} is not writable" in " ".join(result.output.split())
+
+
+@pytest.mark.parametrize("kind", ["under a file", "a link to nothing"])
+def test_an_output_folder_that_cannot_be_made_is_refused_before_planning(tmp_path, kind):
+    if kind == "under a file":
+        (tmp_path / "afile").write_text("mine")
+        out, words = tmp_path / "afile" / "sub", f"{tmp_path / 'afile'} is a file"
+    else:
+        out, words = tmp_path / "link", "a link to nothing"
+        out.symlink_to(tmp_path / "nowhere")
+    result = _plan(ROOT / "tasks" / "chopping_board.yaml", out)
+    assert result.exit_code == 2, result.output
+    assert words in " ".join(result.output.split())
 
 
 def test_an_output_that_is_a_file_is_bad_input_and_stays_as_it_was(tmp_path):

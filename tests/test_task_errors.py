@@ -358,6 +358,19 @@ def test_an_object_beside_a_surface_is_not_taken_for_its_body(tmp_path, caplog):
     assert "surface 'chopping_board' rests on no scene object" in caplog.text, result.output
 
 
+def test_check_warns_of_a_collect_goal_an_object_stands_on(tmp_path, caplog):
+    """No edge can reach such a goal, so every plan collects nothing: said before planning."""
+    cup = {"name": "cup", "cylinder": {"radius": 0.03, "height": 0.1}}
+    cup["pose"] = {"xyz": [0.69, -0.14, 0.82]}  # the board's collect goal, in the world
+    result = _check(_task_file(tmp_path, [(("scene",), [*BASE["scene"], cup])]))
+    assert result.exit_code == 0, result.output
+    assert "the collect goal (0.340, 0.060) is within the collision sphere" in caplog.text
+    assert "of 'cup'" in caplog.text
+    caplog.clear()
+    assert _check(_task_file(tmp_path, [])).exit_code == 0
+    assert "collision sphere" not in caplog.text
+
+
 def test_a_body_within_a_millimetre_of_the_plane_carries_it(tmp_path):
     low = _task_file(tmp_path, [(("scene", 2, "pose", "xyz"), [0.77, 0.0, 0.7591])])
     assert _check(low).exit_code == 0, _check(low).output
@@ -460,6 +473,21 @@ def test_a_bad_goal_in_the_file_names_its_line(tmp_path):
     result = _check(file)
     assert result.exit_code == 2
     assert f"task.yaml:{line}, key 'goal'" in result.output and "breadcrumbs" in result.output
+
+
+def test_the_schema_describes_every_key():
+    """The README calls `wipe schema` the complete reference: every key says what it is."""
+    import json
+
+    schema = json.loads(CliRunner().invoke(app, ["schema"]).stdout)
+    models = [("task", schema), *schema["$defs"].items()]
+    bare = [
+        f"{name}.{key}"
+        for name, model in models
+        for key, prop in model.get("properties", {}).items()
+        if not prop.get("description")
+    ]
+    assert bare == []
 
 
 def test_the_schema_states_every_bound_in_json_schema_terms():

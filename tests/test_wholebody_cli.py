@@ -721,3 +721,16 @@ def test_a_trajectory_for_another_robot_is_refused_for_its_robot_before_its_task
         text = " ".join(result.output.split())
         assert "key 'robot': the trajectory is for robot 'tiago', the task uses 'panda'" in text
         assert not (out / "refused").exists()
+
+
+def test_simulate_quiet_prints_no_summary_and_writes_the_same_report(planned, tmp_path):
+    trajectory = str(planned / "trajectory.yaml")
+    runs = {}
+    for name, extra in (("loud", []), ("quiet", ["--quiet"])):
+        args = ["simulate", trajectory, "--task", str(TASK), "-o", str(tmp_path / name), *extra]
+        runs[name] = CliRunner().invoke(app, args)
+        assert runs[name].exit_code == 0, runs[name].output
+    assert "performance" in runs["loud"].output and "performance" not in runs["quiet"].output
+    metrics = [_report(tmp_path / n)["metrics"] for n in ("loud", "quiet")]
+    for key in ("performance", "execution_time_s"):
+        assert metrics[0][key] == metrics[1][key]

@@ -12,7 +12,7 @@ from wipecli.yaml12 import load_yaml
 
 def write(tmp_path, text):
     path = tmp_path / "t.yaml"
-    path.write_text(text)
+    path.write_text(text, encoding="utf-8")
     return path
 
 
@@ -46,7 +46,10 @@ def test_duplicate_keys_are_an_error_with_their_line(tmp_path):
     assert "duplicate key 'a'" in str(info.value)
 
 
-@pytest.mark.parametrize("text, line", [("\0\0", 1), ("name: x\n\x01goal: y\n", 2)])
+@pytest.mark.parametrize(
+    "text, line",
+    [("\0\0", 1), ("name: x\n\x01goal: y\n", 2), ("a: 1\r\nb: 2\u2028c: \x07\n", 3)],
+)
 def test_a_control_character_is_malformed_yaml_with_its_line(tmp_path, text, line):
     """The YAML reader refuses them before parsing starts (it used to escape as an
     internal error)."""
@@ -54,7 +57,7 @@ def test_a_control_character_is_malformed_yaml_with_its_line(tmp_path, text, lin
     with pytest.raises(TaskFileError) as info:
         load_yaml(path)
     assert info.value.line == line
-    assert "malformed YAML: special characters are not allowed #x000" in str(info.value)
+    assert "malformed YAML: character #x000" in str(info.value)
 
 
 def test_malformed_yaml_reports_a_line(tmp_path):

@@ -176,6 +176,10 @@ class _Builder:
         return items
 
 
+_LINE_BREAK = re.compile("\r\n|[\r\n\x85\u2028\u2029]")
+"""What YAML counts as a line break."""
+
+
 def load_yaml(path: Path, error: type[InputError] = TaskFileError) -> YamlDocument:
     """Read ``path`` with YAML 1.2 scalar rules.
 
@@ -196,9 +200,13 @@ def load_yaml(path: Path, error: type[InputError] = TaskFileError) -> YamlDocume
     try:
         loader = _Loader(text)
     except yaml.reader.ReaderError as e:  # the reader refuses control characters up front
-        line = text.count("\n", 0, e.position) + 1
-        code = ord(e.character) if isinstance(e.character, str) else int(e.character)
-        raise error(f"malformed YAML: {e.reason} #x{code:04x}", file=path, line=line) from e
+        line = len(_LINE_BREAK.findall(text, 0, e.position)) + 1
+        raise error(
+            f"malformed YAML: character #x{e.character:04x} is not allowed (a control "
+            "character, or one YAML excludes)",
+            file=path,
+            line=line,
+        ) from e
     try:
         node = loader.get_single_node()
     except RecursionError as e:  # PyYAML composes nested collections recursively

@@ -29,6 +29,7 @@ app = typer.Typer(
     ),
     no_args_is_help=True,
     add_completion=False,
+    context_settings={"help_option_names": ["-h", "--help"]},
     pretty_exceptions_enable=False,
 )
 Debug = Annotated[bool, typer.Option("--debug", help="Show the full traceback on errors.")]
@@ -45,7 +46,8 @@ ReplayGoalOpt = Annotated[
     str | None,
     typer.Option(
         "--goal",
-        help="A PDDL goal that replaces the one the trajectory records (default: that one).",
+        help="A PDDL goal that replaces the one the trajectory records (default: that one; "
+        "the task's for a file that records none).",
     ),
 ]
 
@@ -70,7 +72,7 @@ def main(
 def check(task: TaskArg, goal: GoalOpt = None, debug: Debug = False) -> None:
     """Validate a task file and print its summary and symbolic plan; plan nothing.
 
-    Also loads the robot file and checks that the robot's start pose is clear of the scene, as a whole-body plan needs (a --cartesian plan has no robot).
+    Also loads the robot file and checks that the robot's start pose is clear of the scene, as a whole-body plan needs (a --cartesian plan has no robot), and warns of a collect goal within an obstacle's collision sphere, which no edge can reach.
     """  # noqa: E501
 
     def work() -> None:
@@ -136,7 +138,7 @@ JsonOpt = Annotated[bool, typer.Option("--json", help="Print the report as JSON 
 QuietOpt = Annotated[
     bool,
     typer.Option(
-        "--quiet", help="No progress or summary on stderr (warnings and why a plan failed stay)."
+        "--quiet", help="No progress or summary on stderr (warnings and why it failed stay)."
     ),
 ]
 
@@ -243,6 +245,7 @@ def simulate(
     goal: ReplayGoalOpt = None,
     seed: ReplaySeedOpt = None,
     json_output: JsonOpt = False,
+    quiet: QuietOpt = False,
     debug: Debug = False,
 ) -> None:
     """Replay a trajectory over the task's particles and report the predicted outcome.
@@ -263,7 +266,10 @@ def simulate(
         data, _ = write_replay(result, folder)
         if json_output:
             sys.stdout.write(json.dumps(data, indent=2) + "\n")
-        print_plan(data, folder)
+        if quiet:
+            print_problems(data)
+        else:
+            print_plan(data, folder)
 
     run(debug, work)
 

@@ -10,7 +10,6 @@ from rich.table import Table
 
 from wipecli.cli.running import stderr, stdout
 from wipecli.report.markdown import nothing_wiped
-from wipecli.validation import Tolerances
 
 
 def add_row(table: Table, *cells: str) -> None:
@@ -140,13 +139,15 @@ def print_problems(data: Any) -> None:
 
 def print_validation(report: Any) -> None:
     """``wipe validate``'s verdict, the count of each kind, and the listed violations."""
+    from wipecli.validation import Tolerances  # lazily: `wipe --help` needs none of it
+
     verdict = "[green]valid[/]" if report.ok else "[bold red]INVALID[/]"
     deviation = report.max_tcp_deviation_m
     deviation_text = (
         "TCP deviation not checked (no contact point of the file has an SDG reference)"
         if deviation is None
         else f"largest TCP deviation in contact {1000 * deviation:.1f} mm (allowed "
-        f"{1000 * Tolerances().tcp_deviation_m:.0f} mm)"
+        f"{1000 * Tolerances().tcp_deviation_m:g} mm)"
     )
     stderr.print(
         f"{verdict}: {report.collisions} of {report.configurations} configurations "

@@ -38,12 +38,18 @@ def check_folder(out: Path) -> None:
     """
     try:
         is_file = out.exists() and not out.is_dir()
+        dangling = out.is_symlink() and not out.exists()
         existing = next(p for p in (out, *out.absolute().parents) if p.exists())
     except OSError as e:
         raise InputError(f"cannot write the output folder {out}: {e.strerror or e}") from e
     if is_file:
         raise InputError(f"cannot write into {out}: it is a file; the output (-o) is a folder")
-    if existing.is_dir() and not os.access(existing, os.W_OK | os.X_OK):
+    if dangling:
+        raise InputError(f"cannot write the output folder {out}: a link to nothing")
+    if not existing.is_dir():
+        raise InputError(f"cannot write the output folder {out}: {existing} is a file")
+    effective = os.access in os.supports_effective_ids
+    if not os.access(existing, os.W_OK | os.X_OK, effective_ids=effective):
         raise InputError(f"cannot write the output folder {out}: {existing} is not writable")
 
 

@@ -6,18 +6,27 @@ library, the scene, the robot model and its collision models are built (the
 robot file's URDF, frames and postures checked, the robot's start pose checked
 for collisions) and each medium's particles are drawn, so the errors ``wipe
 plan`` would report about the task and robot files are reported here.
+A collect goal that no edge can reach (within an obstacle's collision sphere) is
+warned of.
 """
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass
 from pathlib import Path
 
-from wipecli.actions import ground
+import numpy as np
+
+from wipecli.actions import GroundedAction, ground
+from wipecli.coverage.collision_sphere import CollisionSphere
 from wipecli.planning.particles import initial_particles
 from wipecli.planning.setup import check_start, first_tool, prepare
+from wipecli.scene import Scene
 from wipecli.symbolic import SymbolicPlan, plan_symbolic
 from wipecli.task import Task, load_task
+
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -47,11 +56,13 @@ def check_task(path: Path, goal: str | None = None) -> TaskCheck:
     """
     task = load_task(path, goal=goal)
     symbolic = plan_symbolic(task)
-    for step in symbolic.wiping_actions:
-        ground(task, step.name, step.args)
+    grounded = [ground(task, step.name, step.args) for step in symbolic.wiping_actions]
     setup = prepare(task, whole_body=True)
     check_start(task, setup, first_tool(task, symbolic))
     scene = setup.scene
+    for action in grounded:
+        if action.name == "collect":
+            _warn_if_goal_blocked(action, scene)
     counts = {
         m.name: len(initial_particles(task, m.name, scene.surfaces[m.surface]))
         for m in task.spec.media
@@ -63,3 +74,23 @@ def check_task(path: Path, goal: str | None = None) -> TaskCheck:
         for obj in task.spec.scene
     }
     return TaskCheck(task, symbolic, counts, roles)
+
+
+def _warn_if_goal_blocked(action: GroundedAction, scene: Scene) -> None:
+    """Warn when the collect goal lies within the tool's collision sphere of an
+    obstacle: no edge can reach it, and every plan of the action collects nothing."""
+    surface = scene.surfaces[action.surface]
+    sphere = CollisionSphere(surface, scene.obstacles_of(surface.name), action.tool.area_of_effect)
+    goal = np.asarray(surface.collect_goal, dtype=float)
+    (obstacle,) = sphere.blocking(goal[None, :])
+    if obstacle is not None:
+        log.warning(
+            "collect %s on '%s': the collect goal (%.3f, %.3f) is within the collision sphere "
+            "(%.0f mm across) of '%s', so no edge can reach it and a plan collects nothing",
+            action.medium.name,
+            surface.name,
+            goal[0],
+            goal[1],
+            1e3 * sphere.diameter,
+            obstacle,
+        )

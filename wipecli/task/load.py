@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
 import types
 import typing
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 import pydantic
 from pydantic import BaseModel
@@ -35,8 +36,8 @@ def load_task(path: Path | str, goal: str | None = None) -> Task:
         RobotFileError: the robot file the task names is invalid.
     """
     try:
-        file = Path(path).resolve()
-    except (OSError, RuntimeError) as e:  # RuntimeError: a symbolic link loop (Python 3.11)
+        file = _resolved(Path(path))
+    except (OSError, RuntimeError) as e:
         raise TaskFileError(f"cannot read the file: {e}", file=path) from e
     if file.is_dir():
         raise TaskFileError("is a folder, not a task file", file=path)
@@ -54,6 +55,21 @@ def load_task(path: Path | str, goal: str | None = None) -> Task:
     return Task(
         spec=spec, file=file, robot=robot, goal_override=goal, key_lines=dict(document.lines)
     )
+
+
+def _resolved(path: Path) -> Path:
+    """``path`` made absolute, its links followed.
+
+    Raises:
+        OSError, RuntimeError: It cannot be read, e.g. a symbolic link loop (Python
+            3.11's ``resolve`` raises RuntimeError; from 3.13 it returns the loop,
+            which ``stat`` then refuses). A path that does not exist is returned: the
+            caller says it is missing.
+    """
+    resolved = path.resolve()
+    with contextlib.suppress(FileNotFoundError, NotADirectoryError):
+        resolved.stat()
+    return resolved
 
 
 def _schema_error(error: pydantic.ValidationError, file: Path, doc: YamlDocument) -> TaskFileError:
@@ -129,7 +145,7 @@ class _Checker:
         self.file = file
         self.doc = doc
 
-    def fail(self, message: str, key_path: KeyPath, valid: list[str] | None = None) -> None:
+    def fail(self, message: str, key_path: KeyPath, valid: list[str] | None = None) -> NoReturn:
         raise TaskFileError(
             message,
             file=self.file,
@@ -191,8 +207,8 @@ class _Checker:
 
     def _file_exists(self, relative: str, key_path: KeyPath) -> None:
         try:
-            path = (self.file.parent / relative).resolve()
-        except (OSError, RuntimeError) as e:  # RuntimeError: a symbolic link loop
+            path = _resolved(self.file.parent / relative)
+        except (OSError, RuntimeError) as e:
             self.fail(f"cannot read '{relative}': {e}", key_path)
         if path.is_dir():
             self.fail(f"'{relative}' is a folder, not a file ({path})", key_path)

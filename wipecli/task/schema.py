@@ -67,8 +67,10 @@ class _Strict(BaseModel):
 class PoseSpec(_Strict):
     """A pose: position [m] and roll-pitch-yaw [rad], R = Rz(yaw)·Ry(pitch)·Rx(roll)."""
 
-    xyz: Vec3 = (0.0, 0.0, 0.0)
-    rpy: Vec3 = (0.0, 0.0, 0.0)
+    xyz: Vec3 = Field((0.0, 0.0, 0.0), description="position [m]")
+    rpy: Vec3 = Field(
+        (0.0, 0.0, 0.0), description="roll, pitch, yaw [rad]: R = Rz(yaw)·Ry(pitch)·Rx(roll)"
+    )
 
 
 class RobotSpec(_Strict):
@@ -86,9 +88,11 @@ class RobotSpec(_Strict):
 class YawRange(_Strict):
     """Offsets [rad] from the default tool yaw: min, max, step."""
 
-    min: Finite
-    max: Finite
-    step: at_least(MIN_YAW_STEP_RAD)  # type: ignore[valid-type]
+    min: Finite = Field(description="smallest offset [rad]")
+    max: Finite = Field(description="largest offset [rad]")
+    step: at_least(MIN_YAW_STEP_RAD) = Field(  # type: ignore[valid-type]
+        description="step between offsets [rad], at least 0.5°"
+    )
 
     @model_validator(mode="before")
     @classmethod
@@ -109,7 +113,11 @@ class YawRange(_Strict):
 class FreeDofSpec(_Strict):
     """The tool's free degrees of freedom around its contact normal."""
 
-    yaw: YawRange | None = None
+    yaw: YawRange | None = Field(
+        None,
+        description="yaw offsets [rad] from the default tool yaw that the tool may turn to "
+        "about its contact normal, [min, max, step]; none: only the default yaw",
+    )
 
 
 class ToolSpec(_Strict):
@@ -120,9 +128,11 @@ class ToolSpec(_Strict):
     area_of_effect: tuple[Positive, Positive] = Field(
         description="footprint [m] along TCP +x and +y"
     )
-    free_dof: FreeDofSpec = FreeDofSpec()
-    can_absorb: list[Kind] = []
-    can_push: list[Kind] = []
+    free_dof: FreeDofSpec = Field(
+        FreeDofSpec(), description="the tool's free degrees of freedom about its contact normal"
+    )
+    can_absorb: list[Kind] = Field([], description="medium kinds it absorbs (liquid, granular)")
+    can_push: list[Kind] = Field([], description="medium kinds it pushes (liquid, granular)")
     mount: PoseSpec | None = Field(None, description="TCP in the robot's tool-mount frame")
 
 
@@ -130,9 +140,11 @@ class SurfaceSpec(_Strict):
     """A planar surface to wipe: frame at a corner, +z the surface normal."""
 
     name: Name
-    pose: PoseSpec
+    pose: PoseSpec = Field(description="the surface frame: origin at a corner, +z the normal")
     size: tuple[Positive, Positive] = Field(description="extent [m] along the frame's x and y")
-    skim_edges: list[Edge] = []
+    skim_edges: list[Edge] = Field(
+        [], description="edges a skim may push the medium over: +x, -x, +y, -y (skim needs one)"
+    )
     collect_goal: tuple[Finite, Finite] | None = Field(
         None, description="collect goal node [m] in the surface frame"
     )
@@ -147,12 +159,20 @@ class SurfaceSpec(_Strict):
 class ParticlesSpec(_Strict):
     """How the medium's particles are placed: generated, or read from a CSV file."""
 
-    count: Annotated[int, Field(ge=1, le=MAX_PARTICLES, strict=True)] | None = None
-    distribution: Literal["uniform", "clusters"] = "uniform"
-    clusters: Annotated[int, Field(ge=1, le=MAX_PARTICLES, strict=True)] = 3
-    sigma: Positive = 0.03
-    uniform_fraction: Fraction = 0.0
-    seed: Seed = 0
+    count: Annotated[int, Field(ge=1, le=MAX_PARTICLES, strict=True)] | None = Field(
+        None, description="number of particles to generate, 1 to 100 000 (or give 'file')"
+    )
+    distribution: Literal["uniform", "clusters"] = Field(
+        "uniform", description="uniform over the surface, or Gaussian clusters"
+    )
+    clusters: Annotated[int, Field(ge=1, le=MAX_PARTICLES, strict=True)] = Field(
+        3, description="number of Gaussian clusters (distribution: clusters)"
+    )
+    sigma: Positive = Field(0.03, description="standard deviation [m] of each cluster")
+    uniform_fraction: Fraction = Field(
+        0.0, description="share of the particles spread uniformly besides the clusters"
+    )
+    seed: Seed = Field(0, description="seed of the particles' placement (--seed sets it)")
     file: str | None = Field(None, description="CSV with columns x,y in the surface frame")
 
     @model_validator(mode="after")
@@ -168,24 +188,28 @@ class MediumSpec(_Strict):
     """A medium (liquid or granular) as particles on one surface."""
 
     name: Name
-    kind: Kind
-    surface: str
-    particles: ParticlesSpec
+    kind: Kind = Field(description="liquid or granular: what a tool must absorb or push")
+    surface: str = Field(description="the name of the surface it lies on")
+    particles: ParticlesSpec = Field(description="how its particles are placed")
 
 
 class CylinderSpec(_Strict):
-    radius: Positive
-    height: Positive
+    """A cylinder, its axis along its pose's z."""
+
+    radius: Positive = Field(description="radius [m]")
+    height: Positive = Field(description="height [m] along its axis, centred at its pose")
 
 
 class SceneObjectSpec(_Strict):
     """An obstacle: a box or a cylinder (pose at its centre), or a mesh (pose at its origin)."""
 
     name: Name
-    box: tuple[Positive, Positive, Positive] | None = None
-    cylinder: CylinderSpec | None = None
-    mesh: str | None = None
-    pose: PoseSpec = PoseSpec()
+    box: tuple[Positive, Positive, Positive] | None = Field(
+        None, description="size [m] along its pose's x, y and z, centred at its pose"
+    )
+    cylinder: CylinderSpec | None = Field(None, description="radius and height [m]")
+    mesh: str | None = Field(None, description="mesh file, vertices in its pose's frame")
+    pose: PoseSpec = Field(PoseSpec(), description="centre (box, cylinder) or origin (mesh)")
 
     @model_validator(mode="after")
     def _one_shape(self) -> SceneObjectSpec:
@@ -205,7 +229,9 @@ class GridOptions(_Strict):
 
 
 class RrtOptions(_Strict):
-    iterations: Annotated[int, Field(ge=1, le=100_000, strict=True)] = 400
+    iterations: Annotated[int, Field(ge=1, le=100_000, strict=True)] = Field(
+        400, description="random samples q_rand the tree grows towards"
+    )
     step: at_least(MIN_STEP_M) | None = Field(  # type: ignore[valid-type]
         None, description="expansion step q_delta [m], at least 0.005; default r_s"
     )
@@ -223,8 +249,12 @@ class KdeOptions(_Strict):
 class PlannerSpec(_Strict):
     """Coverage strategy and its options; ``seed`` seeds the RRT."""
 
-    strategy: Strategy = "kde"
-    seed: Seed = 0
+    strategy: Strategy = Field(
+        "kde", description="coverage strategy: grid, rrt, kde, or auto (all three, keep the best)"
+    )
+    seed: Seed = Field(
+        0, description="seed of the RRT and of the IK's random restarts (--seed sets it)"
+    )
     tree: Literal["goal_directed", "shortest_path", "mst"] = Field(
         "goal_directed",
         description=(
@@ -232,9 +262,9 @@ class PlannerSpec(_Strict):
             "or the paper's plain MST"
         ),
     )
-    grid: GridOptions = GridOptions()
-    rrt: RrtOptions = RrtOptions()
-    kde: KdeOptions = KdeOptions()
+    grid: GridOptions = Field(GridOptions(), description="GRID's options")
+    rrt: RrtOptions = Field(RrtOptions(), description="RRT's options")
+    kde: KdeOptions = Field(KdeOptions(), description="KDE's options")
 
 
 class TaskSpec(_Strict):
@@ -242,13 +272,15 @@ class TaskSpec(_Strict):
 
     name: Name
     goal: str | None = Field(None, description="PDDL goal, e.g. (collected crumbs board)")
-    robot: RobotSpec = RobotSpec()
-    tools: list[ToolSpec] = Field(min_length=1)
-    surfaces: list[SurfaceSpec] = Field(min_length=1)
-    media: list[MediumSpec] = Field(min_length=1)
-    scene: list[SceneObjectSpec] = []
-    planner: PlannerSpec = PlannerSpec()
-    min_performance: Fraction | None = None
+    robot: RobotSpec = Field(RobotSpec(), description="the robot and its start or mount pose")
+    tools: list[ToolSpec] = Field(min_length=1, description="the tools it may hold, one at least")
+    surfaces: list[SurfaceSpec] = Field(min_length=1, description="the surfaces to wipe")
+    media: list[MediumSpec] = Field(min_length=1, description="what lies on the surfaces")
+    scene: list[SceneObjectSpec] = Field([], description="obstacles: boxes, cylinders, meshes")
+    planner: PlannerSpec = Field(PlannerSpec(), description="coverage strategy, seed and trees")
+    min_performance: Fraction | None = Field(
+        None, description="a plan predicting less than this share of the medium wiped exits 1"
+    )
     domain: str | None = Field(None, description="PDDL domain; default the shipped one")
     problem: str | None = Field(None, description="PDDL problem; its goal replaces 'goal'")
 
