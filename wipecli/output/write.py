@@ -29,12 +29,12 @@ def json_text(data: Any) -> str:
 
 
 def check_folder(out: Path) -> None:
-    """Refuse an output that is a file, or a folder (or the nearest existing folder
-    above one still to be made) that this process may not write, before any work for
-    it is done.
+    """Refuse, before any work for it is done, an output that is a file, a link to
+    nothing, a path under a file, or a folder (or the nearest existing folder above
+    one still to be made) that this process may not write.
 
     Raises:
-        InputError: ``out`` is a file or not writable, or the system cannot tell.
+        InputError: ``out`` cannot be written, or the system cannot tell.
     """
     try:
         is_file = out.exists() and not out.is_dir()
