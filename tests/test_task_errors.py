@@ -371,6 +371,19 @@ def test_check_warns_of_a_collect_goal_an_object_stands_on(tmp_path, caplog):
     assert "collision sphere" not in caplog.text
 
 
+@pytest.mark.parametrize("z, warned", [(0.752, False), (5.0, True)])
+def test_check_warns_of_a_fixed_base_mounted_on_nothing(tmp_path, caplog, z, warned):
+    """The Panda stands on the table top (0.75 m); at 5 m it would hang in the air."""
+    data = load_yaml(ROOT / "tasks" / "chopping_board_panda.yaml").data
+    data["tools"][0]["mesh"] = str(ROOT / "meshes" / "sponge.stl")
+    data["robot"]["base"][2] = z
+    file = tmp_path / "panda.yaml"
+    file.write_text(yaml.safe_dump(data, sort_keys=False))
+    result = _check(file)
+    assert result.exit_code == 0, result.output
+    assert ("on no scene object" in caplog.text) == warned
+
+
 def test_a_body_within_a_millimetre_of_the_plane_carries_it(tmp_path):
     low = _task_file(tmp_path, [(("scene", 2, "pose", "xyz"), [0.77, 0.0, 0.7591])])
     assert _check(low).exit_code == 0, _check(low).output

@@ -6,8 +6,8 @@ library, the scene, the robot model and its collision models are built (the
 robot file's URDF, frames and postures checked, the robot's start pose checked
 for collisions) and each medium's particles are drawn, so the errors ``wipe
 plan`` would report about the task and robot files are reported here.
-A collect goal that no edge can reach (within an obstacle's collision sphere) is
-warned of.
+A collect goal that no edge can reach (within an obstacle's collision sphere), and a
+fixed base mounted on nothing, are warned of.
 """
 
 from __future__ import annotations
@@ -63,6 +63,8 @@ def check_task(path: Path, goal: str | None = None) -> TaskCheck:
     for action in grounded:
         if action.name == "collect":
             _warn_if_goal_blocked(action, scene)
+    if setup.robot.robot_file.base_type == "fixed":
+        _warn_if_mounted_on_nothing(task, scene)
     counts = {
         m.name: len(initial_particles(task, m.name, scene.surfaces[m.surface]))
         for m in task.spec.media
@@ -94,3 +96,30 @@ def _warn_if_goal_blocked(action: GroundedAction, scene: Scene) -> None:
             1e3 * sphere.diameter,
             obstacle,
         )
+
+
+MOUNT_GAP_M = 0.01
+"""How far [m] above the floor or an object's top a fixed base may be mounted and
+still stand on it."""
+
+
+def _warn_if_mounted_on_nothing(task: Task, scene: Scene) -> None:
+    """Warn when a fixed base is mounted above the floor with no scene object's top just
+    below its mount point: a z given wrong (a table's 0.75 typed as 7.5) plans as a
+    robot hanging in the air."""
+    x, y, z = (float(v) for v in task.spec.robot.base[:3])
+    if z <= MOUNT_GAP_M:
+        return
+    for obj in scene.objects.values():
+        low, high = obj.aabb
+        inside = low[0] <= x <= high[0] and low[1] <= y <= high[1]
+        if inside and -MOUNT_GAP_M <= z - high[2] <= MOUNT_GAP_M:
+            return
+    log.warning(
+        "the robot is mounted at (%.3f, %.3f, %.3f) m, above the floor, on no scene object "
+        "(none has its top within %.0f mm of that height there): check robot.base",
+        x,
+        y,
+        z,
+        1e3 * MOUNT_GAP_M,
+    )
