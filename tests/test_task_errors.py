@@ -49,6 +49,19 @@ CASES = [
     ("wrong-type", [(("surfaces", 0, "size"), "big")], "surfaces[0].size", ["(got 'big')"]),
     ("short-list", [(("surfaces", 0, "size"), [0.4])], "surfaces[0].size", ["too few values"]),
     (
+        "short-base",
+        [(("robot", "base"), [0.0, 0.0])],
+        "robot.base",
+        ["expected at least 3 values, got 2"],
+    ),
+    (
+        "long-tuple",
+        [(("surfaces", 0, "collect_goal"), [0.1, 0.1, 0.1])],
+        "surfaces[0].collect_goal",
+        ["expected at most 2 values, got 3"],
+    ),
+    ("no-tools", [(("tools",), [])], "tools", ["expected at least 1 value, got 0"]),
+    (
         "negative-size",
         [(("surfaces", 0, "size", 0), -0.4)],
         "surfaces[0].size[0]",

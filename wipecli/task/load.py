@@ -96,6 +96,12 @@ def _schema_error(error: pydantic.ValidationError, file: Path, doc: YamlDocument
         scalar = not isinstance(first["input"], dict | list | tuple)
         if scalar and "(got" not in message:
             message += f" (got {first['input']!r})"
+    elif first["type"] in ("too_short", "too_long"):
+        # pydantic says "List should have at least 3 items after validation, not 2"
+        bound = "at least" if first["type"] == "too_short" else "at most"
+        limit = first["ctx"]["min_length" if first["type"] == "too_short" else "max_length"]
+        count = first["ctx"].get("actual_length")
+        message = f"expected {bound} {limit} value{'s' if limit != 1 else ''}, got {count}"
     else:
         message = message[0].lower() + message[1:] + f" (got {first['input']!r})"
     others = error.error_count() - 1
