@@ -300,6 +300,20 @@ def test_replaying_a_csv_says_it_records_no_seed_or_goal(planned, tmp_path, capl
     assert "records no seed" in caplog.text and "records no goal" in caplog.text
 
 
+def test_a_csv_refused_for_its_joints_is_not_warned_about_what_it_does_not_record(
+    planned, tmp_path, caplog
+):
+    rows = (planned / "trajectory.csv").read_text().splitlines()
+    header = rows[0].split(",")
+    header[4] = "elbow"  # torso_lift_joint renamed
+    path = tmp_path / "renamed.csv"
+    path.write_text("\n".join([",".join(header), *rows[1:]]) + "\n")
+    with caplog.at_level("WARNING"):
+        result = CliRunner().invoke(app, ["validate", str(path), "--task", str(TASK)])
+    assert result.exit_code == 2, result.output
+    assert "key 'joint_names'" in result.output and "records no" not in caplog.text
+
+
 @pytest.mark.parametrize("command", ["simulate", "validate"])
 def test_a_csv_segment_of_another_action_names_its_first_row(planned, tmp_path, command):
     """A CSV's segments are runs of rows; a bad action label names the run's first row."""

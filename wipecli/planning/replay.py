@@ -30,9 +30,12 @@ from wipecli.validation import ValidationReport
 log = logging.getLogger(__name__)
 
 
-def _load(path: Path | str, task: Task, seed: int | None) -> tuple[Task, Trajectory, SymbolicPlan]:
+def _load(
+    path: Path | str, task: Task, seed: int | None
+) -> tuple[Task, Trajectory, SymbolicPlan, list[str]]:
     """The trajectory, the task as it was planned (its goal and seed, or the overrides:
-    ``seed`` and the task's ``--goal``) and that goal's symbolic plan.
+    ``seed`` and the task's ``--goal``), that goal's symbolic plan, and the warnings to
+    give once the file is accepted (what it does not record).
 
     Raises:
         TrajectoryFileError: the file is invalid or is for another task or robot.
@@ -56,22 +59,21 @@ def _load(path: Path | str, task: Task, seed: int | None) -> tuple[Task, Traject
             line=trajectory.line_of(("task",)),
         )
     goal = task.goal_override
+    notes = []
     if seed is None and trajectory.seed is None:
         why = (
             "a CSV file does not"
             if path.suffix.lower() == ".csv"
             else "wipe plan writes none when its task's media and planner seeds differ"
         )
-        log.warning(
-            "%s records no seed (%s): replaying over the task file's particles; give --seed "
-            "for a plan made with one seed for all",
-            path.name,
-            why,
+        notes.append(
+            f"{path.name} records no seed ({why}): replaying over the task file's particles; "
+            "give --seed for a plan made with one seed for all"
         )
     if goal is None and trajectory.goal is None:
-        log.warning(
-            "%s records no goal: replaying for the task's; give --goal for a plan made for another",
-            path.name,
+        notes.append(
+            f"{path.name} records no goal: replaying for the task's; give --goal for a plan "
+            "made for another"
         )
     seed = seed if seed is not None else trajectory.seed
     if seed is not None:
@@ -80,7 +82,7 @@ def _load(path: Path | str, task: Task, seed: int | None) -> tuple[Task, Traject
         task = task.with_goal(trajectory.goal, path, trajectory.line_of(("goal",)))
     symbolic = plan_symbolic(task)
     _check_labels(trajectory, symbolic, path)
-    return task, trajectory, symbolic
+    return task, trajectory, symbolic, notes
 
 
 def _check_labels(trajectory: Trajectory, symbolic: SymbolicPlan, file: Path) -> None:
@@ -325,11 +327,15 @@ def _replayed(
 ) -> tuple[Task, Trajectory, SymbolicPlan, Setup]:
     """A trajectory file read and checked against the task (:func:`_load`, the robot's
     joints), its segments labelled by the plan, and what replaying it needs loaded."""
-    task, trajectory, symbolic = _load(path, task, seed)
+    task, trajectory, symbolic, notes = _load(path, task, seed)
     setup = prepare(task, whole_body=True)
     _check_joints(trajectory, setup, Path(path))
+    labelled = _labelled(trajectory, task, symbolic, Path(path))
+    # said once the file is accepted, not before an error it has nothing to do with
+    for note in notes:
+        log.warning("%s", note)
     _warn_elsewhere(trajectory, setup, task)
-    return task, _labelled(trajectory, task, symbolic, Path(path)), symbolic, setup
+    return task, labelled, symbolic, setup
 
 
 START_TOLERANCE = 0.01
