@@ -384,6 +384,14 @@ def test_check_warns_of_a_collect_goal_an_object_stands_on(tmp_path, caplog):
     assert "collision sphere" not in caplog.text
 
 
+@pytest.mark.parametrize("size, warned", [([0.10, 0.07], False), ([0.30, 0.30], True)])
+def test_check_warns_of_a_tool_larger_than_its_surface(tmp_path, caplog, size, warned):
+    """The chopping board is 0.40 x 0.28 m: a 0.30 m square fits it in neither way."""
+    result = _check(_task_file(tmp_path, [(("tools", 0, "area_of_effect"), size)]))
+    assert result.exit_code == 0, result.output
+    assert ("fits the surface (0.400 x 0.280 m) in neither orientation" in caplog.text) == warned
+
+
 @pytest.mark.parametrize("z, warned", [(0.752, False), (5.0, True)])
 def test_check_warns_of_a_fixed_base_mounted_on_nothing(tmp_path, caplog, z, warned):
     """The Panda stands on the table top (0.75 m); at 5 m it would hang in the air."""

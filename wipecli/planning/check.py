@@ -6,8 +6,9 @@ library, the scene, the robot model and its collision models are built (the
 robot file's URDF, frames and postures checked, the robot's start pose checked
 for collisions) and each medium's particles are drawn, so the errors ``wipe
 plan`` would report about the task and robot files are reported here.
-A collect goal that no edge can reach (within an obstacle's collision sphere), and a
-fixed base mounted on nothing, are warned of.
+A tool larger than the surface it wipes, a collect goal that no edge can reach
+(within an obstacle's collision sphere) and a fixed base mounted on nothing are
+warned of.
 """
 
 from __future__ import annotations
@@ -61,6 +62,7 @@ def check_task(path: Path, goal: str | None = None) -> TaskCheck:
     check_start(task, setup, first_tool(task, symbolic))
     scene = setup.scene
     for action in grounded:
+        _warn_if_tool_outsizes(action, scene)
         if action.name == "collect":
             _warn_if_goal_blocked(action, scene)
     if setup.robot.robot_file.base_type == "fixed":
@@ -76,6 +78,27 @@ def check_task(path: Path, goal: str | None = None) -> TaskCheck:
         for obj in task.spec.scene
     }
     return TaskCheck(task, symbolic, counts, roles)
+
+
+def _warn_if_tool_outsizes(action: GroundedAction, scene: Scene) -> None:
+    """Warn when the tool's area of effect fits the surface in neither orientation: its
+    footprint then reaches past the surface's edges wherever it is put down."""
+    surface = scene.surfaces[action.surface]
+    a, b = (float(v) for v in action.tool.area_of_effect)
+    w, h = (float(v) for v in surface.size)
+    if (a > w or b > h) and (b > w or a > h):
+        log.warning(
+            "%s %s on '%s': the area of effect of tool '%s' (%.3f x %.3f m) fits the surface "
+            "(%.3f x %.3f m) in neither orientation",
+            action.name,
+            action.medium.name,
+            surface.name,
+            action.tool.name,
+            a,
+            b,
+            w,
+            h,
+        )
 
 
 def _warn_if_goal_blocked(action: GroundedAction, scene: Scene) -> None:
