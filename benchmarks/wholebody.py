@@ -29,6 +29,7 @@ from wipecli import load_task, plan  # noqa: E402
 from wipecli.evaluation import ACTIONS, GOAL_PREDICATE, TABLE_1  # noqa: E402
 from wipecli.robot import load_robot_file, load_robot_model  # noqa: E402
 from wipecli.task.schema import STRATEGIES  # noqa: E402
+from wipecli.trajectory.time_shares import time_shares as segment_time_shares  # noqa: E402
 
 TASKS = {"tiago": "chopping_board.yaml", "panda": "chopping_board_panda.yaml"}
 
@@ -75,7 +76,6 @@ def run(robot: str, seeds: int) -> list[dict]:
 
 
 KINDS = ("base", "transit", "approach", "contact", "retract")
-TURN_STEP_M = 0.002
 """A contact step moving the TCP less than this is a turn in place [m]."""
 
 
@@ -120,32 +120,20 @@ def time_shares(trajectory, v_max: np.ndarray, a_max: np.ndarray) -> dict[str, f
     path between those two configurations, leaving and arriving no faster than this
     trajectory does there, takes less than :func:`shortest_move_s`.
     """
-    t, xyz, q = trajectory.times, trajectory.tool_path.xyz, trajectory.positions
-    shares = dict.fromkeys(KINDS, 0.0)
-    turning, branches = 0.0, 0
-    change, bound, last_end = 0.0, 0.0, None
-    for segment in trajectory.segments:
-        first = max(segment.start - 1, 0)
-        shares[segment.kind] += float(t[segment.end] - t[first])
-        if segment.kind == "contact":
-            branches += 1
-            steps = np.linalg.norm(np.diff(xyz[first : segment.end + 1], axis=0), axis=1)
-            turning += float(np.diff(t[first : segment.end + 1])[steps < TURN_STEP_M].sum())
-            if last_end is not None:
-                change += float(t[segment.start] - t[last_end])
-                bound += shortest_move_s(
-                    q[segment.start] - q[last_end],
-                    _speed_at(q, t, last_end),
-                    _speed_at(q, t, segment.start),
-                    v_max,
-                    a_max,
-                )
-            last_end = segment.end
+    t, q = trajectory.times, trajectory.positions
+    contact = [s for s in trajectory.segments if s.kind == "contact"]
+    bound = sum(
+        shortest_move_s(
+            q[b.start] - q[a.end], _speed_at(q, t, a.end), _speed_at(q, t, b.start), v_max, a_max
+        )
+        for a, b in zip(contact[:-1], contact[1:], strict=True)
+    )
+    shares = segment_time_shares(trajectory)
     return {
-        **{f"t_{k}": v for k, v in shares.items()},
-        "turning": turning,
-        "branches": branches,
-        "change": change,
+        **{f"t_{k}": shares.by_kind_s[k] for k in KINDS},
+        "turning": shares.turning_s,
+        "branches": shares.contact_runs,
+        "change": shares.between_runs_s,
         "change_bound": bound,
     }
 

@@ -74,6 +74,7 @@ def test_simulate_reproduces_the_plans_performance_exactly(planned, tmp_path):
         assert replay["metrics"]["performance"] == plan["metrics"]["performance"]
         assert replay["particles"] == plan["particles"]
         assert [a["metrics"] for a in replay["actions"]] == [a["metrics"] for a in plan["actions"]]
+        assert replay["execution"] == plan["execution"]  # from the file's times and TCP path
         assert replay["ok"] is True and replay["validation"]["ok"] is True, replay["problems"]
         assert replay["metrics"]["computation_time_s"] is None  # a replay plans nothing
 
@@ -90,6 +91,24 @@ def test_the_actions_and_base_moves_add_up_to_the_execution_time(planned):
     base = _duration(trajectory, [s for s in trajectory.segments if s.kind == "base"])
     assert base > 0
     assert actions + base == pytest.approx(report["metrics"]["execution_time_s"], abs=1e-9)
+
+
+def test_the_report_says_where_the_execution_time_goes(planned):
+    report, trajectory = _report(planned), read_yaml(planned / "trajectory.yaml")
+    shares = report["execution"]
+    seconds = shares["by_segment_kind_s"]
+    assert sum(seconds.values()) + shares["unlabelled_s"] == pytest.approx(
+        report["metrics"]["execution_time_s"], abs=1e-9
+    )
+    contact = [s for s in trajectory.segments if s.kind == "contact"]
+    assert shares["contact_runs"] == len(contact) > 1
+    assert seconds["contact"] == pytest.approx(_duration(trajectory, contact), abs=1e-9)
+    assert 0.0 < shares["between_contact_runs_s"] < report["metrics"]["execution_time_s"]
+    text = (planned / "report.md").read_text()
+    assert "## Where the execution time goes" in text
+    for kind in ("base", "transit", "approach", "contact", "retract"):
+        assert f"| {kind} | {seconds[kind]:.2f} |" in text
+    assert f"{len(contact)} contact runs" in text
 
 
 def test_simulate_reports_an_invalid_trajectory_as_failed(planned, tmp_path):

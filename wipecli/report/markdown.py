@@ -26,6 +26,29 @@ def nothing_wiped(data: dict[str, Any]) -> str:
     return "the plan has no absorb, collect or skim: nothing to wipe"
 
 
+def _execution_lines(shares: dict[str, Any], total: float | None) -> list[str]:
+    """The section on where the execution time goes (``report.json``'s ``execution``)."""
+    seconds = {k: v for k, v in shares["by_segment_kind_s"].items() if v > 0.0}
+    if shares["unlabelled_s"] > 0.0:
+        seconds["(no segment)"] = shares["unlabelled_s"]
+    if not seconds:
+        return []
+    whole = total or sum(seconds.values()) or 1.0
+    lines = ["", "## Where the execution time goes", "", "| segments | seconds | share |"]
+    lines.append("|---|---|---|")
+    lines += [f"| {k} | {v:.2f} | {100 * v / whole:.0f} % |" for k, v in seconds.items()]
+    runs = shares["contact_runs"]
+    note = [f"{runs} contact run{'' if runs == 1 else 's'}"]
+    if shares["turning_in_contact_s"] is not None:
+        note.append(f"{shares['turning_in_contact_s']:.2f} s of contact turning the tool in place")
+    if runs > 1:
+        note.append(
+            f"{shares['between_contact_runs_s']:.2f} s between contact runs "
+            "(retract, transit, approach)"
+        )
+    return [*lines, "", ", ".join(note) + "."]
+
+
 def markdown_report(data: dict[str, Any], picture: str = "outcome.png") -> str:
     """Render a report object (``report.json``'s content) as Markdown."""
     metrics = data["metrics"]
@@ -112,6 +135,8 @@ def markdown_report(data: dict[str, Any], picture: str = "outcome.png") -> str:
                 f"Goal nodes of {a['action']} the tool never reached: {a['unreached_goals']} "
                 "(what their branches carry stops short of them).",
             ]
+    if data.get("execution"):
+        lines += _execution_lines(data["execution"], metrics["execution_time_s"])
     validation = data.get("validation")
     if validation is not None:
         lines += [

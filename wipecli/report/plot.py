@@ -1,4 +1,6 @@
-"""``outcome.png``: per wiping action, the SDG over the medium before, and the medium after.
+"""``outcome.png``: per wiping action, the SDG over the medium before, and the medium after
+(with the executed tool path of a whole-body plan); under them, for a trajectory, a
+timeline of its segments.
 
 matplotlib is imported here only, lazily, with the non-interactive Agg backend.
 """
@@ -12,11 +14,20 @@ import numpy as np
 
 from wipecli.medium import ParticleState, collected
 from wipecli.planning.result import PlanResult
+from wipecli.trajectory.time_shares import time_shares
 
 _STATE_STYLE = {
     ParticleState.ON: ("#1f77b4", "on"),
     ParticleState.ABSORBED: ("#2ca02c", "absorbed"),
     ParticleState.OFF: ("#d62728", "off"),
+}
+
+_TIMELINE = {  # segment kind: colour, top to bottom in their usual order
+    "base": "#8c564b",
+    "transit": "#7f7f7f",
+    "retract": "#ff7f0e",
+    "approach": "#17becf",
+    "contact": "#2ca02c",
 }
 
 
@@ -29,7 +40,11 @@ def outcome_png(result: PlanResult) -> bytes:
     from matplotlib.patches import Polygon, Rectangle
 
     rows = max(1, len(result.actions))
-    figure, axes = plt.subplots(rows, 2, figsize=(12, 5.2 * rows), squeeze=False)
+    timeline = result.trajectory is not None and len(result.trajectory) > 1
+    heights = [5.2] * rows + ([2.0] if timeline else [])
+    figure = plt.figure(figsize=(12, sum(heights)))
+    grid = figure.add_gridspec(len(heights), 2, height_ratios=heights)
+    axes = [[figure.add_subplot(grid[r, c]) for c in range(2)] for r in range(rows)]
     for row, plan in enumerate(result.actions):
         surface = result.scene.surfaces[plan.grounded.surface]
         sx, sy = surface.size
@@ -60,6 +75,8 @@ def outcome_png(result: PlanResult) -> bytes:
             _draw_tool_path(before, result, plan, surface)
         before.set_title(f"{plan.grounded.name} {plan.grounded.medium.name}: {title}", fontsize=10)
         _legend_below(before)
+        if plan.sdg is not None and result.trajectory is not None:
+            _draw_tool_path(after, result, plan, surface)
         for chosen, points, color, label in _after_groups(plan, surface):
             if chosen.any():
                 after.scatter(
@@ -80,8 +97,12 @@ def outcome_png(result: PlanResult) -> bytes:
         )
         if after.get_legend_handles_labels()[0]:
             _legend_below(after)
+    if timeline:
+        _draw_timeline(figure.add_subplot(grid[rows, :]), result.trajectory)
     figure.suptitle(f"{result.task.name}: {result.symbolic.goal}", fontsize=12)
     figure.tight_layout()
+    if timeline:  # room for the legends under the surfaces, which tight_layout leaves out
+        figure.subplots_adjust(hspace=0.32 if rows == 1 else 0.25)
     buffer = io.BytesIO()
     figure.savefig(buffer, format="png", dpi=110, bbox_inches="tight", metadata={"Software": None})
     plt.close(figure)
@@ -130,14 +151,42 @@ def _edge_line(edge: str, sx: float, sy: float) -> tuple[list[float], list[float
     }[edge]
 
 
+def _draw_timeline(ax, trajectory) -> None:  # noqa: ANN001
+    """The trajectory's segments over time, one row per kind, with each kind's seconds."""
+    t = trajectory.times - trajectory.times[0]
+    spans: dict[str, list[tuple[float, float]]] = {kind: [] for kind in _TIMELINE}
+    for segment in trajectory.segments:
+        begin = float(t[max(segment.start - 1, 0)])
+        spans[segment.kind].append((begin, float(t[segment.end]) - begin))
+    shares = time_shares(trajectory)
+    kinds = list(_TIMELINE)
+    for row, kind in enumerate(kinds):
+        ax.broken_barh(spans[kind], (row - 0.4, 0.8), color=_TIMELINE[kind])
+    ax.set_yticks(range(len(kinds)))
+    ax.set_yticklabels([f"{k} {shares.by_kind_s[k]:.1f} s" for k in kinds], fontsize=8)
+    ax.invert_yaxis()
+    ax.set_xlim(0.0, max(float(t[-1]), 1e-9))
+    ax.set_xlabel("time [s]")
+    runs = shares.contact_runs
+    ax.set_title(
+        f"execution {float(t[-1]):.2f} s: {runs} contact run{'' if runs == 1 else 's'}, "
+        f"{shares.between_runs_s:.1f} s between them",
+        fontsize=10,
+    )
+
+
 def _draw_tool_path(ax, result: PlanResult, plan, surface) -> None:  # noqa: ANN001
-    """The executed TCP path in contact over the surface (for a replayed trajectory)."""
+    """The executed TCP path in contact over the surface (a whole-body plan's or a
+    replayed trajectory's)."""
     if plan.end < plan.start:
         return
     local = surface.to_surface(result.tool_path.positions[plan.start : plan.end + 1])
     contact = result.contact[plan.start : plan.end + 1]
     xy = np.where(contact[:, None], local[:, :2], np.nan)
-    ax.plot(xy[:, 0], xy[:, 1], color="#444444", lw=0.8, label="tool path in contact")
+    ax.plot(
+        xy[:, 0], xy[:, 1], color="#444444", lw=0.8, alpha=0.7, zorder=0.5,
+        label="tool path in contact",
+    )  # fmt: skip
 
 
 def _draw_sdg(ax, plan) -> None:  # noqa: ANN001

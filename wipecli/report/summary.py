@@ -8,6 +8,7 @@ from typing import Any
 from wipecli.outcome.replay import state_counts
 from wipecli.outcome.spans import action_spans, segment_owners
 from wipecli.planning.result import ActionPlan, PlanResult
+from wipecli.trajectory.time_shares import time_shares
 
 _PACKAGES = (
     "wipecli", "numpy", "scipy", "pin", "coal", "python-fcl", "trimesh", "toppra",
@@ -154,6 +155,8 @@ def report(result: PlanResult) -> dict[str, Any]:
         "validation": None if result.validation is None else result.validation.to_json(),
         "particles": {name: state_counts(p) for name, p in result.final.items()},
     }
+    if result.trajectory is not None:
+        data["execution"] = time_shares(result.trajectory).to_json()
     if result.motion_stats:
         data["motion"] = dict(result.motion_stats)
     if result.alternatives:

@@ -1,0 +1,78 @@
+"""Where a trajectory's execution time goes: seconds per segment kind, contact runs,
+contact time spent turning the tool in place, and the time between contact runs."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from wipecli.toolpath.path import SEGMENT_KINDS
+from wipecli.trajectory.trajectory import Trajectory
+
+TURN_STEP_M = 0.002
+"""A step in contact that moves the TCP less than this [m] counts as turning the tool in
+place (path points in contact are up to 1 cm apart; a turn's barely move the TCP)."""
+
+
+@dataclass(frozen=True)
+class TimeShares:
+    """How a trajectory's duration divides up.
+
+    Attributes:
+        by_kind_s: Seconds per segment kind (:data:`~wipecli.toolpath.path.SEGMENT_KINDS`),
+            each segment counted with the motion into its first point.
+        unlabelled_s: Seconds in no segment (a file without segment labels has only these).
+        contact_runs: The number of contact segments (one touch-down, sweep and lift-off).
+        turning_s: Contact seconds spent turning the tool in place (steps of the TCP
+            shorter than :data:`TURN_STEP_M`); None without a tool path.
+        between_runs_s: Seconds from each contact segment's last point to the next one's
+            first (retract, transit, approach and any base move between them).
+    """
+
+    by_kind_s: dict[str, float]
+    unlabelled_s: float
+    contact_runs: int
+    turning_s: float | None
+    between_runs_s: float
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "by_segment_kind_s": dict(self.by_kind_s),
+            "unlabelled_s": self.unlabelled_s,
+            "contact_runs": self.contact_runs,
+            "turning_in_contact_s": self.turning_s,
+            "between_contact_runs_s": self.between_runs_s,
+        }
+
+
+def time_shares(trajectory: Trajectory) -> TimeShares:
+    """The :class:`TimeShares` of ``trajectory``; they add up to its duration."""
+    t = trajectory.times
+    steps = np.diff(t)
+    by_kind = dict.fromkeys(SEGMENT_KINDS, 0.0)
+    labelled = np.zeros(len(steps), dtype=bool)  # step i runs from point i to i + 1
+    xyz = None if trajectory.tool_path is None else trajectory.tool_path.xyz
+    turning = None if xyz is None else 0.0
+    runs, between, last_end = 0, 0.0, None
+    for segment in trajectory.segments:
+        first = max(segment.start - 1, 0)
+        by_kind[segment.kind] += float(t[segment.end] - t[first])
+        labelled[first : segment.end] = True
+        if segment.kind != "contact":
+            continue
+        runs += 1
+        if xyz is not None:
+            moved = np.linalg.norm(np.diff(xyz[first : segment.end + 1], axis=0), axis=1)
+            turning += float(steps[first : segment.end][moved < TURN_STEP_M].sum())
+        if last_end is not None:
+            between += float(t[segment.start] - t[last_end])
+        last_end = segment.end
+    return TimeShares(
+        by_kind_s=by_kind,
+        unlabelled_s=float(steps[~labelled].sum()),
+        contact_runs=runs,
+        turning_s=turning,
+        between_runs_s=between,
+    )
