@@ -23,6 +23,7 @@ from wipecli.motion import (
     solve_ik,
     solve_ik_local,
 )
+from wipecli.motion.ik import lift_motion
 from wipecli.robot import RobotModel, load_robot_file, load_robot_model
 
 TOL = IkOptions()
@@ -206,3 +207,39 @@ def test_bad_arguments_raise_value_error(tiago: RobotModel) -> None:
         solve_ik_local(tiago, target, home[:5])
     with pytest.raises(ValueError, match="movable"):
         solve_ik_local(tiago, target, home, np.ones(3, dtype=bool))
+
+
+def test_lift_motion_moves_the_tcp_back_along_its_axis_at_a_fixed_orientation(robot):
+    import pinocchio as pin
+
+    rng = np.random.default_rng(5)
+    movable = movable_joints(robot)
+    distance = 1e-3  # first order: exact as the distance shrinks
+    tested = 0
+    while tested < 20:
+        q = sample_configuration(robot, rng, movable, robot.home())
+        jacobian = pin.computeFrameJacobian(
+            robot.model, robot.data, q, robot.tcp_frame_id, pin.LOCAL_WORLD_ALIGNED
+        )[:, movable]
+        if np.linalg.svd(jacobian, compute_uv=False).min() < 0.05:
+            continue  # near a singularity the damping trades accuracy for bounded steps
+        tested += 1
+        dq = lift_motion(robot, q, distance, movable)
+        assert np.all(dq[~movable] == 0.0)
+        before, after = robot.tcp_pose(q), robot.tcp_pose(q + dq)
+        wanted = before[:3, 3] - distance * before[:3, 2]
+        assert np.linalg.norm(after[:3, 3] - wanted) < 0.1 * distance
+        turn = np.arccos(np.clip((np.trace(before[:3, :3].T @ after[:3, :3]) - 1) / 2, -1, 1))
+        assert turn < 0.1 * distance
+
+
+def test_a_panda_with_its_shoulder_joints_nearly_aligned_lifts_with_more_joint_motion():
+    """The same TCP pose in another IK solution lifts with a fraction of the motion."""
+    panda = load_robot_model(load_robot_file("panda"))
+    aligned = np.array([1.442, 0.299, -0.958, -2.852, 1.138, 2.873, 0.167])  # joints 1, 3 ≈ ∥
+    others = ik_solutions(
+        panda, panda.tcp_pose(aligned), [aligned], rng=np.random.default_rng(0), count=8,
+        min_distance_rad=0.2,
+    )  # fmt: skip
+    effort = [np.abs(lift_motion(panda, r.q, 0.05)).max() for r in others]
+    assert np.abs(lift_motion(panda, aligned, 0.05)).max() > 2.0 * min(effort)

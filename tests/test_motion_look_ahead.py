@@ -12,6 +12,7 @@ from wipecli.motion.joint_path import JointPathBuilder
 from wipecli.motion.look_ahead import Outlook, outlook, touch_down_solution
 from wipecli.motion.path_following import tcp_target
 from wipecli.motion.yaw_reference import limit_margin
+from wipecli.sdg.graph import Branch, make_sdg
 
 YAW = 3.93
 TAU = 2.0 * np.pi
@@ -48,15 +49,18 @@ def scripted(monkeypatch):
     ctx = SimpleNamespace(
         ik=lambda target, q: SimpleNamespace(success=True, q=np.zeros(1)),
         free=lambda q, allowed=frozenset(): int(q[0]) not in colliding,
-        robot=None, movable=None, rng=None, stats=SimpleNamespace(ik_calls=0),
+        robot=SimpleNamespace(velocity=np.ones(1), acceleration=np.full(1, 2.0)),
+        movable=None, rng=None, stats=SimpleNamespace(ik_calls=0),
     )  # fmt: skip
     others = [SimpleNamespace(q=np.full(1, k)) for k in (1, 2)]
     monkeypatch.setattr(look_ahead, "ik_solutions", lambda *a, **k: others)
     monkeypatch.setattr(look_ahead, "tcp_target", lambda *a, **k: np.eye(4))
     monkeypatch.setattr(look_ahead, "outlook", lambda c, s, al, q, *rest: script[int(q[0])])
 
-    def choose(tour: bool) -> int | None:
-        q = touch_down_solution(ctx, None, frozenset(), np.zeros(1), BRANCH, [0.0, 0.0], 0.0, tour)
+    def choose(tour: bool, branches: int = 0) -> int | None:
+        q = touch_down_solution(
+            ctx, None, frozenset(), np.zeros(1), BRANCH, [0.0, 0.0], 0.0, tour, branches
+        )
         return None if q is None else int(q[0])
 
     return script, choose, colliding
@@ -87,6 +91,33 @@ def test_a_tour_takes_the_fewest_failures_then_the_largest_margin(scripted):
     assert choose(tour=True) is None  # the warm start is best
 
 
+def test_an_actions_first_branch_weighs_the_move_there_and_every_branchs_lifts(
+    scripted, monkeypatch
+):
+    script, choose, _ = scripted
+    script.update({k: Outlook(0, 0.05) for k in (0, 1, 2)})
+    lifts = {0: 0.6, 1: 0.2, 2: 0.3}  # seconds a retract takes from each candidate
+    monkeypatch.setattr(look_ahead, "lift_s", lambda ctx, q: lifts[int(q[0])])
+    # candidate k is k rad from the start: 1.5 s and 2.5 s at 1 rad/s and 2 rad/s²; the
+    # others must save SWITCH_GAIN_S (1 s) against the warm start
+    assert look_ahead.SWITCH_GAIN_S == 1.0
+    assert choose(tour=False) is None  # not the first branch: no failure, 2 % kept
+    assert choose(tour=False, branches=1) is None  # 1.2 s, against 1.9 s and 3.1 s
+    assert choose(tour=False, branches=3) is None  # 3.6 s, against 2.7 s: saves too little
+    assert choose(tour=False, branches=4) == 1  # 4.8 s, against 3.1 s and 4.9 s
+    script[1] = Outlook(1, 0.05)
+    assert choose(tour=False, branches=10) == 2  # failures come first: 12 s against 8.5 s
+    script[2] = Outlook(0, 0.01)
+    assert choose(tour=False, branches=10) is None  # then the margin
+
+
+def test_lift_s_is_the_rest_to_rest_time_of_the_lifts_joint_motion(monkeypatch):
+    robot = SimpleNamespace(velocity=np.ones(2), acceleration=np.full(2, 2.0))
+    ctx = SimpleNamespace(robot=robot, movable=np.ones(2, dtype=bool))
+    monkeypatch.setattr(look_ahead, "lift_motion", lambda *a: np.array([0.08, -0.32]))
+    assert look_ahead.lift_s(ctx, np.zeros(2)) == pytest.approx(2.0 * np.sqrt(0.32 / 2.0))
+
+
 @pytest.mark.parametrize("keep_short", [True, False])
 def test_the_resolver_touches_down_where_the_look_ahead_says(board, monkeypatch, keep_short):
     from wipecli.motion import resolve
@@ -94,8 +125,8 @@ def test_the_resolver_touches_down_where_the_look_ahead_says(board, monkeypatch,
     ctx, surface, offsets = board
     asked, chosen = [], []
 
-    def pick(ctx, surface, allowed, start, points, yaws, yaw, tour):  # noqa: ANN001, ANN202
-        asked.append(tour)
+    def pick(ctx, surface, allowed, start, points, yaws, yaw, tour, branches):  # noqa: ANN001, ANN202
+        asked.append((tour, branches))
         # another IK branch than the warm start's: a cold solution from a far seed
         q = ctx.ik_free(tcp_target(surface, points[0], yaw), start, allowed, exclude=start)
         chosen.append(q)
@@ -109,5 +140,25 @@ def test_the_resolver_touches_down_where_the_look_ahead_says(board, monkeypatch,
     resolver._branch(0, [0, 1, 2], BRANCH)
     path = builder.build()
     contact = next(s for s in path.segments if s.kind == "contact")
-    assert asked == [keep_short]
+    assert asked == [(keep_short, 0)]
     assert np.array_equal(path.positions[contact.start], chosen[0])
+
+
+def test_the_resolver_weighs_lifts_at_an_actions_first_branch_only(board, monkeypatch):
+    from wipecli.motion import resolve
+
+    ctx, surface, offsets = board
+    asked = []
+
+    def keep(ctx, surface, allowed, start, points, yaws, yaw, tour, branches):  # noqa: ANN001, ANN202
+        asked.append(branches)
+
+    monkeypatch.setattr(resolve, "touch_down_solution", keep)
+    resolver = resolve.ActionResolver(
+        ctx, JointPathBuilder(ctx.robot.home()), surface, offsets, (0.10, 0.07), {}, YAW
+    )
+    branches = (Branch((0, 1)), Branch((2, 3)), Branch((4, 5, 6), goal=6))
+    nodes = np.array([[0.10, 0.10], [0.16, 0.10], [0.10, 0.16], [0.16, 0.16],
+                      [0.10, 0.22], [0.16, 0.22], [0.22, 0.22]])  # fmt: skip
+    resolver.resolve(make_sdg("collect", nodes, ("coverage",) * 6 + ("goal",), branches))
+    assert asked == [3, 0, 0]

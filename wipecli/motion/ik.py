@@ -27,6 +27,7 @@ from wipecli.motion.kinematics import (
     as_configuration,
     bounded_step,
     clamped_configuration,
+    damped_step,
     max_joint_distance,
     null_space_motion,
     sample_configuration,
@@ -242,6 +243,39 @@ def ik_solutions(
             found.append(result)
             taken.append(result.q[mask])
     return tuple(found)
+
+
+def lift_motion(
+    robot: RobotModel,
+    q: np.ndarray,
+    distance_m: float,
+    movable: np.ndarray | None = None,
+    options: IkOptions = DEFAULT_OPTIONS,
+) -> np.ndarray:
+    """The joint motion (first order, Eq. 7's damped J⁺) that moves the TCP ``distance_m``
+    back along its own −z axis at a fixed orientation: off the surface it touches.
+
+    How far the joints must move for a retract from ``q`` (or an approach to it): near a
+    singularity, e.g. a Panda whose shoulder joints 1 and 3 are almost aligned, a
+    5 cm lift takes 0.6 rad where another IK solution of the same pose takes 0.17.
+    """
+    import pinocchio as pin
+
+    setup = active_joints(robot, movable)
+    q = as_configuration(robot, q)
+    jacobian = pin.computeFrameJacobian(
+        robot.model, robot.data, q, robot.tcp_frame_id, pin.LOCAL_WORLD_ALIGNED
+    )
+    error = np.zeros(6)
+    error[:3] = -distance_m * robot.data.oMf[robot.tcp_frame_id].rotation[:, 2]
+    return damped_step(
+        jacobian * setup.weight,
+        error,
+        np.zeros(len(q)),
+        options.damping_min,
+        options.damping_max,
+        options.manipulability_threshold,
+    )
 
 
 def _descend(

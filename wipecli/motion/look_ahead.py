@@ -24,6 +24,21 @@ says which one to touch down in:
   fails least often and then stays farthest from the joint limits,
   since the tour's whole joint route follows from where it starts and the
   transit to it is paid once.
+
+An action's first branch sets the IK branch (the arm's posture family) that warm
+starts carry through the rest of its branches. There every candidate, the warm
+start's too, is weighed after failures and margin by the time it costs: the
+rest-to-rest move from the arm's pose to it, plus, for each branch of the action, a
+retract and an approach as slow as its own (:func:`lift_s`); another than the warm
+start's must save :data:`SWITCH_GAIN_S`. On the Panda over the chopping board the
+warm start's family lifts 5 cm with 0.2–1.5 rad where another takes 0.15–0.4 (its
+shoulder joints 1 and 3 nearly aligned). Measured (``python
+benchmarks/wholebody.py``, seeds 0..4): Panda collect RRT 47.2 → 45.0 s, KDE
+51.1 → 48.3 s, skim GRID 26.3 → 23.2 s, RRT 41.4 → 40.5 s, KDE 45.3 → 44.2 s,
+collect GRID and absorbing within 0.1 s; TIAGo's families all lift with about
+0.1 rad, and its cells move by 0.2 s at most. Performance is unchanged. The
+breakfast example (TIAGo, two surfaces), seeds 0 and 1: 63.4 → 57.4 s and
+58.2 → 54.8 s; the other shipped examples within 0.6 s.
 """
 
 from __future__ import annotations
@@ -33,11 +48,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from wipecli.motion.context import MotionContext
-from wipecli.motion.ik import ik_solutions
+from wipecli.motion.ik import ik_solutions, lift_motion
 from wipecli.motion.path_following import edge_poses, nearest_turn, tcp_target
 from wipecli.motion.yaw_reference import TWIN_MARGIN, limit_margin
+from wipecli.motion.yaw_sequence import rest_to_rest_s
 from wipecli.scene.surface import Surface
+from wipecli.toolpath.ideal import RETRACT_M
 
+SWITCH_GAIN_S = 1.0
+"""At an action's first branch, how much time [s] another solution must be predicted to
+save against the warm start's to be taken instead (when failures and margin tie): the
+prediction is first order, and TIAGo's solutions differ by less than its error."""
 SOLUTIONS = 6
 """Distinct IK solutions of the first node weighed besides the warm start's."""
 SOLUTION_SPACING_RAD = 0.3
@@ -115,6 +136,14 @@ def outlook(
     return Outlook(failures, margin)
 
 
+def lift_s(ctx: MotionContext, q: np.ndarray) -> float:
+    """Rest-to-rest seconds of the joint motion lifting the tool :data:`RETRACT_M` off
+    the surface from ``q`` (:func:`~wipecli.motion.ik.lift_motion`): a retract's
+    time, to first order, and an approach's."""
+    dq = lift_motion(ctx.robot, q, RETRACT_M, ctx.movable)
+    return rest_to_rest_s(ctx.robot.velocity, ctx.robot.acceleration, q, q + dq)
+
+
 def touch_down_solution(
     ctx: MotionContext,
     surface: Surface,
@@ -124,6 +153,7 @@ def touch_down_solution(
     yaws: list[float],
     yaw: float,
     tour: bool,
+    branches: int = 0,
 ) -> np.ndarray | None:
     """The IK solution to touch the branch down in, or None to keep the warm start's.
 
@@ -136,6 +166,9 @@ def touch_down_solution(
         yaws: The yaw of each edge that Algorithm 1 tries first [rad].
         yaw: The footprint yaw the tool comes down with [rad].
         tour: An absorbing tour (see the module docstring) rather than a pushing branch.
+        branches: For an action's first branch, the number of branches of the action,
+            whose retracts and approaches the chosen posture family sets (see the
+            module docstring); 0 for the others.
 
     Returns:
         A collision-free configuration at ``points[0]`` other than the warm start's,
@@ -146,10 +179,19 @@ def touch_down_solution(
     warm = ctx.ik(target, start)
     if not warm.success or not ctx.free(warm.q, allowed):
         return None
-    own = outlook(ctx, surface, allowed, np.array(warm.q), points, yaws, yaw)
-    if not tour and own.failures == 0 and own.margin >= TWIN_MARGIN:
+    v_max, a_max = ctx.robot.velocity, ctx.robot.acceleration
+
+    def key(q: np.ndarray, seen: Outlook, switch_s: float) -> tuple[float, ...]:
+        if branches <= 0:
+            return seen.key(tour)
+        cost = rest_to_rest_s(v_max, a_max, start, q) + 2 * branches * lift_s(ctx, q)
+        return (*seen.key(tour), cost + switch_s)
+
+    q_warm = np.array(warm.q)
+    own = outlook(ctx, surface, allowed, q_warm, points, yaws, yaw)
+    if branches <= 0 and not tour and own.failures == 0 and own.margin >= TWIN_MARGIN:
         return None
-    best, best_key = None, own.key(tour)
+    best, best_key = None, key(q_warm, own, 0.0)
     others = ik_solutions(
         ctx.robot, target, [start], ctx.movable, rng=ctx.rng, count=SOLUTIONS,
         min_distance_rad=SOLUTION_SPACING_RAD, known=(warm.q,),
@@ -159,7 +201,7 @@ def touch_down_solution(
         q = np.array(other.q)
         if not ctx.free(q, allowed):
             continue
-        key = outlook(ctx, surface, allowed, q, points, yaws, yaw).key(tour)
-        if key < best_key:
-            best, best_key = q, key
+        weighed = key(q, outlook(ctx, surface, allowed, q, points, yaws, yaw), SWITCH_GAIN_S)
+        if weighed < best_key:
+            best, best_key = q, weighed
     return best

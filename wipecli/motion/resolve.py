@@ -124,7 +124,10 @@ class ActionResolver:
         """Resolve every branch of ``sdg`` in order."""
         every = [branch_waypoints(sdg, branch, self.footprint) for branch in sdg.branches]
         for index, (branch, points) in enumerate(zip(sdg.branches, every, strict=True)):
-            self._branch(index, list(branch.node_ids), points, self._held(every[index:]))
+            self._branch(
+                index, list(branch.node_ids), points, self._held(every[index:]),
+                family=len(every) if index == 0 else 0,
+            )  # fmt: skip
         return self.motion
 
     def _held(self, ahead: list[np.ndarray]) -> list[float] | None:
@@ -149,11 +152,18 @@ class ActionResolver:
         return [y + math.pi for y in own[0]] if twins[0] else own[0]
 
     def _branch(
-        self, index: int, node_ids: list[int], points: np.ndarray, held: list[float] | None = None
+        self,
+        index: int,
+        node_ids: list[int],
+        points: np.ndarray,
+        held: list[float] | None = None,
+        family: int = 0,
     ) -> None:
         """Resolve one branch, held in the yaws ``held`` (one per edge [rad]); with
         ``held`` None, in its default yaws or their twins by
-        :func:`~wipecli.motion.yaw_reference.branch_twin`."""
+        :func:`~wipecli.motion.yaw_reference.branch_twin`. ``family``: for the
+        action's first branch, its number of branches, whose retracts and approaches
+        the posture it touches down in sets (:func:`touch_down_solution`)."""
         a, b = self.footprint
         if held is None:
             yaws = branch_yaws(points, a, self.motion.yaw, self.keep_short)
@@ -162,7 +172,7 @@ class ActionResolver:
             yaws = list(held)
         i = 0
         while i < len(node_ids):
-            run = self._look_ahead(points, yaws) if i == 0 else None
+            run = self._look_ahead(points, yaws, family) if i == 0 else None
             if run is None:
                 run = self._touch_down(points[i], yaws[i] if i < len(yaws) else self.motion.yaw)
             if run is None:
@@ -213,10 +223,10 @@ class ActionResolver:
     def _world(self, xy: np.ndarray) -> np.ndarray:
         return self.surface.to_world(np.asarray(xy)[None, :])[0]
 
-    def _look_ahead(self, points: np.ndarray, yaws: list[float]) -> _Run | None:
+    def _look_ahead(self, points: np.ndarray, yaws: list[float], family: int = 0) -> _Run | None:
         """Touch the branch down in the IK solution the look-ahead prefers to the warm
-        start's (:mod:`~wipecli.motion.look_ahead`); None to leave it to
-        :meth:`_touch_down`."""
+        start's (:mod:`~wipecli.motion.look_ahead`; ``family`` as its ``branches``);
+        None to leave it to :meth:`_touch_down`."""
         if len(points) < 2 or self.ctx.out_of_reach(self.builder.last, self._world(points[0])):
             return None
         # the first yaw Algorithm 1 tries: the default, or the free DOF's nearest to it
@@ -224,7 +234,7 @@ class ActionResolver:
         yaw = nearest_turn(self.motion.yaw, first[0])
         q = touch_down_solution(
             self.ctx, self.surface, self.allowed, self.builder.last, points, first, yaw,
-            tour=self.keep_short,
+            tour=self.keep_short, branches=family,
         )  # fmt: skip
         return None if q is None else self._approach(q, points[0], yaw)
 
