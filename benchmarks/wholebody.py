@@ -76,7 +76,6 @@ def run(robot: str, seeds: int) -> list[dict]:
 
 
 KINDS = ("base", "transit", "approach", "contact", "retract")
-"""A contact step moving the TCP less than this is a turn in place [m]."""
 
 
 def shortest_move_s(
@@ -116,15 +115,21 @@ def time_shares(trajectory, v_max: np.ndarray, a_max: np.ndarray) -> dict[str, f
     """Seconds per segment kind, contact branches, the contact seconds spent turning, and
     the branch changes' seconds beside their bound.
 
-    A branch change runs from one contact run's last point to the next one's first; no
-    path between those two configurations, leaving and arriving no faster than this
-    trajectory does there, takes less than :func:`shortest_move_s`.
+    A branch change runs from one contact run's last point to the point before the next
+    one's first (the motion into a run's first point counts as contact, as it does for
+    each segment); no path between those two configurations, leaving and arriving no
+    faster than this trajectory does there, takes less than :func:`shortest_move_s`.
     """
     t, q = trajectory.times, trajectory.positions
     contact = [s for s in trajectory.segments if s.kind == "contact"]
+    # a change ends where the motion into the next contact run's first point begins
     bound = sum(
         shortest_move_s(
-            q[b.start] - q[a.end], _speed_at(q, t, a.end), _speed_at(q, t, b.start), v_max, a_max
+            q[b.start - 1] - q[a.end],
+            _speed_at(q, t, a.end),
+            _speed_at(q, t, b.start - 1),
+            v_max,
+            a_max,
         )
         for a, b in zip(contact[:-1], contact[1:], strict=True)
     )
@@ -223,8 +228,8 @@ def render(rows: list[dict], seeds: int, wall_s: float, memory: dict[str, float]
         "Mean seconds per plan by segment kind; *branches* is the number of contact runs "
         "(each one touch-down, sweep and lift-off), *turning* the contact seconds spent "
         "turning the tool in place at a node. *Branch changes* is the time from each "
-        "contact run's last point to the next one's first (retract, transit, approach and "
-        "any base move), and in brackets a lower bound: no path between the same two "
+        "contact run's last point to the motion into the next one's first (retract, transit, "
+        "approach and any base move), and in brackets a lower bound: no path between the same two "
         "configurations, leaving and arriving at most as fast as this one, moves every "
         "joint that far in less time under its limits.",
         "",

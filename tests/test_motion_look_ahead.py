@@ -99,8 +99,8 @@ def test_an_actions_first_branch_weighs_the_move_there_and_every_branchs_lifts(
     lifts = {0: 0.6, 1: 0.2, 2: 0.3}  # seconds a retract takes from each candidate
     monkeypatch.setattr(look_ahead, "lift_s", lambda ctx, q: lifts[int(q[0])])
     # candidate k is k rad from the start: 1.5 s and 2.5 s at 1 rad/s and 2 rad/s²; the
-    # others must save SWITCH_GAIN_S (1 s) against the warm start
-    assert look_ahead.SWITCH_GAIN_S == 1.0
+    # others must save SWITCH_GAIN_S against the warm start
+    monkeypatch.setattr(look_ahead, "SWITCH_GAIN_S", 1.0)
     assert choose(tour=False) is None  # not the first branch: no failure, 2 % kept
     assert choose(tour=False, branches=1) is None  # 1.2 s, against 1.9 s and 3.1 s
     assert choose(tour=False, branches=3) is None  # 3.6 s, against 2.7 s: saves too little
@@ -154,11 +154,15 @@ def test_the_resolver_weighs_lifts_at_an_actions_first_branch_only(board, monkey
         asked.append(branches)
 
     monkeypatch.setattr(resolve, "touch_down_solution", keep)
-    resolver = resolve.ActionResolver(
-        ctx, JointPathBuilder(ctx.robot.home()), surface, offsets, (0.10, 0.07), {}, YAW
-    )
     branches = (Branch((0, 1)), Branch((2, 3)), Branch((4, 5, 6), goal=6))
     nodes = np.array([[0.10, 0.10], [0.16, 0.10], [0.10, 0.16], [0.16, 0.16],
                       [0.10, 0.22], [0.16, 0.22], [0.22, 0.22]])  # fmt: skip
-    resolver.resolve(make_sdg("collect", nodes, ("coverage",) * 6 + ("goal",), branches))
-    assert asked == [3, 0, 0]
+    sdg = make_sdg("collect", nodes, ("coverage",) * 6 + ("goal",), branches)
+    for keep_short, expected in ((False, [3, 0, 0]), (True, [0, 0, 0])):
+        asked.clear()
+        resolver = resolve.ActionResolver(
+            ctx, JointPathBuilder(ctx.robot.home()), surface, offsets, (0.10, 0.07), {}, YAW,
+            keep_short=keep_short,
+        )  # fmt: skip
+        resolver.resolve(sdg)
+        assert asked == expected  # an absorbing tour is weighed by its margin alone

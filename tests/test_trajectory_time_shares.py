@@ -15,12 +15,12 @@ TIMES = np.array([0.0, 1.0, 1.5, 2.5, 3.0, 3.2, 4.0, 5.0, 5.5, 6.0, 7.0, 9.0])
 X = np.array([0.0, 0.0, 0.0, 0.05, 0.1, 0.1, 0.2, 0.2, 0.2, 0.25, 0.25, 0.25])
 
 
-def _trajectory(*, tool_path: bool = True) -> Trajectory:
+def _trajectory(*, tool_path: bool = True, segments: bool = True) -> Trajectory:
     n = len(TIMES)
     xyz = np.column_stack([X, np.zeros(n), np.full(n, 0.8)])
     contact = np.zeros(n, dtype=bool)
     contact[[2, 3, 4, 7, 8, 9]] = True
-    segments = (
+    labels = (
         Segment("base", 0, 1),
         Segment("approach", 2, 2, "collect", "crumbs", "board", 0),  # 1 → 2: 0.5 s
         Segment("contact", 3, 4, "collect", "crumbs", "board", 0),  # 2 → 4: 1.5 s
@@ -40,7 +40,7 @@ def _trajectory(*, tool_path: bool = True) -> Trajectory:
         velocities=np.zeros((n, 1)),
         accelerations=np.zeros((n, 1)),
         times=TIMES,
-        segments=segments,
+        segments=labels if segments else (),
         tool_path=TrajectoryToolPath(
             xyz, np.tile([0.0, 0.0, 0.0, 1.0], (n, 1)), contact, np.full((n, 3), np.nan)
         )
@@ -66,8 +66,12 @@ def test_contact_runs_turning_in_place_and_the_time_between_runs():
     # the contact steps that move 5 cm are sweeps
     assert TURN_STEP_M < 0.05
     assert shares.turning_s == pytest.approx(1.5)
-    # from the first run's last point (4, t = 3.0) to the second's first (7, t = 5.0)
-    assert shares.between_runs_s == pytest.approx(2.0)
+    # from the first run's last point (4, t = 3.0) to the motion into the second's first
+    # (6 → 7, contact time): the retract and the transit between them
+    assert shares.between_runs_s == pytest.approx(1.0)
+    assert shares.between_runs_s == pytest.approx(
+        shares.by_kind_s["retract"] + shares.by_kind_s["transit"]
+    )
 
 
 def test_without_a_tool_path_turning_is_unknown_and_the_rest_is_the_same():
@@ -75,3 +79,18 @@ def test_without_a_tool_path_turning_is_unknown_and_the_rest_is_the_same():
     assert shares.turning_s is None
     assert shares.by_kind_s == time_shares(_trajectory()).by_kind_s
     assert shares.to_json()["turning_in_contact_s"] is None
+
+
+def test_a_file_without_segment_labels_tells_no_runs_only_its_duration():
+    shares = time_shares(_trajectory(segments=False))
+    assert shares.by_kind_s == dict.fromkeys(shares.by_kind_s, 0.0)
+    assert shares.unlabelled_s == pytest.approx(_trajectory().duration)
+    assert shares.contact_runs is None and shares.turning_s is None
+    assert shares.between_runs_s is None
+
+
+def test_turning_can_be_measured_on_positions_the_caller_gives():
+    n = len(TIMES)
+    still = np.column_stack([np.zeros(n), np.zeros(n), np.full(n, 0.8)])  # never moves
+    shares = time_shares(_trajectory(tool_path=False), still)
+    assert shares.turning_s == pytest.approx(3.5)  # every contact second turns in place

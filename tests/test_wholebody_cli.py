@@ -102,8 +102,15 @@ def test_the_report_says_where_the_execution_time_goes(planned):
     )
     contact = [s for s in trajectory.segments if s.kind == "contact"]
     assert shares["contact_runs"] == len(contact) > 1
-    assert seconds["contact"] == pytest.approx(_duration(trajectory, contact), abs=1e-9)
-    assert 0.0 < shares["between_contact_runs_s"] < report["metrics"]["execution_time_s"]
+    # between the runs: the segments from the first run's end to the last run's start
+    between = [
+        s for s in trajectory.segments
+        if s.kind != "contact" and contact[0].end < s.start < contact[-1].start
+    ]  # fmt: skip
+    assert {s.kind for s in between} == {"retract", "transit", "approach"}
+    assert shares["between_contact_runs_s"] == pytest.approx(
+        _duration(trajectory, between), abs=1e-9
+    )
     text = (planned / "report.md").read_text()
     assert "## Where the execution time goes" in text
     for kind in ("base", "transit", "approach", "contact", "retract"):

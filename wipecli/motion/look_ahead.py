@@ -25,8 +25,8 @@ says which one to touch down in:
   since the tour's whole joint route follows from where it starts and the
   transit to it is paid once.
 
-An action's first branch sets the IK branch (the arm's posture family) that warm
-starts carry through the rest of its branches. There every candidate, the warm
+A pushing action's first branch sets the IK branch (the arm's posture family) that
+warm starts carry through the rest of its branches. There every candidate, the warm
 start's too, is weighed after failures and margin by the time it costs: the
 rest-to-rest move from the arm's pose to it, plus, for each branch of the action, a
 retract and an approach as slow as its own (:func:`lift_s`); another than the warm
@@ -166,9 +166,9 @@ def touch_down_solution(
         yaws: The yaw of each edge that Algorithm 1 tries first [rad].
         yaw: The footprint yaw the tool comes down with [rad].
         tour: An absorbing tour (see the module docstring) rather than a pushing branch.
-        branches: For an action's first branch, the number of branches of the action,
-            whose retracts and approaches the chosen posture family sets (see the
-            module docstring); 0 for the others.
+        branches: For a pushing action's first branch, the number of branches of the
+            action, whose retracts and approaches the chosen posture family sets (see
+            the module docstring); 0 for the others and for a tour.
 
     Returns:
         A collision-free configuration at ``points[0]`` other than the warm start's,

@@ -126,7 +126,7 @@ class ActionResolver:
         for index, (branch, points) in enumerate(zip(sdg.branches, every, strict=True)):
             self._branch(
                 index, list(branch.node_ids), points, self._held(every[index:]),
-                family=len(every) if index == 0 else 0,
+                family=len(every) if index == 0 and not self.keep_short else 0,
             )  # fmt: skip
         return self.motion
 

@@ -38,13 +38,15 @@ def _execution_lines(shares: dict[str, Any], total: float | None) -> list[str]:
     lines.append("|---|---|---|")
     lines += [f"| {k} | {v:.2f} | {100 * v / whole:.0f} % |" for k, v in seconds.items()]
     runs = shares["contact_runs"]
+    if runs is None:  # a file without segment labels
+        return [*lines, "", "The trajectory labels no segments: it tells no contact runs."]
     note = [f"{runs} contact run{'' if runs == 1 else 's'}"]
     if shares["turning_in_contact_s"] is not None:
         note.append(f"{shares['turning_in_contact_s']:.2f} s of contact turning the tool in place")
     if runs > 1:
         note.append(
             f"{shares['between_contact_runs_s']:.2f} s between contact runs "
-            "(retract, transit, approach)"
+            "(retracts, transits, approaches and any base moves)"
         )
     return [*lines, "", ", ".join(note) + "."]
 

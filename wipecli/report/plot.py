@@ -22,7 +22,7 @@ _STATE_STYLE = {
     ParticleState.OFF: ("#d62728", "off"),
 }
 
-_TIMELINE = {  # segment kind: colour, top to bottom in their usual order
+_TIMELINE = {  # segment kind: colour, top to bottom: the moves off the surface, then contact
     "base": "#8c564b",
     "transit": "#7f7f7f",
     "retract": "#ff7f0e",
@@ -40,7 +40,8 @@ def outcome_png(result: PlanResult) -> bytes:
     from matplotlib.patches import Polygon, Rectangle
 
     rows = max(1, len(result.actions))
-    timeline = result.trajectory is not None and len(result.trajectory) > 1
+    # a timeline of the segments, when the trajectory labels any
+    timeline = result.trajectory is not None and bool(result.trajectory.segments)
     heights = [5.2] * rows + ([2.0] if timeline else [])
     figure = plt.figure(figsize=(12, sum(heights)))
     grid = figure.add_gridspec(len(heights), 2, height_ratios=heights)
@@ -155,10 +156,10 @@ def _draw_timeline(ax, trajectory) -> None:  # noqa: ANN001
     """The trajectory's segments over time, one row per kind, with each kind's seconds."""
     t = trajectory.times - trajectory.times[0]
     spans: dict[str, list[tuple[float, float]]] = {kind: [] for kind in _TIMELINE}
+    shares = time_shares(trajectory)
     for segment in trajectory.segments:
         begin = float(t[max(segment.start - 1, 0)])
         spans[segment.kind].append((begin, float(t[segment.end]) - begin))
-    shares = time_shares(trajectory)
     kinds = list(_TIMELINE)
     for row, kind in enumerate(kinds):
         ax.broken_barh(spans[kind], (row - 0.4, 0.8), color=_TIMELINE[kind])

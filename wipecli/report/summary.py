@@ -156,7 +156,9 @@ def report(result: PlanResult) -> dict[str, Any]:
         "particles": {name: state_counts(p) for name, p in result.final.items()},
     }
     if result.trajectory is not None:
-        data["execution"] = time_shares(result.trajectory).to_json()
+        xyz = result.tool_path.positions  # forward kinematics', also for a file without
+        known = len(xyz) == len(result.trajectory)
+        data["execution"] = time_shares(result.trajectory, xyz if known else None).to_json()
     if result.motion_stats:
         data["motion"] = dict(result.motion_stats)
     if result.alternatives:

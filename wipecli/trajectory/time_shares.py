@@ -20,22 +20,27 @@ place (path points in contact are up to 1 cm apart; a turn's barely move the TCP
 class TimeShares:
     """How a trajectory's duration divides up.
 
+    With the seconds in no segment, the seconds per kind add up to the duration. A
+    trajectory without segment labels (another tool's file) tells no kinds: then the
+    counts below are None.
+
     Attributes:
         by_kind_s: Seconds per segment kind (:data:`~wipecli.toolpath.path.SEGMENT_KINDS`),
             each segment counted with the motion into its first point.
         unlabelled_s: Seconds in no segment (a file without segment labels has only these).
         contact_runs: The number of contact segments (one touch-down, sweep and lift-off).
         turning_s: Contact seconds spent turning the tool in place (steps of the TCP
-            shorter than :data:`TURN_STEP_M`); None without a tool path.
-        between_runs_s: Seconds from each contact segment's last point to the next one's
-            first (retract, transit, approach and any base move between them).
+            shorter than :data:`TURN_STEP_M`); None without TCP positions.
+        between_runs_s: Seconds from each contact segment's last point to the motion into
+            the next one's first: the segments between them (retract, transit, approach
+            and any base move), so nothing is counted both here and as contact.
     """
 
     by_kind_s: dict[str, float]
     unlabelled_s: float
-    contact_runs: int
+    contact_runs: int | None
     turning_s: float | None
-    between_runs_s: float
+    between_runs_s: float | None
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -47,13 +52,20 @@ class TimeShares:
         }
 
 
-def time_shares(trajectory: Trajectory) -> TimeShares:
-    """The :class:`TimeShares` of ``trajectory``; they add up to its duration."""
+def time_shares(trajectory: Trajectory, xyz: np.ndarray | None = None) -> TimeShares:
+    """The :class:`TimeShares` of ``trajectory``.
+
+    Args:
+        trajectory: The timed trajectory.
+        xyz: (P, 3) TCP positions per point [m], for the turning; default the
+            trajectory's own tool path (a file may have none: pass forward kinematics').
+    """
     t = trajectory.times
     steps = np.diff(t)
     by_kind = dict.fromkeys(SEGMENT_KINDS, 0.0)
     labelled = np.zeros(len(steps), dtype=bool)  # step i runs from point i to i + 1
-    xyz = None if trajectory.tool_path is None else trajectory.tool_path.xyz
+    if xyz is None and trajectory.tool_path is not None:
+        xyz = trajectory.tool_path.xyz
     turning = None if xyz is None else 0.0
     runs, between, last_end = 0, 0.0, None
     for segment in trajectory.segments:
@@ -67,12 +79,13 @@ def time_shares(trajectory: Trajectory) -> TimeShares:
             moved = np.linalg.norm(np.diff(xyz[first : segment.end + 1], axis=0), axis=1)
             turning += float(steps[first : segment.end][moved < TURN_STEP_M].sum())
         if last_end is not None:
-            between += float(t[segment.start] - t[last_end])
+            between += float(t[first] - t[last_end])
         last_end = segment.end
+    told = bool(trajectory.segments)
     return TimeShares(
         by_kind_s=by_kind,
         unlabelled_s=float(steps[~labelled].sum()),
-        contact_runs=runs,
-        turning_s=turning,
-        between_runs_s=between,
+        contact_runs=runs if told else None,
+        turning_s=turning if told else None,
+        between_runs_s=between if told else None,
     )
