@@ -169,11 +169,10 @@ def _draw_timeline(ax, trajectory) -> None:  # noqa: ANN001
     ax.set_xlim(0.0, max(float(t[-1]), 1e-9))
     ax.set_xlabel("time [s]")
     runs = shares.contact_runs
-    ax.set_title(
-        f"execution {float(t[-1]):.2f} s: {runs} contact run{'' if runs == 1 else 's'}, "
-        f"{shares.between_runs_s:.1f} s between them",
-        fontsize=10,
-    )
+    title = f"execution {float(t[-1]):.2f} s: {runs} contact run{'' if runs == 1 else 's'}"
+    if runs and runs > 1:
+        title += f", {shares.between_runs_s:.1f} s between them"
+    ax.set_title(title, fontsize=10)
 
 
 def _draw_tool_path(ax, result: PlanResult, plan, surface) -> None:  # noqa: ANN001

@@ -13,7 +13,7 @@ from wipecli.trajectory.trajectory import Trajectory
 
 TURN_STEP_M = 0.002
 """A step in contact that moves the TCP less than this [m] counts as turning the tool in
-place (path points in contact are up to 1 cm apart; a turn's barely move the TCP)."""
+place (path points in contact are up to 1 cm apart; a turn barely moves the TCP)."""
 
 
 @dataclass(frozen=True)
