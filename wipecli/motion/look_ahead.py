@@ -58,7 +58,10 @@ from wipecli.toolpath.ideal import RETRACT_M
 SWITCH_GAIN_S = 1.0
 """At an action's first branch, how much time [s] another solution must be predicted to
 save against the warm start's to be taken instead (when failures and margin tie): the
-prediction is first order, and TIAGo's solutions differ by less than its error."""
+prediction is first order, and TIAGo's solutions differ by less than its error. Measured
+on the chopping board (collect and skim, seeds 0..4): without it TIAGo's collect RRT and
+KDE ran 0.3 and 0.4 s slower; 0.5 s gives the Panda's cells as 1 s does and TIAGo's within
+0.3 s; 2 s loses the Panda's collect RRT 45.0 → 48.9 s."""
 SOLUTIONS = 6
 """Distinct IK solutions of the first node weighed besides the warm start's."""
 SOLUTION_SPACING_RAD = 0.3
