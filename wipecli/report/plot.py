@@ -14,7 +14,7 @@ import numpy as np
 
 from wipecli.medium import ParticleState, collected
 from wipecli.planning.result import PlanResult
-from wipecli.trajectory.time_shares import time_shares
+from wipecli.trajectory.time_shares import owned_interval, time_shares
 
 _STATE_STYLE = {
     ParticleState.ON: ("#1f77b4", "on"),
@@ -158,8 +158,8 @@ def _draw_timeline(ax, trajectory) -> None:  # noqa: ANN001
     spans: dict[str, list[tuple[float, float]]] = {kind: [] for kind in _TIMELINE}
     shares = time_shares(trajectory)
     for segment in trajectory.segments:
-        begin = float(t[max(segment.start - 1, 0)])
-        spans[segment.kind].append((begin, float(t[segment.end]) - begin))
+        begin, end = owned_interval(t, segment.start, segment.end)
+        spans[segment.kind].append((begin, end - begin))
     kinds = list(_TIMELINE)
     for row, kind in enumerate(kinds):
         ax.broken_barh(spans[kind], (row - 0.4, 0.8), color=_TIMELINE[kind])

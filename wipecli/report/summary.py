@@ -8,7 +8,7 @@ from typing import Any
 from wipecli.outcome.replay import state_counts
 from wipecli.outcome.spans import action_spans, segment_owners
 from wipecli.planning.result import ActionPlan, PlanResult
-from wipecli.trajectory.time_shares import time_shares
+from wipecli.trajectory.time_shares import owned_interval, time_shares
 
 _PACKAGES = (
     "wipecli", "numpy", "scipy", "pin", "coal", "python-fcl", "trimesh", "toppra",
@@ -36,15 +36,14 @@ def _execution(plan: ActionPlan, trajectory: Any) -> float | None:
     spans = action_spans(segments)
     index = next((i for i, span in enumerate(spans) if span.start == plan.start), None)
     if index is None:
-        return float(times[plan.end] - times[max(plan.start - 1, 0)])
-    owners = segment_owners(segments)
-    return float(
-        sum(
-            times[s.end] - times[max(s.start - 1, 0)]
-            for s, owner in zip(segments, owners, strict=True)
-            if owner == index
-        )
-    )
+        begin, end = owned_interval(times, plan.start, plan.end)
+        return end - begin
+    total = 0.0
+    for s, owner in zip(segments, segment_owners(segments), strict=True):
+        if owner == index:
+            begin, end = owned_interval(times, s.start, s.end)
+            total += end - begin
+    return total
 
 
 def _action(plan: ActionPlan, motion: Any | None, trajectory: Any | None) -> dict[str, Any]:
@@ -156,9 +155,8 @@ def report(result: PlanResult) -> dict[str, Any]:
         "particles": {name: state_counts(p) for name, p in result.final.items()},
     }
     if result.trajectory is not None:
-        xyz = result.tool_path.positions  # forward kinematics', also for a file without
-        known = len(xyz) == len(result.trajectory)
-        data["execution"] = time_shares(result.trajectory, xyz if known else None).to_json()
+        # turning on the forward kinematics' TCP path: a file may have none of its own
+        data["execution"] = time_shares(result.trajectory, result.tool_path.positions).to_json()
     if result.motion_stats:
         data["motion"] = dict(result.motion_stats)
     if result.alternatives:

@@ -16,6 +16,13 @@ TURN_STEP_M = 0.002
 place (path points in contact are up to 1 cm apart; a turn barely moves the TCP)."""
 
 
+def owned_interval(times: np.ndarray, start: int, end: int) -> tuple[float, float]:
+    """The time [s] from the point before ``start`` to ``end``: points ``start..end`` with
+    the motion into the first of them, as a segment counts its own time (the first
+    point of a trajectory has none)."""
+    return float(times[max(start - 1, 0)]), float(times[end])
+
+
 @dataclass(frozen=True)
 class TimeShares:
     """How a trajectory's duration divides up.
@@ -69,8 +76,9 @@ def time_shares(trajectory: Trajectory, xyz: np.ndarray | None = None) -> TimeSh
     turning = None if xyz is None else 0.0
     runs, between, last_end = 0, 0.0, None
     for segment in trajectory.segments:
+        begin, end = owned_interval(t, segment.start, segment.end)
+        by_kind[segment.kind] += end - begin
         first = max(segment.start - 1, 0)
-        by_kind[segment.kind] += float(t[segment.end] - t[first])
         labelled[first : segment.end] = True
         if segment.kind != "contact":
             continue
@@ -79,7 +87,7 @@ def time_shares(trajectory: Trajectory, xyz: np.ndarray | None = None) -> TimeSh
             moved = np.linalg.norm(np.diff(xyz[first : segment.end + 1], axis=0), axis=1)
             turning += float(steps[first : segment.end][moved < TURN_STEP_M].sum())
         if last_end is not None:
-            between += float(t[first] - t[last_end])
+            between += begin - float(t[last_end])
         last_end = segment.end
     told = bool(trajectory.segments)
     return TimeShares(
