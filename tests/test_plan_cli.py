@@ -480,7 +480,7 @@ def test_the_tray_collects_as_well_from_behind_the_wall_as_from_its_own_start(tm
 
 
 def test_a_collects_branches_group_by_the_goals_subtrees_and_two_orders_are_tried():
-    from wipecli.planning.root_order import candidate_orders, subtrees
+    from wipecli.planning.sweep_order import candidate_orders, subtrees
     from wipecli.sdg.graph import Branch
 
     branches = (Branch((1, 2)), Branch((3, 2, 0), goal=0), Branch((4, 0), goal=0),
@@ -497,7 +497,7 @@ def test_the_reverse_subtree_order_is_kept_only_when_it_collects_more(monkeypatc
 
     import numpy as np
 
-    import wipecli.planning.root_order as root_order
+    import wipecli.planning.sweep_order as sweep_order
     from wipecli.medium.particles import Particles
     from wipecli.sdg.graph import Branch, make_sdg
 
@@ -518,12 +518,14 @@ def test_the_reverse_subtree_order_is_kept_only_when_it_collects_more(monkeypatc
         calls.append(candidate.branches[0].node_ids[0])  # which subtree comes first
         return None
 
-    monkeypatch.setattr(root_order, "replay_action", replay)
-    monkeypatch.setattr(root_order, "ideal_tool_path", path)
-    monkeypatch.setattr(root_order, "tool_samples", lambda path, surface: None)
+    monkeypatch.setattr(sweep_order, "replay_action", replay)
+    monkeypatch.setattr(sweep_order, "ideal_tool_path", path)
+    monkeypatch.setattr(sweep_order, "tool_samples", lambda path, surface: None)
     for forward, backward, first in ((0.5, 0.6, 2), (0.6, 0.6, 0), (0.7, 0.6, 0)):
         calls: list[int] = []
         scores.update({0: forward, 2: backward})
-        chosen = root_order.best_root_order(sdg, grounded, None, particles, 0.06, 0.0)
+        chosen = sweep_order.best_sweep_order(
+            sdg, grounded, None, particles, 0.06, 0.0, np.zeros(2)
+        )
         assert chosen.branches[0].node_ids[0] == first
         assert [e for b in chosen.branches for e in b.edges] == list(chosen.edges)

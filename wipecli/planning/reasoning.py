@@ -12,7 +12,7 @@ from wipecli.coverage import COVERAGE, CollisionSphere, CoverageInput
 from wipecli.coverage.nodes import CoverageNodes
 from wipecli.medium import Particles, ParticleState, footprint_yaw
 from wipecli.planning.particles import initial_particles
-from wipecli.planning.root_order import best_root_order
+from wipecli.planning.sweep_order import best_sweep_order
 from wipecli.scene import Scene, Surface
 from wipecli.sdg import SDG_BUILDERS
 from wipecli.sdg.graph import Sdg
@@ -95,7 +95,9 @@ def reason(
             footprint=footprint,
         )  # fmt: skip
         initial_yaw = float(footprint_yaw(x_axis[None, :])[0])
-        sdg = best_root_order(sdg, grounded, surface, particles, sphere.radius, initial_yaw)
+        sdg = best_sweep_order(
+            sdg, grounded, surface, particles, sphere.radius, initial_yaw, local[:2]
+        )
         ideal = ideal_tool_path(
             sdg, surface, footprint, action=step.name, medium=grounded.medium.name,
             initial_yaw=initial_yaw, keep_short=grounded.action.effect == "absorb",

@@ -61,11 +61,16 @@ def default_yaw(direction: np.ndarray, current: float) -> float:
 
 def tcp_rotation(surface: Surface, yaw: float) -> np.ndarray:
     """World TCP orientation in contact: +z into the surface, +x at ``yaw`` in the plane."""
+    return tcp_rotations(surface, np.array([yaw]))[0]
+
+
+def tcp_rotations(surface: Surface, yaws: np.ndarray) -> np.ndarray:
+    """:func:`tcp_rotation` at each of ``yaws`` [rad]: (N, 3, 3)."""
     frame = surface.transform[:3, :3]
-    x = frame @ np.array([math.cos(yaw), math.sin(yaw), 0.0])
-    z = -frame[:, 2]
-    y = np.cross(z, x)
-    return np.column_stack([x, y, z])
+    yaws = np.asarray(yaws, dtype=float).reshape(-1)
+    x = np.cos(yaws)[:, None] * frame[:, 0] + np.sin(yaws)[:, None] * frame[:, 1]
+    z = np.broadcast_to(-frame[:, 2], x.shape)
+    return np.stack([x, np.cross(z, x), z], axis=2)
 
 
 class _Builder:
@@ -97,7 +102,7 @@ class _Builder:
     def build(self) -> ToolPath:
         xy = np.array(self.xy).reshape(-1, 2)
         positions = self.surface.to_world(xy, np.array(self.height))
-        rotations = np.array([tcp_rotation(self.surface, y) for y in self.yaw]).reshape(-1, 3, 3)
+        rotations = tcp_rotations(self.surface, np.array(self.yaw))
         ref = np.where(np.array(self.contact)[:, None], positions, np.nan).reshape(-1, 3)
         return ToolPath(positions, rotations, ref, tuple(self.segments))
 
