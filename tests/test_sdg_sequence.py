@@ -1,4 +1,4 @@
-"""A collect tree's branches, alternating between subtrees nearest next (sdg.sequence)."""
+"""A collect tree's branches in the order of the shortest moves the tree allows (sdg.sequence)."""
 
 from __future__ import annotations
 
@@ -69,6 +69,22 @@ def test_the_post_order_is_kept_where_nearest_next_moves_more(monkeypatch):
     kinds = ("goal",) + ("coverage",) * 6
     sdg = make_sdg("collect", nodes, kinds, POST_ORDER)
     assert interleave(sdg, nodes[2], 0.0) is sdg
+
+
+def test_insertion_moves_mend_what_nearest_next_gets_wrong(monkeypatch):
+    monkeypatch.setattr(sequence, "TURN_WEIGHT_M_PER_RAD", 0.0)
+    # two leaves end at junction 1, then a third branch carries their pile to goal 0; the
+    # tool starts a little nearer leaf 2, which lies beside the junction: nearest next
+    # takes it first (0.19 m) and must then go out to leaf 3 (0.5 m); leaf 3 first
+    # (0.21 m) leaves 0.1 m back to leaf 2
+    nodes = np.array([[0.0, -0.1], [0.0, 0.0], [0.1, 0.0], [0.5, 0.05], [-0.1, 0.0]])
+    kinds = ("goal",) + ("coverage",) * 4
+    branches = [Branch((2, 1)), Branch((3, 1)), Branch((4, 1, 0), goal=0)]
+    sdg = make_sdg("collect", nodes, kinds, branches)
+    start = np.array([0.29, 0.0])
+    out = interleave(sdg, start, 0.0)
+    assert [b.node_ids for b in out.branches] == [(3, 1), (2, 1), (4, 1, 0)]
+    assert moved(out, start) < moved(sdg, start) - 0.3
 
 
 def test_the_turn_to_a_branch_counts_modulo_a_half_turn():

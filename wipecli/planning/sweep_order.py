@@ -13,13 +13,12 @@ Within a root order, the branches of different subtrees may alternate
 them. The outcome may change: where subtrees lie close, a branch swept earlier
 than in post-order sweeps over what another subtree has piled up, or not yet.
 Over the 45 collect plans of ``benchmarks/cartesian.py`` the alternating order
-collected more than the post-order in 12 of the 88 simulations, as much in 62
-and less in 14 (by up to 1 pp; more by up to 5 pp). So each root order is a
-candidate twice, alternating and in post-order, the alternating first. Each
-candidate is executed
-with the ideal tool pose over the medium (at most :data:`SAMPLE_PARTICLES` of
-it, every k-th, so a large surface stays quick) and the first that collects the
-most is kept, so the result is deterministic.
+collected more than its post-order in 12 of 88 comparisons, as much in 62 and
+less in 14 (by up to 1 pp; more by up to 5 pp). So each root order is a candidate
+twice, alternating and in post-order, the alternating first. Each candidate is
+executed with the ideal tool pose over the medium (at most
+:data:`SAMPLE_PARTICLES` of it, every k-th, so a large surface stays quick) and
+the first that collects the most is kept, so the result is deterministic.
 """
 
 from __future__ import annotations
