@@ -19,6 +19,7 @@ from wipecli.toolpath.ideal import (
     branch_yaws,
     default_yaw,
     ideal_tool_path,
+    tcp_rotations,
 )
 from wipecli.toolpath.path import Segment, ToolPath
 
@@ -152,3 +153,20 @@ def test_the_replay_sweeps_onto_the_surface_from_beyond_its_reach():
     crumbs = Particles.from_positions(np.array([[0.38, 0.15], [0.3, 0.16]]))
     after, _ = apply_tool_path(crumbs, samples, SPONGE, "push", surface.size)
     assert np.all(after.xy[:, 0] < 0.2)  # both carried along to the end pose's face
+
+
+def test_tcp_rotations_face_into_a_tilted_surface_with_x_at_each_yaw(root):
+    from wipecli.scene import build_scene
+    from wipecli.task import load_task
+
+    task = load_task(root / "tasks" / "windshield.yaml")
+    surface = next(iter(build_scene(task).surfaces.values()))
+    frame = surface.transform[:3, :3]
+    yaws = np.linspace(-7.0, 7.0, 29)
+    rotations = tcp_rotations(surface, yaws)
+    assert rotations.shape == (29, 3, 3)
+    for yaw, r in zip(yaws, rotations, strict=True):
+        assert np.allclose(r.T @ r, np.eye(3)) and np.isclose(np.linalg.det(r), 1.0)
+        assert np.allclose(r[:, 2], -frame[:, 2])  # +z into the surface
+        assert np.allclose(frame.T @ r[:, 0], [math.cos(yaw), math.sin(yaw), 0.0])
+    assert tcp_rotations(surface, np.array([])).shape == (0, 3, 3)
