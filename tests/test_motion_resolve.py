@@ -99,3 +99,26 @@ def test_without_a_twin_choice_each_branch_is_decided_by_itself(board, monkeypat
     _, path = _resolve(board, "collect", points, [(0, 1)])
     own = branch_yaws(points, 0.10, math.radians(225.0))
     assert kept == [own] and _same_yaw(_contact_yaws(board, path)[0], own[0])
+
+
+def test_a_run_the_arm_cannot_rise_from_is_cut_back_to_the_last_node_it_can(board, monkeypatch):
+    ctx, surface, _ = board
+    points = np.array([[0.10, 0.12], [0.16, 0.12], [0.22, 0.12], [0.28, 0.12], [0.20, 0.05]])
+    rise = ActionResolver._retract
+
+    def nowhere_past_node_1(self, last, xy, yaw):  # noqa: ANN001, ANN202
+        # as if the arm were boxed in on the surface past node 1 (x = 0.16) on that line
+        tcp = surface.to_surface(ctx.robot.tcp_pose(last)[:3, 3][None, :])[0, :2]
+        if tcp[0] > 0.19 and abs(tcp[1] - 0.12) < 1e-3:
+            return None, 0.0
+        return rise(self, last, xy, yaw)
+
+    monkeypatch.setattr(ActionResolver, "_retract", nowhere_past_node_1)
+    motion, path = _resolve(board, "collect", points, [(0, 1, 2, 3), (4, 1)])
+    assert motion.unswept_edges == [(1, 2), (2, 3)]
+    assert motion.reached == {0, 1, 4}
+    kinds = [s.kind for s in path.segments]
+    assert kinds == ["transit", "approach", "contact", "retract"] * 2
+    first = path.segments[2]
+    tcp = surface.to_surface(ctx.robot.tcp_pose(path.positions[first.end])[:3, 3][None, :])[0]
+    assert np.linalg.norm(tcp[:2] - points[1]) < 1e-3  # lifted off at node 1

@@ -91,6 +91,12 @@ class _Run:
     refs: list[np.ndarray] = field(default_factory=list)
     yaw: float = 0.0
     xy: np.ndarray | None = None
+    marks: list[tuple[int, int, float, np.ndarray]] = field(default_factory=list)
+    """Per node the run has reached: its place in the branch, the number of
+    configurations up to it, and the yaw and point there (where a lift-off may cut
+    the run back to)."""
+    first_reached: set[int] = field(default_factory=set)
+    """The nodes this run reached first (no earlier run had)."""
 
 
 class ActionResolver:
@@ -179,7 +185,7 @@ class ActionResolver:
                 self.motion.abandoned.add(node_ids[i])
                 i += 1
                 continue
-            self.motion.reached.add(node_ids[i])
+            self._reached(run, i, node_ids[i])
             if (
                 self.keep_short
                 and i < len(yaws)
@@ -196,9 +202,11 @@ class ActionResolver:
                 if solution is not None and solution.reconnect:
                     # the global method found the edge only from another IK branch:
                     # lift off, and approach its first configuration again
-                    self._lift_off(run, index)
+                    self._lift_off(run, index, node_ids)
                     first = solution.configurations[0]
                     run = self._approach(first, points[i], float(solution.poses.yaw[0]))
+                    if run is not None:
+                        self._reached(run, i, node_ids[i])
                     poses = EdgePoses(solution.poses.xy[1:], solution.poses.yaw[1:])
                     solution = None if run is None else replace(
                         solution, configurations=solution.configurations[1:], poses=poses,
@@ -212,9 +220,9 @@ class ActionResolver:
                 run.xy = points[i + 1]
                 q = run.configurations[-1]
                 i += 1
-                self.motion.reached.add(node_ids[i])
+                self._reached(run, i, node_ids[i])
             if run is not None:
-                self._lift_off(run, index)
+                self._lift_off(run, index, node_ids)
             if i < len(node_ids) - 1:
                 self.motion.unswept_edges.append((node_ids[i], node_ids[i + 1]))
                 self.ctx.stats.split_edges += 1
@@ -323,15 +331,51 @@ class ActionResolver:
 
         return clear
 
-    def _lift_off(self, run: _Run, branch: int) -> None:
-        """Add the contact run and retract from its last pose."""
-        self.builder.add("contact", run.configurations, run.refs, branch=branch, **self.labels)
+    def _reached(self, run: _Run, position: int, node: int) -> None:
+        """Record that ``run`` has reached ``node``, the branch's ``position``-th."""
+        if node not in self.motion.reached:
+            run.first_reached.add(node)
+            self.motion.reached.add(node)
+        run.marks.append((position, len(run.configurations), run.yaw, np.asarray(run.xy)))
+
+    def _lift_off(self, run: _Run, branch: int, node_ids: list[int]) -> None:
+        """Add the contact run and retract from its last pose.
+
+        Where the arm cannot rise from the run's end, the run is cut back to the last
+        node it can rise from: left on the surface there, the arm may be boxed in,
+        and every transit after it would fail (the windshield, collect KDE, seed 0:
+        the last 10 branches were abandoned). The edges after that node count as
+        unswept, and the nodes only this run reached as not reached.
+        """
+        keep, yaw = len(run.configurations), run.yaw
         up, turned = self._retract(run.configurations[-1], run.xy, run.yaw)
+        for position, count, mark_yaw, xy in reversed(run.marks[:-1] if up is None else []):
+            up, turned = self._retract(run.configurations[count - 1], xy, mark_yaw)
+            if up is not None:
+                log.warning(
+                    "branch %d: the arm cannot rise from where it ends; it lifts off %d "
+                    "node(s) earlier", branch, run.marks[-1][0] - position,
+                )  # fmt: skip
+                self._cut(run, position, node_ids)
+                keep, yaw = count, mark_yaw
+                break
+        self.builder.add(
+            "contact", run.configurations[:keep], run.refs[:keep], branch=branch, **self.labels
+        )
         if up is None:
             log.warning("no retract from branch %d; the transit leaves from the surface", branch)
         else:
             self.builder.add("retract", up, **self.labels)
-        self.motion.yaw = run.yaw + turned
+        self.motion.yaw = yaw + turned
+
+    def _cut(self, run: _Run, position: int, node_ids: list[int]) -> None:
+        """Leave unswept the edges of ``run`` after the branch's ``position``-th node."""
+        last = run.marks[-1][0]
+        for p in range(position, last):
+            self.motion.unswept_edges.append((node_ids[p], node_ids[p + 1]))
+            self.ctx.stats.split_edges += 1
+            if node_ids[p + 1] in run.first_reached:
+                self.motion.reached.discard(node_ids[p + 1])
 
     def _retract(
         self, last: np.ndarray, xy: np.ndarray, yaw: float
