@@ -344,7 +344,8 @@ class ActionResolver:
         Where the arm cannot rise from the run's end, the run is cut back to the last
         node it can rise from: left on the surface there, the arm may be boxed in,
         and every transit after it would fail (the windshield, collect KDE, seed 0:
-        the last 10 branches were abandoned). The edges after that node count as
+        59 of the 65 nodes of the last 10 branches were abandoned; 41.5 % instead of
+        15.0 % with the cut). The edges after that node count as
         unswept, and the nodes only this run reached as not reached.
         """
         keep, yaw = len(run.configurations), run.yaw
