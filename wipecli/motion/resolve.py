@@ -350,9 +350,11 @@ class ActionResolver:
         """
         keep, yaw = len(run.configurations), run.yaw
         up, turned = self._retract(run.configurations[-1], run.xy, run.yaw)
-        for position, count, mark_yaw, xy in reversed(run.marks[:-1] if up is None else []):
-            up, turned = self._retract(run.configurations[count - 1], xy, mark_yaw)
-            if up is not None:
+        if up is None:
+            for position, count, mark_yaw, xy in reversed(run.marks[:-1]):
+                up, turned = self._retract(run.configurations[count - 1], xy, mark_yaw)
+                if up is None:
+                    continue
                 log.warning(
                     "branch %d: the arm cannot rise from where it ends; it lifts off %d "
                     "node(s) earlier", branch, run.marks[-1][0] - position,

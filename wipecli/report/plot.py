@@ -170,7 +170,7 @@ def _draw_timeline(ax, trajectory) -> None:  # noqa: ANN001
     ax.set_xlabel("time [s]")
     runs = shares.contact_runs
     title = f"execution {float(t[-1]):.2f} s: {runs} contact run{'' if runs == 1 else 's'}"
-    if runs and runs > 1:
+    if runs > 1:
         title += f", {shares.between_runs_s:.1f} s between them"
     ax.set_title(title, fontsize=10)
 

@@ -153,7 +153,6 @@ def _improved(
     is taken out and put back at the place that lowers the total most, among the places
     after all its predecessors and before every branch it precedes."""
     n = len(order)
-    before = [sorted(p) for p in after]
     behind: list[list[int]] = [[] for _ in range(n)]
     for k, pre in enumerate(after):
         for p in pre:
@@ -168,7 +167,7 @@ def _improved(
             at = order.index(k)
             rest = order[:at] + order[at + 1 :]
             place = {b: i for i, b in enumerate(rest)}
-            lo = max((place[p] + 1 for p in before[k]), default=0)
+            lo = max((place[p] + 1 for p in after[k]), default=0)
             hi = min((place[b] for b in behind[k]), default=n - 1)
             ends = np.array([n, *rest, n])  # the start, the others, the end
             gain = cost[ends[at], k] + cost[k, ends[at + 1]] - cost[ends[at], ends[at + 1]]
