@@ -162,6 +162,42 @@ def mean(trials: list[dict], key: str) -> float:
     return float(np.mean([t[key] for t in trials]))
 
 
+def paper_execution_s(row: dict) -> float:
+    """The paper's execution time [s] for the row's action and strategy (Table 1)."""
+    return TABLE_1[("chopping_board", row["action"], row["strategy"])].execution_time_s
+
+
+def slower_cells(rows: list[dict]) -> list[str]:
+    """Target lines on the cells slower than the paper: what the same plan would take with
+    every branch change at its lower bound, and how the time in contact alone compares."""
+    lines = []
+    unreachable = 0
+    for r in rows:
+        trials, paper = r["trials"], paper_execution_s(r)
+        exec_s = mean(trials, "execution")
+        if exec_s <= paper:
+            continue
+        at_bound = exec_s - mean(trials, "change") + mean(trials, "change_bound")
+        unreachable += at_bound > paper
+        lines.append(
+            f"  - {r['robot']} {r['action']} {r['strategy']}: {exec_s:.1f} s (paper "
+            f"{paper:.1f} s); with every branch change at its bound {at_bound:.1f} s"
+            + (": still above" if at_bound > paper else "")
+        )
+    if lines:
+        lines.insert(
+            0,
+            f"- the cells above the paper ({unreachable} of them stay above even with "
+            "every branch change at its lower bound, see below):",
+        )
+    in_contact = sum(mean(r["trials"], "t_contact") <= paper_execution_s(r) for r in rows)
+    lines.append(
+        f"- time in contact alone at or below the paper's execution time: {in_contact} of "
+        f"{len(rows)} cells"
+    )
+    return lines
+
+
 def render(rows: list[dict], seeds: int, wall_s: float, memory: dict[str, float]) -> str:
     times = [t["computation"] for r in rows for t in r["trials"]]
     lines = [
@@ -201,12 +237,7 @@ def render(rows: list[dict], seeds: int, wall_s: float, memory: dict[str, float]
         abs(mean(r["trials"], "performance") - mean(r["trials"], "cartesian_level")) <= 0.03
         for r in rows
     )
-    slower = [
-        (r["robot"], r["action"], r["strategy"])
-        for r in rows
-        if mean(r["trials"], "execution")
-        > TABLE_1[("chopping_board", r["action"], r["strategy"])].execution_time_s
-    ]
+    slower = [r for r in rows if mean(r["trials"], "execution") > paper_execution_s(r)]
     lines += [
         "",
         "## Targets",
@@ -221,6 +252,7 @@ def render(rows: list[dict], seeds: int, wall_s: float, memory: dict[str, float]
     ]
     lines += [f"- peak memory of one `wipe plan` ({name}): **{mb:.0f} MB** (target < 1 GB)"
               for name, mb in memory.items()]  # fmt: skip
+    lines += slower_cells(rows)
     lines += [
         "",
         "## Where the execution time goes",
