@@ -102,7 +102,7 @@ def best_sweep_order(
     footprint = tuple(float(v) for v in grounded.tool.area_of_effect)
     step = max(1, -(-len(particles.xy) // SAMPLE_PARTICLES))
     sample = Particles(particles.xy0[::step], particles.xy[::step], particles.state[::step])
-    best, chosen = -np.inf, sdg
+    best, chosen = -np.inf, candidates[0]
     for candidate in candidates:
         path = ideal_tool_path(
             candidate, surface, footprint, action=grounded.name, medium=grounded.medium.name,
