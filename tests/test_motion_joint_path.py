@@ -54,3 +54,23 @@ def test_a_split_move_takes_the_time_the_limits_really_allow():
     assert split.duration == pytest.approx(1.5, rel=0.03)
     single = time_parameterize(np.array([[0.0, 0.0], [1.0, 0.0]]), V, A)
     assert single.duration < 1.1
+
+
+def test_the_last_segment_is_replaced_in_place_and_the_first_cannot_be():
+    builder = JointPathBuilder(np.zeros(2))
+    builder.add("approach", [np.array([0.01, 0.0])])
+    builder.add("contact", [np.array([0.05, 0.0])], [np.ones(3)])
+    builder.add("retract", [np.array([0.05, 0.10])])
+    builder.replace_last("retract", [np.array([0.09, 0.04])], action="collect")
+    path = builder.build()
+    retract = path.segments[-1]
+    assert (retract.kind, retract.action, retract.end) == ("retract", "collect", len(path) - 1)
+    assert retract.start == path.segments[-2].end + 1
+    # the old retract's points are gone, the new one is split from the contact's end
+    assert np.array_equal(path.positions[-1], [0.09, 0.04])
+    assert np.all(np.abs(np.diff(path.positions[retract.start - 1 :], axis=0)) <= FREE_STEP + 1e-12)
+    assert np.all(path.positions[:, 1] <= 0.04 + 1e-12)
+    first = JointPathBuilder(np.zeros(2))
+    first.add("transit", [np.array([0.1, 0.0])])
+    with pytest.raises(ValueError):
+        first.replace_last("transit", [np.array([0.2, 0.0])])

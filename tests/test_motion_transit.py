@@ -12,10 +12,11 @@ from wipecli.motion.joint_path import FREE_STEP, straight_fill
 from wipecli.motion.path_following import tcp_target
 from wipecli.motion.transit import (
     BAND_HEIGHTS_M,
+    blend_curve,
     clear_of,
+    curve_free,
     normal_line,
     retract_heights,
-    smooth_transit,
     stays_on_normal,
     transit,
 )
@@ -32,7 +33,7 @@ class _Robot:
 
 @dataclass
 class _Context:
-    """Just what smooth_transit asks of a MotionContext: limits and collision checks."""
+    """Just what blend_curve and curve_free ask of a MotionContext: limits and collision checks."""
 
     robot: _Robot
     blocked: list[tuple[np.ndarray, float]] = field(default_factory=list)  # (centre, radius)
@@ -47,6 +48,12 @@ class _Context:
 WIDE = _Robot(np.full(3, -5.0), np.full(3, 5.0))
 BEFORE, FROM = np.array([0.0, 0.0, 0.0]), np.array([0.0, 0.0, 0.1])  # the retract rises in q3
 TO, AFTER = np.array([1.0, 0.5, 0.1]), np.array([1.0, 0.5, 0.0])  # the approach descends
+
+
+def smooth_transit(ctx, before, q_from, q_to, after, clear=None):  # noqa: ANN001, ANN201
+    """The blend curve, if it is free: the transit resolution tries first."""
+    curve = blend_curve(ctx, before, q_from, q_to, after)
+    return curve if curve is not None and curve_free(ctx, q_from, curve, clear) else None
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -250,7 +257,8 @@ def test_a_short_retract_is_taken_with_a_warning(caplog):
     arm = _LeaningArm(surface, x0=float(xy[0]), slope=1.5)  # rises 12 mm leaning 8 mm
     resolver = ActionResolver(arm, None, surface, np.zeros(1), (0.10, 0.07), {}, 0.0)  # type: ignore[arg-type]
     up, turned = resolver._retract(np.array([*xy, 0.0]), xy, 0.0)
-    assert up is not None and len(up) == 1 and turned == 0.0
+    # no move along the normal (a slanted one), so no turning retract may replace it
+    assert up is not None and len(up) == 1 and turned is None
     assert (
         "the arm cannot rise further than 10 mm from (0.200, 0.100) m on 'chopping_board': "
         "a short retract" in caplog.text

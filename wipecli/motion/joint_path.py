@@ -99,6 +99,19 @@ class JointPathBuilder:
             self._ref.append(np.full(3, np.nan) if ref is None else np.asarray(ref, dtype=float))
         self._segments.append(Segment(kind, start, len(self._q) - 1, **labels))  # type: ignore[arg-type]
 
+    def replace_last(self, kind: str, configurations: list[np.ndarray], **labels: object) -> None:
+        """Replace the last segment by ``configurations`` as one segment of ``kind``
+        (a retract planned again once the move after it is known).
+
+        Raises:
+            ValueError: Nothing to replace: no segment, or the last one owns the start point.
+        """
+        if not self._segments or self._segments[-1].start == 0:
+            raise ValueError("only a segment after the first can be replaced")
+        start = self._segments.pop().start
+        del self._q[start:], self._ref[start:]
+        self.add(kind, configurations, **labels)
+
     def _fill_towards(self, q: np.ndarray) -> None:
         """Points on the straight move from the last point to ``q``, ≤ FREE_STEP apart."""
         for point in straight_fill(self._q[-1], q):

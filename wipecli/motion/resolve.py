@@ -21,6 +21,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from wipecli.motion.branch_change import LiftOff, fastest_change
 from wipecli.motion.context import MotionContext
 from wipecli.motion.joint_path import JointPathBuilder
 from wipecli.motion.kinematics import max_joint_distance
@@ -32,9 +33,7 @@ from wipecli.motion.transit import (
     clear_of,
     normal_line,
     retract_heights,
-    smooth_transit,
     stays_on_normal,
-    transit,
 )
 from wipecli.motion.yaw_reference import branch_twin
 from wipecli.motion.yaw_sequence import twin_choices
@@ -125,6 +124,8 @@ class ActionResolver:
         # transits stay out of contact with every surface the caller names (default: this one)
         self.clear = clear if clear is not None else clear_of(ctx, [surface])
         self.motion = ActionMotion(yaw=yaw)
+        # where the retract the path ends with left the surface, while it may be replanned
+        self._lifted: LiftOff | None = None
 
     def resolve(self, sdg: Sdg) -> ActionMotion:
         """Resolve every branch of ``sdg`` in order."""
@@ -291,26 +292,28 @@ class ActionResolver:
         return None if q_contact is None else self._approach(q_contact, xy, yaw)
 
     def _approach(self, q_contact: np.ndarray, xy: np.ndarray, yaw: float) -> _Run | None:
-        """Transit above ``q_contact`` and approach it along the normal; None if impossible."""
-        up = normal_line(self.ctx, self.surface, frozenset(), q_contact, xy, yaw, retract_heights())
-        if up is None:
-            return None
-        approach = up[::-1]
-        path = None
+        """Transit above ``q_contact`` and approach it along the normal, the retract before
+        and the approach turning the tool as the fastest move does
+        (:func:`~wipecli.motion.branch_change.fastest_change`); None if impossible."""
         arriving = self.builder.arriving
-        clear = self._transit_clearance(self.builder.last)
-        if len(approach) > 1:
-            # straight on into the approach (and from a retract), without stopping at either
-            before = arriving[1] if arriving is not None and arriving[0] == "retract" else None
-            path = smooth_transit(
-                self.ctx, before, self.builder.last, approach[0], approach[1], clear
-            )
-        if path is None:
-            path = transit(self.ctx, self.builder.last, approach[0], clear)
-        if path is None:
+        by_retract = arriving is not None and arriving[0] == "retract"
+        lift_off = self._lifted
+        if lift_off is not None and not (
+            by_retract and np.array_equal(lift_off.retract[-1], self.builder.last)
+        ):
+            lift_off = None  # not the move the path ends with
+        change = fastest_change(
+            self.ctx, self.surface, lift_off, self.builder.last,
+            arriving[1] if by_retract else None, self.motion.yaw, q_contact, xy, yaw,
+            self._transit_clearance,
+        )  # fmt: skip
+        if change is None:
             return None
-        self.builder.add("transit", path, **self.labels)
-        self.builder.add("approach", approach[1:], **self.labels)
+        if change.retract is not None:
+            self.builder.replace_last("retract", change.retract, **self.labels)
+        self.builder.add("transit", change.transit, **self.labels)
+        self.builder.add("approach", change.approach[1:], **self.labels)
+        self._lifted = None
         self.motion.yaw = yaw
         return _Run([q_contact], [self._world(xy)], yaw, np.asarray(xy))
 
@@ -348,13 +351,14 @@ class ActionResolver:
         15.0 % with the cut). The edges after that node count as
         unswept, and the nodes only this run reached as not reached.
         """
-        keep, yaw = len(run.configurations), run.yaw
-        up, turned = self._retract(run.configurations[-1], run.xy, run.yaw)
+        keep, yaw, xy = len(run.configurations), run.yaw, np.asarray(run.xy)
+        up, turned = self._retract(run.configurations[-1], xy, yaw)
         if up is None:
-            for position, count, mark_yaw, xy in reversed(run.marks[:-1]):
-                up, turned = self._retract(run.configurations[count - 1], xy, mark_yaw)
+            for position, count, mark_yaw, mark_xy in reversed(run.marks[:-1]):
+                up, turned = self._retract(run.configurations[count - 1], mark_xy, mark_yaw)
                 if up is None:
                     continue
+                xy = np.asarray(mark_xy)
                 log.warning(
                     "branch %d: the arm cannot rise from where it ends; it lifts off %d "
                     "node(s) earlier", branch, run.marks[-1][0] - position,
@@ -369,7 +373,9 @@ class ActionResolver:
             log.warning("no retract from branch %d; the transit leaves from the surface", branch)
         else:
             self.builder.add("retract", up, **self.labels)
-        self.motion.yaw = yaw + turned
+            if turned is not None:
+                self._lifted = LiftOff(run.configurations[keep - 1], xy, yaw, up)
+        self.motion.yaw = yaw + (turned or 0.0)
 
     def _cut(self, run: _Run, position: int, node_ids: list[int]) -> None:
         """Leave unswept the edges of ``run`` after the branch's ``position``-th node."""
@@ -382,9 +388,11 @@ class ActionResolver:
 
     def _retract(
         self, last: np.ndarray, xy: np.ndarray, yaw: float
-    ) -> tuple[list[np.ndarray] | None, float]:
+    ) -> tuple[list[np.ndarray] | None, float | None]:
         """The retract from ``last`` (TCP on the surface at ``xy``, ``yaw``) and the turn
-        it makes on the way up [rad]; None if the arm cannot rise there."""
+        it makes on the way up [rad]; None if the arm cannot rise there. The turn is None
+        for a retract that is no move along the normal (a fresh top, slanted or tilted):
+        none other may replace it."""
         for offset in sorted(self.offsets, key=abs):
             # straight up, else turning the tool on the way (it is off the surface then),
             # the least turn first
@@ -406,7 +414,7 @@ class ActionResolver:
         target = tcp_target(self.surface, xy, yaw, RETRACT_M)
         top = self.ctx.ik_free(target, last, accept=lifts)
         if top is not None:
-            return [top], 0.0
+            return [top], None
         slanted = self._slanted_retract(last, xy, yaw)
         if slanted is not None and len(slanted) == 1:
             log.warning(
@@ -417,7 +425,7 @@ class ActionResolver:
                 float(xy[1]),
                 self.surface.name,
             )
-        return (slanted or self._tilted_retract(last, xy, yaw)), 0.0
+        return (slanted or self._tilted_retract(last, xy, yaw)), None
 
     def _tilted_retract(
         self, last: np.ndarray, xy: np.ndarray, yaw: float

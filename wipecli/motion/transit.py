@@ -219,32 +219,30 @@ def transit(
 
 
 BLEND_FRACTION = 1.0 / 3.0
-"""Control points of a smooth transit lie this fraction of the move's joint-space length
+"""Control points of a blend curve lie this fraction of the move's joint-space length
 beyond its ends, along the retract and approach directions."""
 
 
-def smooth_transit(
+def blend_curve(
     ctx: MotionContext,
     q_before: np.ndarray | None,
     q_from: np.ndarray,
     q_to: np.ndarray,
     q_after: np.ndarray,
-    clear: Clearance | None = None,
 ) -> list[np.ndarray] | None:
-    """A transit that carries the retract's motion on into the approach's (``q_from`` excluded).
+    """The cubic Bézier curve in joint space from ``q_from`` to ``q_to`` (``q_from`` excluded)
+    whose ends carry on the moves ``q_before`` → ``q_from`` and ``q_to`` → ``q_after``:
+    a transit that carries the retract's motion on into the approach's.
 
     The retract (ending ``q_before`` → ``q_from``) and the approach (starting
-    ``q_to`` → ``q_after``) are straight moves along the surface normal. Joined by
-    a straight transit, the path has a corner at each end, where the robot must
-    come (nearly) to rest. Here the transit is the cubic Bézier curve in joint
-    space that leaves ``q_from`` along the retract's direction and arrives at
-    ``q_to`` along the approach's, so the time law may keep moving through both
-    ends; the retract and the approach themselves are unchanged. With
-    ``q_before`` None (no retract before it, e.g. the first approach) the curve
-    leaves ``q_from`` from rest and only its arrival is carried on. Sampled at
-    ≤ :data:`~wipecli.motion.joint_path.FREE_STEP` and checked as validation
-    checks it; None when the curve leaves the joint limits, collides or comes into
-    contact by ``clear`` (the caller falls back to :func:`transit`).
+    ``q_to`` → ``q_after``) are moves along the surface normal. Joined by a straight
+    transit, the path has a corner at each end, where the robot must come (nearly) to
+    rest; the curve leaves along the one and arrives along the other, so the time law
+    may keep moving through both ends. With ``q_before`` None (no retract before it,
+    e.g. the first approach) the curve leaves ``q_from`` from rest and only its arrival
+    is carried on. Sampled at ≤ :data:`~wipecli.motion.joint_path.FREE_STEP`; None when
+    it leaves the joint limits. Nothing is collision-checked here (:func:`curve_free`
+    does that).
     """
     q_from, q_to = np.asarray(q_from, dtype=float), np.asarray(q_to, dtype=float)
     # from rest (no retract before it): a zero tangent, so the first control point is q_from
@@ -267,17 +265,25 @@ def smooth_transit(
         (1 - t) ** 3 * q_from + 3 * (1 - t) ** 2 * t * c1 + 3 * (1 - t) * t**2 * c2 + t**3 * q_to
     )
     curve[-1] = q_to
-    robot = ctx.robot
-    if not all(robot.within_limits(q) for q in curve):
+    if not all(ctx.robot.within_limits(q) for q in curve):
         return None
+    return [np.array(q) for q in curve]
+
+
+def curve_free(
+    ctx: MotionContext, q_from: np.ndarray, curve: Sequence[np.ndarray], clear: Clearance | None
+) -> bool:
+    """Whether the path from ``q_from`` through ``curve`` is collision-free as validation
+    checks it (each point and each straight step between them) and every point the path
+    stores passes ``clear`` (if given)."""
     previous = q_from
     for q in curve:
         if not ctx.free(q) or not ctx.segment_free(previous, q):
-            return None
+            return False
         if not path_clear(clear, previous, q):
-            return None
+            return False
         previous = q
-    return [np.array(q) for q in curve]
+    return True
 
 
 def _unit(v: np.ndarray) -> np.ndarray | None:
