@@ -390,6 +390,19 @@ def test_missing_problem_and_domain_files_name_their_keys(tmp_path: Path) -> Non
     assert error.key_path == ("domain",) and error.file == tmp_path / "task.yaml"
 
 
+def test_problem_and_domain_files_that_are_not_utf8_name_their_keys(tmp_path: Path) -> None:
+    (tmp_path / "binary.pddl").write_bytes(b"\xff\xfe(define")
+    for key in ("problem", "domain"):
+        spec = (
+            _spec(problem="binary.pddl")
+            if key == "problem"
+            else _spec("(absorbed water table)", domain="binary.pddl")
+        )
+        error = _error(spec, tmp_path)
+        assert error.key_path == (key,) and error.file == tmp_path / "task.yaml"
+        assert "is not UTF-8 text (byte 0: b'\\xff')" in error.message
+
+
 def test_a_domain_whose_plan_takes_an_action_wipecli_cannot_carry_out_is_rejected(
     tmp_path: Path,
 ) -> None:

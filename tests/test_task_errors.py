@@ -194,6 +194,25 @@ CASES = [
         ["unknown robot 'justin'", "Valid choices: panda, tiago"],
     ),
     (
+        "robot-model-is-a-folder",
+        [(("robot", "model"), str(ROOT / "robots"))],
+        "robot.model",
+        ["unknown robot", "neither a shipped robot nor a robot file", "Valid choices: panda"],
+    ),
+    (
+        # a start yaw this large has no fractional part: the base could not turn from it
+        "robot-base-yaw-far-off",
+        [(("robot", "base"), [0.0, 0.0, 1e20])],
+        "robot.base[2]",
+        ["must be within ±1000 (m or rad)"],
+    ),
+    (
+        "surface-size-far-off",
+        [(("surfaces", 0, "size"), [1e300, 0.28])],
+        "surfaces[0].size[0]",
+        ["must be within ±1000 (m or rad)"],
+    ),
+    (
         "robot-base-shape",
         [(("robot", "base"), [0.0, 0.0, 0.0, 0.0])],
         "robot.base",
@@ -526,19 +545,22 @@ def test_the_schema_describes_every_key():
 
 def test_the_schema_states_every_bound_in_json_schema_terms():
     """`wipe schema` is for JSON Schema validators: the bounds are minimum/maximum, not
-    pydantic's own ge/le, and the finest spacing, steps and bandwidth are among them."""
+    pydantic's own ge/le, and the finest spacing, steps and bandwidth and the ±1000 of
+    every length and angle are among them."""
     import json
 
     result = CliRunner().invoke(app, ["schema"])
     assert result.exit_code == 0
     schema = json.loads(result.stdout)
-    found, minima = [], set()
+    found, minima, maxima = [], set(), set()
 
     def walk(node):  # noqa: ANN001, ANN202
         if isinstance(node, dict):
             found.extend(k for k in node if k in ("ge", "le", "gt", "lt"))
             if "minimum" in node:
                 minima.add(node["minimum"])
+            if "maximum" in node:
+                maxima.add(node["maximum"])
             for value in node.values():
                 walk(value)
         elif isinstance(node, list):
@@ -548,6 +570,7 @@ def test_the_schema_states_every_bound_in_json_schema_terms():
     walk(schema)
     assert found == []
     assert {0.01, 0.005} <= minima
+    assert {1000.0} <= maxima and -1000.0 in minima  # every length and angle
 
 
 def test_the_valid_choices_follow_a_sentence():

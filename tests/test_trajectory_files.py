@@ -384,3 +384,31 @@ def test_integers_too_large_for_a_float_or_a_ros_time_are_rejected_with_their_ke
     with pytest.raises(TrajectoryFileError, match="too long to read") as info:
         read_yaml(path)
     assert info.value.key_path == ("points", 2, "time_from_start", "sec")
+
+
+def test_positions_and_times_too_far_off_to_check_are_rejected_with_their_key(
+    tmp_path: Path,
+) -> None:
+    """Forward kinematics and collision checks lose their precision (and the dense checks
+    their memory) far off: a position beyond ±1e4 or a time beyond ROS's int32 seconds is
+    bad input, not a trajectory to validate."""
+    lines = _valid_lines()
+    i = _line_of(lines, "- {positions", 2)
+    start = lines[i].index("positions: [") + len("positions: [")
+    end = lines[i].index(",", start)
+    far = lines[:i] + [lines[i][:start] + "1e300" + lines[i][end:]] + lines[i + 1 :]
+    path = tmp_path / "far.yaml"
+    path.write_text("\n".join(far) + "\n")
+    with pytest.raises(TrajectoryFileError, match="must be within ±10000, got 1e") as info:
+        read_yaml(path)
+    assert info.value.key_path == ("points", 2, "positions", 0) and info.value.line == i + 1
+    for column, cell, words in ((1, "-2e4", "±10000"), (0, "1e15", "±2147483647 s")):
+        text = write_csv(make_trajectory(points=40)).splitlines()
+        cells = text[5].split(",")
+        cells[column] = cell
+        text[5] = ",".join(cells)
+        path = tmp_path / "far.csv"
+        path.write_text("\n".join(text) + "\n")
+        with pytest.raises(TrajectoryFileError, match=f"must be within {words}") as info:
+            read_csv(path)
+        assert info.value.key_path == (("time", *NAMES)[column],) and info.value.line == 6

@@ -254,6 +254,28 @@ def test_the_list_is_capped_and_the_counts_are_complete(robot, valid) -> None:
     assert len(report.violations) == 100 and len(report.to_json()["violations"]) == 100
 
 
+def test_a_motion_too_long_to_check_densely_is_an_input_error_naming_its_longest_move(
+    robot, valid
+) -> None:
+    """The dense checks interpolate every 1 cm and 0.01 rad: a base sent 9 km away and back,
+    twice, would take 3.6·10⁶ configurations, more than the budget (and memory) holds."""
+    from wipecli.errors import TrajectoryFileError
+    from wipecli.validation.validate import MAX_SAMPLES
+
+    traj, _ = valid
+    k, j = 10, _joint(robot, "base_x")
+    q = np.array(traj.positions)
+    q[[k, k + 2], j] += 9000.0
+    with pytest.raises(TrajectoryFileError, match=f"more than {MAX_SAMPLES}") as info:
+        validate(with_positions(traj, q), robot, no_collision)
+    assert info.value.key_path == ("points", k, "positions")
+    assert f"from point {k - 1} to {k}, turns or moves 'base_x' by 9000" in info.value.message
+    q = np.array(traj.positions)
+    q[k, j] += 1000.0  # 1 km there and back: 2·10⁵ configurations, checked
+    report = validate(with_positions(traj, q), robot, no_collision)
+    assert report.configurations > 200_000 and kinds_at(report, "velocity_limit") == {k - 1, k}
+
+
 def test_a_trajectory_for_other_joints_is_an_input_error(robot, valid) -> None:
     from wipecli.errors import TrajectoryFileError
 

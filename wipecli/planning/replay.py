@@ -265,7 +265,7 @@ def simulate(path: Path | str, task: Task, *, seed: int | None = None) -> PlanRe
     from wipecli.planning.wholebody import trajectory_tool_path
 
     task, trajectory, symbolic, setup = _replayed(path, task, seed)
-    validation, validation_s = _validation(trajectory, task, symbolic, setup)
+    validation, validation_s = _validation(trajectory, task, symbolic, setup, Path(path))
     scene = setup.scene
     media = {
         m.name: initial_particles(task, m.name, scene.surfaces[m.surface]) for m in task.spec.media
@@ -319,7 +319,7 @@ def validate_file(path: Path | str, task: Task, *, seed: int | None = None) -> V
     symbolic plan decides which tool's geometry each action's points are checked with.
     """
     task, labelled, symbolic, setup = _replayed(path, task, seed)
-    return _validation(labelled, task, symbolic, setup)[0]
+    return _validation(labelled, task, symbolic, setup, Path(path))[0]
 
 
 def _replayed(
@@ -365,13 +365,25 @@ def _warn_elsewhere(trajectory: Trajectory, setup: Setup, task: Task) -> None:
 
 
 def _validation(
-    labelled: Trajectory, task: Task, symbolic: SymbolicPlan, setup: Setup
+    labelled: Trajectory, task: Task, symbolic: SymbolicPlan, setup: Setup, file: Path
 ) -> tuple[ValidationReport, float]:
     """Stage 9 on a trajectory file labelled by the plan (:func:`_labelled`): (verdict,
-    time [s]); each point is checked with the tool of its plan step."""
+    time [s]); each point is checked with the tool of its plan step.
+
+    Raises:
+        TrajectoryFileError: what stage 9 cannot check (e.g. too long a motion), naming
+            ``file``.
+    """
     from wipecli.planning.wholebody import validate_trajectory
 
-    return validate_trajectory(labelled, setup, task, symbolic)
+    try:
+        return validate_trajectory(labelled, setup, task, symbolic)
+    except TrajectoryFileError as e:
+        if e.file is not None:
+            raise
+        raise TrajectoryFileError(
+            e.message, file=file, key_path=e.key_path, line=e.line, valid=e.valid
+        ) from e
 
 
 def _labelled(trajectory: Trajectory, task: Task, symbolic: SymbolicPlan, file: Path) -> Trajectory:

@@ -68,13 +68,21 @@ def read_text(path: Path, task_file: Path | None, key_path: KeyPath, what: str) 
     """Read a PDDL file the task refers to.
 
     Raises:
-        GoalError: the file does not exist or cannot be read; the error names the task's key.
+        GoalError: the file does not exist, cannot be read or is not UTF-8 text; the error
+            names the task's key.
     """
     try:
         return path.read_text(encoding="utf-8-sig")
     except OSError as e:
         raise GoalError(
             f"cannot read the {what} file {path}: {e.strerror or e}.",
+            file=task_file if key_path else path,
+            key_path=key_path,
+        ) from e
+    except UnicodeDecodeError as e:
+        raise GoalError(
+            f"the {what} file {path} is not UTF-8 text (byte {e.start}: "
+            f"{e.object[e.start : e.start + 1]!r}).",
             file=task_file if key_path else path,
             key_path=key_path,
         ) from e

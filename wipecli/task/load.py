@@ -232,7 +232,11 @@ class _Checker:
         try:
             mesh = load_mesh((self.file.parent / relative).resolve())
         except Exception as e:  # trimesh raises many kinds for files it cannot read
-            self.fail(f"'{relative}' is not a readable triangle mesh ({e})", key_path)
+            # an optional decoder trimesh tried for unreadable bytes says nothing of the file
+            reason = (
+                "its bytes are no mesh format trimesh reads" if isinstance(e, ImportError) else e
+            )
+            self.fail(f"'{relative}' is not a readable triangle mesh ({reason})", key_path)
         if solid:
             spread = np.asarray(mesh.vertices, dtype=float)
             spread = spread - spread.mean(axis=0)
@@ -253,7 +257,7 @@ def _load_robot(spec: TaskSpec, file: Path, doc: YamlDocument) -> RobotFile:
     try:
         robot = load_robot_file(spec.robot.model, relative_to=file.parent)
     except RobotFileError as e:
-        if e.file is None or not e.file.exists():
+        if e.file is None or not e.file.is_file():
             raise TaskFileError(
                 f"unknown robot '{spec.robot.model}' (neither a shipped robot nor a robot file)",
                 file=file,

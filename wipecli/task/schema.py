@@ -19,21 +19,38 @@ Strategy = Literal["grid", "rrt", "kde", "auto"]
 STRATEGIES: tuple[str, ...] = ("grid", "rrt", "kde")
 
 
+MAX_MAGNITUDE = 1e3
+"""Largest magnitude of any length [m] or angle [rad] in a task: 1 km, or 160 turns,
+is beyond any scene a robot wipes, and far-off values lose the precision that poses,
+turns and collision checks need (a start yaw of 1e20 rad has no fractional part)."""
+
+
 def _finite(value: float) -> float:
     if not math.isfinite(value):
         raise ValueError("must be a finite number")
+    if abs(value) > MAX_MAGNITUDE:
+        raise ValueError(f"must be within ±{MAX_MAGNITUDE:g} (m or rad)")
     return value
 
 
 # strict: a YAML boolean or string is no number (pydantic would read `true` as 1 and
 # '0.03' as 0.03); an integer is a number
-Finite = Annotated[float, Field(strict=True), AfterValidator(_finite)]
-Positive = Annotated[float, Field(gt=0, strict=True), AfterValidator(_finite)]
+_BOUNDED = {"minimum": -MAX_MAGNITUDE, "maximum": MAX_MAGNITUDE}
+Finite = Annotated[float, Field(strict=True, json_schema_extra=_BOUNDED), AfterValidator(_finite)]
+Positive = Annotated[
+    float,
+    Field(gt=0, strict=True, json_schema_extra={"maximum": MAX_MAGNITUDE}),
+    AfterValidator(_finite),
+]
 
 
 def at_least(minimum: float) -> Any:
     """A finite number ≥ ``minimum`` > 0 (its bound a plain JSON Schema ``minimum``)."""
-    return Annotated[float, Field(ge=minimum, strict=True), AfterValidator(_finite)]
+    return Annotated[
+        float,
+        Field(ge=minimum, strict=True, json_schema_extra={"maximum": MAX_MAGNITUDE}),
+        AfterValidator(_finite),
+    ]
 
 
 Fraction = Annotated[float, Field(ge=0, le=1, strict=True)]

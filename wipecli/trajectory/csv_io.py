@@ -22,6 +22,8 @@ import numpy as np
 from wipecli.errors import TrajectoryFileError
 from wipecli.toolpath.path import SEGMENT_KINDS
 from wipecli.trajectory.trajectory import (
+    MAX_POSITION,
+    MAX_SECONDS,
     Trajectory,
     TrajectoryToolPath,
     finite_differences,
@@ -109,6 +111,10 @@ def read_csv(path: Path | str) -> Trajectory:
                 raise fail(f"expected a number, got {cell!r}", name, line) from None
             if not math.isfinite(values[r, c]):
                 raise fail(f"must be finite, got {cell!r}", name, line)
+            if c == 0 and abs(values[r, c]) > MAX_SECONDS:
+                raise fail(f"must be within ±{MAX_SECONDS} s, got {cell!r}", name, line)
+            if c > 0 and abs(values[r, c]) > MAX_POSITION:
+                raise fail(f"must be within ±{MAX_POSITION:g}, got {cell!r}", name, line)
     times = values[:, 0]
     steps = np.flatnonzero(np.diff(times) <= 0.0)
     if len(steps):

@@ -15,6 +15,8 @@ import numpy as np
 from wipecli.errors import KeyPath, TrajectoryFileError
 from wipecli.toolpath.path import SEGMENT_KINDS, Segment
 from wipecli.trajectory.trajectory import (
+    MAX_POSITION,
+    MAX_SECONDS,
     NANOSECONDS_PER_SECOND,
     Trajectory,
     TrajectoryToolPath,
@@ -22,9 +24,6 @@ from wipecli.trajectory.trajectory import (
     join_times,
 )
 from wipecli.yaml12 import YamlDocument
-
-MAX_SECONDS = 2**31 - 1
-"""``time_from_start.sec`` is an int32 in ROS's builtin_interfaces/Duration."""
 
 FORMAT = "wipecli-trajectory/1"
 TOP_KEYS = (
@@ -210,7 +209,14 @@ def _points(r: _Reader, data: dict, n: int) -> tuple[np.ndarray, ...]:
         point = r.mapping(point, ("points", i), POINT_KEYS)
         if "positions" not in point:
             r.fail("missing key 'positions'", ("points", i))
-        rows["positions"].append(r.numbers(point["positions"], ("points", i, "positions"), n))
+        positions = r.numbers(point["positions"], ("points", i, "positions"), n)
+        for j, x in enumerate(positions):
+            if abs(x) > MAX_POSITION:
+                r.fail(
+                    f"must be within ±{MAX_POSITION:g}, got {_shown(x)}",
+                    ("points", i, "positions", j),
+                )
+        rows["positions"].append(positions)
         for key, present in has.items():
             if bool(point.get(key)) != present:
                 where = "missing" if present else "given"

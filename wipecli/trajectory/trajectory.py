@@ -21,6 +21,13 @@ from wipecli.spatial import quat_xyzw_to_matrix
 from wipecli.toolpath.path import SEGMENT_KINDS, Segment
 
 NANOSECONDS_PER_SECOND = 1_000_000_000
+MAX_SECONDS = 2**31 - 1
+"""Latest time [s] of a point: ``time_from_start.sec`` is an int32 in ROS's
+builtin_interfaces/Duration."""
+MAX_POSITION = 1e4
+"""Largest magnitude of a joint position [m or rad] a trajectory may hold: beyond any
+pose of a wiping robot (10 km, 1600 turns), and far-off values lose the precision that
+forward kinematics and collision checks need."""
 
 DERIVABLE: tuple[str, ...] = ("velocities", "accelerations", "segments", "tool_path", "metadata")
 """What a reader may have computed or left empty because the file did not carry it."""

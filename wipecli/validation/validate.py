@@ -101,7 +101,8 @@ def validate(
 
     Raises:
         TrajectoryFileError: the trajectory is for other joints or locked positions
-            than the robot model.
+            than the robot model, or too long a motion to check densely
+            (:func:`check_sample_budget`).
     """
     start = time.perf_counter()
     check_robot(traj, robot, tolerances.locked_position)
@@ -114,6 +115,7 @@ def validate(
     poses = tcp_poses(robot, traj.positions)
     tcp = poses[:, :3, 3]
     counts = subdivisions(traj.positions, tcp, tol.step_m, tol.step_rad)
+    check_sample_budget(traj, counts)
     samples = interior_samples(traj.positions, counts)
     tool_path = traj.tool_path
     if tool_path is not None:
@@ -154,6 +156,35 @@ def validate(
         "ok" if report.ok else f"{sum(report.counts.values())} violations {dict(report.counts)}",
     )  # fmt: skip
     return report
+
+
+MAX_SAMPLES = 2_000_000
+"""Most configurations the dense checks interpolate (about 180 MB for 11 joints): a
+trajectory of ours has fewer than two per point; this many are a 20 km or 20 000 rad
+path at the 1 cm / 0.01 rad steps of DESIGN §3."""
+
+
+def check_sample_budget(traj: Trajectory, counts: np.ndarray) -> None:
+    """That the dense checks can interpolate ``traj`` at ``counts`` steps per interval.
+
+    Raises:
+        TrajectoryFileError: more than :data:`MAX_SAMPLES` configurations, naming the
+            point that ends the longest move.
+    """
+    total = int(counts.sum())
+    if total <= MAX_SAMPLES:
+        return
+    i = int(np.argmax(counts))
+    move = np.abs(traj.positions[i + 1] - traj.positions[i])
+    joint = int(np.argmax(move))
+    raise TrajectoryFileError(
+        f"validation checks the motion at every 1 cm of the TCP and 0.01 rad of a joint: "
+        f"this trajectory would take {total} configurations, more than {MAX_SAMPLES}; its "
+        f"longest move, from point {i} to {i + 1}, turns or moves "
+        f"'{traj.joint_names[joint]}' by {float(move[joint]):g}",
+        key_path=("points", i + 1, "positions"),
+        line=traj.line_of(("points", i + 1, "positions")),
+    )
 
 
 def check_robot(traj: Trajectory, robot: RobotModel, tolerance: float) -> None:
