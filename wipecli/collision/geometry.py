@@ -22,6 +22,7 @@ from wipecli.collision.hulls import coal_convex, coal_mesh, convex_hull, hull_of
 from wipecli.errors import RobotFileError, TaskFileError
 from wipecli.robot.model import RobotModel
 from wipecli.robot.robot_file import package_dirs
+from wipecli.robot.urdf import UrdfError, build_collision_geometry, build_model
 from wipecli.scene.build import Scene
 from wipecli.scene.objects import load_mesh
 from wipecli.spatial import invert, transform_points
@@ -120,11 +121,9 @@ def link_geometry(robot: RobotModel) -> list[tuple[str, Any]]:
 
     path = robot.robot_file.urdf_path
     try:
-        full = pin.buildModelFromUrdf(str(path))
-        source = pin.buildGeomFromUrdf(
-            full, str(path), pin.GeometryType.COLLISION, package_dirs=package_dirs()
-        )
-    except (RuntimeError, ValueError) as e:
+        full = build_model(path)
+        source = build_collision_geometry(full, path, package_dirs())
+    except UrdfError as e:
         msg = f"cannot read the collision geometry of {path}: {e}"
         raise RobotFileError(msg, file=robot.robot_file.file, key_path=("urdf",)) from e
     model, out = robot.model, []

@@ -20,6 +20,7 @@ import numpy as np
 
 from wipecli.errors import RobotFileError
 from wipecli.robot.robot_file import RobotFile, ToolMount
+from wipecli.robot.urdf import UrdfError, build_model
 
 BASE_JOINTS = ("base_x", "base_y", "base_yaw")
 TCP_FRAME = "tcp"
@@ -207,14 +208,12 @@ def _add_tcp_frame(model: Any, robot_file: RobotFile, tcp_in_mount: np.ndarray) 
 
 
 def _urdf_model(robot_file: RobotFile) -> Any:
-    import pinocchio as pin
-
     path = robot_file.urdf_path
     if not path.is_file():
         raise _file_error(robot_file, f"URDF not found: {path}", ("urdf",))
     try:
-        return pin.buildModelFromUrdf(str(path))
-    except (RuntimeError, ValueError) as e:
+        return build_model(path)
+    except UrdfError as e:
         raise _file_error(robot_file, f"cannot read URDF {path}: {e}", ("urdf",)) from e
 
 

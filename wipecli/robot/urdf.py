@@ -1,0 +1,91 @@
+"""Reading a URDF with pinocchio, its C++ parser's messages kept off the terminal.
+
+urdfdom prints what it cannot parse straight to the process's standard error, before
+pinocchio raises; a bad URDF then showed two lines of C++ source locations above the
+one clear message wipecli gives. Here they are captured: a failure's message carries
+their first line, and a success logs them at debug level.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import sys
+import tempfile
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any, TypeVar
+
+log = logging.getLogger(__name__)
+
+T = TypeVar("T")
+
+
+class UrdfError(Exception):
+    """pinocchio could not read a URDF.
+
+    Args:
+        message: pinocchio's message, with the parser's first line of explanation.
+    """
+
+
+def build_model(path: Path) -> Any:
+    """The pinocchio model of the URDF at ``path``.
+
+    Raises:
+        UrdfError: the file does not parse as a URDF model.
+    """
+    import pinocchio as pin
+
+    return _parsed(lambda: pin.buildModelFromUrdf(str(path)))
+
+
+def build_collision_geometry(model: Any, path: Path, package_dirs: list[str]) -> Any:
+    """The collision ``GeometryModel`` of the URDF at ``path`` on ``model``.
+
+    Raises:
+        UrdfError: the file or a mesh it names cannot be read.
+    """
+    import pinocchio as pin
+
+    return _parsed(
+        lambda: pin.buildGeomFromUrdf(
+            model, str(path), pin.GeometryType.COLLISION, package_dirs=package_dirs
+        )
+    )
+
+
+def _parsed(build: Callable[[], T]) -> T:
+    with _captured_stderr() as said:
+        try:
+            result = build()
+        except (RuntimeError, ValueError) as e:
+            failure: Exception | None = e
+        else:
+            failure = None
+    text = said()
+    if failure is not None:
+        first = next((" ".join(line.split()) for line in text.splitlines() if line.strip()), "")
+        detail = f" ({first})" if first else ""
+        raise UrdfError(f"{failure}{detail}") from failure
+    if text.strip():
+        log.debug("URDF parser: %s", text.strip())
+    return result
+
+
+@contextmanager
+def _captured_stderr() -> Iterator[Callable[[], str]]:
+    """Redirect file descriptor 2 to a temporary file; yields what was written, once done."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    captured = ""
+    with tempfile.TemporaryFile(mode="w+b") as sink:
+        os.dup2(sink.fileno(), 2)
+        try:
+            yield lambda: captured
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            sink.seek(0)
+            captured = sink.read().decode("utf-8", errors="replace")
