@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 from pathlib import Path
@@ -210,6 +211,13 @@ def test_filter_cache_round_trips(tiago, cache_dir, model) -> None:
     assert list(cache_dir.glob("self_collision-tiago-*.json"))
     other = self_collision_filter(tiago, samples=SAMPLES + 1, cache_dir=cache_dir)
     assert other.source == "computed"
+    # the pairs colliding at home are left unchecked: another home is another entry
+    home = dict(tiago.robot_file.home, arm_1_joint=0.5)
+    moved = dataclasses.replace(tiago.robot_file, home=home)
+    elsewhere = load_robot_model(moved)
+    assert self_collision_filter(elsewhere, samples=SAMPLES, cache_dir=cache_dir).source == (
+        "computed"
+    )
 
 
 def test_unwritable_cache_falls_back_to_memory(tiago, tmp_path: Path) -> None:

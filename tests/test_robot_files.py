@@ -111,6 +111,13 @@ def test_robot_file_path_relative_to_task_folder(tmp_path: Path) -> None:
         ("  arm_3_joint: -1.23", "  arm_3_joint: yes", "home.arm_3_joint"),
         ("velocity_max: 1.0", "velocity_max: 1e-3x", "limits.revolute.velocity_max"),
         ("  arm_7_joint: 0.57\n", "", "home"),
+        # bounds: a limit so small the timing overflowed, a mount 1e300 m off, an integer
+        # too large for a float, a misspelt key (its value was silently dropped)
+        ("velocity_max: 1.0", "velocity_max: 1e-300", "limits.revolute.velocity_max"),
+        ("  xyz: [0.09, 0.0, 0.0]", "  xyz: [1e300, 0.0, 0.0]", "tool_mount.xyz[0]"),
+        ("footprint_radius: 0.27", "footprint_radius: 1" + "0" * 400, "base.footprint_radius"),
+        ("srdf: null", "srfd: null", "srfd"),
+        ("srdf: null", "srdf: robots/nowhere.srdf", "srdf"),
     ],
 )
 def test_malformed_robot_file_names_file_key_and_line(
@@ -124,7 +131,7 @@ def test_malformed_robot_file_names_file_key_and_line(
         load_robot_file(str(path))
     message = str(info.value)
     assert str(path) in message and f"key '{key}'" in message
-    leaf = key.split(".")[-1] + ":"
+    leaf = key.split(".")[-1].split("[")[0] + ":"
     lines = path.read_text().splitlines()
     assert info.value.line is not None and leaf in lines[info.value.line - 1]
 

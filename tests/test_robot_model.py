@@ -199,3 +199,36 @@ def test_unknown_joint_lists_the_urdf_joints(tmp_path: Path) -> None:
     with pytest.raises(RobotFileError, match="home.arm_9_joint") as info:
         load_robot_model(load_robot_file(str(path)))
     assert "arm_7_joint" in info.value.valid
+
+
+def test_a_locked_joint_at_home_outside_its_limits_or_in_stowed_is_an_error(tmp_path: Path) -> None:
+    """Only active joints were checked: TIAGo's head at 9 rad planned, and the file said so."""
+    text = (data_dir("robots") / "tiago.yaml").read_text()
+    path = tmp_path / "bad.yaml"
+    path.write_text(text.replace("  head_2_joint: -0.6", "  head_2_joint: 9.0"))
+    with pytest.raises(RobotFileError, match="outside the joint limits") as info:
+        load_robot_model(load_robot_file(str(path)))
+    assert info.value.key_path == ("home", "head_2_joint") and info.value.file == path
+    path.write_text(text.replace("  arm_7_joint: 0.0", "  arm_7_joint: 0.0\n  head_2_joint: 0.1"))
+    with pytest.raises(RobotFileError, match="is locked") as info:
+        load_robot_model(load_robot_file(str(path)))
+    assert info.value.key_path == ("stowed", "head_2_joint")
+    assert "arm_7_joint" in info.value.valid
+
+
+def test_a_urdf_that_is_not_well_formed_xml_names_the_urdf_key(tmp_path: Path) -> None:
+    """pinocchio reads a URDF with stray Latin-1 bytes in a comment; the link tree's XML
+    parser does not, and that was an internal error."""
+    from wipecli.collision.adjacency import adjacent_link_pairs
+
+    robot_file = load_robot_file("tiago")
+    urdf = tmp_path / "latin1.urdf"
+    text = robot_file.urdf_path.read_bytes()
+    urdf.write_bytes(text.replace(b"<robot", b"<!-- caf\xe9 \xff --><robot", 1))
+    mine = tmp_path / "mine.yaml"
+    yaml_text = (data_dir("robots") / "tiago.yaml").read_text()
+    mine.write_text(yaml_text.replace(f"urdf: {robot_file.urdf}", f"urdf: {urdf}"))
+    robot = load_robot_model(load_robot_file(str(mine)))
+    with pytest.raises(RobotFileError, match="not well-formed XML") as info:
+        adjacent_link_pairs(robot, ["arm_1_link"])
+    assert info.value.key_path == ("urdf",) and info.value.file == mine

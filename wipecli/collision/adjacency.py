@@ -15,16 +15,28 @@ from collections.abc import Collection, Mapping
 from pathlib import Path
 from typing import Any
 
+from wipecli.errors import RobotFileError
 from wipecli.robot.model import RobotModel
 
 LinkPair = frozenset[str]
 
 
 @functools.cache
-def urdf_parent_links(urdf: Path) -> Mapping[str, str]:
-    """Child link -> parent link of every joint of a URDF."""
+def urdf_parent_links(urdf: Path, robot_file: Path | None = None) -> Mapping[str, str]:
+    """Child link -> parent link of every joint of a URDF.
+
+    Raises:
+        RobotFileError: the URDF is not well-formed XML (pinocchio's parser is more
+            lenient: stray non-UTF-8 bytes in a comment pass it), naming ``robot_file``'s
+            ``urdf`` key.
+    """
+    try:
+        root = ET.parse(urdf).getroot()
+    except ET.ParseError as e:
+        msg = f"the URDF {urdf} is not well-formed XML: {e}"
+        raise RobotFileError(msg, file=robot_file, key_path=("urdf",)) from e
     parents = {}
-    for joint in ET.parse(urdf).getroot().iter("joint"):
+    for joint in root.iter("joint"):
         parent, child = joint.find("parent"), joint.find("child")
         if parent is not None and child is not None:
             parents[child.get("link")] = parent.get("link")
@@ -54,7 +66,7 @@ def body_frame_id(model: Any, link: str) -> int:
 def adjacent_link_pairs(robot: RobotModel, links: Collection[str]) -> set[LinkPair]:
     """Adjacent pairs among ``links``, the links with collision geometry."""
     links = set(links)
-    parents = urdf_parent_links(robot.robot_file.urdf_path)
+    parents = urdf_parent_links(robot.robot_file.urdf_path, robot.robot_file.file)
     pairs: set[LinkPair] = set()
     for link in links:
         parent = parent_link(parents, link, links)
@@ -78,7 +90,7 @@ def tool_neighbour_links(robot: RobotModel, links: Collection[str]) -> set[str]:
     joint = model.frames[robot.tcp_frame_id].parentJoint
     out = {link for link in links if model.frames[body_frame_id(model, link)].parentJoint == joint}
     frame = robot.robot_file.tool_mount_frame
-    parents = urdf_parent_links(robot.robot_file.urdf_path)
+    parents = urdf_parent_links(robot.robot_file.urdf_path, robot.robot_file.file)
     mount = frame if frame in links else parent_link(parents, frame, links)
     if mount is not None:
         out.add(mount)

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import logging
 import math
+import re
 import time
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping
@@ -117,11 +118,14 @@ def self_collision_filter(
         "urdf_sha256": file_sha256(rf.urdf_path),
         "active_joints": list(rf.active_joints),
         "locked_positions": dict(sorted(robot.locked_positions.items())),
+        # pairs that collide at home are left unchecked ("default"): another home, another set
+        "home": [float(v) for v in robot.home_q[len(robot.home_q) - len(rf.active_joints) :]],
         "samples": int(samples),
         "seed": int(seed),
     }
     folder = cache_dir if cache_dir is not None else default_cache_dir()
-    path = Path(folder) / f"self_collision-{rf.name}-{cache_key(parameters)}.json"
+    name = re.sub(r"[^A-Za-z0-9_.-]", "_", rf.name)  # the file's name, not a path
+    path = Path(folder) / f"self_collision-{name}-{cache_key(parameters)}.json"
     entry = read_entry(path, parameters)
     if entry is not None:
         disabled = {frozenset((a, b)): reason for a, b, reason in entry["disabled"]}

@@ -178,7 +178,19 @@ def _kinematic_tree(robot_file: RobotFile, pose: tuple[float, ...]) -> tuple[Any
                 msg = f"'{name}' is no movable joint of the URDF."
                 raise _file_error(robot_file, msg, where, valid=movable)
     locked = [name for name in movable if name not in robot_file.active_joints]
+    for name in robot_file.stowed:
+        if name in locked:
+            msg = f"'{name}' is locked (not in active_joints): it stays at its home position."
+            raise _file_error(robot_file, msg, ("stowed", name), valid=robot_file.active_joints)
     locked_positions = {name: float(robot_file.home.get(name, 0.0)) for name in locked}
+    for name, value in locked_positions.items():
+        joint = full.joints[full.getJointId(name)]
+        if joint.nq != 1:
+            continue  # a continuous joint: any angle
+        low, high = full.lowerPositionLimit[joint.idx_q], full.upperPositionLimit[joint.idx_q]
+        if not low - 1e-9 <= value <= high + 1e-9:
+            msg = f"{value} is outside the joint limits [{low}, {high}]"
+            raise _file_error(robot_file, msg, ("home", name))
     reference = _full_configuration(full, locked_positions)
     reduced = pin.buildReducedModel(full, [full.getJointId(n) for n in locked], reference)
 
@@ -199,7 +211,9 @@ def _add_tcp_frame(model: Any, robot_file: RobotFile, tcp_in_mount: np.ndarray) 
 
     name = robot_file.tool_mount_frame
     if not model.existFrame(name):
-        raise _file_error(robot_file, f"no frame '{name}' in the URDF", ("tool_mount_frame",))
+        links = [f.name for f in model.frames if f.type == pin.FrameType.BODY]
+        msg = f"no frame '{name}' in the URDF"
+        raise _file_error(robot_file, msg, ("tool_mount_frame",), valid=links)
     mount_id = model.getFrameId(name)
     mount = model.frames[mount_id]
     placement = mount.placement * pin.SE3(tcp_in_mount)

@@ -34,6 +34,32 @@ _LIMIT_KEYS = {  # PlanningLimits field -> key path under `limits`
     "base_yaw_acceleration": ("base", "yaw_acceleration"),
 }
 _ERD = "example-robot-data"
+KEYS: Mapping[str, Any] = {  # the keys a robot file may have; a mapping's own, nested
+    "name": None,
+    "urdf": None,
+    "srdf": None,
+    "base": {"type": None, "footprint_radius": None},
+    "tool_mount_frame": None,
+    "tool_mount": {"xyz": None, "rpy": None},
+    "active_joints": None,
+    "home": None,
+    "stowed": None,
+    "limits": {
+        "revolute": {"velocity_max": None, "acceleration": None},
+        "prismatic": {"acceleration": None},
+        "base": {
+            "linear_velocity": None,
+            "linear_acceleration": None,
+            "yaw_velocity": None,
+            "yaw_acceleration": None,
+        },
+    },
+}
+MAX_MAGNITUDE = 1e3
+"""Largest magnitude of a length [m], angle [rad] or limit in a robot file, as in a task."""
+MIN_LIMIT = 1e-3
+"""Smallest planning limit [m/s, rad/s, m/s², rad/s²]: slower is no motion to time (a
+limit of 1e-300 overflowed the timing to infinite velocities)."""
 
 
 @dataclass(frozen=True)
@@ -190,17 +216,38 @@ class _Reader:
                 raise self.error("missing key", key_path)
             node = node[key]
         if kind is float and isinstance(node, int) and not isinstance(node, bool):
-            node = float(node)
+            try:
+                node = float(node)
+            except OverflowError:
+                msg = "expected a finite number, got an integer too large"
+                raise self.error(msg, key_path) from None
         if not isinstance(node, kind) or (isinstance(node, bool) and kind is float):
             names = [k.__name__ for k in (kind if isinstance(kind, tuple) else (kind,))]
             raise self.error(f"expected {' or '.join(names)}, got {node!r}", key_path)
         return node
 
-    def number(self, *key_path: str | int, positive: bool = True) -> float:
+    def number(
+        self, *key_path: str | int, positive: bool = True, least: float | None = None
+    ) -> float:
         value = self.get(*key_path, kind=float)
         if not math.isfinite(value) or (positive and value <= 0):
             raise self.error(f"expected a finite{' positive' if positive else ''} number", key_path)
+        if abs(value) > MAX_MAGNITUDE:
+            raise self.error(f"must be within ±{MAX_MAGNITUDE:g}, got {value:g}", key_path)
+        if least is not None and value < least:
+            raise self.error(f"must be at least {least:g}, got {value:g}", key_path)
         return value
+
+    def known_keys(self, node: Any = None, allowed: Mapping[str, Any] = KEYS, at: KeyPath = ()):  # noqa: ANN201
+        """That every mapping holds only :data:`KEYS`' keys (a misspelt ``srdf`` was dropped)."""
+        node = self.data if node is None else node
+        if not isinstance(node, dict):
+            return
+        for key, value in node.items():
+            if key not in allowed:
+                raise self.error(f"unknown key '{key}'.", (*at, key), valid=tuple(allowed))
+            if allowed[key] is not None:
+                self.known_keys(value, allowed[key], (*at, key))
 
     def vector(self, *key_path: str | int, n: int = 3) -> tuple[float, ...]:
         items = self.get(*key_path, kind=list)
@@ -215,6 +262,7 @@ class _Reader:
 
 def _parse(path: Path) -> RobotFile:
     r = _Reader(path)
+    r.known_keys()
     base_type = r.get("base", "type", kind=str)
     if base_type not in BASE_TYPES:
         raise r.error(f"unknown base type '{base_type}'.", ("base", "type"), valid=BASE_TYPES)
@@ -231,11 +279,14 @@ def _parse(path: Path) -> RobotFile:
                 "a home and a stowed position (is one of them misspelt there?)",
                 (key,),
             )
+    srdf = r.get("srdf", default=None, kind=(str, type(None)))
+    if srdf is not None and not (robot_data_dir() / srdf).is_file():
+        raise r.error(f"SRDF not found: {robot_data_dir() / srdf}", ("srdf",))
     return RobotFile(
         name=r.get("name", kind=str),
         file=path,
         urdf=r.get("urdf", kind=str),
-        srdf=r.get("srdf", default=None, kind=(str, type(None))),
+        srdf=srdf,
         base_type=base_type,
         footprint_radius_m=r.number("base", "footprint_radius"),
         tool_mount_frame=r.get("tool_mount_frame", kind=str),
@@ -243,5 +294,7 @@ def _parse(path: Path) -> RobotFile:
         active_joints=tuple(active),
         home=MappingProxyType(home),
         stowed=MappingProxyType(stowed),
-        limits=PlanningLimits(**{f: r.number("limits", *k) for f, k in _LIMIT_KEYS.items()}),
+        limits=PlanningLimits(
+            **{f: r.number("limits", *k, least=MIN_LIMIT) for f, k in _LIMIT_KEYS.items()}
+        ),
     )
