@@ -28,3 +28,22 @@ def test_a_valid_urdf_builds_as_before(capfd) -> None:
     model = build_model(load_robot_file("panda").urdf_path)
     assert model.nq >= 7
     assert capfd.readouterr().err == ""
+
+
+def test_only_native_writes_are_captured_python_ones_still_reach_stderr() -> None:
+    """In a terminal the CLI's spinner writes to sys.stderr from its own thread while a URDF
+    is parsed: that must neither vanish nor end up in an error message."""
+    import subprocess
+    import sys
+
+    code = (
+        "import os, sys\n"
+        "from wipecli.robot.urdf import _captured_stderr\n"
+        "with _captured_stderr() as said:\n"
+        "    sys.stderr.write('python side\\n')\n"
+        "    os.write(2, b'native side\\n')\n"
+        "print(repr(said()))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == repr("native side\n")
+    assert done.stderr == "python side\n"

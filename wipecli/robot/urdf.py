@@ -76,15 +76,31 @@ def _parsed(build: Callable[[], T]) -> T:
 
 @contextmanager
 def _captured_stderr() -> Iterator[Callable[[], str]]:
-    """Redirect file descriptor 2 to a temporary file; yields what was written, once done."""
+    """Redirect file descriptor 2 to a temporary file; yields what was written, once done.
+
+    Only native writes are captured: where ``sys.stderr`` writes to descriptor 2 (a
+    terminal), Python's own writes meanwhile (the CLI's spinner, from its thread) go to a
+    copy of the old descriptor, so they still reach the terminal and not the message.
+    """
     sys.stderr.flush()
     saved = os.dup(2)
+    python_side = sys.stderr
+    try:
+        on_fd2 = python_side.fileno() == 2
+    except (AttributeError, OSError, ValueError):  # a StringIO: Python's writes stay there
+        on_fd2 = False
+    stream = open(os.dup(saved), "w", encoding=python_side.encoding or "utf-8") if on_fd2 else None  # noqa: SIM115
     captured = ""
     with tempfile.TemporaryFile(mode="w+b") as sink:
         os.dup2(sink.fileno(), 2)
+        if stream is not None:
+            sys.stderr = stream
         try:
             yield lambda: captured
         finally:
+            if stream is not None:
+                sys.stderr = python_side
+                stream.close()
             os.dup2(saved, 2)
             os.close(saved)
             sink.seek(0)
