@@ -136,6 +136,13 @@ def test_malformed_robot_file_names_file_key_and_line(
     assert info.value.line is not None and leaf in lines[info.value.line - 1]
 
 
+def test_an_empty_srdf_is_none(tmp_path: Path) -> None:
+    text = (data_dir("robots") / "tiago.yaml").read_text()
+    path = tmp_path / "mine.yaml"
+    path.write_text(text.replace("srdf: null", 'srdf: ""'))
+    assert load_robot_file(str(path)).srdf_path is None
+
+
 def test_yaml_1_2_scalars(tmp_path: Path) -> None:
     """``1e-1`` is a float (YAML 1.2), not a string as PyYAML's default resolver reads it."""
     text = (data_dir("robots") / "tiago.yaml").read_text()

@@ -232,3 +232,16 @@ def test_a_urdf_that_is_not_well_formed_xml_names_the_urdf_key(tmp_path: Path) -
     with pytest.raises(RobotFileError, match="not well-formed XML") as info:
         adjacent_link_pairs(robot, ["arm_1_link"])
     assert info.value.key_path == ("urdf",) and info.value.file == mine
+
+
+def test_a_locked_joint_without_a_home_whose_zero_is_outside_its_limits_asks_for_one(
+    tmp_path: Path,
+) -> None:
+    text = (data_dir("robots") / "panda.yaml").read_text()
+    text = text.replace(" panda_joint4,", "", 1)  # panda_joint4 locked: its limits exclude 0
+    text = text.replace("  panda_joint4: -2.356194\n", "").replace("  panda_joint4: -3.0\n", "")
+    path = tmp_path / "locked.yaml"
+    path.write_text(text)
+    with pytest.raises(RobotFileError, match="'panda_joint4' has no home position") as info:
+        load_robot_model(load_robot_file(str(path)))
+    assert info.value.key_path == ("home",)

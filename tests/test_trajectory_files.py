@@ -412,3 +412,11 @@ def test_positions_and_times_too_far_off_to_check_are_rejected_with_their_key(
         with pytest.raises(TrajectoryFileError, match=f"must be within {words}") as info:
             read_csv(path)
         assert info.value.key_path == (("time", *NAMES)[column],) and info.value.line == 6
+
+
+def test_a_csv_point_is_found_at_its_row(tmp_path: Path) -> None:
+    """What validation says of a point (e.g. the longest move) names the row's line."""
+    path = tmp_path / "rows.csv"
+    path.write_text(write_csv(make_trajectory(points=40)))
+    traj = read_csv(path)
+    assert traj.line_of(("points", 5, "positions")) == 7  # the header, then point 0

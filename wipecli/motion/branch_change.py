@@ -93,8 +93,7 @@ def fastest_change(
     ctx: MotionContext,
     surface: Surface,
     lift_off: LiftOff | None,
-    q_from: np.ndarray,
-    q_before: np.ndarray | None,
+    arrival: list[np.ndarray],
     yaw_from: float,
     q_contact: np.ndarray,
     xy: np.ndarray,
@@ -107,12 +106,12 @@ def fastest_change(
     Args:
         ctx: Motion context (IK, collision checks, the robot's limits).
         surface: The surface both branches are on.
-        lift_off: Where the retract ending at ``q_from`` left the surface, if it was a
+        lift_off: Where the retract the path ends with left the surface, if it was a
             move along the normal that may be planned again; None keeps the path as it is.
-        q_from: The configuration the path ends at (the top of the retract).
-        q_before: The point before it when the path arrives there by a retract (the
-            transit carries that motion on), else None.
-        yaw_from: The tool's yaw at ``q_from`` [rad].
+        arrival: The path's points from the end of the last contact through the top of
+            the retract (:meth:`~wipecli.motion.joint_path.JointPathBuilder.arrival`), or
+            only the configuration it ends at when it does not arrive by a retract.
+        yaw_from: The tool's yaw where the path ends [rad].
         q_contact: The next branch's first contact configuration, at footprint yaw
             ``yaw`` [rad] over ``xy`` (surface frame [m]).
         clearance: What the points of a transit from a given start must pass.
@@ -138,11 +137,12 @@ def fastest_change(
         up = _along_normal(ctx, surface, q_contact, xy, yaw, -share * turn)
         if up is not None:
             approaches.append((share, up[::-1]))
-    head = [q_from] if lift_off is None else [lift_off.q_contact, *lift_off.retract]
+    q_from = arrival[-1]
+    q_before = arrival[-2] if len(arrival) > 1 else None  # the transit carries it on
     timed: list[tuple[float, int, BranchChange, np.ndarray]] = []
     for retract_share, retract in retracts:
         top, before = (q_from, q_before) if retract is None else (retract[-1], retract[-2])
-        moved = head if retract is None else [lift_off.q_contact, *retract]
+        moved = arrival if retract is None else [arrival[0], *retract]
         for approach_share, approach in approaches:
             if retract_share + approach_share > 1.0 + 1e-9:
                 continue  # the transit would turn back

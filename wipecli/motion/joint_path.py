@@ -62,14 +62,6 @@ class JointPathBuilder:
         """The configuration the path ends at so far."""
         return self._q[-1]
 
-    @property
-    def arriving(self) -> tuple[str, np.ndarray] | None:
-        """The last segment's kind and the point before :attr:`last` (the direction the
-        path arrives in), or None before any segment."""
-        if not self._segments or len(self._q) < 2:
-            return None
-        return self._segments[-1].kind, self._q[-2]
-
     def add(
         self,
         kind: str,
@@ -98,6 +90,14 @@ class JointPathBuilder:
             ref = refs[i] if refs is not None else None
             self._ref.append(np.full(3, np.nan) if ref is None else np.asarray(ref, dtype=float))
         self._segments.append(Segment(kind, start, len(self._q) - 1, **labels))  # type: ignore[arg-type]
+
+    def arrival(self) -> list[np.ndarray]:
+        """The points the path arrives at :attr:`last` by: when the last segment is a
+        retract, its points from the one before it (the contact's end); else only
+        :attr:`last`."""
+        if self._segments and self._segments[-1].kind == "retract" and len(self._q) > 1:
+            return [np.array(q) for q in self._q[self._segments[-1].start - 1 :]]
+        return [np.array(self._q[-1])]
 
     def replace_last(self, kind: str, configurations: list[np.ndarray], **labels: object) -> None:
         """Replace the last segment by ``configurations`` as one segment of ``kind``

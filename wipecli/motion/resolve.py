@@ -295,16 +295,14 @@ class ActionResolver:
         """Transit above ``q_contact`` and approach it along the normal, the retract before
         and the approach turning the tool as the fastest move does
         (:func:`~wipecli.motion.branch_change.fastest_change`); None if impossible."""
-        arriving = self.builder.arriving
-        by_retract = arriving is not None and arriving[0] == "retract"
+        arrival = self.builder.arrival()
         lift_off = self._lifted
         if lift_off is not None and not (
-            by_retract and np.array_equal(lift_off.retract[-1], self.builder.last)
+            len(arrival) > 1 and np.array_equal(lift_off.retract[-1], arrival[-1])
         ):
             lift_off = None  # not the move the path ends with
         change = fastest_change(
-            self.ctx, self.surface, lift_off, self.builder.last,
-            arriving[1] if by_retract else None, self.motion.yaw, q_contact, xy, yaw,
+            self.ctx, self.surface, lift_off, arrival, self.motion.yaw, q_contact, xy, yaw,
             self._transit_clearance,
         )  # fmt: skip
         if change is None:

@@ -189,6 +189,12 @@ def _kinematic_tree(robot_file: RobotFile, pose: tuple[float, ...]) -> tuple[Any
             continue  # a continuous joint: any angle
         low, high = full.lowerPositionLimit[joint.idx_q], full.upperPositionLimit[joint.idx_q]
         if not low - 1e-9 <= value <= high + 1e-9:
+            if name not in robot_file.home:
+                msg = (
+                    f"locked joint '{name}' has no home position, and the default 0 is "
+                    f"outside its joint limits [{low}, {high}]: give it one"
+                )
+                raise _file_error(robot_file, msg, ("home",))
             msg = f"{value} is outside the joint limits [{low}, {high}]"
             raise _file_error(robot_file, msg, ("home", name))
     reference = _full_configuration(full, locked_positions)

@@ -280,7 +280,7 @@ def _parse(path: Path) -> RobotFile:
                 (key,),
             )
     srdf = r.get("srdf", default=None, kind=(str, type(None)))
-    if srdf is not None and not (robot_data_dir() / srdf).is_file():
+    if srdf and not (robot_data_dir() / srdf).is_file():  # "" or null: no SRDF
         raise r.error(f"SRDF not found: {robot_data_dir() / srdf}", ("srdf",))
     return RobotFile(
         name=r.get("name", kind=str),

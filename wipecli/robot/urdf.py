@@ -15,7 +15,7 @@ import tempfile
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any, TextIO, TypeVar
 
 log = logging.getLogger(__name__)
 
@@ -74,6 +74,11 @@ def _parsed(build: Callable[[], T]) -> T:
     return result
 
 
+_PYTHON_SIDE: dict[tuple[int, int], TextIO] = {}
+"""Per file that descriptor 2 refers to (device, inode): a stream on a copy of it, kept
+open for good, since the spinner's thread may still write to it after the parse."""
+
+
 @contextmanager
 def _captured_stderr() -> Iterator[Callable[[], str]]:
     """Redirect file descriptor 2 to a temporary file; yields what was written, once done.
@@ -81,15 +86,17 @@ def _captured_stderr() -> Iterator[Callable[[], str]]:
     Only native writes are captured: where ``sys.stderr`` writes to descriptor 2 (a
     terminal), Python's own writes meanwhile (the CLI's spinner, from its thread) go to a
     copy of the old descriptor, so they still reach the terminal and not the message.
+    Without a descriptor 2 (closed, as by ``2>&-``) nothing is captured.
     """
-    sys.stderr.flush()
-    saved = os.dup(2)
     python_side = sys.stderr
+    if python_side is not None:
+        python_side.flush()
     try:
-        on_fd2 = python_side.fileno() == 2
-    except (AttributeError, OSError, ValueError):  # a StringIO: Python's writes stay there
-        on_fd2 = False
-    stream = open(os.dup(saved), "w", encoding=python_side.encoding or "utf-8") if on_fd2 else None  # noqa: SIM115
+        saved = os.dup(2)
+    except OSError:
+        yield lambda: ""
+        return
+    stream = _python_side_stream(python_side, saved)
     captured = ""
     with tempfile.TemporaryFile(mode="w+b") as sink:
         os.dup2(sink.fileno(), 2)
@@ -100,8 +107,24 @@ def _captured_stderr() -> Iterator[Callable[[], str]]:
         finally:
             if stream is not None:
                 sys.stderr = python_side
-                stream.close()
+                stream.flush()
             os.dup2(saved, 2)
             os.close(saved)
             sink.seek(0)
             captured = sink.read().decode("utf-8", errors="replace")
+
+
+def _python_side_stream(python_side: TextIO | None, saved: int) -> TextIO | None:
+    """The stream Python's writes go to while descriptor 2 is redirected: None where
+    ``sys.stderr`` does not write to descriptor 2 (a StringIO stays as it is)."""
+    try:
+        if python_side is None or python_side.fileno() != 2:
+            return None
+    except (AttributeError, OSError, ValueError):
+        return None
+    status = os.fstat(saved)
+    key = (status.st_dev, status.st_ino)
+    if key not in _PYTHON_SIDE:
+        encoding = getattr(python_side, "encoding", None) or "utf-8"
+        _PYTHON_SIDE[key] = open(os.dup(saved), "w", encoding=encoding)  # noqa: SIM115
+    return _PYTHON_SIDE[key]

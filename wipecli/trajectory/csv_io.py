@@ -140,6 +140,7 @@ def read_csv(path: Path | str) -> Trajectory:
         derived.add("segments")
     velocities, accelerations = finite_differences(positions, times)
     lines = {("joint_names",): 1} | {("segments", i): s.start + 2 for i, s in enumerate(segments)}
+    lines |= {("points", i): i + 2 for i in range(len(positions))}  # a point is its row
     return Trajectory(
         robot=None, task=None, goal=None, seed=None,
         joint_names=tuple(names), locked_positions={},
