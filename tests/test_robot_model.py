@@ -183,19 +183,24 @@ def test_wrong_base_pose_length_is_an_error() -> None:
         load_robot_model(load_robot_file("panda"), base_pose=[0.0, 0.0, 0.0])
 
 
-def test_posture_outside_limits_names_the_joint(tmp_path: Path) -> None:
+def _edited(tmp_path: Path, old: str, new: str) -> Path:
+    """A copy of the shipped TIAGo file with ``old`` replaced by ``new`` (``old`` is in it)."""
     text = (data_dir("robots") / "tiago.yaml").read_text()
+    assert old in text
     path = tmp_path / "bad.yaml"
-    path.write_text(text.replace("  arm_1_joint: 0.70", "  arm_1_joint: -0.5"))
+    path.write_text(text.replace(old, new))
+    return path
+
+
+def test_posture_outside_limits_names_the_joint(tmp_path: Path) -> None:
+    path = _edited(tmp_path, "  arm_1_joint: 0.70", "  arm_1_joint: -0.5")
     with pytest.raises(RobotFileError, match="home.arm_1_joint") as info:
         load_robot_model(load_robot_file(str(path)))
     assert info.value.file == path
 
 
 def test_unknown_joint_lists_the_urdf_joints(tmp_path: Path) -> None:
-    text = (data_dir("robots") / "tiago.yaml").read_text()
-    path = tmp_path / "bad.yaml"
-    path.write_text(text.replace("  head_1_joint: 0.0", "  head_1_joint: 0.0\n  arm_9_joint: 0.1"))
+    path = _edited(tmp_path, "  head_1_joint: 0.0", "  head_1_joint: 0.0\n  arm_9_joint: 0.1")
     with pytest.raises(RobotFileError, match="home.arm_9_joint") as info:
         load_robot_model(load_robot_file(str(path)))
     assert "arm_7_joint" in info.value.valid
@@ -203,13 +208,11 @@ def test_unknown_joint_lists_the_urdf_joints(tmp_path: Path) -> None:
 
 def test_a_locked_joint_at_home_outside_its_limits_or_in_stowed_is_an_error(tmp_path: Path) -> None:
     """Only active joints were checked: TIAGo's head at 9 rad planned, and the file said so."""
-    text = (data_dir("robots") / "tiago.yaml").read_text()
-    path = tmp_path / "bad.yaml"
-    path.write_text(text.replace("  head_2_joint: -0.6", "  head_2_joint: 9.0"))
+    path = _edited(tmp_path, "  head_2_joint: -0.6", "  head_2_joint: 9.0")
     with pytest.raises(RobotFileError, match="outside the joint limits") as info:
         load_robot_model(load_robot_file(str(path)))
     assert info.value.key_path == ("home", "head_2_joint") and info.value.file == path
-    path.write_text(text.replace("  arm_7_joint: 0.0", "  arm_7_joint: 0.0\n  head_2_joint: 0.1"))
+    path = _edited(tmp_path, "  arm_7_joint: 0.0", "  arm_7_joint: 0.0\n  head_2_joint: 0.1")
     with pytest.raises(RobotFileError, match="is locked") as info:
         load_robot_model(load_robot_file(str(path)))
     assert info.value.key_path == ("stowed", "head_2_joint")

@@ -119,7 +119,7 @@ def self_collision_filter(
         "active_joints": list(rf.active_joints),
         "locked_positions": dict(sorted(robot.locked_positions.items())),
         # pairs that collide at home are left unchecked ("default"): another home, another set
-        "home": [float(v) for v in robot.home_q[len(robot.home_q) - len(rf.active_joints) :]],
+        "home": {name: float(rf.home[name]) for name in rf.active_joints},
         "samples": int(samples),
         "seed": int(seed),
     }

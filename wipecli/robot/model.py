@@ -188,15 +188,14 @@ def _kinematic_tree(robot_file: RobotFile, pose: tuple[float, ...]) -> tuple[Any
         if joint.nq != 1:
             continue  # a continuous joint: any angle
         low, high = full.lowerPositionLimit[joint.idx_q], full.upperPositionLimit[joint.idx_q]
-        if not low - 1e-9 <= value <= high + 1e-9:
-            if name not in robot_file.home:
-                msg = (
-                    f"locked joint '{name}' has no home position, and the default 0 is "
-                    f"outside its joint limits [{low}, {high}]: give it one"
-                )
-                raise _file_error(robot_file, msg, ("home",))
-            msg = f"{value} is outside the joint limits [{low}, {high}]"
-            raise _file_error(robot_file, msg, ("home", name))
+        if name in robot_file.home:
+            _check_within(robot_file, value, low, high, ("home", name))
+        elif not _within(value, low, high):
+            msg = (
+                f"locked joint '{name}' has no home position, and the default 0 is "
+                f"outside its joint limits [{low}, {high}]: give it one"
+            )
+            raise _file_error(robot_file, msg, ("home",))
     reference = _full_configuration(full, locked_positions)
     reduced = pin.buildReducedModel(full, [full.getJointId(n) for n in locked], reference)
 
@@ -286,13 +285,22 @@ def _posture(
     posture = getattr(robot_file, key)
     q = np.array([*base, *(posture[n] for n in names[len(base) :])], dtype=float)
     for i, name in enumerate(names[len(base) :], start=len(base)):
-        if not lower[i] - 1e-9 <= q[i] <= upper[i] + 1e-9:
-            raise _file_error(
-                robot_file,
-                f"{q[i]} is outside the joint limits [{lower[i]}, {upper[i]}]",
-                (key, name),
-            )
+        _check_within(robot_file, q[i], lower[i], upper[i], (key, name))
     return q
+
+
+def _within(value: float, low: float, high: float) -> bool:
+    return bool(low - 1e-9 <= value <= high + 1e-9)
+
+
+def _check_within(
+    robot_file: RobotFile, value: float, low: float, high: float, key_path: tuple[str, ...]
+) -> None:
+    """That a posture's ``value`` lies within the joint limits ``[low, high]``."""
+    if not _within(value, low, high):
+        raise _file_error(
+            robot_file, f"{value} is outside the joint limits [{low}, {high}]", key_path
+        )
 
 
 def _as_matrix(mount: Any) -> np.ndarray:

@@ -34,6 +34,9 @@ _LIMIT_KEYS = {  # PlanningLimits field -> key path under `limits`
     "base_yaw_acceleration": ("base", "yaw_acceleration"),
 }
 _ERD = "example-robot-data"
+_LIMITS: dict[str, dict[str, None]] = {}
+for _group, _key in _LIMIT_KEYS.values():
+    _LIMITS.setdefault(_group, {})[_key] = None
 KEYS: Mapping[str, Any] = {  # the keys a robot file may have; a mapping's own, nested
     "name": None,
     "urdf": None,
@@ -44,16 +47,7 @@ KEYS: Mapping[str, Any] = {  # the keys a robot file may have; a mapping's own, 
     "active_joints": None,
     "home": None,
     "stowed": None,
-    "limits": {
-        "revolute": {"velocity_max": None, "acceleration": None},
-        "prismatic": {"acceleration": None},
-        "base": {
-            "linear_velocity": None,
-            "linear_acceleration": None,
-            "yaw_velocity": None,
-            "yaw_acceleration": None,
-        },
-    },
+    "limits": _LIMITS,
 }
 MAX_MAGNITUDE = 1e3
 """Largest magnitude of a length [m], angle [rad] or limit in a robot file, as in a task."""
@@ -238,7 +232,9 @@ class _Reader:
             raise self.error(f"must be at least {least:g}, got {value:g}", key_path)
         return value
 
-    def known_keys(self, node: Any = None, allowed: Mapping[str, Any] = KEYS, at: KeyPath = ()):  # noqa: ANN201
+    def known_keys(
+        self, node: Any = None, allowed: Mapping[str, Any] = KEYS, at: KeyPath = ()
+    ) -> None:
         """That every mapping holds only :data:`KEYS`' keys (a misspelt ``srdf`` was dropped)."""
         node = self.data if node is None else node
         if not isinstance(node, dict):

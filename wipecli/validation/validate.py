@@ -159,9 +159,10 @@ def validate(
 
 
 MAX_SAMPLES = 2_000_000
-"""Most configurations the dense checks interpolate (about 180 MB for 11 joints): a
-trajectory of ours has fewer than two per point; this many are a 20 km or 20 000 rad
-path at the 1 cm / 0.01 rad steps of DESIGN §3."""
+"""Most configurations the dense checks interpolate (about 180 MB for 11 joints): our
+plans take 1.4 per point on the chopping board (TIAGo: 2 361 for 1 655 points) and 2.1
+on the table (11 318 for 5 519); this many are a 20 km or 20 000 rad path at the
+1 cm / 0.01 rad steps of DESIGN §3."""
 
 
 def check_sample_budget(traj: Trajectory, counts: np.ndarray) -> None:
