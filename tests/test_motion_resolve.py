@@ -122,3 +122,32 @@ def test_a_run_the_arm_cannot_rise_from_is_cut_back_to_the_last_node_it_can(boar
     first = path.segments[2]
     tcp = surface.to_surface(ctx.robot.tcp_pose(path.positions[first.end])[:3, 3][None, :])[0]
     assert np.linalg.norm(tcp[:2] - points[1]) < 1e-3  # lifted off at node 1
+
+
+def test_the_report_counts_the_nodes_a_cut_left_unreached(monkeypatch):
+    """Reached, abandoned, disconnected and unreached nodes add up to the valid ones."""
+    from conftest import TASKS
+
+    from wipecli.planning import plan
+    from wipecli.report.markdown import markdown_report
+    from wipecli.report.summary import report
+    from wipecli.task import load_task
+
+    rise = ActionResolver._retract
+    calls: list[int] = []
+
+    def not_from_the_tour_end(self, last, xy, yaw):  # noqa: ANN001, ANN202
+        # as if the arm were boxed in where the absorb tour ends (its first lift-off)
+        calls.append(1)
+        return (None, 0.0) if len(calls) == 1 else rise(self, last, xy, yaw)
+
+    monkeypatch.setattr(ActionResolver, "_retract", not_from_the_tour_end)
+    goal = "(absorbed breadcrumbs chopping_board)"
+    data = report(plan(load_task(TASKS / "chopping_board.yaml", goal=goal)))
+    action = data["actions"][0]
+    nodes = action["nodes"]
+    assert len(action["unreached_nodes"]) == 1  # the tour lifts off one node early
+    counted = nodes["reached"] + nodes["abandoned"] + len(action["disconnected_nodes"])
+    assert counted + len(action["unreached_nodes"]) == nodes["valid"]
+    text = markdown_report(data)
+    assert f"could not rise from): {action['unreached_nodes']}." in text

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from wipecli.outcome.spans import action_spans, segment_owners
+from wipecli.outcome.spans import action_spans, owned_spans, segment_owners
 from wipecli.toolpath.path import Segment
 
 ABSORB = ("absorb", "milk", "table")
@@ -59,3 +59,12 @@ def test_an_unlabelled_retract_belongs_to_the_run_it_lifts_off_from():
         ("contact", 4, ("collect", None, None)), ("retract", 2, None),
     )  # fmt: skip
     assert segment_owners(plan) == [0, 0, 1, 1, 1]
+
+
+def test_an_action_replays_the_segments_it_owns_next_to_its_contact_runs():
+    """Its first approach and last retract too (their samples may touch), but neither a
+    base move nor what lies beyond one."""
+    spans = owned_spans(PLAN)
+    assert [(s.action, s.start, s.end) for s in spans] == [("absorb", 8, 25), ("collect", 34, 63)]
+    assert [tuple(s[:3]) for s in spans] == [tuple(s[:3]) for s in action_spans(PLAN)]
+    assert owned_spans(_segments(("base", 4, None), ("transit", 6, None))) == []

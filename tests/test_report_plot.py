@@ -59,3 +59,40 @@ def test_the_picture_reaches_every_particle_pushed_off():
     margin = 0.08 * 0.4
     np.testing.assert_allclose(low, [-margin, -0.1 - margin])
     np.testing.assert_allclose(high, [0.5 + margin, 0.3 + margin])
+
+
+def _labels(ax) -> dict[str, int]:  # noqa: ANN001
+    """Per legend label, how many points its scatter draws."""
+    return {c.get_label(): len(c.get_offsets()) for c in ax.collections}
+
+
+def test_a_whole_body_plan_draws_abandoned_and_unreached_nodes_apart():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib import pyplot as plt
+
+    from wipecli.motion.resolve import ActionMotion
+    from wipecli.report.plot import _draw_sdg
+    from wipecli.sdg.graph import Branch
+
+    nodes = np.array([[0.0, 0.0], [0.1, 0.0], [0.2, 0.0], [0.3, 0.0], [0.4, 0.0]])
+    plan = SimpleNamespace(
+        sdg=SimpleNamespace(
+            nodes=nodes,
+            node_kind=("coverage",) * 4 + ("goal",),
+            branches=[Branch((0, 1, 2, 3, 4))],
+        ),
+        nodes=SimpleNamespace(rejected=np.zeros((0, 2))),
+    )
+    motion = ActionMotion()
+    motion.reached |= {0, 1, 4}
+    motion.abandoned.add(2)  # no IK there; 3 has one but the branch was cut before it
+    figure, (whole_body, cartesian) = plt.subplots(1, 2)
+    _draw_sdg(whole_body, plan, motion)
+    _draw_sdg(cartesian, plan, None)
+    plt.close(figure)
+    assert _labels(whole_body) == {
+        "nodes reached": 2, "nodes not reached": 1, "abandoned (no IK)": 1, "goal": 1,
+    }  # fmt: skip
+    assert _labels(cartesian) == {"nodes": 4, "goal": 1}

@@ -230,6 +230,27 @@ def test_two_goals_with_a_tool_change_on_two_surfaces_plan_a_valid_trajectory(br
     assert_contact_points_1_cm_apart(tmp_path)
 
 
+def test_the_timeline_of_two_actions_has_a_contact_row_for_each(breakfast):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib import pyplot as plt
+
+    from wipecli.report.plot import _draw_timeline
+
+    trajectory = read_yaml(breakfast / "trajectory.yaml")
+    figure, ax = plt.subplots()
+    _draw_timeline(ax, trajectory)
+    rows = [label.get_text() for label in ax.get_yticklabels()]
+    plt.close(figure)
+    assert [r.rsplit(" ", 2)[0] for r in rows] == [
+        "base", "transit", "retract", "approach", "contact absorb", "contact collect",
+    ]  # fmt: skip
+    contact = _duration(trajectory, [s for s in trajectory.segments if s.kind == "contact"])
+    per_action = sum(float(r.split()[-2]) for r in rows if r.startswith("contact"))
+    assert per_action == pytest.approx(contact, abs=0.1)  # each row's seconds, rounded
+
+
 def test_a_csv_files_segments_are_labelled_like_the_plans(breakfast):
     from wipecli.planning.replay import _labelled
     from wipecli.symbolic import plan_symbolic

@@ -8,7 +8,8 @@ from wipecli.toolpath.path import Segment
 
 
 class ActionSpan(NamedTuple):
-    """Samples [start, end] of one wiping action: its first to its last contact segment."""
+    """Samples [start, end] of one wiping action: its first to its last contact segment
+    (:func:`action_spans`), or every segment it owns (:func:`owned_spans`)."""
 
     action: str | None
     medium: str | None
@@ -70,3 +71,28 @@ def segment_owners(segments: tuple[Segment, ...]) -> list[int | None]:
         else:
             owners.append(after[0] if after else len(spans) - 1)
     return owners
+
+
+def owned_spans(segments: tuple[Segment, ...]) -> list[ActionSpan]:
+    """The spans of :func:`action_spans`, each widened over the segments next to it that
+    the action owns (:func:`segment_owners`): the transits and approach before its first
+    contact, the retract after its last, up to a base move or another action's segment.
+
+    These are the samples an action's outcome is replayed on: the geometry decides
+    contact (DESIGN §3), and the first approach's last millimetres and the last
+    retract's first are as much in contact as those of the approaches and retracts
+    between its runs.
+    """
+    owners = segment_owners(segments)
+    widened = []
+    for i, span in enumerate(action_spans(segments)):
+        first = next(
+            k for k, s in enumerate(segments) if s.kind == "contact" and s.start == span.start
+        )
+        last = next(k for k, s in enumerate(segments) if s.kind == "contact" and s.end == span.end)
+        while first > 0 and owners[first - 1] == i:
+            first -= 1
+        while last + 1 < len(segments) and owners[last + 1] == i:
+            last += 1
+        widened.append(span._replace(start=segments[first].start, end=segments[last].end))
+    return widened

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from wipecli.outcome.replay import contact_flags
-from wipecli.outcome.spans import ActionSpan, action_spans
+from wipecli.outcome.spans import ActionSpan, owned_spans
 from wipecli.planning.outcome import below_minimum, predict
 from wipecli.planning.reasoning import Progress, Reasoned, reason
 from wipecli.planning.result import PlanResult
@@ -124,7 +124,7 @@ def _plan(task: Task, strategy: str, cartesian: bool, setup: Setup, say: Progres
             body.trajectory, setup, task, reasoned.symbolic
         )
         tool_path = trajectory_tool_path(setup.robot, body.trajectory)
-        spans = action_spans(body.trajectory.segments)
+        spans = owned_spans(body.trajectory.segments)
         ranges = _match_spans(reasoned, spans)
         extra = {
             "trajectory": body.trajectory,

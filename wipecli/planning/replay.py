@@ -16,7 +16,7 @@ import numpy as np
 from wipecli.actions import GroundedAction, ground
 from wipecli.errors import TrajectoryFileError
 from wipecli.outcome.replay import contact_flags, replay_action, tool_samples
-from wipecli.outcome.spans import ActionSpan, action_spans, segment_owners
+from wipecli.outcome.spans import ActionSpan, action_spans, owned_spans, segment_owners
 from wipecli.planning.outcome import below_minimum, untouched
 from wipecli.planning.particles import initial_particles
 from wipecli.planning.result import ActionPlan, PlanResult
@@ -147,15 +147,16 @@ def _segment_where(trajectory: Trajectory, index: int, file: Path) -> tuple[tupl
 
 
 def _spans(trajectory: Trajectory, symbolic: SymbolicPlan, file: Path) -> list[ActionSpan]:
-    """The trajectory's actions: its runs of contact segments (none if it has segments
-    but no contact run), or for a file without segments the whole file as the goal's
+    """The trajectory's actions: its runs of contact segments, each with the segments it
+    owns (:func:`~wipecli.outcome.spans.owned_spans`; none if it has segments but no
+    contact run), or for a file without segments the whole file as the goal's
     one wiping action.
 
     Raises:
         TrajectoryFileError: a file without segments for a plan of several wiping
             actions, whose samples nothing tells apart.
     """
-    spans = action_spans(trajectory.segments)
+    spans = owned_spans(trajectory.segments)
     if spans or trajectory.segments:
         return spans  # with segments but no contact run, no action touches its surface
     steps = symbolic.wiping_actions

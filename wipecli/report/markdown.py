@@ -123,6 +123,12 @@ def markdown_report(data: dict[str, Any], picture: str = "outcome.png") -> str:
             ]
         if a.get("disconnected_nodes"):
             lines += ["", f"Disconnected nodes of {a['action']}: {a['disconnected_nodes']}."]
+        if a.get("unreached_nodes"):
+            lines += [
+                "",
+                f"Nodes of {a['action']} never reached though the arm reaches them (cut from "
+                f"the end of a branch it could not rise from): {a['unreached_nodes']}.",
+            ]
         if a.get("unswept_edges"):
             edges = ", ".join(f"{i}→{j}" for i, j in a["unswept_edges"])
             lines += [

@@ -42,10 +42,12 @@ def outcome_png(result: PlanResult) -> bytes:
     rows = max(1, len(result.actions))
     # a timeline of the segments, when the trajectory labels any
     timeline = result.trajectory is not None and bool(result.trajectory.segments)
-    heights = [5.2] * rows + ([2.0] if timeline else [])
+    # per action a row of surfaces and a row for their legends, where they cover nothing
+    heights = [5.2, 0.55] * rows + ([2.0] if timeline else [])
     figure = plt.figure(figsize=(12, sum(heights)))
     grid = figure.add_gridspec(len(heights), 2, height_ratios=heights)
-    axes = [[figure.add_subplot(grid[r, c]) for c in range(2)] for r in range(rows)]
+    axes = [[figure.add_subplot(grid[2 * r, c]) for c in range(2)] for r in range(rows)]
+    legends = [[figure.add_subplot(grid[2 * r + 1, c]) for c in range(2)] for r in range(rows)]
     for row, plan in enumerate(result.actions):
         surface = result.scene.surfaces[plan.grounded.surface]
         sx, sy = surface.size
@@ -57,8 +59,9 @@ def outcome_png(result: PlanResult) -> bytes:
                 centre = footprint.mean(axis=0)
                 if 0 <= centre[0] <= sx and 0 <= centre[1] <= sy:
                     ax.annotate(name, centre, ha="center", va="center", fontsize=7)
-            for edge in surface.skim_edges if plan.grounded.name == "skim" else ():
-                ax.plot(*_edge_line(edge, sx, sy), color="#ff7f0e", lw=4, alpha=0.6)
+            for k, edge in enumerate(surface.skim_edges if plan.grounded.name == "skim" else ()):
+                label = "allowed edge" if k == 0 else None
+                ax.plot(*_edge_line(edge, sx, sy), color="#ff7f0e", lw=4, alpha=0.6, label=label)
             ax.set_xlim(low[0], high[0])
             ax.set_ylim(low[1], high[1])
             ax.set_aspect("equal")
@@ -68,15 +71,16 @@ def outcome_png(result: PlanResult) -> bytes:
         xy0 = plan.before.xy
         before.scatter(xy0[:, 0], xy0[:, 1], s=5, color="#1f77b4", alpha=0.5, label="particles")
         if plan.sdg is not None:
-            _draw_sdg(before, plan)
+            motion = result.motions[row] if result.motions else None
+            _draw_sdg(before, plan, motion)
             count = len(plan.sdg.branches)
             title = f"{result.strategy.upper()} SDG, {count} branch{'' if count == 1 else 'es'}"
         else:
             title = "before"
             _draw_tool_path(before, result, plan, surface)
         before.set_title(f"{plan.grounded.name} {plan.grounded.medium.name}: {title}", fontsize=10)
-        _legend_below(before)
-        if plan.sdg is not None and result.trajectory is not None:
+        _legend_under(before, legends[row][0])
+        if plan.sdg is not None:  # the ideal path of --cartesian, or the executed one
             _draw_tool_path(after, result, plan, surface)
         for chosen, points, color, label in _after_groups(plan, surface):
             if chosen.any():
@@ -89,21 +93,21 @@ def outcome_png(result: PlanResult) -> bytes:
                 )
         if surface.collect_goal is not None and plan.grounded.name == "collect":
             goal = surface.collect_goal
-            circle = plt.Circle(goal, plan.sphere_radius_m, fill=False, ls="--", color="#bcbd22")
+            circle = plt.Circle(
+                goal, plan.sphere_radius_m, fill=False, ls="--", color="#bcbd22",
+                label="collect goal, r_s",
+            )  # fmt: skip
             after.add_patch(circle)
         after.set_title(
             f"after: performance {100 * plan.outcome.performance:.1f} %, "
             f"{plan.outcome.cartesian_distance_m:.2f} m in contact",
             fontsize=10,
         )
-        if after.get_legend_handles_labels()[0]:
-            _legend_below(after)
+        _legend_under(after, legends[row][1])
     if timeline:
-        _draw_timeline(figure.add_subplot(grid[rows, :]), result.trajectory)
+        _draw_timeline(figure.add_subplot(grid[2 * rows, :]), result.trajectory)
     figure.suptitle(f"{result.task.name}: {result.symbolic.goal}", fontsize=12)
     figure.tight_layout()
-    if timeline:  # room for the legends under the surfaces, which tight_layout leaves out
-        figure.subplots_adjust(hspace=0.32 if rows == 1 else 0.25)
     buffer = io.BytesIO()
     figure.savefig(buffer, format="png", dpi=110, bbox_inches="tight", metadata={"Software": None})
     plt.close(figure)
@@ -138,9 +142,12 @@ def _after_groups(plan, surface) -> list[tuple[np.ndarray, np.ndarray, str, str]
     return groups
 
 
-def _legend_below(ax: Any) -> None:
-    """The legend in a row under the axes, where it covers no particle or node."""
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=4, fontsize=7, frameon=False)
+def _legend_under(ax: Any, room: Any) -> None:
+    """The legend of ``ax`` in ``room``, the blank axes under it."""
+    room.axis("off")
+    handles, labels = ax.get_legend_handles_labels()
+    if handles:
+        room.legend(handles, labels, loc="upper center", ncol=4, fontsize=7, frameon=False)
 
 
 def _edge_line(edge: str, sx: float, sy: float) -> tuple[list[float], list[float]]:
@@ -153,18 +160,26 @@ def _edge_line(edge: str, sx: float, sy: float) -> tuple[list[float], list[float
 
 
 def _draw_timeline(ax, trajectory) -> None:  # noqa: ANN001
-    """The trajectory's segments over time, one row per kind, with each kind's seconds."""
+    """The trajectory's segments over time, one row per kind, with each kind's seconds;
+    with several wiping actions, one contact row per action."""
     t = trajectory.times - trajectory.times[0]
-    spans: dict[str, list[tuple[float, float]]] = {kind: [] for kind in _TIMELINE}
     shares = time_shares(trajectory)
+    actions = list(dict.fromkeys(s.action for s in trajectory.segments if s.kind == "contact"))
+    split = len(actions) > 1
+    rows = [k for k in _TIMELINE if k != "contact"] + (
+        [f"contact {a}" for a in actions] if split else ["contact"]
+    )
+    spans: dict[str, list[tuple[float, float]]] = {row: [] for row in rows}
     for segment in trajectory.segments:
         begin, end = owned_interval(t, segment.start, segment.end)
-        spans[segment.kind].append((begin, end - begin))
-    kinds = list(_TIMELINE)
-    for row, kind in enumerate(kinds):
-        ax.broken_barh(spans[kind], (row - 0.4, 0.8), color=_TIMELINE[kind])
-    ax.set_yticks(range(len(kinds)))
-    ax.set_yticklabels([f"{k} {shares.by_kind_s[k]:.1f} s" for k in kinds], fontsize=8)
+        row = f"contact {segment.action}" if split and segment.kind == "contact" else segment.kind
+        spans[row].append((begin, end - begin))
+    for k, row in enumerate(rows):
+        ax.broken_barh(spans[row], (k - 0.4, 0.8), color=_TIMELINE[row.split()[0]])
+    seconds = {row: sum(d for _, d in spans[row]) for row in rows}
+    seconds.update({kind: shares.by_kind_s[kind] for kind in _TIMELINE if kind in seconds})
+    ax.set_yticks(range(len(rows)))
+    ax.set_yticklabels([f"{row} {seconds[row]:.1f} s" for row in rows], fontsize=8)
     ax.invert_yaxis()
     ax.set_xlim(0.0, max(float(t[-1]), 1e-9))
     ax.set_xlabel("time [s]")
@@ -189,7 +204,10 @@ def _draw_tool_path(ax, result: PlanResult, plan, surface) -> None:  # noqa: ANN
     )  # fmt: skip
 
 
-def _draw_sdg(ax, plan) -> None:  # noqa: ANN001
+def _draw_sdg(ax, plan, motion) -> None:  # noqa: ANN001
+    """The SDG's edges with their directions, its nodes and goals, and the rejected nodes;
+    for a whole-body plan (``motion``) the nodes it abandoned (no IK solution) and those
+    it never reached apart from the reached ones."""
     sdg = plan.sdg
     nodes = sdg.nodes
     kinds = np.array(sdg.node_kind)
@@ -202,9 +220,19 @@ def _draw_sdg(ax, plan) -> None:  # noqa: ANN001
                 xytext=a,
                 arrowprops={"arrowstyle": "->", "color": "#444444", "lw": 0.9},
             )
-    coverage = nodes[kinds == "coverage"]
-    if len(coverage):
-        ax.scatter(coverage[:, 0], coverage[:, 1], s=14, color="#2ca02c", zorder=3, label="nodes")
+    ids = np.flatnonzero(kinds == "coverage")
+    abandoned = set() if motion is None else set(motion.abandoned_of(ids))
+    missed = set() if motion is None else set(ids) - motion.reached - abandoned
+    reached = [i for i in ids if i not in abandoned and i not in missed]
+    styles = (
+        (reached, {"color": "#2ca02c"}, "nodes" if motion is None else "nodes reached"),
+        (sorted(missed), {"facecolor": "none", "edgecolor": "#2ca02c"}, "nodes not reached"),
+        (sorted(abandoned), {"facecolor": "none", "edgecolor": "#7f7f7f"}, "abandoned (no IK)"),
+    )
+    for chosen, style, label in styles:
+        if chosen:
+            points = nodes[chosen]
+            ax.scatter(points[:, 0], points[:, 1], s=14, zorder=3, label=label, **style)
     rejected = plan.nodes.rejected
     if len(rejected):
         ax.scatter(

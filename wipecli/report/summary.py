@@ -87,6 +87,10 @@ def _action(plan: ActionPlan, motion: Any | None, trajectory: Any | None) -> dic
     entry["abandoned_nodes"] = abandoned
     if motion is not None:
         entry["unswept_edges"] = [list(e) for e in motion.unswept_edges]
+        # valid nodes with an IK solution the tool still never touched: those a branch was
+        # cut back from (it could not rise from its end), so the counts add up
+        left = coverage - set(reached) - set(abandoned) - set(entry["disconnected_nodes"])
+        entry["unreached_nodes"] = sorted(int(i) for i in left)
         # the collect goal, and the skim goals a branch leads to
         ends = {b.goal for b in sdg.branches if b.goal is not None}
         ends |= {i for i, kind in enumerate(sdg.node_kind) if kind == "goal"}
