@@ -129,6 +129,10 @@ def test_auto_plans_all_three_strategies_and_keeps_the_best(tmp_path):
     assert [a["strategy"] for a in alternatives] == ["grid", "rrt", "kde"]
     assert report["metrics"]["performance"] == max(a["performance"] for a in alternatives)
     assert all(a["ok"] for a in alternatives)
+    text = (tmp_path / "report.md").read_text()
+    for a in alternatives:  # Cartesian: no validation or execution time; distance breaks ties
+        row = f"| {a['strategy']} | – | {100 * a['performance']:.1f} % "
+        assert row + f"| {a['cartesian_distance_m']:.2f} m | – |" in text
 
 
 def test_auto_says_which_strategy_a_message_comes_from(caplog):

@@ -162,11 +162,19 @@ def markdown_report(data: dict[str, Any], picture: str = "outcome.png") -> str:
         lines.append(f"| {name} | {counts['on']} | {counts['absorbed']} | {counts['off']} |")
     if "alternatives" in data:
         lines += ["", "## Strategies compared (`--strategy auto`)", ""]
-        lines += ["| strategy | performance | Cartesian distance |", "|---|---|---|"]
+        lines += [
+            "Ranked by validity, then performance, then execution time (Cartesian: distance).",
+            "",
+            "| strategy | valid | performance | Cartesian distance | execution | computation |",
+            "|---|---|---|---|---|---|",
+        ]
         for alt in data["alternatives"]:
+            valid = {True: "yes", False: "NO", None: "–"}[alt.get("valid")]
             lines.append(
-                f"| {alt['strategy']} | {_pct(alt['performance'])} "
-                f"| {_num(alt['cartesian_distance_m'], 'm')} |"
+                f"| {alt['strategy']} | {valid} | {_pct(alt['performance'])} "
+                f"| {_num(alt['cartesian_distance_m'], 'm')} "
+                f"| {_num(alt.get('execution_time_s'), 's')} "
+                f"| {_num(alt.get('computation_time_s'), 's')} |"
             )
     lines += ["", f"![outcome]({picture})", ""]
     return "\n".join(lines)
