@@ -200,6 +200,34 @@ def test_a_failing_cleanup_does_not_hide_why_the_write_failed(tmp_path, monkeypa
         write.write_files(tmp_path, {"a.json": b"{}"})
 
 
+def test_a_ctrl_c_while_the_files_are_renamed_waits_until_the_whole_set_is_in_place(
+    tmp_path, monkeypatch
+):
+    import os
+    import signal
+
+    from wipecli.output import write
+
+    for name in ("a.json", "b.csv", "c.png"):
+        (tmp_path / name).write_text("old")
+    rename, renamed = os.replace, []
+
+    def ctrl_c_on_the_first(src, dst):  # noqa: ANN001, ANN202
+        if not renamed:
+            os.kill(os.getpid(), signal.SIGINT)
+        renamed.append(dst)
+        for _ in range(1000):  # the handler runs between bytecodes
+            pass
+        rename(src, dst)
+
+    monkeypatch.setattr(write.os, "replace", ctrl_c_on_the_first)
+    with pytest.raises(KeyboardInterrupt):
+        write.write_files(tmp_path, {name: b"new" for name in ("a.json", "b.csv", "c.png")})
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.json", "b.csv", "c.png"]
+    assert {(tmp_path / n).read_text() for n in ("a.json", "b.csv", "c.png")} == {"new"}
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
 @pytest.mark.parametrize("sub", ["", "new/deeper"])
 def test_an_output_folder_that_cannot_be_written_is_refused_before_planning(
     tmp_path, monkeypatch, sub
@@ -533,3 +561,32 @@ def test_the_reverse_subtree_order_is_kept_only_when_it_collects_more(monkeypatc
         )
         assert chosen.branches[0].node_ids[0] == first
         assert [e for b in chosen.branches for e in b.edges] == list(chosen.edges)
+
+
+def test_paths_and_units_are_printed_as_written_not_read_as_markup(tmp_path):
+    """A folder named like a rich tag, and the units in the column headers."""
+    folder = tmp_path / "a[" / "bold]b[red]c"  # the path reads a[/bold]b[red]c
+    folder.mkdir(parents=True)
+    task = (ROOT / "tasks" / "chopping_board.yaml").read_text()
+    (folder / "t.yaml").write_text(task.replace("../meshes/", f"{ROOT / 'meshes'}/"))
+    checked = CliRunner().invoke(app, ["check", str(folder / "t.yaml")])
+    assert checked.exit_code == 0, checked.output
+    text = " ".join(checked.output.split())
+    assert "a[/bold]b[red]c" in text
+    assert "free yaw [rad]" in text and "size [m]" in text  # rich would drop [m], [rad]
+    planned = _plan(folder / "t.yaml", tmp_path / "out")
+    assert planned.exit_code == 0, planned.output
+    assert "path [m]" in planned.output and "[s]" in planned.output
+
+
+def test_debug_shows_wipeclis_debug_log_and_not_the_libraries(tmp_path):
+    import logging
+
+    try:
+        result = _plan(ROOT / "tasks" / "chopping_board.yaml", tmp_path, "--quiet", "--debug")
+        assert result.exit_code == 0, result.output
+        assert logging.getLogger("wipecli").getEffectiveLevel() == logging.DEBUG
+        assert logging.getLogger("matplotlib.font_manager").getEffectiveLevel() >= logging.WARNING
+    finally:
+        CliRunner().invoke(app, ["schema"])  # the next command without --debug resets it
+    assert logging.getLogger("wipecli").getEffectiveLevel() > logging.DEBUG

@@ -534,6 +534,8 @@ def test_the_schema_describes_every_key():
 
     schema = json.loads(CliRunner().invoke(app, ["schema"]).stdout)
     models = [("task", schema), *schema["$defs"].items()]
+    # a model written as an object or a list (the yaw range) has its keys in the object
+    models += [(n, form) for n, m in schema["$defs"].items() for form in m.get("anyOf", [])]
     bare = [
         f"{name}.{key}"
         for name, model in models
@@ -541,6 +543,28 @@ def test_the_schema_describes_every_key():
         if not prop.get("description")
     ]
     assert bare == []
+
+
+def test_every_shipped_task_is_valid_by_the_schema_and_a_bad_one_is_not():
+    """`wipe schema` accepts what the loader accepts: the yaw range's list form too."""
+    import json
+
+    import jsonschema
+    import yaml
+
+    schema = json.loads(CliRunner().invoke(app, ["schema"]).stdout)
+    jsonschema.Draft202012Validator.check_schema(schema)
+    validator = jsonschema.Draft202012Validator(schema)
+    files = sorted((ROOT / "tasks").rglob("*.yaml"))
+    assert len(files) >= 8
+    for file in files:
+        task = yaml.safe_load(file.read_text())
+        assert [e.message for e in validator.iter_errors(task)] == [], file
+    task = yaml.safe_load((ROOT / "tasks" / "chopping_board.yaml").read_text())
+    task["tools"][0]["free_dof"]["yaw"] = [0.0, 1.0]  # the loader wants three numbers
+    assert not validator.is_valid(task)
+    task["tools"][0]["free_dof"]["yaw"] = {"min": 0.0, "max": 1.0, "step": 0.1}
+    assert validator.is_valid(task)
 
 
 def test_the_schema_states_every_bound_in_json_schema_terms():

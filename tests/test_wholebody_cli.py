@@ -458,6 +458,21 @@ def test_a_swallowed_ctrl_c_stops_simulate_before_it_writes(planned, tmp_path, m
     assert not (tmp_path / "s").exists()
 
 
+def test_a_swallowed_ctrl_c_stops_validate_and_check_before_a_verdict(planned, monkeypatch):
+    import wipecli.planning.check as check
+    import wipecli.planning.replay as replay
+
+    monkeypatch.setattr(replay, "validate_file", swallowing_ctrl_c(replay.validate_file))
+    monkeypatch.setattr(check, "check_task", swallowing_ctrl_c(check.check_task))
+    args = ["validate", str(planned / "trajectory.yaml"), "--task", str(TASK)]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 130, result.output
+    assert "valid" not in result.output.replace("interrupted", "")
+    result = CliRunner().invoke(app, ["check", str(TASK)])
+    assert result.exit_code == 130, result.output
+    assert "Symbolic plan" not in result.output and "Task" not in result.output
+
+
 def test_unswept_edges_are_told_in_report_md_and_on_the_terminal(planned):
     from wipecli.cli.render import nodes_cell
     from wipecli.report.markdown import markdown_report

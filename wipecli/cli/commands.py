@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import typer
+from rich.markup import escape
 from rich.table import Table
 
 import wipecli
@@ -32,7 +33,14 @@ app = typer.Typer(
     context_settings={"help_option_names": ["-h", "--help"]},
     pretty_exceptions_enable=False,
 )
-Debug = Annotated[bool, typer.Option("--debug", help="Show the full traceback on errors.")]
+FLAG = " "
+"""The metavar of an on/off option: it takes no value (typer would show ``<bool>``)."""
+Debug = Annotated[
+    bool,
+    typer.Option(
+        "--debug", metavar=FLAG, help="Show the full traceback on errors, and wipecli's debug log."
+    ),
+]
 TaskArg = Annotated[
     Path, typer.Argument(metavar="TASK.yaml", help="The task file (see `wipe schema`).")
 ]
@@ -62,7 +70,9 @@ def _version(value: bool) -> None:
 def main(
     version: Annotated[
         bool,
-        typer.Option("--version", callback=_version, is_eager=True, help="Print the version."),
+        typer.Option(
+            "--version", metavar=FLAG, callback=_version, is_eager=True, help="Print the version."
+        ),
     ] = False,
 ) -> None:
     """wipecli: robotic wiping chores, planned."""
@@ -79,9 +89,11 @@ def check(task: TaskArg, goal: GoalOpt = None, debug: Debug = False) -> None:
         from wipecli.planning.check import check_task
 
         checked = check_task(task, goal)
+        checkpoint()  # a Ctrl-C a library swallowed: no summary the exit code contradicts
         symbolic = checked.symbolic
         print_summary(checked)
-        stdout.print(f"\n[bold]Goal[/] ({symbolic.goal_source}): {symbolic.goal}", highlight=False)
+        goal_line = f"({symbolic.goal_source}): {symbolic.goal}"
+        stdout.print(f"\n[bold]Goal[/] {escape(goal_line)}", highlight=False)
         if not symbolic.actions:
             stdout.print("Symbolic plan: empty, the goal already holds")
             return
@@ -134,11 +146,15 @@ ReplayOutOpt = Annotated[
         help="Output folder (default: out/<task name>/simulate/).",
     ),
 ]  # fmt: skip
-JsonOpt = Annotated[bool, typer.Option("--json", help="Print the report as JSON on stdout.")]
+JsonOpt = Annotated[
+    bool, typer.Option("--json", metavar=FLAG, help="Print the report as JSON on stdout.")
+]
 QuietOpt = Annotated[
     bool,
     typer.Option(
-        "--quiet", help="No progress or summary on stderr (warnings and why it failed stay)."
+        "--quiet",
+        metavar=FLAG,
+        help="No progress or summary on stderr (warnings and why it failed stay).",
     ),
 ]
 
@@ -154,6 +170,7 @@ def plan(
         bool,
         typer.Option(
             "--cartesian",
+            metavar=FLAG,
             help="Stop after the SDG and execute it with the ideal tool pose (no robot).",
         ),
     ] = False,
@@ -165,7 +182,7 @@ def plan(
 
     Writes trajectory.yaml, trajectory.csv, sdg.json, particles.csv, tool_path.csv, report.json, report.md and outcome.png into OUT (--cartesian: no trajectory files).
 
-    Exits 1 when the trajectory fails validation, a wiping action never reaches the surface, or the performance is below the task's min_performance; the files are written all the same.
+    Exits 0 on success; 1 when the trajectory fails validation, a wiping action never reaches the surface, or the performance is below the task's min_performance (the files are written all the same); 2 on bad input (nothing is written); 130 on Ctrl-C (OUT keeps its old files, never a mix of old and new).
     """  # noqa: E501
 
     def work() -> int:
@@ -251,6 +268,8 @@ def simulate(
     """Replay a trajectory over the task's particles and report the predicted outcome.
 
     Forward kinematics of the trajectory's positions drives the contact model, as `wipe plan` does for its own report; the trajectory is validated as `wipe validate` does, and the report says if it fails (the exit code stays 0). Writes report.json, report.md and outcome.png into OUT.
+
+    Exits 0 when it replayed the file, failed or not; 2 on bad input (nothing is written).
     """  # noqa: E501
 
     def work() -> None:
@@ -285,7 +304,9 @@ def validate_command(
 ) -> None:
     """Check a trajectory: joint limits, velocities and accelerations, collisions, TCP path.
 
-    Prints the count of each kind of violation and the violations with their point index (the worst per point, kind and joint; the first 100); exits 1 if there is any.
+    Prints the count of each kind of violation and the violations with their point index (the worst per point, kind and joint; the first 100).
+
+    Exits 0 when the trajectory is valid, 1 when it has any violation, 2 on bad input.
     """  # noqa: E501
 
     def work() -> int:
@@ -293,6 +314,7 @@ def validate_command(
         from wipecli.task import load_task
 
         report = validate_file(trajectory, load_task(task, goal=goal), seed=_checked_seed(seed))
+        checkpoint()  # a Ctrl-C a library swallowed: no verdict the exit code contradicts
         data = report.to_json()
         if json_output:
             sys.stdout.write(json.dumps(data, indent=2) + "\n")

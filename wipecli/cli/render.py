@@ -20,16 +20,16 @@ def add_row(table: Table, *cells: str) -> None:
 def print_summary(checked: Any) -> None:
     task = checked.task
     spec = task.spec
-    stdout.print(f"[bold]Task[/] {spec.name}  ({task.file})", highlight=False)
+    stdout.print(f"[bold]Task[/] {escape(f'{spec.name}  ({task.file})')}", highlight=False)
     robot = task.robot
-    stdout.print(
-        f"[bold]Robot[/] {robot.name}: {robot.base_type} base at {list(spec.robot.base)}, "
-        f"{len(robot.active_joints)} active joints, tool mount '{robot.tool_mount_frame}'",
-        highlight=False,
+    about = (
+        f"{robot.name}: {robot.base_type} base at {list(spec.robot.base)}, "
+        f"{len(robot.active_joints)} active joints, tool mount '{robot.tool_mount_frame}'"
     )
+    stdout.print(f"[bold]Robot[/] {escape(about)}", highlight=False)
     tools = Table(title="Tools", title_justify="left", show_edge=False)
     for column in ("name", "area of effect [m]", "free yaw [rad]", "absorbs", "pushes"):
-        tools.add_column(column)
+        tools.add_column(escape(column))
     for tool in spec.tools:
         yaw = tool.free_dof.yaw
         add_row(
@@ -42,7 +42,7 @@ def print_summary(checked: Any) -> None:
         )
     surfaces = Table(title="Surfaces", title_justify="left", show_edge=False)
     for column in ("name", "size [m]", "skim edges", "collect goal", "body"):
-        surfaces.add_column(column)
+        surfaces.add_column(escape(column))
     for s in spec.surfaces:
         add_row(
             surfaces,
@@ -56,7 +56,7 @@ def print_summary(checked: Any) -> None:
         )
     media = Table(title="Media", title_justify="left", show_edge=False)
     for column in ("name", "kind", "surface", "particles"):
-        media.add_column(column)
+        media.add_column(escape(column))
     for m in spec.media:
         source = m.particles.file or m.particles.distribution
         add_row(
@@ -68,7 +68,7 @@ def print_summary(checked: Any) -> None:
         )
     obstacles = Table(title="Scene objects", title_justify="left", show_edge=False)
     for column in ("name", "shape", "position [m]", "role"):
-        obstacles.add_column(column)
+        obstacles.add_column(escape(column))
     for obj in spec.scene:
         if obj.box is not None:
             shape = "box " + " x ".join(str(v) for v in obj.box)
@@ -100,10 +100,12 @@ def nodes_cell(action: dict[str, Any]) -> str:
 
 def print_plan(data: dict[str, Any], folder: Path) -> None:
     if not data["actions"]:
-        stderr.print(f"{data['task']}: {data['goal']}: {nothing_wiped(data)}", highlight=False)
-    table = Table(title=f"{data['task']}: {data['goal']}", title_justify="left", show_edge=False)
+        text = f"{data['task']}: {data['goal']}: {nothing_wiped(data)}"
+        stderr.print(escape(text), highlight=False)
+    title = escape(f"{data['task']}: {data['goal']}")
+    table = Table(title=title, title_justify="left", show_edge=False)
     for column in ("action", "medium", "performance", "contact path [m]", "execution [s]", "nodes"):
-        table.add_column(column)
+        table.add_column(escape(column))
     for a in data["actions"]:
         execution = a["metrics"]["execution_time_s"]
         add_row(
@@ -161,7 +163,10 @@ def print_validation(report: Any) -> None:
     if report.violations:
         stderr.print("the worst per point, kind and joint:", highlight=False)
     for v in report.violations:
-        stderr.print(f"  point {v.index}: {escape(v.kind)} {escape(v.detail)}", highlight=False)
+        # each detail says what failed; most say where, the others get their point
+        named = f"point {v.index}" in v.detail or f"from {v.index} to" in v.detail
+        line = v.detail if named else f"point {v.index}: {v.detail}"
+        stderr.print(f"  {escape(line)}", highlight=False)
     if report.unlisted:
         stderr.print(
             f"  ... and {report.unlisted} more (listed: the first {len(report.violations)} "

@@ -44,10 +44,12 @@ def checkpoint() -> None:
 def run(debug: bool, work: Callable[[], T]) -> T:
     """Run ``work``; map a WipeError to its message and exit code, Ctrl-C to exit 130."""
     logging.basicConfig(  # a warning reads like an error line; --debug says who logged it
-        level=logging.DEBUG if debug else logging.WARNING,
+        level=logging.WARNING,
         format="%(levelname)s %(name)s: %(message)s" if debug else "warning: %(message)s",
         stream=sys.stderr,
     )
+    # --debug: wipecli's own debug log; the libraries' (matplotlib's fonts...) stay quiet
+    logging.getLogger("wipecli").setLevel(logging.DEBUG if debug else logging.NOTSET)
     INTERRUPTED.clear()
     main = threading.current_thread() is threading.main_thread()
     previous = signal.getsignal(signal.SIGINT) if main else None

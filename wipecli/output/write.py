@@ -10,6 +10,9 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import signal
+import threading
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -53,6 +56,29 @@ def check_folder(out: Path) -> None:
         raise InputError(f"cannot write the output folder {out}: {existing} is not writable")
 
 
+@contextlib.contextmanager
+def _ctrl_c_deferred() -> Iterator[None]:
+    """Within it a Ctrl-C waits: the handler that was in place gets it on the way out.
+
+    So the renames of :func:`write_files` are not cut between two files, which would
+    leave OUT holding some old files and some new. Only the main thread can set a
+    handler; elsewhere, or with Ctrl-C ignored, nothing changes.
+    """
+    previous = signal.getsignal(signal.SIGINT)
+    main = threading.current_thread() is threading.main_thread()
+    if not main or not callable(previous):
+        yield
+        return
+    pending: list[int] = []
+    signal.signal(signal.SIGINT, lambda signum, _frame: pending.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        if pending:
+            previous(signal.SIGINT, None)
+
+
 def write_files(out: Path, files: dict[str, bytes], remove: tuple[str, ...] = ()) -> list[Path]:
     """Write ``files`` (name → content) into ``out`` atomically; delete ``remove``.
 
@@ -78,10 +104,11 @@ def write_files(out: Path, files: dict[str, bytes], remove: tuple[str, ...] = ()
                 temp = out / f".{name}.{os.getpid()}.tmp"
                 temporary.append((temp, out / name))
                 temp.write_bytes(content)
-            for temp, final in temporary:
-                os.replace(temp, final)
-            for name in remove:
-                (out / name).unlink(missing_ok=True)
+            with _ctrl_c_deferred():  # the new set lands whole or not at all
+                for temp, final in temporary:
+                    os.replace(temp, final)
+                for name in remove:
+                    (out / name).unlink(missing_ok=True)
         except OSError as e:
             raise InputError(f"cannot write the output folder {out}: {e.strerror or e}") from e
     finally:  # after a failure or an interrupt; after success there is nothing left to remove

@@ -102,8 +102,23 @@ class RobotSpec(_Strict):
     )
 
 
+def _or_a_list(schema: dict[str, Any]) -> None:
+    """The JSON Schema of :class:`YawRange`: its object, or the list ``[min, max, step]``
+    the task files write (the loader turns it into the object)."""
+    whole = dict(schema)
+    items = [whole["properties"][key] for key in ("min", "max", "step")]
+    schema.clear()
+    schema["anyOf"] = [
+        whole,
+        {"type": "array", "prefixItems": items, "minItems": 3, "maxItems": 3},
+    ]
+    schema["description"] = whole.pop("description")
+
+
 class YawRange(_Strict):
     """Offsets [rad] from the default tool yaw: min, max, step."""
+
+    model_config = ConfigDict(json_schema_extra=_or_a_list)
 
     min: Finite = Field(description="smallest offset [rad]")
     max: Finite = Field(description="largest offset [rad]")
