@@ -420,3 +420,25 @@ def test_a_csv_point_is_found_at_its_row(tmp_path: Path) -> None:
     path.write_text(write_csv(make_trajectory(points=40)))
     traj = read_csv(path)
     assert traj.line_of(("points", 5, "positions")) == 7  # the header, then point 0
+
+
+def test_a_csv_with_blank_lines_at_its_end_and_spaces_after_commas_reads_the_same(
+    tmp_path: Path,
+) -> None:
+    traj = make_trajectory()
+    text = write_csv(traj)
+    path = tmp_path / "exported.csv"
+    path.write_text(text.replace(",", ", ") + "\n\n  \n")
+    again = read_csv(path)
+    expected = read_csv(_written(tmp_path / "plain.csv", text))
+    assert again.joint_names == expected.joint_names
+    np.testing.assert_array_equal(again.positions, expected.positions)
+    assert again.segments == expected.segments
+    path.write_text(text + "\n" + text.splitlines()[1] + "\n")  # a blank line inside is not
+    with pytest.raises(TrajectoryFileError, match="has 0 cells"):
+        read_csv(path)
+
+
+def _written(path: Path, text: str) -> Path:
+    path.write_text(text)
+    return path

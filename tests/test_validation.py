@@ -159,6 +159,18 @@ def test_a_velocity_spike_is_reported_at_the_jump(robot, valid) -> None:
     assert k in kinds_at(report, "acceleration_limit")
 
 
+def test_velocities_a_file_lacks_are_not_checked_as_stored_ones(robot, valid) -> None:
+    """A reader estimates what the file lacks; the divided differences check the motion."""
+    traj, _ = valid
+    wild = np.full_like(np.asarray(traj.velocities), 50.0)  # as if badly estimated
+    given = dataclasses.replace(traj, velocities=wild, accelerations=wild)
+    lacking = dataclasses.replace(given, derived=frozenset({"velocities", "accelerations"}))
+    stored = [v.detail for v in validate(given, robot).violations if "stored" in v.detail]
+    assert stored  # what a file stores is checked
+    assert not [v for v in validate(lacking, robot).violations if "stored" in v.detail]
+    assert validate(lacking, robot).ok
+
+
 def test_a_collision_at_a_point_and_inside_an_interval_is_reported(robot, valid) -> None:
     traj, plane = valid
     k = 30

@@ -13,7 +13,8 @@ from conftest import swallowing_ctrl_c
 from typer.testing import CliRunner
 
 from wipecli.cli import app
-from wipecli.trajectory import read_yaml, write_yaml
+from wipecli.toolpath.path import Segment
+from wipecli.trajectory import read_yaml, write_csv, write_yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 TASK = ROOT / "tasks" / "chopping_board.yaml"
@@ -501,8 +502,8 @@ def test_a_yaml_file_without_a_seed_says_why_it_may_have_none(planned, tmp_path,
         result = CliRunner().invoke(app, args)
     assert result.exit_code == 0, result.output
     assert (
-        "unseeded.yaml records no seed (wipe plan writes none when its task's media and "
-        "planner seeds differ)" in caplog.text
+        "unseeded.yaml records no seed (another tool's file, or wipe plan's for a task whose "
+        "media and planner seeds differ)" in caplog.text
     )
 
 
@@ -810,3 +811,109 @@ def test_simulate_quiet_prints_no_summary_and_writes_the_same_report(planned, tm
     metrics = [_report(tmp_path / n)["metrics"] for n in ("loud", "quiet")]
     for key in ("performance", "execution_time_s"):
         assert metrics[0][key] == metrics[1][key]
+
+
+def _replayed(path: Path, out: Path, task: Path = TASK) -> tuple:  # noqa: ANN001
+    """``wipe simulate`` of ``path``: its result, and its report (None if it wrote none)."""
+    result = CliRunner().invoke(app, ["simulate", str(path), "--task", str(task), "-o", str(out)])
+    return result, (_report(out) if (out / "report.json").exists() else None)
+
+
+def test_another_tools_joint_order_and_fixed_joint_columns_are_read_by_name(
+    planned, tmp_path, caplog
+):
+    """ROS lists a JointTrajectory's joints in any order, often with the fixed ones."""
+    trajectory = read_yaml(planned / "trajectory.yaml")
+    names = ("head_1_joint", *reversed(trajectory.joint_names))
+    order = [trajectory.joint_names.index(n) for n in names[1:]]
+
+    def columns(values: np.ndarray, head: float) -> np.ndarray:
+        return np.column_stack([np.full(len(values), head), values[:, order]])
+
+    locked = dict(trajectory.locked_positions)
+    head = locked.pop("head_1_joint")
+    other = dataclasses.replace(
+        trajectory,
+        joint_names=names,
+        positions=columns(trajectory.positions, head),
+        velocities=columns(trajectory.velocities, 0.0),
+        accelerations=columns(trajectory.accelerations, 0.0),
+        locked_positions=locked,
+    )
+    path = tmp_path / "ros.yaml"
+    path.write_text(write_yaml(other))
+    with caplog.at_level("WARNING"):
+        result, replay = _replayed(path, tmp_path / "sim")
+    assert result.exit_code == 0, result.output
+    assert "another order" in caplog.text and "(head_1_joint): read by name" in caplog.text
+    outcome = ("performance", "cartesian_distance_m", "execution_time_s")
+    plan = _report(planned)["metrics"]
+    assert [replay["metrics"][k] for k in outcome] == [plan[k] for k in outcome]
+    assert replay["validation"]["ok"]
+    moving = np.array(other.positions)
+    moving[7, 0] += 0.1
+    path.write_text(write_yaml(dataclasses.replace(other, positions=moving)))
+    result, _ = _replayed(path, tmp_path / "moving")
+    assert result.exit_code == 2
+    text = " ".join(result.output.split())
+    assert "'head_1_joint' is held fixed in the robot model, but the file moves it" in text
+    assert "at point 7" in text
+
+
+def test_a_joint_the_model_does_not_have_is_named(planned, tmp_path):
+    trajectory = read_yaml(planned / "trajectory.yaml")
+    extra = np.column_stack([trajectory.positions, np.zeros(len(trajectory))])
+    other = dataclasses.replace(
+        trajectory,
+        joint_names=(*trajectory.joint_names, "gripper_finger_joint"),
+        positions=extra,
+        velocities=np.zeros_like(extra),
+        accelerations=np.zeros_like(extra),
+    )
+    path = tmp_path / "extra.yaml"
+    path.write_text(write_yaml(other))
+    result = CliRunner().invoke(app, ["validate", str(path), "--task", str(TASK)])
+    assert result.exit_code == 2
+    assert "gripper_finger_joint is no joint of the model" in " ".join(result.output.split())
+
+
+def test_segments_that_name_no_action_are_the_goals_one_wiping_action(planned, breakfast, tmp_path):
+    trajectory = read_yaml(planned / "trajectory.yaml")
+    bare = tuple(Segment(s.kind, s.start, s.end) for s in trajectory.segments)
+    path = tmp_path / "kinds.yaml"
+    path.write_text(write_yaml(dataclasses.replace(trajectory, segments=bare)))
+    result, replay = _replayed(path, tmp_path / "sim")
+    assert result.exit_code == 0, result.output
+    assert replay["metrics"]["performance"] == _report(planned)["metrics"]["performance"]
+    assert replay["validation"]["ok"]
+    trajectory = read_yaml(breakfast / "trajectory.yaml")
+    bare = tuple(Segment(s.kind, s.start, s.end) for s in trajectory.segments)
+    path.write_text(write_yaml(dataclasses.replace(trajectory, segments=bare)))
+    result, _ = _replayed(path, tmp_path / "two", BREAKFAST)
+    assert result.exit_code == 2
+    text = " ".join(result.output.split())
+    assert "segments name no action, so nothing tells which of the plan's 2 wiping" in text
+
+
+def test_contact_points_further_apart_than_1_cm_are_warned_of(planned, tmp_path, caplog):
+    trajectory = read_yaml(planned / "trajectory.yaml")
+    keep = np.arange(0, len(trajectory), 2)
+    path = tmp_path / "sparse.csv"
+    sparse = dataclasses.replace(
+        trajectory,
+        positions=trajectory.positions[keep],
+        velocities=trajectory.velocities[keep],
+        accelerations=trajectory.accelerations[keep],
+        times=trajectory.times[keep],
+        segments=(),
+        tool_path=None,
+    )
+    path.write_text(write_csv(sparse))
+    with caplog.at_level("WARNING"):
+        result = CliRunner().invoke(app, ["validate", str(path), "--task", str(TASK)])
+    assert result.exit_code in (0, 1), result.output
+    assert "steps between consecutive points in contact are longer than 1 cm" in caplog.text
+    caplog.clear()
+    with caplog.at_level("WARNING"):
+        CliRunner().invoke(app, ["validate", str(planned / "trajectory.yaml"), "--task", str(TASK)])
+    assert "longer than 1 cm" not in caplog.text  # the plan's own are 1 cm at most

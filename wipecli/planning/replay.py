@@ -25,6 +25,7 @@ from wipecli.robot.model import BASE_JOINTS
 from wipecli.symbolic import PlanStep, SymbolicPlan, plan_symbolic
 from wipecli.task.task import Task
 from wipecli.trajectory import Trajectory, load_trajectory
+from wipecli.trajectory.joint_order import by_joint_name
 from wipecli.validation import ValidationReport
 
 log = logging.getLogger(__name__)
@@ -64,7 +65,8 @@ def _load(
         why = (
             "a CSV file does not"
             if path.suffix.lower() == ".csv"
-            else "wipe plan writes none when its task's media and planner seeds differ"
+            else "another tool's file, or wipe plan's for a task whose media and planner "
+            "seeds differ"
         )
         notes.append(
             f"{path.name} records no seed ({why}): replaying over the task file's particles; "
@@ -330,7 +332,8 @@ def _replayed(
     joints), its segments labelled by the plan, and what replaying it needs loaded."""
     task, trajectory, symbolic, notes = _load(path, task, seed)
     setup = prepare(task, whole_body=True)
-    _check_joints(trajectory, setup, Path(path))
+    trajectory, read = _robot_joints(trajectory, setup, Path(path))
+    notes += [read] if read else []
     labelled = _labelled(trajectory, task, symbolic, Path(path))
     # said once the file is accepted, not before an error it has nothing to do with
     for note in notes:
@@ -403,6 +406,9 @@ def _labelled(trajectory: Trajectory, task: Task, symbolic: SymbolicPlan, file: 
     if not segments:
         _spans(trajectory, symbolic, file)  # a plan of several actions needs them told apart
         return trajectory
+    if not any(s.action for s in segments):
+        segments = _goal_action(trajectory, symbolic, file)
+        trajectory = replace(trajectory, segments=segments)
     spans = action_spans(segments)
     if not spans:
         return trajectory
@@ -422,13 +428,49 @@ def _labelled(trajectory: Trajectory, task: Task, symbolic: SymbolicPlan, file: 
     return replace(trajectory, segments=tuple(labelled))
 
 
-def _check_joints(trajectory: Trajectory, setup: Setup, file: Path) -> None:
-    """The file's joints are the robot's, its locked joints where the model holds them."""
+def _goal_action(trajectory: Trajectory, symbolic: SymbolicPlan, file: Path) -> tuple:
+    """The segments of a file whose segments name no action, its contact segments labelled
+    with the plan's one wiping action (as a file without segments is replayed).
+
+    Raises:
+        TrajectoryFileError: the plan has several wiping actions, which nothing in the
+            file tells apart.
+    """
+    steps = symbolic.wiping_actions
+    if len(steps) > 1:
+        key_path, line = _segment_where(trajectory, 0, file)
+        raise TrajectoryFileError(
+            f"the file's segments name no action, so nothing tells which of the plan's "
+            f"{len(steps)} wiping actions for {symbolic.goal} its contact points belong to; "
+            "label its contact segments with their action (the README's Trajectory file), or "
+            "if it performs only one of them, give --goal for that one",
+            file=file,
+            key_path=key_path,
+            line=line,
+            valid=[str(step) for step in steps],
+        )
+    if not steps:
+        return trajectory.segments
+    name = steps[0].name
+    return tuple(replace(s, action=name) if s.kind == "contact" else s for s in trajectory.segments)
+
+
+def _robot_joints(
+    trajectory: Trajectory, setup: Setup, file: Path
+) -> tuple[Trajectory, str | None]:
+    """The file's trajectory in the robot's joint order (:func:`by_joint_name`), checked to
+    be the robot's joints with its locked joints where the model holds them; and the
+    note of any reordering."""
     from wipecli.validation import Tolerances, check_robot
 
+    robot, tolerance = setup.robot, Tolerances().locked_position
     try:
-        check_robot(trajectory, setup.robot, Tolerances().locked_position)
-    except TrajectoryFileError as e:  # check_robot knows the line, not the file
+        trajectory, note = by_joint_name(
+            trajectory, robot.joint_names, robot.locked_positions, tolerance
+        )
+        check_robot(trajectory, robot, tolerance)
+    except TrajectoryFileError as e:  # they know the line, not the file
         raise TrajectoryFileError(
             e.message, file=file, key_path=e.key_path, line=e.line, valid=e.valid
         ) from e
+    return trajectory, note

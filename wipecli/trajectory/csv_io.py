@@ -67,7 +67,8 @@ def read_csv(path: Path | str) -> Trajectory:
     try:
         # utf-8-sig: a byte-order mark (spreadsheet exports write one) is no part of the header
         with path.open(encoding="utf-8-sig", newline="") as handle:
-            rows = list(csv.reader(handle))
+            # a space after a comma (", ") is no part of the cell
+            rows = list(csv.reader(handle, skipinitialspace=True))
     except (OSError, UnicodeDecodeError, csv.Error) as e:
         raise TrajectoryFileError(f"cannot read the CSV file: {e}", file=path) from e
 
@@ -75,6 +76,8 @@ def read_csv(path: Path | str) -> Trajectory:
         key_path = (column,) if column else ()
         return TrajectoryFileError(message, file=path, key_path=key_path, line=line)
 
+    while rows and not any(cell.strip() for cell in rows[-1]):
+        rows.pop()  # blank lines at the end, as editors and exports leave them
     if not rows or not rows[0] or rows[0][0] != "time":
         raise fail("the header must start with 'time'", None, 1)
     header = rows[0]
@@ -84,8 +87,10 @@ def read_csv(path: Path | str) -> Trajectory:
     names, known = header[1:end], header[end:]
     stray = [c for c in known if c not in optional]
     if stray:
+        after = header[header.index(stray[0]) - 1]
         raise fail(
-            f"unknown column '{stray[0]}': after the joints only {', '.join(optional)} may follow",
+            f"unknown column '{stray[0]}' after '{after}': the joints come right after "
+            f"'time', and after them only {', '.join(optional)} may follow",
             None,
             1,
         )

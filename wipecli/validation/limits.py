@@ -56,7 +56,9 @@ def check_times(traj: Trajectory) -> list[Violation]:
 
 
 def check_limits(traj: Trajectory, robot: RobotModel, tolerance: float = 0.01) -> list[Violation]:
-    """Position, velocity and acceleration limits on the stored points.
+    """Position, velocity and acceleration limits on the stored points: the stored
+    velocities and accelerations (where the file has them) and the divided differences
+    of the positions.
 
     Args:
         traj: The trajectory; its joints must be ``robot.joint_names``.
@@ -72,10 +74,14 @@ def check_limits(traj: Trajectory, robot: RobotModel, tolerance: float = 0.01) -
         found.append(_position(int(row), names[col], float(q[row, col]), float(robot.upper[col])))
     v_max = np.broadcast_to(robot.velocity * (1.0 + tolerance), q.shape)
     a_max = np.broadcast_to(robot.acceleration * (1.0 + tolerance), q.shape)
-    found += _exceeding("velocity_limit", traj.velocities, v_max, names, 0, "stored velocity")
-    found += _exceeding(
-        "acceleration_limit", traj.accelerations, a_max, names, 0, "stored acceleration"
-    )
+    # what the file stores; a reader's estimate of what it lacks is no more than the
+    # divided differences below, which check the positions themselves
+    if "velocities" not in traj.derived:
+        found += _exceeding("velocity_limit", traj.velocities, v_max, names, 0, "stored velocity")
+    if "accelerations" not in traj.derived:
+        found += _exceeding(
+            "acceleration_limit", traj.accelerations, a_max, names, 0, "stored acceleration"
+        )
     dt = np.diff(traj.times)
     forward = dt > 0.0
     if len(q) >= 2:
@@ -104,8 +110,9 @@ def _position(index: int, joint: str, value: float, limit: float) -> Violation:
 def check_sideways_speed(traj: Trajectory, tolerance_mps: float = 1e-3) -> list[Violation]:
     """The planar base's speed perpendicular to its heading [m/s] (differential drive).
 
-    Checked on the stored base velocities and on the divided differences of the
-    base positions, the latter against the heading at both ends of the interval.
+    Checked on the stored base velocities (where the file has them) and on the divided
+    differences of the base positions, the latter against the heading at both ends of
+    the interval.
     Nothing to check for a trajectory without the planar base joints.
     """
     if tuple(traj.joint_names[:3]) != BASE_JOINTS:
@@ -116,9 +123,10 @@ def check_sideways_speed(traj: Trajectory, tolerance_mps: float = 1e-3) -> list[
     def sideways(vxy: np.ndarray, heading: np.ndarray) -> np.ndarray:
         return -np.sin(heading) * vxy[:, 0] + np.cos(heading) * vxy[:, 1]
 
-    stored = sideways(traj.velocities[:, :2], yaw)
-    for i in np.flatnonzero(np.abs(stored) > tolerance_mps):
-        found.append(_sideways(int(i), float(stored[i]), tolerance_mps, "stored velocity"))
+    if "velocities" not in traj.derived:  # a file without them stores none
+        stored = sideways(traj.velocities[:, :2], yaw)
+        for i in np.flatnonzero(np.abs(stored) > tolerance_mps):
+            found.append(_sideways(int(i), float(stored[i]), tolerance_mps, "stored velocity"))
     dt = np.diff(traj.times)
     if len(dt):
         vxy = np.diff(xy, axis=0) / np.where(dt > 0.0, dt, np.inf)[:, None]

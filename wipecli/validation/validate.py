@@ -147,6 +147,7 @@ def validate(
             geometry = geometric_contact(poses, names, surfaces)
             found += check_contact_flags(contact, geometry)
             touching = geometry.touching
+    _warn_of_long_contact_steps(tcp, touching, tol.step_m)
     # where the tool touches, not where the file says so (a wrong flag is reported above)
     found += check_contact_segments(touching, traj.segments, tcp)
     report = build_report(found, worst, configurations)
@@ -156,6 +157,27 @@ def validate(
         "ok" if report.ok else f"{sum(report.counts.values())} violations {dict(report.counts)}",
     )  # fmt: skip
     return report
+
+
+def _warn_of_long_contact_steps(tcp: np.ndarray, touching: np.ndarray, step_m: float) -> None:
+    """Warn where consecutive points in contact are more than ``step_m`` apart at the TCP.
+
+    DESIGN §2.4 has them at most 1 cm apart, and the replay assumes it: between two
+    points it moves the footprint along the straight line, while the motion, linear in
+    joint space, bends away from it the more, the longer the step. That is no
+    violation of §3's checks (which follow the bent motion), so a warning.
+    """
+    both = touching[:-1] & touching[1:]
+    steps = np.linalg.norm(np.diff(tcp, axis=0), axis=1)
+    long = np.flatnonzero(both & (steps > step_m + 1e-6))
+    if len(long):
+        i = int(long[np.argmax(steps[long])])
+        logger.warning(
+            "%d steps between consecutive points in contact are longer than %.0f cm (the "
+            "longest %.2f cm, from point %d to %d): DESIGN §2.4 has them at most %.0f cm "
+            "apart; the outcome is replayed along the straight line between them",
+            len(long), 100 * step_m, 100 * float(steps[i]), i, i + 1, 100 * step_m,
+        )  # fmt: skip
 
 
 MAX_SAMPLES = 2_000_000
@@ -197,12 +219,25 @@ def check_robot(traj: Trajectory, robot: RobotModel, tolerance: float) -> None:
             file ``traj`` was read from.
     """
     if tuple(traj.joint_names) != tuple(robot.joint_names):
+        given, planned = list(traj.joint_names), list(robot.joint_names)
+        extra = [n for n in given if n not in planned]
+        missing = [n for n in planned if n not in given]
+        held = [n for n in extra if n in robot.locked_positions]
+        why = [
+            f"it lacks {', '.join(missing)}" if missing else "",
+            f"{', '.join(n for n in extra if n not in held)} "
+            f"{'are' if len(extra) - len(held) > 1 else 'is'} no joint of the model"
+            if len(extra) > len(held)
+            else "",
+        ]
+        if not any(why):  # the same joints, in another order (the base first, if planar)
+            why = [f"they must be in the order {planned}"]
         raise TrajectoryFileError(
-            f"joint_names {list(traj.joint_names)} are not the joints of robot "
-            f"'{robot.robot_file.name}'",
+            f"joint_names {given} are not the joints of robot '{robot.robot_file.name}': "
+            + "; ".join(w for w in why if w),
             key_path=("joint_names",),
             line=traj.line_of(("joint_names",)),
-            valid=list(robot.joint_names),
+            valid=planned,
         )
     for name, value in traj.locked_positions.items():
         model = robot.locked_positions.get(name)
