@@ -917,3 +917,29 @@ def test_contact_points_further_apart_than_1_cm_are_warned_of(planned, tmp_path,
     with caplog.at_level("WARNING"):
         CliRunner().invoke(app, ["validate", str(planned / "trajectory.yaml"), "--task", str(TASK)])
     assert "longer than 1 cm" not in caplog.text  # the plan's own are 1 cm at most
+
+
+def test_a_file_that_never_touches_needs_no_action_labels(breakfast, tmp_path):
+    """As a plan writes where no action can reach its surface: one unlabelled move."""
+    trajectory = read_yaml(breakfast / "trajectory.yaml")
+    head = slice(0, 3)
+    tool = trajectory.tool_path
+    still = dataclasses.replace(
+        trajectory,
+        positions=trajectory.positions[head],
+        velocities=np.zeros_like(trajectory.velocities[head]),
+        accelerations=np.zeros_like(trajectory.accelerations[head]),
+        times=trajectory.times[head],
+        segments=(Segment("transit", 0, 2),),
+        tool_path=dataclasses.replace(
+            tool,
+            xyz=tool.xyz[head],
+            quat_xyzw=tool.quat_xyzw[head],
+            contact=tool.contact[head],
+            ref=tool.ref[head],
+        ),  # fmt: skip
+    )
+    path = tmp_path / "still.yaml"
+    path.write_text(write_yaml(still))
+    result = CliRunner().invoke(app, ["validate", str(path), "--task", str(BREAKFAST)])
+    assert result.exit_code == 0, result.output

@@ -406,7 +406,7 @@ def _labelled(trajectory: Trajectory, task: Task, symbolic: SymbolicPlan, file: 
     if not segments:
         _spans(trajectory, symbolic, file)  # a plan of several actions needs them told apart
         return trajectory
-    if not any(s.action for s in segments):
+    if not any(s.action for s in segments) and any(s.kind == "contact" for s in segments):
         segments = _goal_action(trajectory, symbolic, file)
         trajectory = replace(trajectory, segments=segments)
     spans = action_spans(segments)
