@@ -121,6 +121,10 @@ def test_when_every_local_alternative_fails_the_global_method_solves_the_edge(bl
         tried.append(poses)
         return []
 
+    # the global method, imported first, keeps the real one for its turns in place (else
+    # the count below depended on whether an earlier test had imported it)
+    import wipecli.motion.ladder  # noqa: F401
+
     monkeypatch.setattr(path_following, "follow_local", failing_local)
     solution = follow_edge(
         ctx, surface, frozenset(surface.body), q_start, A, B,

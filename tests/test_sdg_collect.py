@@ -201,3 +201,21 @@ def test_a_goal_directed_tree_avoids_turning_back_at_a_parent():
     same = lambda parent, child, length: np.ones_like(length)  # noqa: E731
     assert prim_forest(points, pairs, [0], weigh=same).tolist() == [-1, 0, 0, 1]
     assert prim_forest(points, pairs, [0], weigh=same, reversal=1.0).tolist() == [-1, 0, 0, 2]
+
+
+@settings(max_examples=10, deadline=None)
+@given(scenes(), trees)
+def test_the_edges_are_checked_in_chunks_with_the_same_result(scene, tree):
+    """Memory stays bounded on fine spacings: checked a few edges at a time, the SDG is
+    the one checked all at once."""
+    import wipecli.sdg.edges as edges
+    import wipecli.sdg.trees as tree_rules
+
+    surface, sphere, nodes, start = scene
+    whole = build_collect(nodes, surface, sphere, start, tree)
+    saved = (edges.CHUNK_EDGES, edges.SPANNING_CHUNK, tree_rules.RULE_CHUNK)
+    try:
+        edges.CHUNK_EDGES, edges.SPANNING_CHUNK, tree_rules.RULE_CHUNK = 5, 3, 7
+        assert_same(whole, build_collect(nodes, surface, sphere, start, tree))
+    finally:
+        edges.CHUNK_EDGES, edges.SPANNING_CHUNK, tree_rules.RULE_CHUNK = saved

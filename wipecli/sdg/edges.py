@@ -18,6 +18,15 @@ LENGTH_TOLERANCE_M = 1e-9
 COLLINEAR_TOLERANCE_M = 1e-6
 """A node whose detour |uw| + |wv| − |uv| is below this lies on the edge u–v."""
 
+CHUNK_EDGES = 100_000
+"""Edges whose swept sphere is checked at a time, so that memory stays bounded on fine
+node spacings: at the finest spacing a task may ask for (1 cm on the 1.6 × 0.9 m table,
+14 400 nodes, 3.2 million pairs within l_max) the sphere samples and the nodes near
+each edge took 16 GB all at once."""
+SPANNING_CHUNK = 20_000
+"""Edges :func:`drop_spanning_edges` asks for the nodes near them at a time (there, up to
+a hundred each)."""
+
 
 def node_blocking(points: np.ndarray, sphere: CollisionSphere) -> np.ndarray:
     """Per node (M, 2), whether its collision sphere touches an obstacle."""
@@ -39,24 +48,28 @@ def free_edges(
     pairs = np.asarray(pairs, dtype=int).reshape(-1, 2)
     free = node_free[pairs[:, 0]] & node_free[pairs[:, 1]]
     todo = np.flatnonzero(free)
-    if len(todo) == 0:
-        return free
-    a = points[pairs[todo, 0]]
-    b = points[pairs[todo, 1]]
+    for start in range(0, len(todo), CHUNK_EDGES):
+        chunk = todo[start : start + CHUNK_EDGES]
+        free[chunk] = _swept_free(points, pairs[chunk], sphere)
+    return free
+
+
+def _swept_free(points: np.ndarray, pairs: np.ndarray, sphere: CollisionSphere) -> np.ndarray:
+    """Which edges (E, 2) between free nodes the swept sphere leaves free, all at once."""
+    a = points[pairs[:, 0]]
+    b = points[pairs[:, 1]]
     lengths = np.linalg.norm(b - a, axis=1)
     steps = np.maximum(1, np.ceil(lengths / (sphere.radius / 2.0)).astype(int))
     inner = steps - 1
     if inner.sum() == 0:
-        return free
-    edge_of = np.repeat(np.arange(len(todo)), inner)
+        return np.ones(len(pairs), dtype=bool)
+    edge_of = np.repeat(np.arange(len(pairs)), inner)
     first = np.cumsum(inner) - inner
     k = np.arange(len(edge_of)) - first[edge_of] + 1
     t = (k / steps[edge_of])[:, None]
     samples = a[edge_of] + (b[edge_of] - a[edge_of]) * t
     hit = node_blocking(samples, sphere)
-    blocked = np.bincount(edge_of[hit], minlength=len(todo)) > 0
-    free[todo[blocked]] = False
-    return free
+    return np.bincount(edge_of[hit], minlength=len(pairs)) == 0
 
 
 def near_pairs(points: np.ndarray, l_max: float) -> np.ndarray:
@@ -103,13 +116,33 @@ def drop_spanning_edges(points: np.ndarray, pairs: np.ndarray) -> np.ndarray:
     """Remove edges u–v that pass over a node w when u–w and w–v are edges too."""
     if len(pairs) == 0:
         return pairs
+    known = np.sort(_keys(len(points), pairs[:, 0], pairs[:, 1]))
+    tree = cKDTree(points)
+    keep = np.ones(len(pairs), dtype=bool)
+    for start in range(0, len(pairs), SPANNING_CHUNK):
+        chunk = slice(start, start + SPANNING_CHUNK)
+        keep[chunk] = ~_spanning(points, tree, pairs[chunk], known)
+    return pairs[keep]
+
+
+def _keys(m: int, p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """One integer per node pair of ``m`` nodes, the same for (p, q) and (q, p)."""
+    return np.minimum(p, q).astype(np.int64) * m + np.maximum(p, q)
+
+
+def _spanning(
+    points: np.ndarray, tree: cKDTree, pairs: np.ndarray, known: np.ndarray
+) -> np.ndarray:
+    """Per edge u–v of ``pairs``, whether it passes over a node w with u–w and w–v among
+    the edges, whose sorted :func:`_keys` ``known`` holds."""
+    drop = np.zeros(len(pairs), dtype=bool)
     a = points[pairs[:, 0]]
     b = points[pairs[:, 1]]
     half = np.linalg.norm(b - a, axis=1) / 2.0
-    inside = cKDTree(points).query_ball_point((a + b) / 2.0, half + COLLINEAR_TOLERANCE_M)
+    inside = tree.query_ball_point((a + b) / 2.0, half + COLLINEAR_TOLERANCE_M)
     edge_of = np.repeat(np.arange(len(pairs)), [len(ids) for ids in inside])
     if len(edge_of) == 0:
-        return pairs
+        return drop
     w = np.concatenate([np.asarray(ids, dtype=int) for ids in inside])
     u, v = pairs[edge_of, 0], pairs[edge_of, 1]
     du = np.linalg.norm(points[w] - points[u], axis=1)
@@ -119,15 +152,14 @@ def drop_spanning_edges(points: np.ndarray, pairs: np.ndarray) -> np.ndarray:
         & (dv > COLLINEAR_TOLERANCE_M)
         & (du + dv - 2.0 * half[edge_of] <= COLLINEAR_TOLERANCE_M)
     )
-    if not on_edge.any():
-        return pairs
-    known = {(int(i), int(j)) for i, j in pairs}
+    e, w, u, v = edge_of[on_edge], w[on_edge], u[on_edge], v[on_edge]
+    m = len(points)
+    halves = _among(_keys(m, u, w), known) & _among(_keys(m, w, v), known)
+    drop[e[halves]] = True
+    return drop
 
-    def has(p: int, q: int) -> bool:
-        return (min(p, q), max(p, q)) in known
 
-    drop = np.zeros(len(pairs), dtype=bool)
-    for e, node, p, q in zip(edge_of[on_edge], w[on_edge], u[on_edge], v[on_edge], strict=True):
-        if has(int(p), int(node)) and has(int(node), int(q)):
-            drop[e] = True
-    return pairs[~drop]
+def _among(keys: np.ndarray, known: np.ndarray) -> np.ndarray:
+    """Which of ``keys`` the sorted array ``known`` holds."""
+    at = np.minimum(np.searchsorted(known, keys), len(known) - 1)
+    return known[at] == keys

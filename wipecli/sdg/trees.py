@@ -30,6 +30,11 @@ LONG_EDGE_BATCH = 64
 """Candidate long edges checked per batch, shortest first."""
 
 SweepRule = Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+RULE_CHUNK = 50_000
+"""Sweeps :func:`keeps_medium_on` judges at a time: it samples 99 points per sweep, and on
+the finest node spacing a task may ask for (1 cm on the 1.6 × 0.9 m table, 6 million
+sweeps) all at once took 6 GB."""
 """(child ids, parent ids) → whether sweeping child → parent is allowed."""
 
 
@@ -73,6 +78,13 @@ def keeps_medium_on(
         return ok
 
     def rule(child: np.ndarray, parent: np.ndarray) -> np.ndarray:
+        verdicts = [
+            sweeps(child[k : k + RULE_CHUNK], parent[k : k + RULE_CHUNK])
+            for k in range(0, len(child), RULE_CHUNK)
+        ]
+        return np.concatenate(verdicts) if verdicts else np.zeros(0, dtype=bool)
+
+    def sweeps(child: np.ndarray, parent: np.ndarray) -> np.ndarray:
         delta = points[parent] - points[child]
         length = np.maximum(np.linalg.norm(delta, axis=1), 1e-12)
         d = delta / length[:, None]
