@@ -39,6 +39,10 @@ from wipecli.robot.model import RobotModel
 
 RING_DISTANCES_M = (0.45, 0.55, 0.65, 0.75, 0.85)
 """Distances of candidate base positions from the nodes' centroid [m]."""
+BEYOND_NODES_M = (0.25, 0.35, 0.45, 0.55, 0.65)
+"""Distances of candidates beyond the farthest node on their side, for a surface the
+rings do not reach past [m] (on the chopping board the rings lie 0.25–0.65 m beyond its
+nodes)."""
 BEARING_STEP_RAD = math.radians(15.0)
 YAW_OFFSETS_RAD = (0.0, 0.35, -0.35)
 """Candidate headings relative to facing the centroid (the arm is not on the axis)."""
@@ -187,10 +191,11 @@ def ranked_poses(
     node in the band are left out.
     """
     world = [t.surface.to_world(t.nodes) for t in targets]
-    centre = np.vstack(world)[:, :2].mean(axis=0)
+    flat = np.vstack(world)[:, :2]
+    centre = flat.mean(axis=0)
     ranked = []
-    for distance in RING_DISTANCES_M:
-        for bearing in np.arange(0.0, 2.0 * math.pi, BEARING_STEP_RAD):
+    for bearing in np.arange(0.0, 2.0 * math.pi, BEARING_STEP_RAD):
+        for distance in _ring_distances(flat - centre, bearing):
             x = centre[0] - distance * math.cos(bearing)
             y = centre[1] - distance * math.sin(bearing)
             for offset in YAW_OFFSETS_RAD:
@@ -203,6 +208,22 @@ def ranked_poses(
                     ranked.append((-ways, -nodes, time, pose))
     ranked.sort()
     return [pose for *_, pose in ranked]
+
+
+def _ring_distances(offsets: np.ndarray, bearing: float) -> tuple[float, ...]:
+    """Distances from the centroid at which candidates are placed on ``bearing``.
+
+    :data:`RING_DISTANCES_M`; but where all of those lie less than
+    :data:`BEYOND_NODES_M` [0] beyond the farthest node on that side (``offsets``: the
+    nodes from the centroid, (M, 2)), so within a surface too large for them (a 1.3 m
+    square table: every candidate stood on it, and the base never left its start),
+    the distances :data:`BEYOND_NODES_M` beyond that node instead.
+    """
+    side = -np.array([math.cos(bearing), math.sin(bearing)])
+    farthest = float(np.max(offsets @ side, initial=0.0))
+    if max(RING_DISTANCES_M) >= farthest + BEYOND_NODES_M[0]:
+        return RING_DISTANCES_M
+    return tuple(farthest + d for d in BEYOND_NODES_M)
 
 
 def _shoulder_offset(ctx: MotionContext, q_home: np.ndarray) -> np.ndarray:
