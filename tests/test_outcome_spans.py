@@ -68,3 +68,23 @@ def test_an_action_replays_the_segments_it_owns_next_to_its_contact_runs():
     assert [(s.action, s.start, s.end) for s in spans] == [("absorb", 8, 25), ("collect", 34, 63)]
     assert [tuple(s[:3]) for s in spans] == [tuple(s[:3]) for s in action_spans(PLAN)]
     assert owned_spans(_segments(("base", 4, None), ("transit", 6, None))) == []
+
+
+def test_an_actions_execution_time_leaves_out_a_base_move_between_its_runs():
+    """Replayed on its owned span, the action still counts only the segments it owns."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from wipecli.report.summary import _execution
+
+    plan = _segments(
+        ("transit", 2, ABSORB), ("approach", 2, ABSORB), ("contact", 5, ABSORB),
+        ("retract", 2, ABSORB), ("base", 10, None), ("approach", 2, ABSORB),
+        ("contact", 5, ABSORB), ("retract", 2, ABSORB),
+    )  # fmt: skip
+    trajectory = SimpleNamespace(times=np.arange(30.0), segments=plan)
+    (span,) = owned_spans(plan)
+    assert (span.start, span.end) == (0, 29)
+    seconds = _execution(SimpleNamespace(start=span.start, end=span.end), trajectory)
+    assert seconds == 29.0 - 10.0  # all but the base move's ten steps

@@ -76,12 +76,13 @@ def test_a_whole_body_plan_draws_abandoned_and_unreached_nodes_apart():
     from wipecli.report.plot import _draw_sdg
     from wipecli.sdg.graph import Branch
 
-    nodes = np.array([[0.0, 0.0], [0.1, 0.0], [0.2, 0.0], [0.3, 0.0], [0.4, 0.0]])
+    nodes = np.array([[0.0, 0.0], [0.1, 0.0], [0.2, 0.0], [0.3, 0.0], [0.4, 0.0], [0.5, 0.3]])
     plan = SimpleNamespace(
         sdg=SimpleNamespace(
             nodes=nodes,
-            node_kind=("coverage",) * 4 + ("goal",),
+            node_kind=("coverage",) * 4 + ("goal", "coverage"),
             branches=[Branch((0, 1, 2, 3, 4))],
+            disconnected=(5,),
         ),
         nodes=SimpleNamespace(rejected=np.zeros((0, 2))),
     )
@@ -93,6 +94,22 @@ def test_a_whole_body_plan_draws_abandoned_and_unreached_nodes_apart():
     _draw_sdg(cartesian, plan, None)
     plt.close(figure)
     assert _labels(whole_body) == {
-        "nodes reached": 2, "nodes not reached": 1, "abandoned (no IK)": 1, "goal": 1,
+        "nodes reached": 2, "nodes not reached": 1, "abandoned (no IK)": 1, "disconnected": 1,
+        "goal": 1,
     }  # fmt: skip
-    assert _labels(cartesian) == {"nodes": 4, "goal": 1}
+    assert _labels(cartesian) == {"nodes": 4, "disconnected": 1, "goal": 1}
+
+
+def test_two_actions_of_one_kind_get_a_timeline_row_each():
+    from wipecli.report.plot import _contact_rows
+    from wipecli.toolpath.path import Segment
+
+    milk, juice = ("absorb", "milk", "table"), ("absorb", "juice", "counter")
+    crumbs = ("collect", "crumbs", "board")
+    segments = [Segment("contact", 0, 3, *milk), Segment("transit", 4, 6, *milk),
+                Segment("contact", 7, 9, *juice), Segment("contact", 10, 12, *crumbs)]  # fmt: skip
+    assert _contact_rows(segments) == {
+        milk: "contact absorb milk table", juice: "contact absorb juice counter",
+        crumbs: "contact collect",
+    }  # fmt: skip
+    assert _contact_rows(segments[:2]) == {milk: "contact"}

@@ -856,7 +856,7 @@ def test_another_tools_joint_order_and_fixed_joint_columns_are_read_by_name(
     result, _ = _replayed(path, tmp_path / "moving")
     assert result.exit_code == 2
     text = " ".join(result.output.split())
-    assert "'head_1_joint' is held fixed in the robot model, but the file moves it" in text
+    assert f"'head_1_joint' is held at {head!r} in the robot model, but the file has it" in text
     assert "at point 7" in text
 
 
@@ -886,6 +886,10 @@ def test_segments_that_name_no_action_are_the_goals_one_wiping_action(planned, b
     assert result.exit_code == 0, result.output
     assert replay["metrics"]["performance"] == _report(planned)["metrics"]["performance"]
     assert replay["validation"]["ok"]
+    args = ["validate", str(path), "--task", str(TASK), "--goal", "(hand-free)"]
+    result = CliRunner().invoke(app, args)  # a goal that holds already: nothing to wipe
+    assert result.exit_code == 2
+    assert "but the plan for (hand-free) wipes nothing" in " ".join(result.output.split())
     trajectory = read_yaml(breakfast / "trajectory.yaml")
     bare = tuple(Segment(s.kind, s.start, s.end) for s in trajectory.segments)
     path.write_text(write_yaml(dataclasses.replace(trajectory, segments=bare)))

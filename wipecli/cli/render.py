@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any
 
@@ -164,7 +165,7 @@ def print_validation(report: Any) -> None:
         stderr.print("the worst per point, kind and joint:", highlight=False)
     for v in report.violations:
         # each detail says what failed; most say where, the others get their point
-        named = f"point {v.index}" in v.detail or f"from {v.index} to" in v.detail
+        named = re.search(rf"\b(point {v.index}|from {v.index} to)\b", v.detail) is not None
         line = v.detail if named else f"point {v.index}: {v.detail}"
         stderr.print(f"  {escape(line)}", highlight=False)
     if report.unlisted:

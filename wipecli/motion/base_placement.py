@@ -39,10 +39,9 @@ from wipecli.robot.model import RobotModel
 
 RING_DISTANCES_M = (0.45, 0.55, 0.65, 0.75, 0.85)
 """Distances of candidate base positions from the nodes' centroid [m]."""
-BEYOND_NODES_M = (0.25, 0.35, 0.45, 0.55, 0.65)
-"""Distances of candidates beyond the farthest node on their side, for a surface the
-rings do not reach past [m] (on the chopping board the rings lie 0.25–0.65 m beyond its
-nodes)."""
+CLEAR_OF_SURFACE_M = 0.10
+"""How far beyond the surface on its side the nearest ring must lie, else the rings move
+out [m] (around the chopping board they lie 0.2–0.6 m beyond its corners)."""
 BEARING_STEP_RAD = math.radians(15.0)
 YAW_OFFSETS_RAD = (0.0, 0.35, -0.35)
 """Candidate headings relative to facing the centroid (the arm is not on the axis)."""
@@ -183,7 +182,8 @@ def ranked_poses(
 ) -> list[tuple[float, float, float]]:
     """Candidate base poses (x, y, yaw) best first, by geometry alone.
 
-    On rings around the centroid of the targets' nodes (goal nodes included), facing
+    On rings around the centroid of the targets' nodes (goal nodes included), moved
+    out beyond a surface too large for them (:func:`_ring_distances`), facing
     it give or take :data:`YAW_OFFSETS_RAD`, ranked by the share of the medium whose
     whole way to the goal lies in the reach band of the shoulder (at ``shoulder`` in
     the base frame), then by the particle-weighted share of nodes in it, then by the
@@ -191,11 +191,12 @@ def ranked_poses(
     node in the band are left out.
     """
     world = [t.surface.to_world(t.nodes) for t in targets]
-    flat = np.vstack(world)[:, :2]
-    centre = flat.mean(axis=0)
+    centre = np.vstack(world)[:, :2].mean(axis=0)
+    corners = [t.surface.to_world(_corners(t.surface.size))[:, :2] for t in targets]
+    extent = np.vstack([*(w[:, :2] for w in world), *corners]) - centre
     ranked = []
     for bearing in np.arange(0.0, 2.0 * math.pi, BEARING_STEP_RAD):
-        for distance in _ring_distances(flat - centre, bearing):
+        for distance in _ring_distances(extent, bearing):
             x = centre[0] - distance * math.cos(bearing)
             y = centre[1] - distance * math.sin(bearing)
             for offset in YAW_OFFSETS_RAD:
@@ -210,20 +211,26 @@ def ranked_poses(
     return [pose for *_, pose in ranked]
 
 
-def _ring_distances(offsets: np.ndarray, bearing: float) -> tuple[float, ...]:
-    """Distances from the centroid at which candidates are placed on ``bearing``.
+def _ring_distances(extent: np.ndarray, bearing: float) -> tuple[float, ...]:
+    """Distances from the centroid at which candidates are placed on ``bearing``:
+    :data:`RING_DISTANCES_M`, moved out as a whole where the nearest would lie less than
+    :data:`CLEAR_OF_SURFACE_M` beyond the farthest point of ``extent`` (the nodes and
+    the surfaces' corners, from the centroid, (M, 2)) on that side.
 
-    :data:`RING_DISTANCES_M`; but where all of those lie less than
-    :data:`BEYOND_NODES_M` [0] beyond the farthest node on that side (``offsets``: the
-    nodes from the centroid, (M, 2)), so within a surface too large for them (a 1.3 m
-    square table: every candidate stood on it, and the base never left its start),
-    the distances :data:`BEYOND_NODES_M` beyond that node instead.
+    So a surface too large for the rings is ringed beyond its edge (on a 1.3 m square
+    table every candidate stood on the table, and the base never left its start), and
+    the rings move smoothly with its size.
     """
     side = -np.array([math.cos(bearing), math.sin(bearing)])
-    farthest = float(np.max(offsets @ side, initial=0.0))
-    if max(RING_DISTANCES_M) >= farthest + BEYOND_NODES_M[0]:
-        return RING_DISTANCES_M
-    return tuple(farthest + d for d in BEYOND_NODES_M)
+    farthest = float(np.max(extent @ side, initial=0.0))
+    shift = max(0.0, farthest + CLEAR_OF_SURFACE_M - RING_DISTANCES_M[0])
+    return tuple(d + shift for d in RING_DISTANCES_M)
+
+
+def _corners(size: tuple[float, float]) -> np.ndarray:
+    """A surface's corners in its own frame (4, 2) [m]."""
+    sx, sy = size
+    return np.array([[0.0, 0.0], [sx, 0.0], [sx, sy], [0.0, sy]])
 
 
 def _shoulder_offset(ctx: MotionContext, q_home: np.ndarray) -> np.ndarray:

@@ -62,7 +62,8 @@ def _ctrl_c_deferred() -> Iterator[None]:
 
     So the renames of :func:`write_files` are not cut between two files, which would
     leave OUT holding some old files and some new. Only the main thread can set a
-    handler; elsewhere, or with Ctrl-C ignored, nothing changes.
+    handler, and only a Python handler can be called later; elsewhere, or with Ctrl-C
+    ignored or left to the default action, nothing changes.
     """
     previous = signal.getsignal(signal.SIGINT)
     main = threading.current_thread() is threading.main_thread()
@@ -104,7 +105,7 @@ def write_files(out: Path, files: dict[str, bytes], remove: tuple[str, ...] = ()
                 temp = out / f".{name}.{os.getpid()}.tmp"
                 temporary.append((temp, out / name))
                 temp.write_bytes(content)
-            with _ctrl_c_deferred():  # the new set lands whole or not at all
+            with _ctrl_c_deferred():  # a Ctrl-C does not cut the renames
                 for temp, final in temporary:
                     os.replace(temp, final)
                 for name in remove:

@@ -24,6 +24,7 @@ from wipecli.planning.setup import Setup, prepare
 from wipecli.robot.model import BASE_JOINTS
 from wipecli.symbolic import PlanStep, SymbolicPlan, plan_symbolic
 from wipecli.task.task import Task
+from wipecli.toolpath.path import Segment
 from wipecli.trajectory import Trajectory, load_trajectory
 from wipecli.trajectory.joint_order import by_joint_name
 from wipecli.validation import ValidationReport
@@ -229,11 +230,11 @@ def _matched(
 
 
 def _first_segment(trajectory: Trajectory, span: ActionSpan) -> int:
-    """The index of a span's first contact segment."""
+    """The index of a span's first contact segment (the span may own more before it)."""
     return next(
         i
         for i, s in enumerate(trajectory.segments)
-        if s.kind == "contact" and s.start == span.start
+        if s.kind == "contact" and span.start <= s.start <= span.end
     )
 
 
@@ -428,15 +429,25 @@ def _labelled(trajectory: Trajectory, task: Task, symbolic: SymbolicPlan, file: 
     return replace(trajectory, segments=tuple(labelled))
 
 
-def _goal_action(trajectory: Trajectory, symbolic: SymbolicPlan, file: Path) -> tuple:
+def _goal_action(trajectory: Trajectory, symbolic: SymbolicPlan, file: Path) -> tuple[Segment, ...]:
     """The segments of a file whose segments name no action, its contact segments labelled
     with the plan's one wiping action (as a file without segments is replayed).
 
     Raises:
         TrajectoryFileError: the plan has several wiping actions, which nothing in the
-            file tells apart.
+            file tells apart, or none.
     """
     steps = symbolic.wiping_actions
+    if not steps:
+        key_path, line = _segment_where(trajectory, 0, file)
+        raise TrajectoryFileError(
+            f"the file has contact segments, but the plan for {symbolic.goal} wipes nothing "
+            "(its goal holds already, or takes no wiping action); give --goal for the one "
+            "it performs",
+            file=file,
+            key_path=key_path,
+            line=line,
+        )
     if len(steps) > 1:
         key_path, line = _segment_where(trajectory, 0, file)
         raise TrajectoryFileError(
@@ -449,8 +460,6 @@ def _goal_action(trajectory: Trajectory, symbolic: SymbolicPlan, file: Path) -> 
             line=line,
             valid=[str(step) for step in steps],
         )
-    if not steps:
-        return trajectory.segments
     name = steps[0].name
     return tuple(replace(s, action=name) if s.kind == "contact" else s for s in trajectory.segments)
 

@@ -1,6 +1,6 @@
 """``outcome.png``: per wiping action, the SDG over the medium before, and the medium after
-(with the executed tool path of a whole-body plan); under them, for a trajectory, a
-timeline of its segments.
+(over the tool path in contact: the ideal one of ``--cartesian``, else the executed one);
+under them, for a trajectory, a timeline of its segments.
 
 matplotlib is imported here only, lazily, with the non-interactive Agg backend.
 """
@@ -164,20 +164,17 @@ def _draw_timeline(ax, trajectory) -> None:  # noqa: ANN001
     with several wiping actions, one contact row per action."""
     t = trajectory.times - trajectory.times[0]
     shares = time_shares(trajectory)
-    actions = list(dict.fromkeys(s.action for s in trajectory.segments if s.kind == "contact"))
-    split = len(actions) > 1
-    rows = [k for k in _TIMELINE if k != "contact"] + (
-        [f"contact {a}" for a in actions] if split else ["contact"]
-    )
+    labels = _contact_rows(trajectory.segments)
+    rows = [k for k in _TIMELINE if k != "contact"] + list(dict.fromkeys(labels.values()))
     spans: dict[str, list[tuple[float, float]]] = {row: [] for row in rows}
     for segment in trajectory.segments:
         begin, end = owned_interval(t, segment.start, segment.end)
-        row = f"contact {segment.action}" if split and segment.kind == "contact" else segment.kind
+        key = (segment.action, segment.medium, segment.surface)
+        row = labels[key] if segment.kind == "contact" else segment.kind
         spans[row].append((begin, end - begin))
     for k, row in enumerate(rows):
         ax.broken_barh(spans[row], (k - 0.4, 0.8), color=_TIMELINE[row.split()[0]])
     seconds = {row: sum(d for _, d in spans[row]) for row in rows}
-    seconds.update({kind: shares.by_kind_s[kind] for kind in _TIMELINE if kind in seconds})
     ax.set_yticks(range(len(rows)))
     ax.set_yticklabels([f"{row} {seconds[row]:.1f} s" for row in rows], fontsize=8)
     ax.invert_yaxis()
@@ -190,9 +187,27 @@ def _draw_timeline(ax, trajectory) -> None:  # noqa: ANN001
     ax.set_title(title, fontsize=10)
 
 
+def _contact_rows(segments) -> dict[tuple, str]:  # noqa: ANN001
+    """The timeline row of each (action, medium, surface) that has contact segments:
+    ``contact``, or with several of them ``contact <action>`` (with its medium and
+    surface where two share the action)."""
+    keys = list(
+        dict.fromkeys((s.action, s.medium, s.surface) for s in segments if s.kind == "contact")
+    )
+    if len(keys) <= 1:
+        return dict.fromkeys(keys, "contact")
+    actions = [action for action, _, _ in keys]
+
+    def row(key: tuple) -> str:
+        named = key[:1] if actions.count(key[0]) == 1 else key
+        return " ".join(["contact", *(str(name) for name in named if name)])
+
+    return {key: row(key) for key in keys}
+
+
 def _draw_tool_path(ax, result: PlanResult, plan, surface) -> None:  # noqa: ANN001
-    """The executed TCP path in contact over the surface (a whole-body plan's or a
-    replayed trajectory's)."""
+    """The TCP path in contact over the surface: a ``--cartesian`` plan's ideal one, a
+    whole-body plan's or a replayed trajectory's executed one."""
     if plan.end < plan.start:
         return
     local = surface.to_surface(result.tool_path.positions[plan.start : plan.end + 1])
@@ -205,9 +220,9 @@ def _draw_tool_path(ax, result: PlanResult, plan, surface) -> None:  # noqa: ANN
 
 
 def _draw_sdg(ax, plan, motion) -> None:  # noqa: ANN001
-    """The SDG's edges with their directions, its nodes and goals, and the rejected nodes;
-    for a whole-body plan (``motion``) the nodes it abandoned (no IK solution) and those
-    it never reached apart from the reached ones."""
+    """The SDG's edges with their directions, its nodes and goals, the disconnected and
+    the rejected nodes; for a whole-body plan (``motion``) the nodes it abandoned (no IK
+    solution) and those it never reached apart from the reached ones."""
     sdg = plan.sdg
     nodes = sdg.nodes
     kinds = np.array(sdg.node_kind)
@@ -221,13 +236,15 @@ def _draw_sdg(ax, plan, motion) -> None:  # noqa: ANN001
                 arrowprops={"arrowstyle": "->", "color": "#444444", "lw": 0.9},
             )
     ids = np.flatnonzero(kinds == "coverage")
+    apart = {int(i) for i in sdg.disconnected}
     abandoned = set() if motion is None else set(motion.abandoned_of(ids))
-    missed = set() if motion is None else set(ids) - motion.reached - abandoned
-    reached = [i for i in ids if i not in abandoned and i not in missed]
+    missed = set() if motion is None else set(ids) - motion.reached - abandoned - apart
+    reached = [i for i in ids if i not in abandoned | missed | apart]
     styles = (
         (reached, {"color": "#2ca02c"}, "nodes" if motion is None else "nodes reached"),
         (sorted(missed), {"facecolor": "none", "edgecolor": "#2ca02c"}, "nodes not reached"),
         (sorted(abandoned), {"facecolor": "none", "edgecolor": "#7f7f7f"}, "abandoned (no IK)"),
+        (sorted(apart), {"facecolor": "none", "edgecolor": "#000000"}, "disconnected"),
     )
     for chosen, style, label in styles:
         if chosen:

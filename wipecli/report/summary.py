@@ -33,8 +33,11 @@ def _execution(plan: ActionPlan, trajectory: Any) -> float | None:
     if plan.end < plan.start:
         return None
     times, segments = trajectory.times, trajectory.segments
-    spans = action_spans(segments)
-    index = next((i for i, span in enumerate(spans) if span.start == plan.start), None)
+    spans = action_spans(segments)  # the action's contact runs lie within its samples
+    index = next(
+        (i for i, span in enumerate(spans) if plan.start <= span.start <= span.end <= plan.end),
+        None,
+    )
     if index is None:
         begin, end = owned_interval(times, plan.start, plan.end)
         return end - begin

@@ -29,12 +29,12 @@ TIE_TOLERANCE_M = 1e-9
 LONG_EDGE_BATCH = 64
 """Candidate long edges checked per batch, shortest first."""
 
-SweepRule = Callable[[np.ndarray, np.ndarray], np.ndarray]
-
 RULE_CHUNK = 50_000
 """Sweeps :func:`keeps_medium_on` judges at a time: it samples 99 points per sweep, and on
 the finest node spacing a task may ask for (1 cm on the 1.6 × 0.9 m table, 6 million
 sweeps) all at once took 6 GB."""
+
+SweepRule = Callable[[np.ndarray, np.ndarray], np.ndarray]
 """(child ids, parent ids) → whether sweeping child → parent is allowed."""
 
 

@@ -87,7 +87,7 @@ def read_csv(path: Path | str) -> Trajectory:
     names, known = header[1:end], header[end:]
     stray = [c for c in known if c not in optional]
     if stray:
-        after = header[header.index(stray[0]) - 1]
+        after = header[end + known.index(stray[0]) - 1]
         raise fail(
             f"unknown column '{stray[0]}' after '{after}': the joints come right after "
             f"'time', and after them only {', '.join(optional)} may follow",

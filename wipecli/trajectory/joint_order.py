@@ -21,7 +21,8 @@ def by_joint_name(
     :func:`~wipecli.validation.check_robot` names what does not match.
 
     Raises:
-        TrajectoryFileError: a locked joint's column moves by more than ``tolerance``.
+        TrajectoryFileError: a locked joint's column leaves the model's value by more
+            than ``tolerance`` somewhere.
     """
     names = tuple(names)
     given = traj.joint_names
@@ -30,11 +31,12 @@ def by_joint_name(
         return traj, None
     for name in fixed:
         column = traj.positions[:, given.index(name)]
-        if float(column.max() - column.min()) > tolerance:
-            k = int(abs(column - column[0]).argmax())
+        off = abs(column - locked[name])
+        if float(off.max()) > tolerance:
+            k = int(off.argmax())
             raise TrajectoryFileError(
-                f"'{name}' is held fixed in the robot model, but the file moves it (from "
-                f"{float(column[0])!r} at point 0 to {float(column[k])!r} at point {k})",
+                f"'{name}' is held at {locked[name]!r} in the robot model, but the file has "
+                f"it at {float(column[k])!r} at point {k}",
                 key_path=("points", k, "positions"),
                 line=traj.line_of(("points", k, "positions")),
             )

@@ -147,7 +147,7 @@ def validate(
             geometry = geometric_contact(poses, names, surfaces)
             found += check_contact_flags(contact, geometry)
             touching = geometry.touching
-    _warn_of_long_contact_steps(tcp, touching, tol.step_m)
+    _warn_of_long_contact_steps(tcp, touching)
     # where the tool touches, not where the file says so (a wrong flag is reported above)
     found += check_contact_segments(touching, traj.segments, tcp)
     report = build_report(found, worst, configurations)
@@ -159,8 +159,13 @@ def validate(
     return report
 
 
-def _warn_of_long_contact_steps(tcp: np.ndarray, touching: np.ndarray, step_m: float) -> None:
-    """Warn where consecutive points in contact are more than ``step_m`` apart at the TCP.
+CONTACT_SPACING_M = 0.01
+"""The most consecutive points in contact lie apart at the TCP (DESIGN §2.4) [m]."""
+
+
+def _warn_of_long_contact_steps(tcp: np.ndarray, touching: np.ndarray) -> None:
+    """Warn where consecutive points in contact are more than :data:`CONTACT_SPACING_M`
+    apart at the TCP.
 
     DESIGN §2.4 has them at most 1 cm apart, and the replay assumes it: between two
     points it moves the footprint along the straight line, while the motion, linear in
@@ -169,14 +174,16 @@ def _warn_of_long_contact_steps(tcp: np.ndarray, touching: np.ndarray, step_m: f
     """
     both = touching[:-1] & touching[1:]
     steps = np.linalg.norm(np.diff(tcp, axis=0), axis=1)
-    long = np.flatnonzero(both & (steps > step_m + 1e-6))
+    long = np.flatnonzero(both & (steps > CONTACT_SPACING_M + 1e-6))
     if len(long):
         i = int(long[np.argmax(steps[long])])
         logger.warning(
             "%d steps between consecutive points in contact are longer than %.0f cm (the "
             "longest %.2f cm, from point %d to %d): DESIGN §2.4 has them at most %.0f cm "
-            "apart; the outcome is replayed along the straight line between them",
-            len(long), 100 * step_m, 100 * float(steps[i]), i, i + 1, 100 * step_m,
+            "apart; a replay (wipe simulate, wipe plan's report) moves the footprint "
+            "along the straight line between them",
+            len(long), 100 * CONTACT_SPACING_M, 100 * float(steps[i]), i, i + 1,
+            100 * CONTACT_SPACING_M,
         )  # fmt: skip
 
 
