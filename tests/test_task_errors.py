@@ -403,6 +403,20 @@ def test_check_warns_of_a_collect_goal_an_object_stands_on(tmp_path, caplog):
     assert "collision sphere" not in caplog.text
 
 
+@pytest.mark.parametrize("y, warned", [(0.02, True), (0.035, False), (0.06, False)])
+def test_check_warns_of_a_collect_goal_closer_to_an_edge_than_half_the_tools_depth(
+    tmp_path, caplog, y, warned
+):
+    """The sponge is 7 cm deep: with the goal 2 cm from the board's edge a plan collects
+    5.25 %, with 3.5 cm 97.75 % (measured, --cartesian)."""
+    edited = [(("surfaces", 0, "collect_goal"), [0.34, y])]
+    result = _check(_task_file(tmp_path, edited))
+    assert result.exit_code == 0, result.output
+    said = f"the collect goal (0.340, {y:.3f}) lies 20 mm from the surface's -y edge"
+    assert (said in caplog.text) == warned
+    assert ("less than half the depth of tool 'sponge' (35 mm)" in caplog.text) == warned
+
+
 @pytest.mark.parametrize("size, warned", [([0.10, 0.07], False), ([0.30, 0.30], True)])
 def test_check_warns_of_a_tool_larger_than_its_surface(tmp_path, caplog, size, warned):
     """The chopping board is 0.40 x 0.28 m: a 0.30 m square fits it in neither way."""

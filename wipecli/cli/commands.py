@@ -82,7 +82,7 @@ def main(
 def check(task: TaskArg, goal: GoalOpt = None, debug: Debug = False) -> None:
     """Validate a task file and print its summary and symbolic plan; plan nothing.
 
-    Also loads the robot file and checks that the robot's start pose is clear of the scene, as a whole-body plan needs (a --cartesian plan has no robot); it warns of a tool larger than its surface, of a collect goal within an obstacle's collision sphere, which no edge can reach, and of a fixed base mounted on nothing.
+    Also loads the robot file and checks that the robot's start pose is clear of the scene, as a whole-body plan needs (a --cartesian plan has no robot); it warns of a tool larger than its surface, of a collect goal within an obstacle's collision sphere, which no edge can reach, or closer to an edge than half the tool's depth, which few can, and of a fixed base mounted on nothing.
     """  # noqa: E501
 
     def work() -> None:

@@ -7,8 +7,8 @@ robot file's URDF, frames and postures checked, the robot's start pose checked
 for collisions) and each medium's particles are drawn, so the errors ``wipe
 plan`` would report about the task and robot files are reported here.
 A tool larger than the surface it wipes, a collect goal that no edge can reach
-(within an obstacle's collision sphere) and a fixed base mounted on nothing are
-warned of.
+(within an obstacle's collision sphere) or few can (closer to an edge than half the
+tool's depth) and a fixed base mounted on nothing are warned of.
 """
 
 from __future__ import annotations
@@ -65,6 +65,7 @@ def check_task(path: Path, goal: str | None = None) -> TaskCheck:
         _warn_if_tool_outsizes(action, scene)
         if action.name == "collect":
             _warn_if_goal_blocked(action, scene)
+            _warn_if_goal_at_edge(action, scene)
     if setup.robot.robot_file.base_type == "fixed":
         _warn_if_mounted_on_nothing(task, scene)
     counts = {
@@ -118,6 +119,34 @@ def _warn_if_goal_blocked(action: GroundedAction, scene: Scene) -> None:
             goal[1],
             1e3 * sphere.diameter,
             obstacle,
+        )
+
+
+def _warn_if_goal_at_edge(action: GroundedAction, scene: Scene) -> None:
+    """Warn when the collect goal lies closer to an edge of its surface than half the
+    tool's depth (b/2, DESIGN §3's leading face): a sweep that ends there pushes its
+    pile over the edge, which the trees refuse (:func:`~wipecli.sdg.trees.keeps_medium_on`),
+    so few edges reach the goal, or none (the chopping board's goal 2 cm from its edge:
+    5.25 % collected, 3.5 cm: 97.75 %, --cartesian)."""
+    surface = scene.surfaces[action.surface]
+    x, y = (float(v) for v in surface.collect_goal)
+    sx, sy = (float(v) for v in surface.size)
+    gaps = {"-x": x, "+x": sx - x, "-y": y, "+y": sy - y}
+    edge = min(gaps, key=gaps.__getitem__)
+    depth = float(action.tool.area_of_effect[1])
+    if gaps[edge] < depth / 2.0:
+        log.warning(
+            "collect %s on '%s': the collect goal (%.3f, %.3f) lies %.0f mm from the surface's "
+            "%s edge, less than half the depth of tool '%s' (%.0f mm): a sweep that ends "
+            "there would push its pile over the edge, so few edges reach it, or none",
+            action.medium.name,
+            surface.name,
+            x,
+            y,
+            1e3 * gaps[edge],
+            edge,
+            action.tool.name,
+            1e3 * depth / 2.0,
         )
 
 
