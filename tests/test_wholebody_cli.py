@@ -899,19 +899,29 @@ def test_segments_that_name_no_action_are_the_goals_one_wiping_action(planned, b
     assert "segments name no action, so nothing tells which of the plan's 2 wiping" in text
 
 
+def _at_points(trajectory, index, **changes):  # noqa: ANN001, ANN003, ANN202
+    """``trajectory`` at the points ``index`` selects (its tool path too), with ``changes``."""
+    tool = trajectory.tool_path
+    if tool is not None:
+        tool = dataclasses.replace(
+            tool, xyz=tool.xyz[index], quat_xyzw=tool.quat_xyzw[index],
+            contact=tool.contact[index], ref=tool.ref[index],
+        )  # fmt: skip
+    points = {
+        "positions": trajectory.positions[index],
+        "velocities": trajectory.velocities[index],
+        "accelerations": trajectory.accelerations[index],
+        "times": trajectory.times[index],
+        "tool_path": tool,
+    }
+    return dataclasses.replace(trajectory, **{**points, **changes})
+
+
 def test_contact_points_further_apart_than_1_cm_are_warned_of(planned, tmp_path, caplog):
     trajectory = read_yaml(planned / "trajectory.yaml")
     keep = np.arange(0, len(trajectory), 2)
     path = tmp_path / "sparse.csv"
-    sparse = dataclasses.replace(
-        trajectory,
-        positions=trajectory.positions[keep],
-        velocities=trajectory.velocities[keep],
-        accelerations=trajectory.accelerations[keep],
-        times=trajectory.times[keep],
-        segments=(),
-        tool_path=None,
-    )
+    sparse = _at_points(trajectory, keep, segments=(), tool_path=None)
     path.write_text(write_csv(sparse))
     with caplog.at_level("WARNING"):
         result = CliRunner().invoke(app, ["validate", str(path), "--task", str(TASK)])
@@ -927,22 +937,11 @@ def test_a_file_that_never_touches_needs_no_action_labels(breakfast, tmp_path):
     """As a plan writes where no action can reach its surface: one unlabelled move."""
     trajectory = read_yaml(breakfast / "trajectory.yaml")
     head = slice(0, 3)
-    tool = trajectory.tool_path
-    still = dataclasses.replace(
-        trajectory,
-        positions=trajectory.positions[head],
-        velocities=np.zeros_like(trajectory.velocities[head]),
-        accelerations=np.zeros_like(trajectory.accelerations[head]),
-        times=trajectory.times[head],
+    at_rest = np.zeros_like(trajectory.velocities[head])
+    still = _at_points(
+        trajectory, head, velocities=at_rest, accelerations=at_rest,
         segments=(Segment("transit", 0, 2),),
-        tool_path=dataclasses.replace(
-            tool,
-            xyz=tool.xyz[head],
-            quat_xyzw=tool.quat_xyzw[head],
-            contact=tool.contact[head],
-            ref=tool.ref[head],
-        ),  # fmt: skip
-    )
+    )  # fmt: skip
     path = tmp_path / "still.yaml"
     path.write_text(write_yaml(still))
     result = CliRunner().invoke(app, ["validate", str(path), "--task", str(BREAKFAST)])
