@@ -590,3 +590,14 @@ def test_debug_shows_wipeclis_debug_log_and_not_the_libraries(tmp_path):
     finally:
         CliRunner().invoke(app, ["schema"])  # the next command without --debug resets it
     assert logging.getLogger("wipecli").getEffectiveLevel() > logging.DEBUG
+
+
+@pytest.mark.parametrize(
+    "command", [[], ["check"], ["plan"], ["simulate"], ["validate"], ["schema"]]
+)
+def test_help_shows_flags_without_a_value(command):
+    """On/off options, -h/--help among them, take no value: their help shows none."""
+    result = CliRunner().invoke(app, [*command, "--help"])
+    assert result.exit_code == 0
+    assert "Show this message and exit." in result.output
+    assert "<bool>" not in result.output

@@ -11,6 +11,7 @@ from typing import Annotated, Any
 import typer
 from rich.markup import escape
 from rich.table import Table
+from typer.core import TyperCommand, TyperGroup
 
 import wipecli
 from wipecli.cli.render import (
@@ -22,8 +23,31 @@ from wipecli.cli.render import (
 )
 from wipecli.cli.running import checkpoint, run, stderr, stdout
 
+FLAG = " "
+"""The metavar of an on/off option: it takes no value (typer would show ``<bool>``)."""
+
+
+class _FlagHelp:
+    """Show ``-h/--help`` as the flag it is, with no ``<bool>`` value beside it."""
+
+    def get_help_option(self, ctx: Any) -> Any:
+        option = super().get_help_option(ctx)  # type: ignore[misc]
+        if option is not None:
+            option.metavar = FLAG
+        return option
+
+
+class _Group(_FlagHelp, TyperGroup):
+    pass
+
+
+class _Command(_FlagHelp, TyperCommand):
+    pass
+
+
 app = typer.Typer(
     name="wipe",
+    cls=_Group,
     help=(
         "Plan robotic wiping chores (absorb a spill, collect crumbs, skim a surface) from a "
         "symbolic PDDL goal down to the particle outcome."
@@ -33,8 +57,6 @@ app = typer.Typer(
     context_settings={"help_option_names": ["-h", "--help"]},
     pretty_exceptions_enable=False,
 )
-FLAG = " "
-"""The metavar of an on/off option: it takes no value (typer would show ``<bool>``)."""
 Debug = Annotated[
     bool,
     typer.Option(
@@ -78,7 +100,7 @@ def main(
     """wipecli: robotic wiping chores, planned."""
 
 
-@app.command()
+@app.command(cls=_Command)
 def check(task: TaskArg, goal: GoalOpt = None, debug: Debug = False) -> None:
     """Validate a task file and print its summary and symbolic plan; plan nothing.
 
@@ -159,7 +181,7 @@ QuietOpt = Annotated[
 ]
 
 
-@app.command()
+@app.command(cls=_Command)
 def plan(
     task: TaskArg,
     out: OutOpt = None,
@@ -254,7 +276,7 @@ ReplaySeedOpt = Annotated[
 ]
 
 
-@app.command()
+@app.command(cls=_Command)
 def simulate(
     trajectory: TrajectoryArg,
     task: TaskOpt,
@@ -293,7 +315,7 @@ def simulate(
     run(debug, work)
 
 
-@app.command("validate")
+@app.command("validate", cls=_Command)
 def validate_command(
     trajectory: TrajectoryArg,
     task: TaskOpt,
@@ -326,7 +348,7 @@ def validate_command(
         raise typer.Exit(code)
 
 
-@app.command()
+@app.command(cls=_Command)
 def schema(debug: Debug = False) -> None:
     """Print the task file's JSON Schema."""
 
