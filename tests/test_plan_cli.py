@@ -5,11 +5,15 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 from conftest import swallowing_ctrl_c
 from typer.testing import CliRunner
 
+import wipecli
 from wipecli.cli import app
+from wipecli.coverage import COVERAGE
+from wipecli.medium import ParticleState
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = sorted((ROOT / "tasks").glob("*.yaml")) + sorted(
@@ -601,3 +605,29 @@ def test_help_shows_flags_without_a_value(command):
     assert result.exit_code == 0
     assert "Show this message and exit." in result.output
     assert "<bool>" not in result.output
+
+
+def test_a_second_action_on_a_medium_covers_what_the_first_leaves(tmp_path, monkeypatch):
+    """A domain of the user's own may plan collect, then absorb, on the same crumbs: the
+    absorb's coverage is computed over the particles the collect's ideal path leaves (they
+    used to be the medium as it started, 37 KDE nodes spread over the board)."""
+    domain = (ROOT / "tasks" / "domain.pddl").read_text()
+    precondition = "(and (holding ?t) (can-absorb ?t ?m) (on ?m ?s))"
+    assert domain.count(precondition) == 1
+    domain = domain.replace(precondition, precondition[:-1] + " (collected ?m ?s))")
+    (tmp_path / "d.pddl").write_text(domain)
+    text = (ROOT / "tasks" / "chopping_board.yaml").read_text()
+    text = text.replace("../meshes/", f"{ROOT / 'meshes'}/") + "domain: d.pddl\n"
+    (tmp_path / "task.yaml").write_text(text)
+    covered = []
+    kde = COVERAGE["kde"]
+    monkeypatch.setitem(
+        COVERAGE, "kde", lambda given: covered.append(given.particles_xy) or kde(given)
+    )
+
+    task = wipecli.load_task(tmp_path / "task.yaml", goal="(absorbed breadcrumbs chopping_board)")
+    result = wipecli.plan(task, cartesian=True)
+    assert [a.grounded.name for a in result.actions] == ["collect", "absorb"]
+    collected = result.actions[0].outcome.particles
+    assert len(covered) == 2 and not np.array_equal(covered[1], covered[0])
+    assert np.array_equal(covered[1], collected.xy[collected.state == ParticleState.ON])

@@ -421,6 +421,49 @@ def test_a_domain_whose_plan_takes_an_action_wipecli_cannot_carry_out_is_rejecte
     assert "absorb" in error.valid
 
 
+ABSORB_PRECONDITION = "(and (holding ?t) (can-absorb ?t ?m) (on ?m ?s))"
+
+
+@pytest.mark.parametrize(
+    ("change", "goal", "says"),
+    [
+        (  # parameters in another order
+            (
+                "(?t - tool ?m - medium ?s - surface)\n    :precondition (and (holding ?t) (can-a",
+                "(?m - medium ?s - surface ?t - tool)\n    :precondition (and (holding ?t) (can-a",
+            ),
+            "(absorbed water table)",
+            "takes absorb(water, table, sponge), whose parameters are (medium, surface, tool)",
+        ),
+        (  # no (on ?m ?s): the water would be wiped off a surface it is not on
+            (ABSORB_PRECONDITION, "(and (holding ?t) (can-absorb ?t ?m))"),
+            "(absorbed water chopping_board)",
+            "but the task puts medium 'water' on surface 'table'",
+        ),
+        (  # no (can-absorb ?t ?m): the sponge absorbs liquid only
+            (ABSORB_PRECONDITION, "(and (holding ?t) (on ?m ?s))"),
+            "(absorbed breadcrumbs chopping_board)",
+            "but the task's tool 'sponge' has no granular in can_absorb (liquid)",
+        ),
+    ],
+    ids=["parameter order", "medium elsewhere", "tool unable"],
+)
+def test_a_domain_whose_wiping_step_the_library_cannot_ground_is_rejected(
+    tmp_path: Path, change: tuple[str, str], goal: str, says: str
+) -> None:
+    """A domain of the user's own that plans a wiping step wipecli cannot ground: the
+    parameters in another order used to be an internal error, a missing precondition a
+    plan that wiped the wrong surface and reported 100 %."""
+    text = (ROOT / "tasks" / "domain.pddl").read_text()
+    assert text.count(change[0]) == 1
+    text = text.replace(*change)
+    (tmp_path / "d.pddl").write_text(text)
+    error = _error(_spec(goal, domain="d.pddl"), tmp_path)
+    assert error.file == tmp_path / "d.pddl"
+    assert error.line == text.splitlines().index("  (:action absorb") + 1
+    assert says in error.message, error.message
+
+
 def test_task_without_any_goal_says_how_to_give_one(tmp_path: Path) -> None:
     error = _error(_spec(None), tmp_path)
     assert error.key_path == ("goal",) and "--goal" in error.message

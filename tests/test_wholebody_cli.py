@@ -946,3 +946,31 @@ def test_a_file_that_never_touches_needs_no_action_labels(breakfast, tmp_path):
     path.write_text(write_yaml(still))
     result = CliRunner().invoke(app, ["validate", str(path), "--task", str(BREAKFAST)])
     assert result.exit_code == 0, result.output
+
+
+def test_a_plan_of_the_tasks_problem_file_replays_with_the_tool_it_names(planned, tmp_path):
+    """The file records the goal only; replayed on the problem generated from the task, a
+    brush listed first would do the collecting instead of the problem file's sponge."""
+    text = TASK.read_text().replace("../meshes/", f"{ROOT / 'meshes'}/")
+    brush = (
+        "  - {name: brush, mesh: " + str(ROOT / "meshes" / "brush.stl") + ", "
+        "area_of_effect: [0.12, 0.05], can_push: [granular]}\n"
+    )
+    text = text.replace("tools:\n", "tools:\n" + brush) + "problem: only_sponge.pddl\n"
+    task = tmp_path / "chopping_board.yaml"
+    task.write_text(text)
+    (tmp_path / "only_sponge.pddl").write_text(
+        "(define (problem chopping_board) (:domain wiping)\n"
+        "  (:objects sponge - tool chopping_board - surface breadcrumbs - medium)\n"
+        "  (:init (hand-free) (on breadcrumbs chopping_board) (granular breadcrumbs)\n"
+        "         (can-push sponge breadcrumbs) (can-absorb sponge breadcrumbs))\n"
+        "  (:goal (collected breadcrumbs chopping_board)))\n"
+    )
+    out = tmp_path / "replay"
+    result = CliRunner().invoke(
+        app, ["simulate", str(planned / "trajectory.yaml"), "--task", str(task), "-o", str(out)]
+    )
+    assert result.exit_code == 0, result.output
+    replay, plan = _report(out), _report(planned)
+    assert [a["tool"] for a in replay["actions"]] == ["sponge"]
+    assert replay["particles"] == plan["particles"]

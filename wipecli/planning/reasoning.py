@@ -11,6 +11,7 @@ from wipecli.actions import GroundedAction, ground
 from wipecli.coverage import COVERAGE, CollisionSphere, CoverageInput
 from wipecli.coverage.nodes import CoverageNodes
 from wipecli.medium import Particles, ParticleState, footprint_yaw
+from wipecli.outcome.replay import replay_action, tool_samples
 from wipecli.planning.particles import initial_particles
 from wipecli.planning.sweep_order import best_sweep_order
 from wipecli.scene import Scene, Surface
@@ -77,7 +78,8 @@ def reason(
     tcp_world = tcp_home[:3, 3]
     tcp_x_world = tcp_home[:3, 0]
     actions = []
-    for step in symbolic.wiping_actions:
+    steps = symbolic.wiping_actions
+    for k, step in enumerate(steps):
         grounded = ground(task, step.name, step.args)
         surface = scene.surfaces[grounded.surface]
         say(f"{step.name} {grounded.medium.name} on {surface.name}: {strategy} coverage and SDG")
@@ -106,4 +108,11 @@ def reason(
             tcp_world = ideal.positions[-1]
             tcp_x_world = ideal.rotations[-1][:, 0]
         actions.append(ReasonedAction(grounded, surface, sphere, nodes, sdg, ideal))
+        if any(later.args[1] == step.args[1] for later in steps[k + 1 :]):
+            # a later action on this medium (a domain of the user's own may plan one)
+            # covers what this one is expected to leave, not the medium as it started
+            samples = tool_samples(ideal, surface)
+            media[grounded.medium.name] = replay_action(
+                grounded, surface, particles, samples, sphere.radius
+            ).particles
     return Reasoned(symbolic, scene, initial, tuple(actions))

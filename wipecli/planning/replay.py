@@ -81,9 +81,17 @@ def _load(
     seed = seed if seed is not None else trajectory.seed
     if seed is not None:
         task = task.with_seed(seed)
-    if goal is None and trajectory.goal is not None:
-        task = task.with_goal(trajectory.goal, path, trajectory.line_of(("goal",)))
-    symbolic = plan_symbolic(task)
+    symbolic = None
+    if goal is None and trajectory.goal is not None and task.spec.problem is not None:
+        # a plan of the task's own problem: file records that problem's goal; planning
+        # it on the problem generated from the task instead could choose another tool
+        symbolic = plan_symbolic(task)
+        if symbolic.goal != trajectory.goal:
+            symbolic = None
+    if symbolic is None:
+        if goal is None and trajectory.goal is not None:
+            task = task.with_goal(trajectory.goal, path, trajectory.line_of(("goal",)))
+        symbolic = plan_symbolic(task)
     _check_labels(trajectory, symbolic, path)
     return task, trajectory, symbolic, notes
 

@@ -243,25 +243,76 @@ def _check_problem_objects(
         )
 
 
-def _check_executable(actions: tuple[PlanStep, ...], domain: DomainInfo, goal: str) -> None:
-    """Refuse a plan with a step that wipecli cannot carry out (a domain of the user's
-    own may name its actions otherwise), at that action in the domain file."""
+def _check_executable(
+    actions: tuple[PlanStep, ...],
+    domain: DomainInfo,
+    goal: str,
+    spec: TaskSpec,
+    objects: TaskObjects,
+) -> None:
+    """Refuse a plan with a step that wipecli cannot carry out, at that action in the
+    domain file: a domain of the user's own may name its actions otherwise, give a
+    wiping action other parameters than ``(?t - tool ?m - medium ?s - surface)``, or
+    let it wipe a medium off a surface it is not on or with a tool that cannot."""
     known = WIPING_ACTIONS + TOOL_ACTIONS
     for step in actions:
         if step.name not in known:
-            action = re.compile(rf"\(\s*:action\s+{re.escape(step.name)}(?=[\s()]|$)", re.I)
-            lines = domain.text.splitlines()
-            line = next(
-                (n for n, text in enumerate(lines, 1) if action.search(text.split(";")[0])), None
-            )
             raise GoalError(
                 f"the plan for goal {goal} takes action '{step.name}' ({step}), which wipecli "
                 "cannot carry out: it executes only the actions of its library, so a domain "
                 "of your own must name them as tasks/domain.pddl does",
                 file=domain.file,
-                line=line,
+                line=_action_line(domain, step.name),
                 valid=known,
             )
+        if step.is_wiping:
+            problem = _wiping_step_problem(step, spec, objects)
+            if problem is not None:
+                raise GoalError(
+                    f"the plan for goal {goal} takes {step}, {problem}",
+                    file=domain.file,
+                    line=_action_line(domain, step.name),
+                )
+
+
+def _action_line(domain: DomainInfo, name: str) -> int | None:
+    """The line of the domain file that declares action ``name`` (comments aside)."""
+    action = re.compile(rf"\(\s*:action\s+{re.escape(name)}(?=[\s()]|$)", re.I)
+    lines = domain.text.splitlines()
+    return next((n for n, text in enumerate(lines, 1) if action.search(text.split(";")[0])), None)
+
+
+_ABILITY = {"absorb": "can_absorb", "collect": "can_push", "skim": "can_push"}
+"""The tool's list of medium kinds that a wiping action needs the medium's kind in."""
+
+
+def _wiping_step_problem(step: PlanStep, spec: TaskSpec, objects: TaskObjects) -> str | None:
+    """Why the action library cannot ground a wiping step of a domain of the user's own,
+    or None; the shipped domain's preconditions rule each case out."""
+    wanted = ("tool", "medium", "surface")
+    types = tuple(objects.types.get(a.lower()) for a in step.args)
+    if types != wanted:
+        return (
+            f"whose parameters are ({', '.join(t or '?' for t in types)}): wipecli's wiping "
+            "actions take (?t - tool ?m - medium ?s - surface) in that order, as in "
+            "tasks/domain.pddl."
+        )
+    tool = next(t for t in spec.tools if t.name.lower() == step.args[0].lower())
+    medium = next(m for m in spec.media if m.name.lower() == step.args[1].lower())
+    if medium.surface.lower() != step.args[2].lower():
+        return (
+            f"but the task puts medium '{medium.name}' on surface '{medium.surface}': "
+            "wipecli wipes a medium only where it lies (tasks/domain.pddl's actions need "
+            "(on ?m ?s))."
+        )
+    ability = _ABILITY[step.name]
+    if medium.kind not in getattr(tool, ability):
+        return (
+            f"but the task's tool '{tool.name}' has no {medium.kind} in {ability} "
+            f"({', '.join(getattr(tool, ability)) or 'empty'}): tasks/domain.pddl's "
+            f"{step.name} needs the tool's ability for the medium."
+        )
+    return None
 
 
 def _plan(
@@ -287,7 +338,7 @@ def _plan(
         why = "; ".join(reasons) if reasons else "the planner found no plan from the initial state"
         raise origin.error(f"goal {goal_text} cannot be achieved: {why}.")
     actions = tuple(PlanStep(name, tuple(objects.spell(a) for a in args)) for name, args in steps)
-    _check_executable(actions, domain, goal_text)
+    _check_executable(actions, domain, goal_text, spec, objects)
     return SymbolicPlan(
         goal=goal_text, goal_source=origin.source, actions=actions, problem_pddl=text
     )
