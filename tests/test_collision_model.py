@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+import json
 import math
 from pathlib import Path
 
@@ -20,6 +21,7 @@ from wipecli.collision import (
     sample_configurations,
     self_collision_filter,
 )
+from wipecli.collision.cache import default_cache_dir
 from wipecli.robot import RobotModel, load_robot_file, load_robot_model, package_dirs
 from wipecli.scene.build import Scene, build_scene
 from wipecli.task import load_task
@@ -218,6 +220,35 @@ def test_filter_cache_round_trips(tiago, cache_dir, model) -> None:
     assert self_collision_filter(elsewhere, samples=SAMPLES, cache_dir=cache_dir).source == (
         "computed"
     )
+
+
+@pytest.mark.parametrize(
+    "content",
+    [{}, {"links": "base_link", "disabled": []}, {"links": [], "disabled": [["a", "b"]]}],
+    ids=["no pairs", "links not a list", "a pair without its reason"],
+)
+def test_a_malformed_cache_entry_is_recomputed_and_written_anew(
+    tiago, tmp_path: Path, content: dict
+) -> None:
+    """An entry with the right parameters but other content was an internal error on
+    every run until the user found the file and deleted it."""
+    first = self_collision_filter(tiago, samples=20, cache_dir=tmp_path)
+    (path,) = tmp_path.glob("self_collision-tiago-*.json")
+    good = json.loads(path.read_text())
+    path.write_text(json.dumps({"parameters": good["parameters"], **content}))
+    again = self_collision_filter(tiago, samples=20, cache_dir=tmp_path)
+    assert again.source == "computed" and dict(again.disabled) == dict(first.disabled)
+    assert json.loads(path.read_text())["disabled"] == good["disabled"]
+    assert self_collision_filter(tiago, samples=20, cache_dir=tmp_path).source == "cache"
+
+
+def test_a_relative_xdg_cache_home_is_ignored(monkeypatch, tmp_path: Path) -> None:
+    """The XDG Base Directory spec: a relative path in the variable is invalid."""
+    monkeypatch.setenv("HOME", str(tmp_path))
+    monkeypatch.setenv("XDG_CACHE_HOME", "relative/cache")
+    assert default_cache_dir() == tmp_path / ".cache" / "wipecli"
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    assert default_cache_dir() == tmp_path / "xdg" / "wipecli"
 
 
 def test_unwritable_cache_falls_back_to_memory(tiago, tmp_path: Path) -> None:

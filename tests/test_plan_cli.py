@@ -75,8 +75,9 @@ def test_another_seed_gives_other_particles(tmp_path):
 
 
 def test_a_cartesian_run_removes_trajectory_files_of_an_earlier_run(tmp_path):
-    (tmp_path / "trajectory.yaml").write_text("old")
-    (tmp_path / "trajectory.csv").write_text("old")
+    (tmp_path / "trajectory.yaml").write_text("format: wipecli-trajectory/1\nrobot: tiago\n")
+    header = "time,base_x,arm_1_joint,tcp_x,tcp_qw,contact,segment,action"
+    (tmp_path / "trajectory.csv").write_text(f"{header}\r\n0.0,0,0,0,1,0,base,\r\n")
     assert _plan(ROOT / "tasks" / "chopping_board.yaml", tmp_path).exit_code == 0
     assert not (tmp_path / "trajectory.yaml").exists()
     assert not (tmp_path / "trajectory.csv").exists()
@@ -314,6 +315,30 @@ def test_an_unexpected_error_is_one_line_without_a_traceback(tmp_path, monkeypat
     assert "Traceback" not in result.output
     debug = CliRunner().invoke(app, ["check", task, "--debug"])
     assert debug.exit_code == 1 and "Traceback" in debug.output
+
+
+@pytest.mark.parametrize(
+    ("error", "says"),
+    [
+        (OSError(28, "No space left on device"), "error: No space left on device (writing"),
+        (OSError(5, "Input/output error", "/x/y"), "error: Input/output error: /x/y"),
+        (BrokenPipeError(32, "Broken pipe"), ""),
+    ],
+    ids=["full disk", "a file", "closed pipe"],
+)
+def test_the_machines_io_trouble_is_no_bug_in_wipecli(monkeypatch, error, says):
+    """`wipe schema > /dev/full` said "internal error ... a bug in wipecli"; a reader that
+    stops reading (`| head`) needs no message at all."""
+    import wipecli.planning.check as check
+
+    def failing(*_args, **_kwargs):
+        raise error
+
+    monkeypatch.setattr(check, "check_task", failing)
+    result = CliRunner().invoke(app, ["check", str(ROOT / "tasks" / "chopping_board.yaml")])
+    assert result.exit_code == 1
+    assert " ".join(result.output.split()).startswith(says)
+    assert "bug" not in result.output and (says or not result.output)
 
 
 def _broken_import(*_args, **_kwargs):  # noqa: ANN202
@@ -631,3 +656,17 @@ def test_a_second_action_on_a_medium_covers_what_the_first_leaves(tmp_path, monk
     collected = result.actions[0].outcome.particles
     assert len(covered) == 2 and not np.array_equal(covered[1], covered[0])
     assert np.array_equal(covered[1], collected.xy[collected.state == ParticleState.ON])
+
+
+def test_cartesian_removes_an_earlier_plans_trajectory_but_not_a_users_file(tmp_path, caplog):
+    """Only trajectory files wipecli wrote are an earlier plan's: a user's notes named
+    trajectory.yaml were deleted."""
+    ours = "format: wipecli-trajectory/1\nrobot: tiago\n"
+    (tmp_path / "trajectory.yaml").write_text(ours)
+    (tmp_path / "trajectory.csv").write_text("my own notes\n")
+    assert _plan(ROOT / "tasks" / "chopping_board.yaml", tmp_path, "--quiet").exit_code == 0
+    assert not (tmp_path / "trajectory.yaml").exists()
+    assert (tmp_path / "trajectory.csv").read_text() == "my own notes\n"
+    assert any(
+        "kept" in r.getMessage() and "trajectory.csv" in r.getMessage() for r in caplog.records
+    )

@@ -368,6 +368,22 @@ def test_a_flat_tool_mesh_is_bad_input_at_its_key(tmp_path, vertices):
     assert "key 'tools[0].mesh': 'flat.obj' is flat" in result.output
 
 
+def test_files_a_task_names_may_start_at_the_home_folder(tmp_path, monkeypatch):
+    """`~` worked in robot.model only: a mesh or domain named so was looked for in a
+    folder called `~` beside the task file."""
+    home = tmp_path / "home"
+    (home / "m").mkdir(parents=True)
+    (home / "m" / "sponge.stl").write_bytes((ROOT / "meshes" / "sponge.stl").read_bytes())
+    (home / "d.pddl").write_text((ROOT / "tasks" / "domain.pddl").read_text())
+    monkeypatch.setenv("HOME", str(home))
+    edits = [(("tools", 0, "mesh"), "~/m/sponge.stl"), (("domain",), "~/d.pddl")]
+    result = _check(_task_file(tmp_path, edits))
+    assert result.exit_code == 0, result.output
+    missing = _check(_task_file(tmp_path, [(("tools", 0, "mesh"), "~/nope.stl")]))
+    assert missing.exit_code == 2
+    assert f"not found (looked for {home / 'nope.stl'})" in " ".join(missing.output.split())
+
+
 def test_the_unmodified_base_task_is_valid(tmp_path):
     result = _check(_task_file(tmp_path, []))
     assert result.exit_code == 0, result.output

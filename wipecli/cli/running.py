@@ -96,6 +96,20 @@ def _mapped(debug: bool, work: Callable[[], T]) -> T:
         raise typer.Exit(2) from None
     except (typer.Exit, typer.Abort):
         raise
+    except BrokenPipeError:  # the reader stopped reading (| head): nothing more to say
+        raise typer.Exit(1) from None
+    except OSError as e:  # the machine's trouble, not wipecli's: a full disk, say
+        if debug:
+            stderr.print_exception()
+        # the files wipecli reads and writes raise WipeErrors naming them; this is the
+        # terminal's output, or a file a library opened
+        where = f": {e.filename}" if e.filename else " (writing the command's output)"
+        stderr.print(
+            f"[bold red]error:[/] {escape(e.strerror or str(e))}{escape(where)}",
+            highlight=False,
+            soft_wrap=True,
+        )
+        raise typer.Exit(1) from None
     except Exception as e:  # noqa: BLE001 - no traceback reaches a user without --debug
         if debug:
             stderr.print_exception()

@@ -19,9 +19,12 @@ logger = logging.getLogger(__name__)
 
 
 def default_cache_dir() -> Path:
-    """``$XDG_CACHE_HOME/wipecli``, or ``~/.cache/wipecli`` when the variable is unset."""
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base).expanduser() / "wipecli"
+    """``$XDG_CACHE_HOME/wipecli``, or ``~/.cache/wipecli`` when the variable is unset or,
+    as the XDG Base Directory spec says to treat it, relative."""
+    base = Path(os.environ.get("XDG_CACHE_HOME") or "~/.cache").expanduser()
+    if not base.is_absolute():
+        base = Path.home() / ".cache"
+    return base / "wipecli"
 
 
 def file_sha256(path: Path) -> str:

@@ -22,6 +22,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
+from typing import Any
 
 import numpy as np
 
@@ -126,10 +127,10 @@ def self_collision_filter(
     folder = cache_dir if cache_dir is not None else default_cache_dir()
     name = re.sub(r"[^A-Za-z0-9_.-]", "_", rf.name)  # the file's name, not a path
     path = Path(folder) / f"self_collision-{name}-{cache_key(parameters)}.json"
-    entry = read_entry(path, parameters)
-    if entry is not None:
-        disabled = {frozenset((a, b)): reason for a, b, reason in entry["disabled"]}
-        return _filter(robot, entry["links"], disabled, samples, seed, start, "cache")
+    cached = _cached_pairs(path, read_entry(path, parameters))
+    if cached is not None:
+        links, disabled = cached
+        return _filter(robot, links, disabled, samples, seed, start, "cache")
 
     geometry = geometry or build_geometry(robot)
     links = geometry.links
@@ -145,6 +146,29 @@ def self_collision_filter(
     message = "self-collision filter of %s: %d of %d link pairs skipped, computed in %.2f s"
     logger.info(message, rf.name, len(disabled), total, result.setup_time_s)
     return result
+
+
+def _cached_pairs(
+    path: Path, entry: dict[str, Any] | None
+) -> tuple[list[str], dict[LinkPair, str]] | None:
+    """The links and disabled pairs of a cache entry, or None when there is none or its
+    content is not what :func:`self_collision_filter` writes (it is then recomputed and
+    written anew)."""
+    if entry is None:
+        return None
+    links, disabled = entry.get("links"), entry.get("disabled")
+    if (
+        isinstance(links, list)
+        and all(isinstance(link, str) for link in links)
+        and isinstance(disabled, list)
+        and all(
+            isinstance(row, list) and len(row) == 3 and all(isinstance(v, str) for v in row)
+            for row in disabled
+        )
+    ):
+        return links, {frozenset((a, b)): reason for a, b, reason in disabled}
+    logger.warning("ignoring malformed cache entry %s; recomputing it", path)
+    return None
 
 
 def sample_configurations(robot: RobotModel, samples: int, seed: int) -> np.ndarray:

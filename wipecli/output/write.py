@@ -2,14 +2,18 @@
 
 Every file is rendered in memory first, then written under a temporary name in
 OUT and renamed over the old one, so a failed run never leaves a file
-half-written. Files of the other mode left by an earlier run are removed.
+half-written. Trajectory files an earlier whole-body run left are removed by a
+Cartesian one (they are not its plan); a file of that name wipecli did not write is
+kept.
 """
 
 from __future__ import annotations
 
 import contextlib
 import json
+import logging
 import os
+import re
 import signal
 import threading
 from collections.abc import Iterator
@@ -24,6 +28,12 @@ from wipecli.report.plot import outcome_png
 from wipecli.report.summary import report
 
 TRAJECTORY_FILES = ("trajectory.yaml", "trajectory.csv")
+_FIRST_LINE = {
+    "trajectory.yaml": re.compile(rb"format: wipecli-trajectory/\d+\r?\n?"),
+    "trajectory.csv": re.compile(rb"time,.*,contact,segment,action\r?\n?"),
+}
+"""How the trajectory files wipecli writes begin."""
+logger = logging.getLogger(__name__)
 
 
 def json_text(data: Any) -> str:
@@ -156,5 +166,27 @@ def write_replay(result: PlanResult, out: Path) -> tuple[dict[str, Any], list[Pa
 def write_plan(result: PlanResult, out: Path) -> tuple[dict[str, Any], list[Path]]:
     """Write a plan's files into ``out``; returns the report object and the paths."""
     data, files = plan_files(result)
-    removed = TRAJECTORY_FILES if result.cartesian else ()
+    removed = (
+        tuple(n for n in TRAJECTORY_FILES if _earlier_plans(out / n)) if result.cartesian else ()
+    )
     return data, write_files(out, files, remove=removed)
+
+
+def _earlier_plans(path: Path) -> bool:
+    """``path`` is a trajectory file wipecli wrote, to be removed: it is not this plan's.
+    A file of that name that wipecli did not write is kept, with a warning; a folder is
+    left to :func:`write_files` to refuse."""
+    if path.is_dir():
+        return True
+    try:
+        with path.open("rb") as f:
+            first = f.readline(1 << 16)
+    except FileNotFoundError:
+        return False
+    except OSError as e:
+        logger.warning("kept %s: cannot read it to tell whether wipecli wrote it (%s)", path, e)
+        return False
+    if _FIRST_LINE[path.name].fullmatch(first):
+        return True
+    logger.warning("kept %s: wipecli did not write it, so it is no trajectory of this plan", path)
+    return False

@@ -15,6 +15,7 @@ from typing import Any
 
 from wipecli.errors import GoalError, KeyPath
 from wipecli.resources import data_dir
+from wipecli.task.task import named_path
 
 
 @dataclass(frozen=True)
@@ -61,7 +62,7 @@ def domain_file(relative: str | None, folder: Path) -> tuple[Path, KeyPath]:
     """The domain a task uses and the key that named it (``()`` for the shipped one)."""
     if relative is None:
         return shipped_domain_file(), ()
-    return (folder / relative).resolve(), ("domain",)
+    return named_path(folder, relative), ("domain",)
 
 
 def read_text(path: Path, task_file: Path | None, key_path: KeyPath, what: str) -> str:

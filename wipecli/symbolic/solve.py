@@ -34,6 +34,7 @@ from wipecli.symbolic.problem import (
     render_goal,
     task_objects,
 )
+from wipecli.task.task import named_path
 
 if TYPE_CHECKING:
     from wipecli.task.schema import TaskSpec
@@ -107,7 +108,7 @@ def solve_goal(
         )
         goal = check_goal(parse_goal(goal_override, origin), domain, objects, origin)
     elif spec.problem is not None:
-        path = (folder / spec.problem).resolve()
+        path = named_path(folder, spec.problem)
         return _solve_problem_file(spec, path, task_file, domain, objects)
     elif spec.goal is not None:
         origin = GoalOrigin("goal", task_file, ("goal",), nearest_line(lines, ("goal",)))

@@ -13,7 +13,7 @@ from pydantic import BaseModel
 
 from wipecli.errors import KeyPath, RobotFileError, TaskFileError, format_key_path
 from wipecli.task.schema import TaskSpec
-from wipecli.task.task import Task
+from wipecli.task.task import Task, named_path
 from wipecli.yaml12 import YamlDocument, load_yaml
 
 FLAT_RATIO = 1e-6
@@ -213,7 +213,7 @@ class _Checker:
 
     def _file_exists(self, relative: str, key_path: KeyPath) -> None:
         try:
-            path = _resolved(self.file.parent / relative)
+            path = _resolved(self.file.parent / Path(relative).expanduser())
         except (OSError, RuntimeError) as e:
             self.fail(f"cannot read '{relative}': {e}", key_path)
         if path.is_dir():
@@ -230,7 +230,7 @@ class _Checker:
 
         self._file_exists(relative, key_path)
         try:
-            mesh = load_mesh((self.file.parent / relative).resolve())
+            mesh = load_mesh(named_path(self.file.parent, relative))
         except Exception as e:  # trimesh raises many kinds for files it cannot read
             # an optional decoder trimesh tried for unreadable bytes says nothing of the file
             reason = (

@@ -14,6 +14,12 @@ if TYPE_CHECKING:
     from wipecli.robot.robot_file import RobotFile
 
 
+def named_path(folder: Path, named: str) -> Path:
+    """A path a task file names (a mesh, particle, domain or problem file): ``~`` is the
+    home folder, a relative path is relative to ``folder``, the task file's."""
+    return (Path(folder) / Path(named).expanduser()).resolve()
+
+
 @dataclass(frozen=True)
 class Task:
     """A task file that passed every check (DESIGN §2.2).
@@ -53,7 +59,7 @@ class Task:
 
     def resolve(self, relative: str) -> Path:
         """A path named in the task file, resolved against the task file's folder."""
-        return (self.folder / relative).resolve()
+        return named_path(self.folder, relative)
 
     def tool(self, name: str) -> ToolSpec:
         return next(t for t in self.spec.tools if t.name == name)
