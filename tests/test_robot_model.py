@@ -248,3 +248,69 @@ def test_a_locked_joint_without_a_home_whose_zero_is_outside_its_limits_asks_for
     with pytest.raises(RobotFileError, match="'panda_joint4' has no home position") as info:
         load_robot_model(load_robot_file(str(path)))
     assert info.value.key_path == ("home",)
+
+
+ARM_URDF = """<robot name="arm">
+  <link name="base"/>
+  <link name="link1"><collision><geometry><box size="0.05 0.05 0.3"/></geometry></collision></link>
+  <link name="hand"><collision><geometry><box size="0.05 0.05 0.05"/></geometry></collision></link>
+  <link name="finger"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="link1"/>
+    <axis xyz="0 0 1"/><limit lower="-2" upper="2" velocity="1" effort="1"/></joint>
+  <joint name="hand" type="fixed"><parent link="link1"/><child link="hand"/>
+    <origin xyz="0 0 0.3"/></joint>
+  <joint name="finger" type="prismatic"><parent link="hand"/><child link="finger"/>
+    <axis xyz="0 1 0"/><limit lower="0" upper="0.04" velocity="0.1" effort="1"/></joint>
+</robot>
+"""
+
+
+def _arm(tmp_path: Path, urdf: str = ARM_URDF):  # noqa: ANN202
+    """The small arm of ARM_URDF (or an edited copy) as a robot file of its own."""
+    (tmp_path / "arm.urdf").write_text(urdf)
+    (tmp_path / "arm.yaml").write_text(
+        f"name: arm\nurdf: {tmp_path / 'arm.urdf'}\nsrdf: null\n"
+        "base: {type: fixed, footprint_radius: 0.05}\n"
+        "tool_mount_frame: hand\ntool_mount: {xyz: [0, 0, 0.05], rpy: [0, 0, 0]}\n"
+        "active_joints: [j1]\nhome: {j1: 0.5, finger: 0.02}\nstowed: {j1: 0.0}\n"
+        "limits:\n  revolute: {velocity_max: 1.0, acceleration: 2.0}\n"
+        "  prismatic: {acceleration: 0.1}\n"
+        "  base: {linear_velocity: 0.5, linear_acceleration: 1.0, yaw_velocity: 1.0,"
+        " yaw_acceleration: 2.0}\n"
+    )
+    return load_robot_file(str(tmp_path / "arm.yaml"))
+
+
+def test_joints_named_like_links_load(tmp_path: Path) -> None:
+    """Unitree's Z1 names a fixed joint like a link, the SO-100 a locked one: pinocchio
+    then has two frames of the name, and the model failed to load (an internal error)."""
+    robot = load_robot_model(_arm(tmp_path), base_pose=[0, 0, 0, 0])
+    assert robot.joint_names == ("j1",) and dict(robot.locked_positions) == {"finger": 0.02}
+    tcp = robot.tcp_pose(robot.home())
+    np.testing.assert_allclose(tcp[:3, 3], [0.0, 0.0, 0.35], atol=1e-12)
+
+
+J1_LIMIT = '<limit lower="-2" upper="2" velocity="1" effort="1"/>'
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "key", "says"),
+    [
+        ('name="j1" type="revolute"', 'name="j1" type="continuous"', ("active_joints", 0),
+         "'j1' is a continuous joint (no position limits)"),
+        (J1_LIMIT, J1_LIMIT.replace('velocity="1"', 'velocity="0"'), ("urdf",),
+         "joint 'j1' of arm.urdf has velocity limit 0"),
+        (J1_LIMIT, J1_LIMIT.replace('lower="-2" upper="2"', 'lower="1" upper="-1"'), ("urdf",),
+         "joint 'j1' of arm.urdf has its lower limit 1 above its upper limit -1"),
+    ],
+    ids=["continuous", "velocity 0", "limits inverted"],
+)  # fmt: skip
+def test_an_active_joint_that_cannot_be_planned_is_named(tmp_path, old, new, key, says) -> None:
+    """Each was a message that named no joint ("active joints must be one-DOF joints"), a
+    failure only once timing started, or a posture "outside the limits [1.0, -1.0]"."""
+    assert ARM_URDF.count(old) == 1
+    robot_file = _arm(tmp_path, ARM_URDF.replace(old, new))
+    with pytest.raises(RobotFileError) as info:
+        load_robot_model(robot_file, base_pose=[0, 0, 0, 0])
+    assert info.value.key_path == key and info.value.file == tmp_path / "arm.yaml"
+    assert says in str(info.value), str(info.value)

@@ -139,9 +139,9 @@ def load_robot_model(
     tcp_frame_id = _add_tcp_frame(model, robot_file, tcp_in_mount)
 
     names = tuple(model.names[j] for j in range(1, model.njoints))
-    if model.nq != model.nv or model.nq != len(names):
-        raise _file_error(robot_file, "active joints must be one-DOF joints", ("active_joints",))
+    _check_one_dof(model, robot_file)
     lower, upper, velocity, acceleration = _limits(model, robot_file, planar)
+    _check_urdf_limits(robot_file, names, lower, upper, velocity)
     model.lowerPositionLimit[:] = lower
     model.upperPositionLimit[:] = upper
 
@@ -197,7 +197,9 @@ def _kinematic_tree(robot_file: RobotFile, pose: tuple[float, ...]) -> tuple[Any
             )
             raise _file_error(robot_file, msg, ("home",))
     reference = _full_configuration(full, locked_positions)
-    reduced = pin.buildReducedModel(full, [full.getJointId(n) for n in locked], reference)
+    locked_ids = [full.getJointId(n) for n in locked]
+    _rename_joint_frames_named_like_links(full, locked_ids)
+    reduced = pin.buildReducedModel(full, locked_ids, reference)
 
     root, parent, placement = pin.Model(), 0, pin.SE3.Identity()
     if robot_file.base_type == "planar":
@@ -209,6 +211,30 @@ def _kinematic_tree(robot_file: RobotFile, pose: tuple[float, ...]) -> tuple[Any
         placement = pin.SE3(pin.rpy.rpyToMatrix(0.0, 0.0, yaw), np.array([x, y, z]))
     mount = root.addFrame(pin.Frame("base_mount", parent, 0, placement, pin.FrameType.OP_FRAME))
     return pin.appendModel(root, reduced, mount, pin.SE3.Identity()), locked_positions
+
+
+def _rename_joint_frames_named_like_links(model: Any, locked_ids: list[int]) -> None:
+    """A URDF may name a joint like a link (Unitree's Z1: ``gripperStator``; SO-100:
+    ``gripper``); pinocchio then has two frames of that name, and looking one up by
+    name alone fails. The joint's frame gets ``_joint`` appended (then a number, while
+    that is taken too), and so does a locked joint's name, which its frame takes once
+    the joint is fixed: a frame name in a robot file means a link."""
+    import pinocchio as pin
+
+    names = [f.name for f in model.frames]
+    links = {f.name for f in model.frames if f.type == pin.FrameType.BODY}
+    for i, frame in enumerate(model.frames):
+        if frame.type != pin.FrameType.BODY and frame.name in links:
+            new, n = f"{frame.name}_joint", 1
+            while new in names:
+                n += 1
+                new = f"{frame.name}_joint{n}"
+            renamed = model.frames[i]
+            renamed.name = new
+            model.frames[i] = renamed
+            names[i] = new
+            if frame.type == pin.FrameType.JOINT and frame.parentJoint in locked_ids:
+                model.names[frame.parentJoint] = new
 
 
 def _add_tcp_frame(model: Any, robot_file: RobotFile, tcp_in_mount: np.ndarray) -> int:
@@ -272,6 +298,60 @@ def _limits(model: Any, robot_file: RobotFile, planar: bool) -> tuple[np.ndarray
             velocity[i] = min(velocity[i], rules.revolute_velocity_max)
             acceleration[i] = rules.revolute_acceleration
     return lower, upper, velocity, acceleration
+
+
+def _check_one_dof(model: Any, robot_file: RobotFile) -> None:
+    """Every active joint is a revolute or prismatic joint with position limits.
+
+    Raises:
+        RobotFileError: at the joint in ``active_joints``; a continuous joint (pinocchio
+            gives it two configuration entries, cos and sin) says how to plan with it.
+    """
+    for j in range(1, model.njoints):
+        joint, name = model.joints[j], model.names[j]
+        if joint.nq == 1 and joint.nv == 1:
+            continue
+        where = ("active_joints", robot_file.active_joints.index(name))
+        if joint.nq == 2 and joint.nv == 1:
+            msg = (
+                f"'{name}' is a continuous joint (no position limits); wipecli plans "
+                "revolute and prismatic joints within their limits: lock it (leave it out "
+                "of active_joints), or make it revolute with limits in a copy of the URDF"
+            )
+        else:
+            msg = f"'{name}' moves in {joint.nv} directions; active joints must be one-DOF"
+        raise _file_error(robot_file, msg, where)
+
+
+def _check_urdf_limits(
+    robot_file: RobotFile,
+    names: Sequence[str],
+    lower: np.ndarray,
+    upper: np.ndarray,
+    velocity: np.ndarray,
+) -> None:
+    """The URDF's limits of the active joints can time a trajectory: lower below upper
+    and a positive, finite velocity (exporters often write ``velocity="0"``).
+
+    Raises:
+        RobotFileError: at ``urdf``, naming the joint.
+    """
+    for i, name in enumerate(names):
+        if name in BASE_JOINTS:
+            continue
+        if lower[i] > upper[i]:
+            msg = (
+                f"joint '{name}' of {robot_file.urdf_path.name} has its lower limit "
+                f"{lower[i]:g} above its upper limit {upper[i]:g}"
+            )
+            raise _file_error(robot_file, msg, ("urdf",))
+        if not (math.isfinite(velocity[i]) and velocity[i] > 0):
+            msg = (
+                f"joint '{name}' of {robot_file.urdf_path.name} has velocity limit "
+                f"{velocity[i]:g}; timing needs a positive one (limits.revolute.velocity_max "
+                "only lowers the URDF's): give it one in a copy of the URDF, or lock the joint"
+            )
+            raise _file_error(robot_file, msg, ("urdf",))
 
 
 def _posture(
