@@ -670,3 +670,14 @@ def test_cartesian_removes_an_earlier_plans_trajectory_but_not_a_users_file(tmp_
     assert any(
         "kept" in r.getMessage() and "trajectory.csv" in r.getMessage() for r in caplog.records
     )
+
+
+def test_a_performance_just_below_min_performance_is_told_apart_from_it():
+    """0.9775 against 0.97750001 read "0.978 is below min_performance 0.978"."""
+    from wipecli.planning.outcome import below_minimum
+
+    assert below_minimum(0.9775, 0.97750001) == (
+        "performance 0.97750000 is below min_performance 0.97750001"
+    )
+    assert below_minimum(0.5, 0.9) == "performance 0.500 is below min_performance 0.900"
+    assert below_minimum(0.9, 0.9) is None

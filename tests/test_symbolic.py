@@ -482,6 +482,34 @@ def test_goal_that_does_not_parse_points_at_the_goal_key(tmp_path: Path, goal: s
     assert str(error).startswith(f"{tmp_path / 'task.yaml'}, key 'goal': ")
 
 
+@pytest.mark.parametrize(
+    ("goal", "says"),
+    [
+        ("absorbed water table", "a fact is written in parentheses, e.g. (absorbed water table)"),
+        ("(absorbed water table))", "unexpected ')' after the goal; there is one ')' too many"),
+        ("(absorbed water table) (absorbed water table)", "join several facts with (and ...)"),
+    ],
+)
+def test_a_goal_that_does_not_parse_says_how_to_write_it(tmp_path: Path, goal, says) -> None:
+    """A goal without parentheses, or with one too many, was told to join facts with and."""
+    assert says in _error(_spec(goal), tmp_path).message
+
+
+def test_a_domain_the_planner_cannot_handle_says_what_it_handles(tmp_path: Path) -> None:
+    """A negative precondition: pyperplan's dump of the action, at the task's goal key."""
+    text = (ROOT / "tasks" / "domain.pddl").read_text()
+    negative = ":requirements :strips :typing :negative-preconditions"
+    text = text.replace(":requirements :strips :typing", negative)
+    precondition = ":precondition (and (holding ?t) (can-absorb"
+    assert negative in text and text.count(precondition) == 1
+    text = text.replace(precondition, precondition.replace("(and", "(and (not (hand-free))"))
+    (tmp_path / "d.pddl").write_text(text)
+    error = _error(_spec("(absorbed water table)", domain="d.pddl"), tmp_path)
+    assert error.file == tmp_path / "d.pddl"
+    assert "pyperplan) plans STRIPS domains with types: no negative preconditions" in error.message
+    assert "\n" not in error.message
+
+
 def test_override_that_does_not_parse_says_it_came_from_the_command_line(tmp_path: Path) -> None:
     error = _error(_spec("(absorbed water table)"), tmp_path, goal="(absorbed water")
     assert str(error).startswith("--goal: ") and "')' is missing" in str(error)

@@ -41,7 +41,10 @@ def below_minimum(performance: float, minimum: float | None) -> str | None:
     """The problem of a performance below the task's ``min_performance``, if it is."""
     if minimum is None or performance >= minimum:
         return None
-    return f"performance {performance:.3f} is below min_performance {minimum:.3f}"
+    digits = 3  # as many as it takes to tell them apart (0.9775 against 0.97750001)
+    while digits < 17 and f"{performance:.{digits}f}" == f"{minimum:.{digits}f}":
+        digits += 1
+    return f"performance {performance:.{digits}f} is below min_performance {minimum:.{digits}f}"
 
 
 def predict(

@@ -67,11 +67,21 @@ def parse_goal(text: str, origin: GoalOrigin) -> tuple[Atom, ...]:
     tokens = _TOKEN.findall(code)
     if not tokens:
         raise origin.error("the goal is empty; write a fact such as (absorbed water table).")
+    if "(" not in tokens and ")" not in tokens:
+        raise origin.error(
+            f"goal '{text.strip()}' does not parse: a fact is written in parentheses, "
+            f"e.g. ({' '.join(tokens)})."
+        )
     expr, end = _read(tokens, 0, text, origin)
     if end != len(tokens):
+        hint = (
+            "there is one ')' too many"
+            if tokens[end] == ")"
+            else "join several facts with (and ...)"
+        )
         raise origin.error(
             f"goal '{text.strip()}' does not parse: unexpected '{tokens[end]}' after the "
-            "goal; join several facts with (and ...)."
+            f"goal; {hint}."
         )
     return tuple(dict.fromkeys(_atoms(expr, text, origin)))
 

@@ -332,7 +332,18 @@ def _plan(
     try:
         steps = engine.shortest_plan(problem, step_order(goal, init, domain, objects))
     except Exception as e:  # pyperplan and unified-planning raise many kinds
-        raise origin.error(f"the planner failed on goal {goal_text}: {e}") from e
+        said = " ".join(str(e).split()) or type(e).__name__
+        if len(said) > 300:
+            said = said[:300] + " ..."
+        if spec.domain is None:
+            raise origin.error(f"the planner failed on goal {goal_text}: {said}") from e
+        # the shipped domain plans; a domain of one's own may use what pyperplan lacks
+        raise GoalError(
+            f"the planner failed on goal {goal_text} with this domain ({said}); wipecli's "
+            "planner (pyperplan) plans STRIPS domains with types: no negative "
+            "preconditions, conditional effects, disjunctions or numbers.",
+            file=domain.file,
+        ) from e
     log.debug("symbolic plan for %s in %.3f s", goal_text, time.perf_counter() - start)
     if steps is None:
         reasons = unreachable_reasons(goal, init, spec, objects, domain, present)
