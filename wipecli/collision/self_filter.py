@@ -43,7 +43,14 @@ logger = logging.getLogger(__name__)
 
 DEFAULT_SAMPLES = 10_000
 DEFAULT_SEED = 0
-FORMAT = "wipecli-self-collision/2"
+FORMAT = "wipecli-self-collision/3"
+DEFAULT_MIN_SHARE = 0.5
+"""A pair that collides at home is left unchecked ("default") only if it collides in at
+least this share of the samples too: links that touch by their meshes' make (TIAGo's
+wrist and force-torque sensor, in 99.95 % of them). One that touches at home but
+seldom elsewhere (a UR10's shoulder and forearm at a folded home, 7 %) says the home
+posture is in self-collision: it stays checked, and the home posture is refused, as
+it is with an SRDF."""
 REASONS = ("adjacent", "srdf", "never", "always", "default")
 
 
@@ -187,7 +194,8 @@ def sampled_disabled_pairs(
     robot: RobotModel, geometry: CollisionGeometry, samples: int, seed: int
 ) -> dict[LinkPair, str]:
     """Adjacent pairs, plus the non-adjacent link pairs that collide in none of the
-    sampled configurations ("never"), in all of them ("always") or at home ("default")."""
+    sampled configurations ("never"), in all of them ("always"), or at home and in most
+    of them (:data:`DEFAULT_MIN_SHARE`, "default")."""
     links = geometry.links
     disabled: dict[LinkPair, str] = dict.fromkeys(adjacent_link_pairs(robot, links), "adjacent")
     geoms = geometry.indices("link")
@@ -211,7 +219,7 @@ def sampled_disabled_pairs(
             disabled[pair] = "never"
         elif count == samples:
             disabled[pair] = "always"
-        elif pair in at_home:
+        elif pair in at_home and count >= DEFAULT_MIN_SHARE * samples:
             disabled[pair] = "default"
             logger.info("link pair %s collides at home: not checked", sorted(pair))
     return disabled
