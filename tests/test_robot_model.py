@@ -265,14 +265,20 @@ ARM_URDF = """<robot name="arm">
 """
 
 
-def _arm(tmp_path: Path, urdf: str = ARM_URDF):  # noqa: ANN202
+def _arm(
+    tmp_path: Path,
+    urdf: str = ARM_URDF,
+    active: str = "[j1]",
+    home: str = "{j1: 0.5, finger: 0.02}",
+    stowed: str = "{j1: 0.0}",
+):  # noqa: ANN202
     """The small arm of ARM_URDF (or an edited copy) as a robot file of its own."""
     (tmp_path / "arm.urdf").write_text(urdf)
     (tmp_path / "arm.yaml").write_text(
         f"name: arm\nurdf: {tmp_path / 'arm.urdf'}\nsrdf: null\n"
         "base: {type: fixed, footprint_radius: 0.05}\n"
         "tool_mount_frame: hand\ntool_mount: {xyz: [0, 0, 0.05], rpy: [0, 0, 0]}\n"
-        "active_joints: [j1]\nhome: {j1: 0.5, finger: 0.02}\nstowed: {j1: 0.0}\n"
+        f"active_joints: {active}\nhome: {home}\nstowed: {stowed}\n"
         "limits:\n  revolute: {velocity_max: 1.0, acceleration: 2.0}\n"
         "  prismatic: {acceleration: 0.1}\n"
         "  base: {linear_velocity: 0.5, linear_acceleration: 1.0, yaw_velocity: 1.0,"
@@ -314,3 +320,38 @@ def test_an_active_joint_that_cannot_be_planned_is_named(tmp_path, old, new, key
         load_robot_model(robot_file, base_pose=[0, 0, 0, 0])
     assert info.value.key_path == key and info.value.file == tmp_path / "arm.yaml"
     assert says in str(info.value), str(info.value)
+
+
+MIMIC = ARM_URDF.replace(
+    "</robot>",
+    '  <link name="finger2"/>\n'
+    '  <joint name="finger2" type="prismatic"><parent link="hand"/><child link="finger2"/>\n'
+    '    <axis xyz="0 -1 0"/><limit lower="0" upper="0.04" velocity="0.1" effort="1"/>\n'
+    '    <mimic joint="finger" multiplier="1" offset="0.005"/></joint>\n</robot>',
+)
+
+
+def test_a_mimic_joint_is_locked_where_the_joint_it_mimics_puts_it(tmp_path: Path) -> None:
+    """A mimic joint was locked at 0 (or any home value) whatever its master's position:
+    the trajectory recorded a hand open on one side and closed on the other."""
+    robot = load_robot_model(_arm(tmp_path, MIMIC), base_pose=[0, 0, 0, 0])
+    assert dict(robot.locked_positions) == pytest.approx({"finger": 0.02, "finger2": 0.025})
+
+
+@pytest.mark.parametrize(
+    ("active", "home", "key", "says"),
+    [
+        ("[j1]", "{j1: 0.5, finger: 0.02, finger2: 0.0}", ("home", "finger2"),
+         "'finger2' mimics 'finger' in the URDF (1 × its position + 0.005): at home it is "
+         "at 0.025, not 0"),
+        ("[j1, finger]", "{j1: 0.5, finger: 0.02}", ("active_joints", 1),
+         "wipecli moves no joint with another; lock both"),
+    ],
+    ids=["home disagrees", "master active"],
+)  # fmt: skip
+def test_a_mimic_joint_that_cannot_follow_is_refused(tmp_path, active, home, key, says) -> None:
+    stowed = "{j1: 0.0, finger: 0.02}" if "finger" in active else "{j1: 0.0}"
+    robot_file = _arm(tmp_path, MIMIC, active=active, home=home, stowed=stowed)
+    with pytest.raises(RobotFileError) as info:
+        load_robot_model(robot_file, base_pose=[0, 0, 0, 0])
+    assert info.value.key_path == key and says in str(info.value), str(info.value)

@@ -20,7 +20,7 @@ import numpy as np
 
 from wipecli.errors import RobotFileError
 from wipecli.robot.robot_file import RobotFile, ToolMount
-from wipecli.robot.urdf import UrdfError, build_model
+from wipecli.robot.urdf import UrdfError, build_model, mimic_joints
 
 BASE_JOINTS = ("base_x", "base_y", "base_yaw")
 TCP_FRAME = "tcp"
@@ -183,6 +183,7 @@ def _kinematic_tree(robot_file: RobotFile, pose: tuple[float, ...]) -> tuple[Any
             msg = f"'{name}' is locked (not in active_joints): it stays at its home position."
             raise _file_error(robot_file, msg, ("stowed", name), valid=robot_file.active_joints)
     locked_positions = {name: float(robot_file.home.get(name, 0.0)) for name in locked}
+    _follow_mimicked(robot_file, locked_positions)
     for name, value in locked_positions.items():
         joint = full.joints[full.getJointId(name)]
         if joint.nq != 1:
@@ -211,6 +212,41 @@ def _kinematic_tree(robot_file: RobotFile, pose: tuple[float, ...]) -> tuple[Any
         placement = pin.SE3(pin.rpy.rpyToMatrix(0.0, 0.0, yaw), np.array([x, y, z]))
     mount = root.addFrame(pin.Frame("base_mount", parent, 0, placement, pin.FrameType.OP_FRAME))
     return pin.appendModel(root, reduced, mount, pin.SE3.Identity()), locked_positions
+
+
+def _follow_mimicked(robot_file: RobotFile, locked_positions: dict[str, float]) -> None:
+    """A URDF joint that mimics another stays where that one puts it: locked beside a
+    locked one, at multiplier × its position + offset (its home position may be left
+    out, or must say the same); it cannot be locked beside an active one or be active.
+
+    Raises:
+        RobotFileError: at the key that breaks the rule, naming both joints.
+    """
+    mimics = mimic_joints(robot_file.urdf_path)
+    for name, (master, multiplier, offset) in mimics.items():
+        rule = (
+            f"'{name}' mimics '{master}' in the URDF ({multiplier:g} × its position + {offset:g})"
+        )
+        if name in robot_file.active_joints or master in robot_file.active_joints:
+            moving = name if name in robot_file.active_joints else master
+            where = ("active_joints", robot_file.active_joints.index(moving))
+            msg = (
+                f"{rule}: wipecli moves no joint with another; lock both (leave them out "
+                "of active_joints)"
+            )
+            raise _file_error(robot_file, msg, where)
+        if name not in locked_positions or master not in locked_positions:
+            continue
+        follows = multiplier * locked_positions[master] + offset
+        if name in robot_file.home and not math.isclose(
+            locked_positions[name], follows, rel_tol=0.0, abs_tol=1e-9
+        ):
+            msg = (
+                f"{rule}: at home it is at {follows:g}, not {locked_positions[name]:g} "
+                "(or leave it out of home)"
+            )
+            raise _file_error(robot_file, msg, ("home", name))
+        locked_positions[name] = follows
 
 
 def _rename_joint_frames_named_like_links(model: Any, locked_ids: list[int]) -> None:

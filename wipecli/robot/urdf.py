@@ -12,6 +12,7 @@ import logging
 import os
 import sys
 import tempfile
+import xml.etree.ElementTree as ET
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -39,6 +40,26 @@ def build_model(path: Path) -> Any:
     import pinocchio as pin
 
     return _parsed(lambda: pin.buildModelFromUrdf(str(path)))
+
+
+def mimic_joints(path: Path) -> dict[str, tuple[str, float, float]]:
+    """Each joint of the URDF that mimics another: name → (the other, multiplier, offset),
+    so that its position is multiplier × the other's + offset. pinocchio's model moves
+    them independently; a URDF it read but ElementTree cannot has none here."""
+    try:
+        root = ET.parse(path).getroot()
+    except (OSError, ET.ParseError):
+        return {}
+    mimics = {}
+    for joint in root.iter("joint"):
+        mimic = joint.find("mimic")
+        if mimic is not None and joint.get("name") and mimic.get("joint"):
+            try:
+                factors = float(mimic.get("multiplier", 1.0)), float(mimic.get("offset", 0.0))
+            except ValueError:
+                continue  # urdfdom refuses such a file before this is asked
+            mimics[joint.get("name")] = (mimic.get("joint"), *factors)
+    return mimics
 
 
 def build_collision_geometry(model: Any, path: Path, package_dirs: list[str]) -> Any:
