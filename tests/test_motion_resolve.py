@@ -6,8 +6,9 @@ import math
 
 import numpy as np
 
+from wipecli.collision.model import Contact
 from wipecli.motion.joint_path import FREE_STEP, JointPathBuilder
-from wipecli.motion.resolve import ActionResolver
+from wipecli.motion.resolve import ActionMotion, ActionResolver
 from wipecli.sdg.graph import Branch, make_sdg
 from wipecli.toolpath.ideal import branch_yaws
 
@@ -151,3 +152,23 @@ def test_the_report_counts_the_nodes_a_cut_left_unreached(monkeypatch):
     assert counted + len(action["unreached_nodes"]) == nodes["valid"]
     text = markdown_report(data)
     assert f"could not rise from): {action['unreached_nodes']}." in text
+
+
+def test_the_abandoned_nodes_that_ik_reached_in_collision_say_what_collides():
+    """A Panda holding its sponge too deep touches the board with a finger wherever the
+    sponge does: every node was "abandoned: no IK solution from the base pose", and a
+    user moved the base instead of the tool."""
+    finger = Contact("panda_leftfinger", "scene:board")
+    motion = ActionMotion(
+        reached={4},
+        abandoned={1, 2, 3, 4, 9},
+        collided={1: finger, 2: finger, 3: Contact("panda_hand", "scene:board"), 9: finger},
+    )
+    assert motion.abandon_note([1, 2, 3, 4, 5]) == (
+        "3 abandoned: no IK solution from the base pose free of collisions (at 3 of them "
+        "IK's solution collides, most often panda_leftfinger with scene:board: at 2)"
+    )
+    assert ActionMotion(abandoned={1}).abandon_note([1, 2]) == (
+        "1 abandoned: no IK solution from the base pose"
+    )
+    assert ActionMotion(abandoned={1}).abandon_note([2]) == ""

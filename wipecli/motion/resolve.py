@@ -16,11 +16,13 @@ from __future__ import annotations
 
 import logging
 import math
+from collections import Counter
 from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from wipecli.collision.model import Contact
 from wipecli.motion.branch_change import LiftOff, fastest_change
 from wipecli.motion.context import MotionContext
 from wipecli.motion.joint_path import JointPathBuilder
@@ -75,11 +77,30 @@ class ActionMotion:
     abandoned: set[int] = field(default_factory=set)
     unswept_edges: list[tuple[int, int]] = field(default_factory=list)
     yaw: float = 0.0
+    collided: dict[int, Contact] = field(default_factory=dict)
+    """Abandoned nodes that IK did reach, with the contact its solution had there: a link
+    that touches the surface with the tool, say, rather than a node out of reach."""
 
     def abandoned_of(self, coverage: Iterable[int]) -> list[int]:
         """The ``coverage`` nodes abandoned and never reached another way, sorted (the
         report's ``abandoned_nodes``; goal nodes are no coverage)."""
         return sorted((self.abandoned - self.reached) & set(coverage))
+
+    def abandon_note(self, coverage: Iterable[int]) -> str:
+        """Why the ``coverage`` nodes were abandoned, for the problem of an action that never
+        touched its surface ("" when none was)."""
+        nodes = self.abandoned_of(coverage)
+        if not nodes:
+            return ""
+        note = f"{len(nodes)} abandoned: no IK solution from the base pose"
+        collided = [self.collided[n] for n in nodes if n in self.collided]
+        if collided:
+            (a, b), count = Counter(collided).most_common(1)[0]
+            note += (
+                f" free of collisions (at {len(collided)} of them IK's solution collides, "
+                f"most often {a} with {b}: at {count})"
+            )
+        return note
 
 
 @dataclass
@@ -126,6 +147,8 @@ class ActionResolver:
         self.motion = ActionMotion(yaw=yaw)
         # where the retract the path ends with left the surface, while it may be replanned
         self._lifted: LiftOff | None = None
+        # the contact of the last node a touch-down gave up although IK reached it
+        self._collided: Contact | None = None
 
     def resolve(self, sdg: Sdg) -> ActionMotion:
         """Resolve every branch of ``sdg`` in order."""
@@ -184,6 +207,8 @@ class ActionResolver:
                 run = self._touch_down(points[i], yaws[i] if i < len(yaws) else self.motion.yaw)
             if run is None:
                 self.motion.abandoned.add(node_ids[i])
+                if self._collided is not None:
+                    self.motion.collided[node_ids[i]] = self._collided
                 i += 1
                 continue
             self._reached(run, i, node_ids[i])
@@ -259,6 +284,7 @@ class ActionResolver:
         abandoned.
         """
         start = self.builder.last
+        self._collided = None
         if self.ctx.out_of_reach(start, self._world(xy)):
             return None
         yaws = [nearest_turn(self.motion.yaw, yaw_default + offset) for offset in self.offsets]
@@ -280,6 +306,10 @@ class ActionResolver:
                 continue  # neither warm nor from random starts: not at this yaw
             if (run := self._search(xy, yaws[k], start, warm[k])) is not None:
                 return run
+        solved = next((q for q in warm if q is not None), None)
+        if solved is not None:  # what the report says of the node: in collision, or not
+            contacts = self.ctx.collision.check(solved, allowed=self.allowed)
+            self._collided = contacts[0] if contacts else None
         return None
 
     def _search(

@@ -51,7 +51,7 @@ def predict(
     reasoned: Reasoned,
     tool_path: ToolPath,
     ranges: list[tuple[int, int] | None],
-    abandoned: list[int] | None = None,
+    abandoned: list[str] | None = None,
 ) -> tuple[tuple[ActionPlan, ...], dict[str, Particles], list[str]]:
     """The outcome of every wiping action, in plan order.
 
@@ -60,8 +60,9 @@ def predict(
         tool_path: The TCP path in the world frame (ideal, or FK of a trajectory).
         ranges: Per action the [start, end] samples of ``tool_path`` it executes,
             or None for an action that has no motion at all.
-        abandoned: Per action how many of its nodes whole-body resolution abandoned
-            (no IK solution from the base pose); None at the Cartesian level.
+        abandoned: Per action what whole-body resolution abandoned of its nodes and why
+            (:meth:`~wipecli.motion.resolve.ActionMotion.abandon_note`; "" for none);
+            None at the Cartesian level.
 
     Returns:
         The action plans, the final media by name, and the problems that make the
@@ -86,7 +87,7 @@ def predict(
             nodes = action.nodes
             why = f"{len(nodes.valid)} valid of {nodes.generated} coverage nodes"
             if abandoned is not None and abandoned[k]:
-                why += f", {abandoned[k]} abandoned: no IK solution from the base pose"
+                why += f", {abandoned[k]}"
             problems.append(f"{untouched(g)} ({why}{_no_branch(action.sdg)})")
         actions.append(
             ActionPlan(

@@ -136,7 +136,7 @@ def _plan(task: Task, strategy: str, cartesian: bool, setup: Setup, say: Progres
     abandoned = None
     if "motions" in extra:  # counted as the report counts them: coverage nodes only
         abandoned = [
-            len(m.abandoned_of(a.sdg.coverage_ids))
+            m.abandon_note(a.sdg.coverage_ids)
             for m, a in zip(extra["motions"], reasoned.actions, strict=True)
         ]
     actions, final, problems = predict(reasoned, tool_path, ranges, abandoned)
