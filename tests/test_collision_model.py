@@ -260,8 +260,20 @@ def test_filter_cache_round_trips(tiago, cache_dir, model) -> None:
 
 @pytest.mark.parametrize(
     "content",
-    [{}, {"links": "base_link", "disabled": []}, {"links": [], "disabled": [["a", "b"]]}],
-    ids=["no pairs", "links not a list", "a pair without its reason"],
+    [
+        {},
+        {"links": "base_link", "disabled": []},
+        {"links": [], "disabled": [["a", "b"]]},
+        {"links": ["a", "b"], "disabled": [["a", "c", "adjacent"]]},
+        {"links": ["a", "b"], "disabled": [["a", "b", "maybe"]]},
+    ],
+    ids=[
+        "no pairs",
+        "links not a list",
+        "a pair without its reason",
+        "a link not listed",
+        "an unknown reason",
+    ],
 )
 def test_a_malformed_cache_entry_is_recomputed_and_written_anew(
     tiago, tmp_path: Path, content: dict

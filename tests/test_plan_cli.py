@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import typer
 from conftest import swallowing_ctrl_c
 from typer.testing import CliRunner
 
@@ -622,7 +623,7 @@ def test_debug_shows_wipeclis_debug_log_and_not_the_libraries(tmp_path):
 
 
 @pytest.mark.parametrize(
-    "command", [[], ["check"], ["plan"], ["simulate"], ["validate"], ["schema"]]
+    "command", [[], *([name] for name in typer.main.get_command(app).commands)]
 )
 def test_help_shows_flags_without_a_value(command):
     """On/off options, -h/--help among them, take no value: their help shows none."""

@@ -308,8 +308,10 @@ J1_LIMIT = '<limit lower="-2" upper="2" velocity="1" effort="1"/>'
          "joint 'j1' of arm.urdf has velocity limit 0"),
         (J1_LIMIT, J1_LIMIT.replace('lower="-2" upper="2"', 'lower="1" upper="-1"'), ("urdf",),
          "joint 'j1' of arm.urdf has its lower limit 1 above its upper limit -1"),
+        ('lower="0" upper="0.04"', 'lower="0.04" upper="0"', ("urdf",),
+         "joint 'finger' of arm.urdf has its lower limit 0.04 above its upper limit 0"),
     ],
-    ids=["continuous", "velocity 0", "limits inverted"],
+    ids=["continuous", "velocity 0", "limits inverted", "a locked joint's limits inverted"],
 )  # fmt: skip
 def test_an_active_joint_that_cannot_be_planned_is_named(tmp_path, old, new, key, says) -> None:
     """Each was a message that named no joint ("active joints must be one-DOF joints"), a

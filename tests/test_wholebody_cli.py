@@ -973,4 +973,13 @@ def test_a_plan_of_the_tasks_problem_file_replays_with_the_tool_it_names(planned
     assert result.exit_code == 0, result.output
     replay, plan = _report(out), _report(planned)
     assert [a["tool"] for a in replay["actions"]] == ["sponge"]
-    assert replay["particles"] == plan["particles"]
+    assert replay["metrics"]["performance"] == plan["metrics"]["performance"]  # brush: less
+    # a problem file a --goal plan never read need not plan either
+    (tmp_path / "only_sponge.pddl").write_text("(define (problem chopping_board)")
+    again = CliRunner().invoke(
+        app, ["simulate", str(planned / "trajectory.yaml"), "--task", str(task), "-o", str(out)]
+    )
+    assert again.exit_code == 0, again.output
+    brushed = _report(out)
+    assert [a["tool"] for a in brushed["actions"]] == ["brush"]
+    assert brushed["metrics"]["performance"] != plan["metrics"]["performance"]

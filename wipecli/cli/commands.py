@@ -84,7 +84,7 @@ ReplayGoalOpt = Annotated[
 
 def _version(value: bool) -> None:
     if value:
-        stdout.print(f"wipecli {wipecli.__version__}")
+        run(False, lambda: stdout.print(f"wipecli {wipecli.__version__}"))
         raise typer.Exit()
 
 

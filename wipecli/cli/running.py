@@ -103,7 +103,10 @@ def _mapped(debug: bool, work: Callable[[], T]) -> T:
             stderr.print_exception()
         # the files wipecli reads and writes raise WipeErrors naming them; this is the
         # terminal's output, or a file a library opened
-        where = f": {e.filename}" if e.filename else " (writing the command's output)"
+        if e.filename:
+            where = f": {e.filename}"
+        else:  # the standard streams' errors carry an errno; an OSError(text) is no I/O
+            where = " (writing the command's output)" if e.errno is not None else ""
         stderr.print(
             f"[bold red]error:[/] {escape(e.strerror or str(e))}{escape(where)}",
             highlight=False,

@@ -169,7 +169,11 @@ def _cached_pairs(
         and all(isinstance(link, str) for link in links)
         and isinstance(disabled, list)
         and all(
-            isinstance(row, list) and len(row) == 3 and all(isinstance(v, str) for v in row)
+            isinstance(row, list)
+            and len(row) == 3
+            and all(isinstance(v, str) for v in row)
+            and {row[0], row[1]} <= set(links)
+            and row[2] in REASONS
             for row in disabled
         )
     ):

@@ -7,6 +7,7 @@ own outcome, so a planned trajectory reproduces its reported performance.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 from dataclasses import replace
 from pathlib import Path
@@ -14,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from wipecli.actions import GroundedAction, ground
-from wipecli.errors import TrajectoryFileError
+from wipecli.errors import GoalError, TrajectoryFileError
 from wipecli.outcome.replay import contact_flags, replay_action, tool_samples
 from wipecli.outcome.spans import ActionSpan, action_spans, owned_spans, segment_owners
 from wipecli.planning.outcome import below_minimum, untouched
@@ -84,9 +85,12 @@ def _load(
     symbolic = None
     if goal is None and trajectory.goal is not None and task.spec.problem is not None:
         # a plan of the task's own problem: file records that problem's goal; planning
-        # it on the problem generated from the task instead could choose another tool
-        symbolic = plan_symbolic(task)
-        if symbolic.goal != trajectory.goal:
+        # it on the problem generated from the task instead could choose another tool.
+        # (A --goal plan of the same goal is replayed on the problem file all the same:
+        # the file does not say where its goal came from.)
+        with contextlib.suppress(GoalError):  # a problem file a --goal plan never read
+            symbolic = plan_symbolic(task)
+        if symbolic is not None and symbolic.goal != trajectory.goal:
             symbolic = None
     if symbolic is None:
         if goal is None and trajectory.goal is not None:

@@ -20,7 +20,14 @@ import numpy as np
 
 from wipecli.errors import RobotFileError
 from wipecli.robot.robot_file import RobotFile, ToolMount
-from wipecli.robot.urdf import UrdfError, build_model, mimic_joints
+from wipecli.robot.urdf import UrdfError, build_model
+from wipecli.robot.urdf_joints import (
+    check_limit_order,
+    check_one_dof,
+    check_urdf_limits,
+    follow_mimicked,
+    rename_joint_frames_named_like_links,
+)
 
 BASE_JOINTS = ("base_x", "base_y", "base_yaw")
 TCP_FRAME = "tcp"
@@ -139,9 +146,13 @@ def load_robot_model(
     tcp_frame_id = _add_tcp_frame(model, robot_file, tcp_in_mount)
 
     names = tuple(model.names[j] for j in range(1, model.njoints))
-    _check_one_dof(model, robot_file)
+    check_one_dof(model, robot_file)
     lower, upper, velocity, acceleration = _limits(model, robot_file, planar)
-    _check_urdf_limits(robot_file, names, lower, upper, velocity)
+    arm = slice(len(BASE_JOINTS) if planar else 0, None)
+    prismatic = [
+        model.joints[j].shortname().startswith("JointModelP") for j in range(1, model.njoints)
+    ]
+    check_urdf_limits(robot_file, names[arm], lower[arm], upper[arm], velocity[arm], prismatic[arm])
     model.lowerPositionLimit[:] = lower
     model.upperPositionLimit[:] = upper
 
@@ -183,12 +194,13 @@ def _kinematic_tree(robot_file: RobotFile, pose: tuple[float, ...]) -> tuple[Any
             msg = f"'{name}' is locked (not in active_joints): it stays at its home position."
             raise _file_error(robot_file, msg, ("stowed", name), valid=robot_file.active_joints)
     locked_positions = {name: float(robot_file.home.get(name, 0.0)) for name in locked}
-    _follow_mimicked(robot_file, locked_positions)
+    follow_mimicked(robot_file, locked_positions)
     for name, value in locked_positions.items():
         joint = full.joints[full.getJointId(name)]
         if joint.nq != 1:
             continue  # a continuous joint: any angle
         low, high = full.lowerPositionLimit[joint.idx_q], full.upperPositionLimit[joint.idx_q]
+        check_limit_order(robot_file, name, low, high)
         if name in robot_file.home:
             _check_within(robot_file, value, low, high, ("home", name))
         elif not _within(value, low, high):
@@ -199,7 +211,7 @@ def _kinematic_tree(robot_file: RobotFile, pose: tuple[float, ...]) -> tuple[Any
             raise _file_error(robot_file, msg, ("home",))
     reference = _full_configuration(full, locked_positions)
     locked_ids = [full.getJointId(n) for n in locked]
-    _rename_joint_frames_named_like_links(full, locked_ids)
+    rename_joint_frames_named_like_links(full, locked_ids)
     reduced = pin.buildReducedModel(full, locked_ids, reference)
 
     root, parent, placement = pin.Model(), 0, pin.SE3.Identity()
@@ -212,65 +224,6 @@ def _kinematic_tree(robot_file: RobotFile, pose: tuple[float, ...]) -> tuple[Any
         placement = pin.SE3(pin.rpy.rpyToMatrix(0.0, 0.0, yaw), np.array([x, y, z]))
     mount = root.addFrame(pin.Frame("base_mount", parent, 0, placement, pin.FrameType.OP_FRAME))
     return pin.appendModel(root, reduced, mount, pin.SE3.Identity()), locked_positions
-
-
-def _follow_mimicked(robot_file: RobotFile, locked_positions: dict[str, float]) -> None:
-    """A URDF joint that mimics another stays where that one puts it: locked beside a
-    locked one, at multiplier × its position + offset (its home position may be left
-    out, or must say the same); it cannot be locked beside an active one or be active.
-
-    Raises:
-        RobotFileError: at the key that breaks the rule, naming both joints.
-    """
-    mimics = mimic_joints(robot_file.urdf_path)
-    for name, (master, multiplier, offset) in mimics.items():
-        rule = (
-            f"'{name}' mimics '{master}' in the URDF ({multiplier:g} × its position + {offset:g})"
-        )
-        if name in robot_file.active_joints or master in robot_file.active_joints:
-            moving = name if name in robot_file.active_joints else master
-            where = ("active_joints", robot_file.active_joints.index(moving))
-            msg = (
-                f"{rule}: wipecli moves no joint with another; lock both (leave them out "
-                "of active_joints)"
-            )
-            raise _file_error(robot_file, msg, where)
-        if name not in locked_positions or master not in locked_positions:
-            continue
-        follows = multiplier * locked_positions[master] + offset
-        if name in robot_file.home and not math.isclose(
-            locked_positions[name], follows, rel_tol=0.0, abs_tol=1e-9
-        ):
-            msg = (
-                f"{rule}: at home it is at {follows:g}, not {locked_positions[name]:g} "
-                "(or leave it out of home)"
-            )
-            raise _file_error(robot_file, msg, ("home", name))
-        locked_positions[name] = follows
-
-
-def _rename_joint_frames_named_like_links(model: Any, locked_ids: list[int]) -> None:
-    """A URDF may name a joint like a link (Unitree's Z1: ``gripperStator``; SO-100:
-    ``gripper``); pinocchio then has two frames of that name, and looking one up by
-    name alone fails. The joint's frame gets ``_joint`` appended (then a number, while
-    that is taken too), and so does a locked joint's name, which its frame takes once
-    the joint is fixed: a frame name in a robot file means a link."""
-    import pinocchio as pin
-
-    names = [f.name for f in model.frames]
-    links = {f.name for f in model.frames if f.type == pin.FrameType.BODY}
-    for i, frame in enumerate(model.frames):
-        if frame.type != pin.FrameType.BODY and frame.name in links:
-            new, n = f"{frame.name}_joint", 1
-            while new in names:
-                n += 1
-                new = f"{frame.name}_joint{n}"
-            renamed = model.frames[i]
-            renamed.name = new
-            model.frames[i] = renamed
-            names[i] = new
-            if frame.type == pin.FrameType.JOINT and frame.parentJoint in locked_ids:
-                model.names[frame.parentJoint] = new
 
 
 def _add_tcp_frame(model: Any, robot_file: RobotFile, tcp_in_mount: np.ndarray) -> int:
@@ -334,60 +287,6 @@ def _limits(model: Any, robot_file: RobotFile, planar: bool) -> tuple[np.ndarray
             velocity[i] = min(velocity[i], rules.revolute_velocity_max)
             acceleration[i] = rules.revolute_acceleration
     return lower, upper, velocity, acceleration
-
-
-def _check_one_dof(model: Any, robot_file: RobotFile) -> None:
-    """Every active joint is a revolute or prismatic joint with position limits.
-
-    Raises:
-        RobotFileError: at the joint in ``active_joints``; a continuous joint (pinocchio
-            gives it two configuration entries, cos and sin) says how to plan with it.
-    """
-    for j in range(1, model.njoints):
-        joint, name = model.joints[j], model.names[j]
-        if joint.nq == 1 and joint.nv == 1:
-            continue
-        where = ("active_joints", robot_file.active_joints.index(name))
-        if joint.nq == 2 and joint.nv == 1:
-            msg = (
-                f"'{name}' is a continuous joint (no position limits); wipecli plans "
-                "revolute and prismatic joints within their limits: lock it (leave it out "
-                "of active_joints), or make it revolute with limits in a copy of the URDF"
-            )
-        else:
-            msg = f"'{name}' moves in {joint.nv} directions; active joints must be one-DOF"
-        raise _file_error(robot_file, msg, where)
-
-
-def _check_urdf_limits(
-    robot_file: RobotFile,
-    names: Sequence[str],
-    lower: np.ndarray,
-    upper: np.ndarray,
-    velocity: np.ndarray,
-) -> None:
-    """The URDF's limits of the active joints can time a trajectory: lower below upper
-    and a positive, finite velocity (exporters often write ``velocity="0"``).
-
-    Raises:
-        RobotFileError: at ``urdf``, naming the joint.
-    """
-    for i, name in enumerate(names):
-        if name in BASE_JOINTS:
-            continue
-        if lower[i] > upper[i]:
-            msg = (
-                f"joint '{name}' of {robot_file.urdf_path.name} has its lower limit "
-                f"{lower[i]:g} above its upper limit {upper[i]:g}"
-            )
-            raise _file_error(robot_file, msg, ("urdf",))
-        if not (math.isfinite(velocity[i]) and velocity[i] > 0):
-            msg = (
-                f"joint '{name}' of {robot_file.urdf_path.name} has velocity limit "
-                f"{velocity[i]:g}; timing needs a positive one (limits.revolute.velocity_max "
-                "only lowers the URDF's): give it one in a copy of the URDF, or lock the joint"
-            )
-            raise _file_error(robot_file, msg, ("urdf",))
 
 
 def _posture(

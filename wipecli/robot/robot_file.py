@@ -121,12 +121,12 @@ class RobotFile:
     @property
     def urdf_path(self) -> Path:
         """Absolute path of the URDF."""
-        return robot_data_dir() / self.urdf
+        return robot_data_dir() / Path(self.urdf).expanduser()
 
     @property
     def srdf_path(self) -> Path | None:
         """Absolute path of the SRDF, or None."""
-        return robot_data_dir() / self.srdf if self.srdf else None
+        return robot_data_dir() / Path(self.srdf).expanduser() if self.srdf else None
 
 
 @functools.cache
@@ -276,8 +276,9 @@ def _parse(path: Path) -> RobotFile:
                 (key,),
             )
     srdf = r.get("srdf", default=None, kind=(str, type(None)))
-    if srdf and not (robot_data_dir() / srdf).is_file():  # "" or null: no SRDF
-        raise r.error(f"SRDF not found: {robot_data_dir() / srdf}", ("srdf",))
+    srdf_path = robot_data_dir() / Path(srdf).expanduser() if srdf else None
+    if srdf_path is not None and not srdf_path.is_file():  # "" or null: no SRDF
+        raise r.error(f"SRDF not found: {srdf_path}", ("srdf",))
     return RobotFile(
         name=r.get("name", kind=str),
         file=path,
