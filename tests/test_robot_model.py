@@ -271,11 +271,12 @@ def _arm(
     active: str = "[j1]",
     home: str = "{j1: 0.5, finger: 0.02}",
     stowed: str = "{j1: 0.0}",
+    srdf: str = "null",
 ):  # noqa: ANN202
     """The small arm of ARM_URDF (or an edited copy) as a robot file of its own."""
     (tmp_path / "arm.urdf").write_text(urdf)
     (tmp_path / "arm.yaml").write_text(
-        f"name: arm\nurdf: {tmp_path / 'arm.urdf'}\nsrdf: null\n"
+        f"name: arm\nurdf: {tmp_path / 'arm.urdf'}\nsrdf: {srdf}\n"
         "base: {type: fixed, footprint_radius: 0.05}\n"
         "tool_mount_frame: hand\ntool_mount: {xyz: [0, 0, 0.05], rpy: [0, 0, 0]}\n"
         f"active_joints: {active}\nhome: {home}\nstowed: {stowed}\n"
@@ -357,3 +358,40 @@ def test_a_mimic_joint_that_cannot_follow_is_refused(tmp_path, active, home, key
     with pytest.raises(RobotFileError) as info:
         load_robot_model(robot_file, base_pose=[0, 0, 0, 0])
     assert info.value.key_path == key and says in str(info.value), str(info.value)
+
+
+def test_a_urdf_mesh_named_relative_to_the_urdf_is_found(tmp_path: Path) -> None:
+    """A mesh filename neither package:// nor absolute is the URDF's folder's; it was
+    looked for in example-robot-data only ("could not be found")."""
+    from wipecli.collision import build_geometry
+
+    (tmp_path / "m").mkdir()
+    (tmp_path / "m" / "hand.stl").write_bytes((data_dir("meshes") / "sponge.stl").read_bytes())
+    box = '<box size="0.05 0.05 0.05"/>'
+    assert ARM_URDF.count(box) == 1
+    robot_file = _arm(tmp_path, ARM_URDF.replace(box, '<mesh filename="m/hand.stl"/>'))
+    geometry = build_geometry(load_robot_model(robot_file, base_pose=[0, 0, 0, 0]))
+    assert "hand" in geometry.links
+
+
+@pytest.mark.parametrize(
+    ("pairs", "warned"),
+    [
+        ([("link1", "hand")], False),
+        ([("link1", "hand"), ("panda_link1", "panda_link3")], False),  # one stray pair
+        ([("panda_link1", "panda_link3")], True),
+    ],
+    ids=["its own", "half its own", "another robot's"],
+)
+def test_an_srdf_of_another_robot_is_warned_of(tmp_path: Path, caplog, pairs, warned) -> None:
+    """panda.srdf given to a UR5 planned silently, its pairs matching no link."""
+    from wipecli.collision import self_collision_filter
+
+    rows = "".join(f'<disable_collisions link1="{a}" link2="{b}"/>' for a, b in pairs)
+    (tmp_path / "arm.srdf").write_text(f'<robot name="arm">{rows}</robot>')
+    robot = load_robot_model(_arm(tmp_path, srdf=str(tmp_path / "arm.srdf")), base_pose=[0] * 4)
+    assert self_collision_filter(robot, cache_dir=tmp_path).source == "srdf"
+    said = [r.getMessage() for r in caplog.records if "is it this robot's SRDF?" in r.getMessage()]
+    assert bool(said) is warned
+    if warned:
+        assert "1 of the 1 link pairs the SRDF arm.srdf disables name links" in said[0]

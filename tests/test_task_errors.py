@@ -488,6 +488,21 @@ def test_a_list_instead_of_a_mapping(tmp_path):
 def test_missing_task_file(tmp_path):
     result = _check(tmp_path / "nothing.yaml")
     assert result.exit_code == 2 and "no such task file" in result.output
+    assert "shipped" not in result.output
+
+
+def test_a_missing_task_named_like_a_shipped_one_says_where_that_is(tmp_path, monkeypatch):
+    """An installed wipecli keeps its tasks inside the package: `wipe check chopping_board`
+    from another folder found nothing, and nothing said where they are."""
+    monkeypatch.chdir(tmp_path)
+    for name, shipped in (
+        ("chopping_board", ROOT / "tasks" / "chopping_board.yaml"),
+        ("breakfast.yaml", ROOT / "tasks" / "examples" / "breakfast.yaml"),
+    ):
+        result = _check(Path(name))
+        assert result.exit_code == 2
+        said = " ".join(result.output.split())
+        assert f"no such task file; the shipped task of that name is {shipped}" in said, said
 
 
 def test_a_symbolic_link_loop_is_bad_input_as_the_task_or_a_file_it_names(tmp_path):

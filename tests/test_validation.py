@@ -147,6 +147,18 @@ def test_a_joint_beyond_its_limit_is_reported_at_its_point(robot, valid) -> None
     assert not report.ok and report.limit_violations >= 1
 
 
+def test_an_overrun_smaller_than_six_digits_shows_in_the_message(robot, valid) -> None:
+    """ "arm_2_joint at 1.5708 is beyond its limit 1.5708" hid a micro-radian overrun."""
+    traj, _ = valid
+    k, j = 15, _joint(robot, "arm_2_joint")
+    q = np.array(traj.positions)
+    q[k:, j] = robot.upper[j] + 2e-6
+    report = validate(with_positions(traj, q), robot)
+    (hit, *_) = [v for v in report.violations if v.kind == "position_limit"]
+    value, limit = hit.detail.removeprefix("arm_2_joint at ").split(" is beyond its limit ")
+    assert value != limit and float(value) > float(limit)
+
+
 def test_a_velocity_spike_is_reported_at_the_jump(robot, valid) -> None:
     traj, _ = valid
     k, j = 20, _joint(robot, "arm_1_joint")

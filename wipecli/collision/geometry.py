@@ -122,7 +122,8 @@ def link_geometry(robot: RobotModel) -> list[tuple[str, Any]]:
     path = robot.robot_file.urdf_path
     try:
         full = build_model(path)
-        source = build_collision_geometry(full, path, package_dirs())
+        # a mesh path that is neither package:// nor absolute is the URDF's folder's
+        source = build_collision_geometry(full, path, [*package_dirs(), str(path.parent)])
     except UrdfError as e:
         msg = f"cannot read the collision geometry of {path}: {e}"
         raise RobotFileError(msg, file=robot.robot_file.file, key_path=("urdf",)) from e

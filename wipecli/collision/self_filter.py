@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from wipecli.collision.adjacency import LinkPair, adjacent_link_pairs
+from wipecli.collision.adjacency import LinkPair, adjacent_link_pairs, urdf_parent_links
 from wipecli.collision.backends import CoalBackend
 from wipecli.collision.cache import (
     cache_key,
@@ -115,9 +115,19 @@ def self_collision_filter(
         geometry = geometry or build_geometry(robot)
         links = geometry.links
         disabled = dict.fromkeys(adjacent_link_pairs(robot, links), "adjacent")
-        for pair in srdf_disabled_pairs(srdf, rf.file):
+        pairs = srdf_disabled_pairs(srdf, rf.file)
+        for pair in pairs:
             if pair <= set(links):
                 disabled.setdefault(pair, "srdf")
+        parents = urdf_parent_links(rf.urdf_path, rf.file)
+        urdf_links = set(parents) | {p for p in parents.values() if p is not None}
+        foreign = [pair for pair in pairs if not pair <= urdf_links]
+        if len(foreign) * 2 > len(pairs):  # a few may name links without geometry
+            logger.warning(
+                "%s: %d of the %d link pairs the SRDF %s disables name links the URDF does "
+                "not have (e.g. %s): is it this robot's SRDF?",
+                rf.file, len(foreign), len(pairs), srdf.name, " / ".join(sorted(foreign[0])),
+            )
         return _filter(robot, links, disabled, 0, seed, start, "srdf")
 
     parameters = {

@@ -42,7 +42,7 @@ def load_task(path: Path | str, goal: str | None = None) -> Task:
     if file.is_dir():
         raise TaskFileError("is a folder, not a task file", file=path)
     if not file.is_file():
-        raise TaskFileError("no such task file", file=path)
+        raise TaskFileError(f"no such task file{_shipped_hint(Path(path))}", file=path)
     document = load_yaml(file)
     if not isinstance(document.data, dict):
         raise TaskFileError("a task file must be a YAML mapping (key: value)", file=file, line=1)
@@ -55,6 +55,19 @@ def load_task(path: Path | str, goal: str | None = None) -> Task:
     return Task(
         spec=spec, file=file, robot=robot, goal_override=goal, key_lines=dict(document.lines)
     )
+
+
+def _shipped_hint(path: Path) -> str:
+    """Where the shipped task of that name is, for a name that is one (an installed
+    wipecli keeps them inside the package, not in the folder a user works in)."""
+    from wipecli.resources import data_dir
+
+    tasks = data_dir("tasks")
+    for folder in (tasks, tasks / "examples"):
+        shipped = folder / f"{path.stem}.yaml"
+        if path.suffix in ("", ".yaml") and len(path.parts) == 1 and shipped.is_file():
+            return f"; the shipped task of that name is {shipped}"
+    return ""
 
 
 def _resolved(path: Path) -> Path:

@@ -32,6 +32,8 @@ def _exceeding(
     found: list[Violation] = []
     for row, col in zip(*np.nonzero(np.abs(values) > limits), strict=True):
         value, limit = float(values[row, col]), float(limits[row, col])
+        shown, bound = _apart(abs(value), limit)
+        shown = f"-{shown}" if value < 0 else shown
         found.append(
             Violation(
                 int(row) + index_offset,
@@ -39,7 +41,7 @@ def _exceeding(
                 names[col],
                 value,
                 limit,
-                f"{what} of {names[col]} is {value:.6g}, beyond ±{limit:.6g}",
+                f"{what} of {names[col]} is {shown}, beyond ±{bound}",
             )
         )
     return found
@@ -101,10 +103,20 @@ def check_limits(traj: Trajectory, robot: RobotModel, tolerance: float = 0.01) -
 
 
 def _position(index: int, joint: str, value: float, limit: float) -> Violation:
+    shown, bound = _apart(value, limit)
     return Violation(
         index, "position_limit", joint, value, limit,
-        f"{joint} at {value:.6g} is beyond its limit {limit:.6g}",
+        f"{joint} at {shown} is beyond its limit {bound}",
     )  # fmt: skip
+
+
+def _apart(value: float, limit: float) -> tuple[str, str]:
+    """``value`` and ``limit`` to 6 significant digits, or as many more as tell them
+    apart (3.14159 beyond 3.14159 hid an overrun of a micro-radian)."""
+    digits = 6
+    while digits < 17 and f"{value:.{digits}g}" == f"{limit:.{digits}g}":
+        digits += 1
+    return f"{value:.{digits}g}", f"{limit:.{digits}g}"
 
 
 def check_sideways_speed(traj: Trajectory, tolerance_mps: float = 1e-3) -> list[Violation]:
