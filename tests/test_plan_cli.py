@@ -342,6 +342,29 @@ def test_the_machines_io_trouble_is_no_bug_in_wipecli(monkeypatch, error, says):
     assert "bug" not in result.output and (says or not result.output)
 
 
+def test_matplotlibs_warnings_of_its_config_folder_are_not_shown(monkeypatch, caplog):
+    """With an unwritable HOME matplotlib warned twice of its config folder, even with
+    --quiet: nothing a user of the plan can act on."""
+    import logging
+
+    import wipecli.planning.check as check
+
+    original = check.check_task
+
+    def warning_then_check(*args, **kwargs):  # noqa: ANN002, ANN003, ANN202
+        logging.getLogger("matplotlib").warning("mkdir -p failed for path /x/.config")
+        logging.getLogger("wipecli.test").warning("a warning of wipecli's own")
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(check, "check_task", warning_then_check)
+    result = CliRunner().invoke(app, ["check", str(ROOT / "tasks" / "chopping_board.yaml")])
+    assert result.exit_code == 0, result.output
+    said = [r.getMessage() for r in caplog.records]
+    assert (
+        "a warning of wipecli's own" in said and "mkdir -p failed for path /x/.config" not in said
+    )
+
+
 def _broken_import(*_args, **_kwargs):  # noqa: ANN202
     from wipecli.errors import GoalError
 

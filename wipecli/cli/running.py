@@ -50,6 +50,8 @@ def run(debug: bool, work: Callable[[], T]) -> T:
     )
     # --debug: wipecli's own debug log; the libraries' (matplotlib's fonts...) stay quiet
     logging.getLogger("wipecli").setLevel(logging.DEBUG if debug else logging.NOTSET)
+    # matplotlib warns of its own config folder (an unwritable HOME): nothing of the plan
+    logging.getLogger("matplotlib").setLevel(logging.WARNING if debug else logging.ERROR)
     INTERRUPTED.clear()
     main = threading.current_thread() is threading.main_thread()
     previous = signal.getsignal(signal.SIGINT) if main else None
