@@ -243,3 +243,49 @@ def test_a_panda_with_its_shoulder_joints_nearly_aligned_lifts_with_more_joint_m
     )  # fmt: skip
     effort = [np.abs(lift_motion(panda, r.q, 0.05)).max() for r in others]
     assert np.abs(lift_motion(panda, aligned, 0.05)).max() > 2.0 * min(effort)
+
+
+UR10 = """name: ur10
+urdf: robots/ur_description/urdf/ur10_robot.urdf
+srdf: null
+base: {type: fixed, footprint_radius: 0.10}
+tool_mount_frame: tool0
+tool_mount: {xyz: [0.0, 0.0, 0.05], rpy: [0.0, 0.0, 0.0]}
+active_joints: [shoulder_pan_joint, shoulder_lift_joint, elbow_joint, wrist_1_joint,
+                wrist_2_joint, wrist_3_joint]
+home: {shoulder_pan_joint: 0.0, shoulder_lift_joint: -1.2, elbow_joint: 1.6,
+       wrist_1_joint: -1.97, wrist_2_joint: -1.57, wrist_3_joint: 0.0}
+stowed: {shoulder_pan_joint: 0.0, shoulder_lift_joint: -1.5708, elbow_joint: 2.5,
+         wrist_1_joint: -2.5, wrist_2_joint: -1.5708, wrist_3_joint: 0.0}
+limits:
+  revolute: {velocity_max: 1.0, acceleration: 2.0}
+  prismatic: {acceleration: 0.1}
+  base: {linear_velocity: 0.5, linear_acceleration: 1.0, yaw_velocity: 1.0,
+         yaw_acceleration: 2.0}
+"""
+
+
+def test_ik_solutions_lie_whole_turns_nearest_their_start(tmp_path, tiago) -> None:
+    """A UR10's joints span ±2π: a solution from a random seed could land a turn away
+    from the start, and the transit to it wound the joint round (a Kinova's joint 1
+    travelled 17.3 rad where 4.8 did, 20 s of an 83 s plan)."""
+    from wipecli.motion.kinematics import movable_joints, unwound
+
+    (tmp_path / "ur10.yaml").write_text(UR10)
+    ur10 = load_robot_model(load_robot_file(str(tmp_path / "ur10.yaml")), base_pose=[0, 0, 0, 0])
+    home, movable = ur10.home(), movable_joints(ur10)
+    turns = movable & (ur10.upper - ur10.lower > 2 * np.pi)
+    turned = home + np.array([2 * np.pi, 0, 0, 0, 2 * np.pi, -2 * np.pi])
+    np.testing.assert_allclose(unwound(ur10, turned, home, movable), home, atol=1e-12)
+    target = ur10.tcp_pose(home)
+    solutions = ik_solutions(ur10, target, [home], rng=np.random.default_rng(0), count=6)
+    assert len(solutions) >= 3
+    for solution in solutions:  # no whole turn of a joint brings it nearer the start
+        for shift in (-2 * np.pi, 2 * np.pi):
+            other = solution.q + shift
+            inside = (other >= ur10.lower) & (other <= ur10.upper) & turns
+            assert np.all(np.abs(other - home)[inside] >= np.abs(solution.q - home)[inside])
+        np.testing.assert_allclose(ur10.tcp_pose(solution.q), target, atol=1e-3)
+    # TIAGo's joints span less than a turn: nothing to unwind
+    q = tiago.home()
+    np.testing.assert_array_equal(unwound(tiago, q, q + 3.0, movable_joints(tiago)), q)

@@ -126,7 +126,11 @@ def self_collision_filter(
             logger.warning(
                 "%s: %d of the %d link pairs the SRDF %s disables name links the URDF does "
                 "not have (e.g. %s): is it this robot's SRDF?",
-                rf.file, len(foreign), len(pairs), srdf.name, " / ".join(sorted(foreign[0])),
+                rf.file,
+                len(foreign),
+                len(pairs),
+                srdf.name,
+                " / ".join(sorted(foreign[0])),
             )
         return _filter(robot, links, disabled, 0, seed, start, "srdf")
 

@@ -31,6 +31,7 @@ from wipecli.motion.kinematics import (
     max_joint_distance,
     null_space_motion,
     sample_configuration,
+    unwound,
 )
 from wipecli.robot.model import RobotModel
 
@@ -131,7 +132,7 @@ def solve_ik_local(
     p_des, r_des = _split_target(target)
     q = clamped_configuration(robot, q_init, setup)
     reference = q.copy() if q_posture is None else as_configuration(robot, q_posture)
-    return _descend(robot, setup, p_des, r_des, q, reference, options)
+    return _unwound(robot, _descend(robot, setup, p_des, r_des, q, reference, options), q, setup)
 
 
 def solve_ik(
@@ -173,7 +174,9 @@ def solve_ik(
     for _ in range(restarts):
         seed = sample_configuration(robot, rng, setup.weight > 0, best.q)
         reference = seed.copy() if posture is None else posture
-        result = _descend(robot, setup, p_des, r_des, seed, reference, options)
+        result = _unwound(
+            robot, _descend(robot, setup, p_des, r_des, seed, reference, options), q_init, setup
+        )
         iterations += result.iterations
         if result.success or _total_error(result) < _total_error(best):
             best = result
@@ -237,6 +240,7 @@ def ik_solutions(
                 robot, rng, mask, clamped_configuration(robot, seeds[0], setup)
             )
         result = _descend(robot, setup, p_des, r_des, start, start.copy(), options)
+        result = _unwound(robot, result, seeds[0], setup)
         if result.success and all(
             max_joint_distance(result.q[mask], other) >= min_distance_rad for other in taken
         ):
@@ -336,6 +340,16 @@ def _descend(
         success = True
     q.setflags(write=False)
     return IkResult(q, success, iteration, pos_err, ori_err)
+
+
+def _unwound(
+    robot: RobotModel, result: IkResult, reference: np.ndarray, setup: ActiveJoints
+) -> IkResult:
+    """``result`` with its revolute joints turned by whole turns nearest ``reference``
+    (:func:`~wipecli.motion.kinematics.unwound`): a random seed's solution, not a winding."""
+    q = unwound(robot, result.q, as_configuration(robot, reference), setup.weight > 0)
+    q.setflags(write=False)
+    return result._replace(q=q)
 
 
 def _split_target(target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

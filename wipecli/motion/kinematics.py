@@ -140,6 +140,34 @@ def sample_configuration(
     return q
 
 
+def unwound(
+    robot: RobotModel, q: np.ndarray, reference: np.ndarray, movable: np.ndarray
+) -> np.ndarray:
+    """``q`` with each movable revolute joint whose limits span more than a full turn
+    turned by whole turns to lie nearest ``reference`` within them: the same pose. IK
+    from a random seed may land a turn away (a UR10's or Kinova's ±2π joints), and the
+    transit to it then winds the joint round for nothing.
+
+    Returns:
+        A new configuration; ``q`` itself (a copy) when no joint can turn.
+    """
+    q = np.array(q, dtype=float)
+    span = robot.upper - robot.lower
+    for j in range(1, robot.model.njoints):
+        joint = robot.model.joints[j]
+        i = joint.idx_q
+        if not (movable[i] and np.isfinite(span[i]) and span[i] > 2.0 * math.pi):
+            continue
+        if not joint.shortname().startswith(("JointModelR", "JointModelRevolute")):
+            continue  # a prismatic joint [m] has no turns
+        turns = np.round((reference[i] - q[i]) / (2.0 * math.pi)) + np.array([0.0, -1.0, 1.0])
+        for candidate in q[i] + 2.0 * math.pi * turns:
+            if robot.lower[i] <= candidate <= robot.upper[i]:
+                q[i] = candidate
+                break
+    return q
+
+
 def null_space_motion(
     q: np.ndarray,
     reference: np.ndarray,
