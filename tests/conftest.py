@@ -72,3 +72,24 @@ def swallowing_ctrl_c(then):  # noqa: ANN001, ANN202
         return then(*args, **kwargs)
 
     return stage
+
+
+def ur10_robot_file(folder: Path, home: str) -> Path:
+    """A robot file of example-robot-data's UR10 (no SRDF; joints of ±2π but the elbow's
+    ±π) with the ``home`` posture given as a YAML flow mapping, written into ``folder``."""
+    path = folder / "ur10.yaml"
+    path.write_text(
+        "name: ur10\nurdf: robots/ur_description/urdf/ur10_robot.urdf\nsrdf: null\n"
+        "base: {type: fixed, footprint_radius: 0.10}\n"
+        "tool_mount_frame: tool0\ntool_mount: {xyz: [0.0, 0.0, 0.05], rpy: [0.0, 0.0, 0.0]}\n"
+        "active_joints: [shoulder_pan_joint, shoulder_lift_joint, elbow_joint, wrist_1_joint,"
+        " wrist_2_joint, wrist_3_joint]\n"
+        f"home: {home}\n"
+        "stowed: {shoulder_pan_joint: 0.0, shoulder_lift_joint: -1.5708, elbow_joint: 2.5,"
+        " wrist_1_joint: -2.5, wrist_2_joint: -1.5708, wrist_3_joint: 0.0}\n"
+        "limits:\n  revolute: {velocity_max: 1.0, acceleration: 2.0}\n"
+        "  prismatic: {acceleration: 0.1}\n"
+        "  base: {linear_velocity: 0.5, linear_acceleration: 1.0, yaw_velocity: 1.0,"
+        " yaw_acceleration: 2.0}\n"
+    )
+    return path

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import ur10_robot_file
 
 from wipecli.collision import (
     CollisionModel,
@@ -206,34 +207,18 @@ def test_filter_never_skips_a_pair_that_collides_in_a_sample(model: CollisionMod
     assert f.checked_pairs() and all(f.checks(a, b) for a, b in f.checked_pairs())
 
 
-UR10_FOLDED = """name: ur10_folded
-urdf: robots/ur_description/urdf/ur10_robot.urdf
-srdf: null
-base: {type: fixed, footprint_radius: 0.10}
-tool_mount_frame: tool0
-tool_mount: {xyz: [0.0, 0.0, 0.05], rpy: [0.0, 0.0, 0.0]}
-active_joints: [shoulder_pan_joint, shoulder_lift_joint, elbow_joint, wrist_1_joint,
-                wrist_2_joint, wrist_3_joint]
-home: {shoulder_pan_joint: -0.183, shoulder_lift_joint: -1.03, elbow_joint: 3.14,
-       wrist_1_joint: -1.84, wrist_2_joint: -1.814, wrist_3_joint: 1.002}
-stowed: {shoulder_pan_joint: 0.0, shoulder_lift_joint: -1.5708, elbow_joint: 2.5,
-         wrist_1_joint: -2.5, wrist_2_joint: -1.5708, wrist_3_joint: 0.0}
-limits:
-  revolute: {velocity_max: 1.0, acceleration: 2.0}
-  prismatic: {acceleration: 0.1}
-  base: {linear_velocity: 0.5, linear_acceleration: 1.0, yaw_velocity: 1.0,
-         yaw_acceleration: 2.0}
-"""
-
-
 def test_a_home_posture_in_self_collision_leaves_its_pairs_checked(model, tmp_path) -> None:
     """Without an SRDF, pairs that collide at home were never checked: a UR10 folded
     into itself at home (shoulder and forearm touch, as they do in 7 % of random
     postures) planned and validated through its own links. Pairs that touch by make
     (TIAGo's wrist and force-torque sensor, in nearly every posture) stay unchecked."""
     assert not model.self_filter.checks("arm_6_link", "wrist_ft_link")
-    (tmp_path / "ur10.yaml").write_text(UR10_FOLDED)
-    ur10 = load_robot_model(load_robot_file(str(tmp_path / "ur10.yaml")), base_pose=[0, 0, 0, 0])
+    folded = (
+        "{shoulder_pan_joint: -0.183, shoulder_lift_joint: -1.03, elbow_joint: 3.14, "
+        "wrist_1_joint: -1.84, wrist_2_joint: -1.814, wrist_3_joint: 1.002}"
+    )
+    path = ur10_robot_file(tmp_path, folded)
+    ur10 = load_robot_model(load_robot_file(str(path)), base_pose=[0, 0, 0, 0])
     f = self_collision_filter(ur10, samples=SAMPLES, cache_dir=tmp_path)
     assert "default" not in f.disabled.values()
     bare = CollisionModel(ur10, build_geometry(ur10), f)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import ur10_robot_file
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -245,34 +246,18 @@ def test_a_panda_with_its_shoulder_joints_nearly_aligned_lifts_with_more_joint_m
     assert np.abs(lift_motion(panda, aligned, 0.05)).max() > 2.0 * min(effort)
 
 
-UR10 = """name: ur10
-urdf: robots/ur_description/urdf/ur10_robot.urdf
-srdf: null
-base: {type: fixed, footprint_radius: 0.10}
-tool_mount_frame: tool0
-tool_mount: {xyz: [0.0, 0.0, 0.05], rpy: [0.0, 0.0, 0.0]}
-active_joints: [shoulder_pan_joint, shoulder_lift_joint, elbow_joint, wrist_1_joint,
-                wrist_2_joint, wrist_3_joint]
-home: {shoulder_pan_joint: 0.0, shoulder_lift_joint: -1.2, elbow_joint: 1.6,
-       wrist_1_joint: -1.97, wrist_2_joint: -1.57, wrist_3_joint: 0.0}
-stowed: {shoulder_pan_joint: 0.0, shoulder_lift_joint: -1.5708, elbow_joint: 2.5,
-         wrist_1_joint: -2.5, wrist_2_joint: -1.5708, wrist_3_joint: 0.0}
-limits:
-  revolute: {velocity_max: 1.0, acceleration: 2.0}
-  prismatic: {acceleration: 0.1}
-  base: {linear_velocity: 0.5, linear_acceleration: 1.0, yaw_velocity: 1.0,
-         yaw_acceleration: 2.0}
-"""
-
-
 def test_ik_solutions_lie_whole_turns_nearest_their_start(tmp_path, tiago) -> None:
     """A UR10's joints span ±2π: a solution from a random seed could land a turn away
     from the start, and the transit to it wound the joint round (a Kinova's joint 1
     travelled 17.3 rad where 4.8 did, 20 s of an 83 s plan)."""
     from wipecli.motion.kinematics import movable_joints, unwound
 
-    (tmp_path / "ur10.yaml").write_text(UR10)
-    ur10 = load_robot_model(load_robot_file(str(tmp_path / "ur10.yaml")), base_pose=[0, 0, 0, 0])
+    home = (
+        "{shoulder_pan_joint: 0.0, shoulder_lift_joint: -1.2, elbow_joint: 1.6, "
+        "wrist_1_joint: -1.97, wrist_2_joint: -1.57, wrist_3_joint: 0.0}"
+    )
+    path = ur10_robot_file(tmp_path, home)
+    ur10 = load_robot_model(load_robot_file(str(path)), base_pose=[0, 0, 0, 0])
     home, movable = ur10.home(), movable_joints(ur10)
     turns = movable & (ur10.upper - ur10.lower > 2 * np.pi)
     turned = home + np.array([2 * np.pi, 0, 0, 0, 2 * np.pi, -2 * np.pi])
