@@ -983,3 +983,47 @@ def test_a_plan_of_the_tasks_problem_file_replays_with_the_tool_it_names(planned
     brushed = _report(out)
     assert [a["tool"] for a in brushed["actions"]] == ["brush"]
     assert brushed["metrics"]["performance"] != plan["metrics"]["performance"]
+
+
+KINOVA_HOME = (
+    "{j2s6s200_joint_1: -2.4345, j2s6s200_joint_2: 3.9593, j2s6s200_joint_3: 0.8488, "
+    "j2s6s200_joint_4: -2.0172, j2s6s200_joint_5: 1.5573, j2s6s200_joint_6: -3.1135}"
+)
+
+
+def test_a_node_within_reach_is_searched_at_every_yaw_before_it_is_abandoned(tmp_path):
+    """A Kinova arm on the table abandoned node 14 of its collect tree ("no IK solution
+    from the base pose"), which its absorb and skim reach at a yaw 105 degrees off: the
+    distinct IK solutions were searched at 4 yaws of the free DOF's 24 only."""
+    from wipecli.robot.robot_file import robot_data_dir
+
+    urdf = (robot_data_dir() / "robots/kinova_description/robots/kinova.urdf").read_text()
+    assert urdf.count('type="continuous"') == 3  # joints 1, 4 and 6, limited to ±2π
+    (tmp_path / "kinova.urdf").write_text(urdf.replace('type="continuous"', 'type="revolute"'))
+    joints = ", ".join(f"j2s6s200_joint_{i}" for i in range(1, 7))
+    (tmp_path / "kinova.yaml").write_text(
+        f"name: kinova\nurdf: {tmp_path / 'kinova.urdf'}\n"
+        "srdf: robots/kinova_description/srdf/kinova.srdf\n"
+        "base: {type: fixed, footprint_radius: 0.10}\n"
+        "tool_mount_frame: j2s6s200_end_effector\n"
+        "tool_mount: {xyz: [0.0, 0.0, 0.05], rpy: [0.0, 0.0, 0.0]}\n"
+        f"active_joints: [{joints}]\nhome: {KINOVA_HOME}\nstowed: {KINOVA_HOME}\n"
+        "limits:\n  revolute: {velocity_max: 1.0, acceleration: 2.0}\n"
+        "  prismatic: {acceleration: 0.1}\n"
+        "  base: {linear_velocity: 0.5, linear_acceleration: 1.0, yaw_velocity: 1.0,"
+        " yaw_acceleration: 2.0}\n"
+    )
+    text = (ROOT / "tasks" / "chopping_board_panda.yaml").read_text()
+    text = text.replace("../meshes/", f"{ROOT / 'meshes'}/")
+    old = "robot: {model: panda, base: [0.75, -0.45, 0.752, 1.5707963]}"
+    assert text.count(old) == 1
+    mount = "base: [0.75, -0.45, 0.755, 1.5707963]"
+    text = text.replace(old, f"robot: {{model: {tmp_path / 'kinova.yaml'}, {mount}}}")
+    (tmp_path / "task.yaml").write_text(text)
+    out = tmp_path / "out"
+    result = CliRunner().invoke(
+        app, ["plan", str(tmp_path / "task.yaml"), "-o", str(out), "--strategy", "grid"]
+    )
+    assert result.exit_code == 0, result.output
+    (action,) = _report(out)["actions"]
+    assert action["nodes"]["abandoned"] == 0 and action["unswept_edges"] == []

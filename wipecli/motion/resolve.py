@@ -280,8 +280,8 @@ class ActionResolver:
         warm-started; only when none works are distinct solutions searched for
         :data:`SEARCH_YAWS` more yaws spread over the free DOF (a yaw is skipped when
         no yaw had a warm solution and random restarts find none at it either: out
-        of reach there). None when no IK solution can be approached: the node is
-        abandoned.
+        of reach there), and then, for a node some yaw reached, at every other yaw.
+        None when no IK solution can be approached: the node is abandoned.
         """
         start = self.builder.last
         self._collided = None
@@ -306,6 +306,14 @@ class ActionResolver:
                 continue  # neither warm nor from random starts: not at this yaw
             if (run := self._search(xy, yaws[k], start, warm[k])) is not None:
                 return run
+        if any(q is not None for q in warm):
+            # within reach at some yaw: Algorithm 1 abandons a node only when no IK
+            # solution exists, so search the yaws left out above before giving up
+            for k in range(1, len(yaws)):
+                if k in searched:
+                    continue
+                if (run := self._search(xy, yaws[k], start, warm[k])) is not None:
+                    return run
         solved = next((q for q in warm if q is not None), None)
         if solved is not None:  # what the report says of the node: in collision, or not
             contacts = self.ctx.collision.check(solved, allowed=self.allowed)
