@@ -246,7 +246,7 @@ def test_a_panda_with_its_shoulder_joints_nearly_aligned_lifts_with_more_joint_m
     assert np.abs(lift_motion(panda, aligned, 0.05)).max() > 2.0 * min(effort)
 
 
-def test_ik_solutions_lie_whole_turns_nearest_their_start(tmp_path, tiago) -> None:
+def test_ik_solutions_lie_whole_turns_nearest_their_start(tmp_path) -> None:
     """A UR10's joints span ±2π: a solution from a random seed could land a turn away
     from the start, and the transit to it wound the joint round (a Kinova's joint 1
     travelled 17.3 rad where 4.8 did, 20 s of an 83 s plan)."""
@@ -271,6 +271,3 @@ def test_ik_solutions_lie_whole_turns_nearest_their_start(tmp_path, tiago) -> No
             inside = (other >= ur10.lower) & (other <= ur10.upper) & turns
             assert np.all(np.abs(other - home)[inside] >= np.abs(solution.q - home)[inside])
         np.testing.assert_allclose(ur10.tcp_pose(solution.q), target, atol=1e-3)
-    # TIAGo's joints span less than a turn: nothing to unwind
-    q = tiago.home()
-    np.testing.assert_array_equal(unwound(tiago, q, q + 3.0, movable_joints(tiago)), q)

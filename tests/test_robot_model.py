@@ -349,8 +349,11 @@ def test_a_mimic_joint_is_locked_where_the_joint_it_mimics_puts_it(tmp_path: Pat
          "at 0.025, not 0"),
         ("[j1, finger]", "{j1: 0.5, finger: 0.02}", ("active_joints", 1),
          "wipecli moves no joint with another; lock both"),
+        ("[j1]", "{j1: 0.5, finger: 0.039}", ("home",),
+         "locked joint 'finger2' mimics another in the URDF, whose home position puts it at "
+         "0.044"),
     ],
-    ids=["home disagrees", "master active"],
+    ids=["home disagrees", "master active", "followed beyond its limits"],
 )  # fmt: skip
 def test_a_mimic_joint_that_cannot_follow_is_refused(tmp_path, active, home, key, says) -> None:
     stowed = "{j1: 0.0, finger: 0.02}" if "finger" in active else "{j1: 0.0}"

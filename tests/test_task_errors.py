@@ -382,6 +382,8 @@ def test_files_a_task_names_may_start_at_the_home_folder(tmp_path, monkeypatch):
     missing = _check(_task_file(tmp_path, [(("tools", 0, "mesh"), "~/nope.stl")]))
     assert missing.exit_code == 2
     assert f"not found (looked for {home / 'nope.stl'})" in " ".join(missing.output.split())
+    nobody = _check(_task_file(tmp_path, [(("tools", 0, "mesh"), "~nosuchuser/x.stl")]))
+    assert nobody.exit_code == 2 and "'~nosuchuser/x.stl' not found" in nobody.output
 
 
 def test_the_unmodified_base_task_is_valid(tmp_path):
@@ -498,6 +500,7 @@ def test_a_missing_task_named_like_a_shipped_one_says_where_that_is(tmp_path, mo
     for name, shipped in (
         ("chopping_board", ROOT / "tasks" / "chopping_board.yaml"),
         ("breakfast.yaml", ROOT / "tasks" / "examples" / "breakfast.yaml"),
+        ("tasks/chopping_board.yaml", ROOT / "tasks" / "chopping_board.yaml"),  # the README's
     ):
         result = _check(Path(name))
         assert result.exit_code == 2

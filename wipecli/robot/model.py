@@ -194,7 +194,7 @@ def _kinematic_tree(robot_file: RobotFile, pose: tuple[float, ...]) -> tuple[Any
             msg = f"'{name}' is locked (not in active_joints): it stays at its home position."
             raise _file_error(robot_file, msg, ("stowed", name), valid=robot_file.active_joints)
     locked_positions = {name: float(robot_file.home.get(name, 0.0)) for name in locked}
-    follow_mimicked(robot_file, locked_positions)
+    followed = follow_mimicked(robot_file, locked_positions)
     for name, value in locked_positions.items():
         joint = full.joints[full.getJointId(name)]
         if joint.nq != 1:
@@ -203,6 +203,12 @@ def _kinematic_tree(robot_file: RobotFile, pose: tuple[float, ...]) -> tuple[Any
         check_limit_order(robot_file, name, low, high)
         if name in robot_file.home:
             _check_within(robot_file, value, low, high, ("home", name))
+        elif name in followed and not _within(value, low, high):
+            msg = (
+                f"locked joint '{name}' mimics another in the URDF, whose home position "
+                f"puts it at {value!r}, outside its joint limits [{low}, {high}]"
+            )
+            raise _file_error(robot_file, msg, ("home",))
         elif not _within(value, low, high):
             msg = (
                 f"locked joint '{name}' has no home position, and the default 0 is "

@@ -20,18 +20,23 @@ from wipecli.robot.robot_file import RobotFile
 from wipecli.robot.urdf import mimic_joints
 
 
-def follow_mimicked(robot_file: RobotFile, locked_positions: dict[str, float]) -> None:
+def follow_mimicked(robot_file: RobotFile, locked_positions: dict[str, float]) -> set[str]:
     """A URDF joint that mimics another stays where that one puts it: locked beside a
     locked one, at multiplier × its position + offset (its home position may be left
     out, or must say the same); it cannot be locked beside an active one or be active.
 
+    Returns:
+        The locked joints whose positions follow another's.
+
     Raises:
         RobotFileError: at the key that breaks the rule, naming both joints.
     """
-    mimics = mimic_joints(robot_file.urdf_path)
-    for name, (master, multiplier, offset) in mimics.items():
+    followed = set()
+    for name, (master, multiplier, offset) in mimic_joints(robot_file.urdf_path).items():
+        sign = "-" if offset < 0 else "+"
         rule = (
-            f"'{name}' mimics '{master}' in the URDF ({multiplier:g} × its position + {offset:g})"
+            f"'{name}' mimics '{master}' in the URDF ({multiplier:g} × its position "
+            f"{sign} {abs(offset):g})"
         )
         if name in robot_file.active_joints or master in robot_file.active_joints:
             moving = name if name in robot_file.active_joints else master
@@ -48,11 +53,13 @@ def follow_mimicked(robot_file: RobotFile, locked_positions: dict[str, float]) -
             locked_positions[name], follows, rel_tol=0.0, abs_tol=1e-9
         ):
             msg = (
-                f"{rule}: at home it is at {follows:g}, not {locked_positions[name]:g} "
+                f"{rule}: at home it is at {follows!r}, not {locked_positions[name]!r} "
                 "(or leave it out of home)"
             )
             raise _error(robot_file, msg, ("home", name))
         locked_positions[name] = follows
+        followed.add(name)
+    return followed
 
 
 def rename_joint_frames_named_like_links(model: Any, locked_ids: list[int]) -> None:

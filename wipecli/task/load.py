@@ -13,7 +13,7 @@ from pydantic import BaseModel
 
 from wipecli.errors import KeyPath, RobotFileError, TaskFileError, format_key_path
 from wipecli.task.schema import TaskSpec
-from wipecli.task.task import Task, named_path
+from wipecli.task.task import Task, home_expanded, named_path
 from wipecli.yaml12 import YamlDocument, load_yaml
 
 FLAT_RATIO = 1e-6
@@ -62,11 +62,21 @@ def _shipped_hint(path: Path) -> str:
     wipecli keeps them inside the package, not in the folder a user works in)."""
     from wipecli.resources import data_dir
 
-    tasks = data_dir("tasks")
-    for folder in (tasks, tasks / "examples"):
-        shipped = folder / f"{path.stem}.yaml"
-        if path.suffix in ("", ".yaml") and len(path.parts) == 1 and shipped.is_file():
-            return f"; the shipped task of that name is {shipped}"
+    try:
+        tasks = data_dir("tasks")
+    except FileNotFoundError:  # a broken install: the missing task is the error to give
+        return ""
+    # a bare name, or the README's tasks/... and tasks/examples/... typed elsewhere
+    folders = {
+        (): (tasks, tasks / "examples"),
+        ("tasks",): (tasks,),
+        ("tasks", "examples"): (tasks / "examples",),
+    }
+    if path.suffix in ("", ".yaml"):
+        for folder in folders.get(path.parts[:-1], ()):
+            shipped = folder / f"{path.stem}.yaml"
+            if shipped.is_file():
+                return f"; the shipped task of that name is {shipped}"
     return ""
 
 
@@ -226,7 +236,7 @@ class _Checker:
 
     def _file_exists(self, relative: str, key_path: KeyPath) -> None:
         try:
-            path = _resolved(self.file.parent / Path(relative).expanduser())
+            path = _resolved(self.file.parent / home_expanded(relative))
         except (OSError, RuntimeError) as e:
             self.fail(f"cannot read '{relative}': {e}", key_path)
         if path.is_dir():

@@ -17,7 +17,16 @@ if TYPE_CHECKING:
 def named_path(folder: Path, named: str) -> Path:
     """A path a task file names (a mesh, particle, domain or problem file): ``~`` is the
     home folder, a relative path is relative to ``folder``, the task file's."""
-    return (Path(folder) / Path(named).expanduser()).resolve()
+    return (Path(folder) / home_expanded(named)).resolve()
+
+
+def home_expanded(named: str) -> Path:
+    """``named`` with a leading ``~`` or ``~user`` made that home folder; left as it is
+    when there is no such home (the caller then finds no such file and says so)."""
+    try:
+        return Path(named).expanduser()
+    except RuntimeError:  # "Could not determine home directory."
+        return Path(named)
 
 
 @dataclass(frozen=True)
