@@ -1027,3 +1027,28 @@ def test_a_node_within_reach_is_searched_at_every_yaw_before_it_is_abandoned(tmp
     assert result.exit_code == 0, result.output
     (action,) = _report(out)["actions"]
     assert action["nodes"]["abandoned"] == 0 and action["unswept_edges"] == []
+
+
+def test_nodes_abandoned_in_collision_say_what_collides(tmp_path):
+    """A Panda holding its sponge 4.5 cm too deep touches the board with a finger wherever
+    the sponge does: every node read "abandoned: no IK solution from the base pose"."""
+    text = (ROOT / "tasks" / "chopping_board_panda.yaml").read_text()
+    text = text.replace("../meshes/", f"{ROOT / 'meshes'}/")
+    pushes = "    can_push: [granular, liquid]\n"
+    planner = "planner: {strategy: kde, seed: 0}"
+    assert text.count(pushes) == 1 and text.count(planner) == 1
+    deep = "    mount: {xyz: [0.0, 0.0, 0.09], rpy: [0.0, 0.0, 0.0]}\n"
+    text = text.replace(pushes, pushes + deep)
+    text = text.replace(planner, "planner: {strategy: grid, seed: 0, grid: {spacing: 0.15}}")
+    (tmp_path / "task.yaml").write_text(text)
+    result = CliRunner().invoke(
+        app,
+        ["plan", str(tmp_path / "task.yaml"), "-o", str(tmp_path / "out"),
+         "--goal", "(absorbed breadcrumbs chopping_board)"],
+    )  # fmt: skip
+    assert result.exit_code == 1, result.output
+    said = " ".join(result.output.split())
+    assert (
+        "6 abandoned: no IK solution from the base pose free of collisions (at 6 of them "
+        "IK's solution collides, most often panda_leftfinger with scene:board: at 6)" in said
+    ), said
