@@ -28,6 +28,8 @@ class ActiveJoints(NamedTuple):
         middle: Centre of each movable bounded joint's range, 0 elsewhere [rad or m].
         half: Half of that range, 0 for frozen or unbounded joints [rad or m].
         inv_half: 1 / ``half``, 0 where ``half`` is 0.
+        turns: True for a movable revolute joint whose limits span more than a full
+            turn (a UR10's or Kinova's ±2π), which a whole turn leaves in the same pose.
     """
 
     weight: np.ndarray
@@ -36,6 +38,7 @@ class ActiveJoints(NamedTuple):
     middle: np.ndarray
     half: np.ndarray
     inv_half: np.ndarray
+    turns: np.ndarray
 
 
 _ACTIVE: weakref.WeakKeyDictionary[RobotModel, dict[bytes | None, ActiveJoints]] = (
@@ -85,6 +88,10 @@ def _make_active(robot: RobotModel, movable: np.ndarray | None) -> ActiveJoints:
     finite_lower = np.where(bounded, robot.lower, 0.0)
     finite_upper = np.where(bounded, robot.upper, 0.0)
     half = 0.5 * (finite_upper - finite_lower)
+    revolute = np.zeros(robot.nq, dtype=bool)
+    for j in range(1, robot.model.njoints):  # a prismatic joint [m] has no turns
+        joint = robot.model.joints[j]
+        revolute[joint.idx_q] = joint.shortname().startswith("JointModelR")
     arrays = (
         mask.astype(float),
         np.where(mask, robot.lower, -np.inf),
@@ -92,6 +99,7 @@ def _make_active(robot: RobotModel, movable: np.ndarray | None) -> ActiveJoints:
         0.5 * (finite_lower + finite_upper),
         half,
         np.divide(1.0, half, out=np.zeros_like(half), where=half > 0),
+        bounded & revolute & (finite_upper - finite_lower > 2.0 * math.pi),
     )
     for array in arrays:
         array.setflags(write=False)
@@ -143,28 +151,25 @@ def sample_configuration(
 def unwound(
     robot: RobotModel, q: np.ndarray, reference: np.ndarray, movable: np.ndarray
 ) -> np.ndarray:
-    """``q`` with each movable revolute joint whose limits span more than a full turn
-    turned by whole turns to lie nearest ``reference`` within them: the same pose. IK
-    from a random seed may land a turn away (a UR10's or Kinova's ±2π joints), and the
-    transit to it then winds the joint round for nothing.
+    """``q`` with each joint that can turn (:attr:`ActiveJoints.turns` of ``movable``)
+    turned by whole turns to lie nearest ``reference`` within its limits: the same pose.
+    IK from a random seed may land a turn away, and the transit to it then winds the
+    joint round for nothing.
 
     Returns:
-        A new configuration; ``q`` itself (a copy) when no joint can turn.
+        A new configuration; a copy of ``q`` when no joint can turn.
     """
     q = np.array(q, dtype=float)
-    span = robot.upper - robot.lower
-    for j in range(1, robot.model.njoints):
-        joint = robot.model.joints[j]
-        i = joint.idx_q
-        if not (movable[i] and np.isfinite(span[i]) and span[i] > 2.0 * math.pi):
-            continue
-        if not joint.shortname().startswith(("JointModelR", "JointModelRevolute")):
-            continue  # a prismatic joint [m] has no turns
-        turns = np.round((reference[i] - q[i]) / (2.0 * math.pi)) + np.array([0.0, -1.0, 1.0])
-        for candidate in q[i] + 2.0 * math.pi * turns:
-            if robot.lower[i] <= candidate <= robot.upper[i]:
-                q[i] = candidate
-                break
+    (index,) = np.nonzero(active_joints(robot, movable).turns)
+    if index.size == 0:
+        return q
+    nearest = np.round((np.asarray(reference)[index] - q[index]) / (2.0 * math.pi))
+    # the nearest whole turn, else the next on either side, within the limits
+    candidates = q[index] + 2.0 * math.pi * (nearest + np.array([[0.0], [-1.0], [1.0]]))
+    inside = (candidates >= robot.lower[index]) & (candidates <= robot.upper[index])
+    first = np.argmax(inside, axis=0)
+    some = inside.any(axis=0)
+    q[index[some]] = candidates[first, np.arange(index.size)][some]
     return q
 
 

@@ -306,7 +306,7 @@ class ActionResolver:
                 continue  # neither warm nor from random starts: not at this yaw
             if (run := self._search(xy, yaws[k], start, warm[k])) is not None:
                 return run
-        if any(q is not None for q in warm):
+        if reached:
             # within reach at some yaw: Algorithm 1 abandons a node only when no IK
             # solution exists, so search the yaws left out above before giving up
             for k in range(1, len(yaws)):

@@ -21,6 +21,7 @@ import numpy as np
 from wipecli.errors import KeyPath, RobotFileError
 from wipecli.resources import data_dir
 from wipecli.spatial import pose_matrix
+from wipecli.task.task import home_expanded
 from wipecli.yaml12 import load_yaml
 
 BASE_TYPES = ("planar", "fixed")
@@ -121,12 +122,12 @@ class RobotFile:
     @property
     def urdf_path(self) -> Path:
         """Absolute path of the URDF."""
-        return robot_data_dir() / _home_expanded(self.urdf)
+        return robot_data_dir() / home_expanded(self.urdf)
 
     @property
     def srdf_path(self) -> Path | None:
         """Absolute path of the SRDF, or None."""
-        return robot_data_dir() / _home_expanded(self.srdf) if self.srdf else None
+        return robot_data_dir() / home_expanded(self.srdf) if self.srdf else None
 
 
 @functools.cache
@@ -147,15 +148,6 @@ def robot_data_dir() -> Path:
             if parts[i : i + 2] == ("share", _ERD):
                 return Path(entry.locate()).parents[len(parts) - i - 3].resolve()
     raise RobotFileError(f"the '{_ERD}' package ships no share/{_ERD} directory")
-
-
-def _home_expanded(named: str) -> Path:
-    """``named`` with a leading ``~`` or ``~user`` made that home folder; left as it is
-    when there is no such home (the file is then not found, and said so)."""
-    try:
-        return Path(named).expanduser()
-    except RuntimeError:  # "Could not determine home directory."
-        return Path(named)
 
 
 def package_dirs() -> list[str]:
@@ -183,7 +175,7 @@ def load_robot_file(model: str, relative_to: Path | None = None) -> RobotFile:
     if model in shipped_robots():
         path = data_dir("robots") / f"{model}.yaml"
     elif model.endswith((".yaml", ".yml")) or "/" in model or "\\" in model:
-        path = _home_expanded(model)
+        path = home_expanded(model)
         if not path.is_absolute() and relative_to is not None:
             path = Path(relative_to) / path
         if not path.is_file():
@@ -285,7 +277,7 @@ def _parse(path: Path) -> RobotFile:
                 (key,),
             )
     srdf = r.get("srdf", default=None, kind=(str, type(None)))
-    srdf_path = robot_data_dir() / _home_expanded(srdf) if srdf else None
+    srdf_path = robot_data_dir() / home_expanded(srdf) if srdf else None
     if srdf_path is not None and not srdf_path.is_file():  # "" or null: no SRDF
         raise r.error(f"SRDF not found: {srdf_path}", ("srdf",))
     return RobotFile(
