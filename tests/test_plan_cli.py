@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -340,6 +341,26 @@ def test_the_machines_io_trouble_is_no_bug_in_wipecli(monkeypatch, error, says):
     assert result.exit_code == 1
     assert " ".join(result.output.split()).startswith(says)
     assert "bug" not in result.output and (says or not result.output)
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full (Linux)")
+@pytest.mark.parametrize("args", [["--help"], ["plan", "--help"]], ids=["wipe", "wipe plan"])
+def test_help_to_a_full_disk_is_a_message_not_a_traceback(args):
+    """`wipe --help > /dev/full` ended in a traceback: typer prints the help while it parses
+    the arguments, before any command's error handling runs."""
+    import subprocess
+
+    with open("/dev/full", "w") as full:
+        done = subprocess.run(
+            [sys.executable, "-m", "wipecli", *args],
+            stdout=full,
+            stderr=subprocess.PIPE,
+            text=True,
+            timeout=60,
+            check=False,
+        )
+    assert done.returncode == 1
+    assert done.stderr.strip() == "error: No space left on device (writing the command's output)"
 
 
 def test_matplotlibs_warnings_of_its_config_folder_are_not_shown(monkeypatch, caplog):

@@ -21,7 +21,7 @@ from wipecli.cli.render import (
     print_summary,
     print_validation,
 )
-from wipecli.cli.running import checkpoint, run, stderr, stdout
+from wipecli.cli.running import checkpoint, report_io_error, run, stderr, stdout
 
 FLAG = " "
 """The metavar of an on/off option: it takes no value (typer would show ``<bool>``)."""
@@ -38,7 +38,12 @@ class _FlagHelp:
 
 
 class _Group(_FlagHelp, TyperGroup):
-    pass
+    def main(self, *args: Any, **kwargs: Any) -> Any:
+        try:
+            return super().main(*args, **kwargs)
+        except OSError as e:  # --help or a usage message to a full disk: before any run()
+            report_io_error(e)
+            sys.exit(1)
 
 
 class _Command(_FlagHelp, TyperCommand):

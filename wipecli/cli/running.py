@@ -7,6 +7,7 @@ and no traceback unless ``--debug``.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import signal
 import sys
@@ -98,22 +99,10 @@ def _mapped(debug: bool, work: Callable[[], T]) -> T:
         raise typer.Exit(2) from None
     except (typer.Exit, typer.Abort):
         raise
-    except BrokenPipeError:  # the reader stopped reading (| head): nothing more to say
-        raise typer.Exit(1) from None
     except OSError as e:  # the machine's trouble, not wipecli's: a full disk, say
-        if debug:
+        if debug and not isinstance(e, BrokenPipeError):
             stderr.print_exception()
-        # the files wipecli reads and writes raise WipeErrors naming them; this is the
-        # terminal's output, or a file a library opened
-        if e.filename:
-            where = f": {e.filename}"
-        else:  # the standard streams' errors carry an errno; an OSError(text) is no I/O
-            where = " (writing the command's output)" if e.errno is not None else ""
-        stderr.print(
-            f"[bold red]error:[/] {escape(e.strerror or str(e))}{escape(where)}",
-            highlight=False,
-            soft_wrap=True,
-        )
+        report_io_error(e)
         raise typer.Exit(1) from None
     except Exception as e:  # noqa: BLE001 - no traceback reaches a user without --debug
         if debug:
@@ -126,3 +115,23 @@ def _mapped(debug: bool, work: Callable[[], T]) -> T:
             soft_wrap=True,
         )
         raise typer.Exit(1) from None
+
+
+def report_io_error(e: OSError) -> None:
+    """Say what the machine's I/O error was; a closed pipe (``| head``) needs no message.
+
+    The files wipecli reads and writes raise WipeErrors naming them; this is the terminal's
+    output, or a file a library opened.
+    """
+    if isinstance(e, BrokenPipeError):  # the reader stopped reading: nothing more to say
+        return
+    if e.filename:
+        where = f": {e.filename}"
+    else:  # the standard streams' errors carry an errno; an OSError(text) is no I/O
+        where = " (writing the command's output)" if e.errno is not None else ""
+    with contextlib.suppress(OSError):  # stderr broken too: the exit code says it alone
+        stderr.print(
+            f"[bold red]error:[/] {escape(e.strerror or str(e))}{escape(where)}",
+            highlight=False,
+            soft_wrap=True,
+        )
