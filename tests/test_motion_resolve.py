@@ -7,8 +7,9 @@ import math
 import numpy as np
 
 from wipecli.collision.model import Contact
+from wipecli.motion.action_motion import ActionMotion
 from wipecli.motion.joint_path import FREE_STEP, JointPathBuilder
-from wipecli.motion.resolve import ActionMotion, ActionResolver
+from wipecli.motion.resolve import ActionResolver
 from wipecli.sdg.graph import Branch, make_sdg
 from wipecli.toolpath.ideal import branch_yaws
 
@@ -165,10 +166,65 @@ def test_the_abandoned_nodes_that_ik_reached_in_collision_say_what_collides():
         collided={1: finger, 2: finger, 3: Contact("panda_hand", "scene:board"), 9: finger},
     )
     assert motion.abandon_note([1, 2, 3, 4, 5]) == (
-        "3 abandoned: no IK solution from the base pose free of collisions (at 3 of them "
-        "IK's solution collides, most often panda_leftfinger with scene:board: at 2)"
+        "3 abandoned where every IK solution found collides (most often panda_leftfinger "
+        "with scene:board: at 2)"
     )
     assert ActionMotion(abandoned={1}).abandon_note([1, 2]) == (
-        "1 abandoned: no IK solution from the base pose"
+        "1 abandoned with no IK solution from the base pose"
     )
     assert ActionMotion(abandoned={1}).abandon_note([2]) == ""
+
+
+def test_the_abandoned_nodes_are_told_apart_by_why():
+    """A windshield node with a collision-free IK solution at every yaw, which no approach
+    reached, read "abandoned (no IK solution from the base pose)"."""
+    motion = ActionMotion(
+        reached={7},
+        abandoned={1, 2, 3, 5, 7},
+        collided={2: Contact("arm_4_link", "scene:glass")},
+        unapproached={3, 5, 7},
+    )
+    assert motion.abandoned_why([1, 2, 3, 4, 5, 7]) == {
+        "no_ik": [1], "in_collision": [2], "no_approach": [3, 5],
+    }  # fmt: skip
+    assert motion.abandon_note([1, 2, 3, 5]) == (
+        "4 abandoned: 1 with no IK solution from the base pose, 1 where every IK solution "
+        "found collides (most often arm_4_link with scene:glass: at 1), 2 with a "
+        "collision-free IK solution no approach reaches"
+    )
+
+
+def test_a_node_no_approach_reaches_is_reported_as_such(monkeypatch):
+    """A node IK solves free of collisions, which no approach reaches, is abandoned with
+    that reason in report.json and report.md (it read "no IK solution from the base pose")."""
+    from conftest import TASKS
+
+    from wipecli.planning import plan
+    from wipecli.report.markdown import markdown_report
+    from wipecli.report.summary import report
+    from wipecli.task import load_task
+
+    approach = ActionResolver._approach
+    refused: list[np.ndarray] = []
+
+    def not_to_the_first_node(self, q_contact, xy, yaw):  # noqa: ANN001, ANN202
+        # as if every way onto the tour's first node were blocked
+        if not refused:
+            refused.append(np.array(xy))
+        if np.array_equal(xy, refused[0]):
+            return None
+        return approach(self, q_contact, xy, yaw)
+
+    monkeypatch.setattr(ActionResolver, "_approach", not_to_the_first_node)
+    goal = "(absorbed breadcrumbs chopping_board)"
+    result = plan(load_task(TASKS / "chopping_board.yaml", goal=goal))
+    data = report(result)
+    action = data["actions"][0]
+    first = int(np.argmin(np.linalg.norm(result.actions[0].sdg.nodes - refused[0], axis=1)))
+    assert action["abandoned_nodes"] == [first]
+    assert action["abandoned_why"] == {"no_approach": [first]}
+    text = markdown_report(data)
+    assert (
+        f"Nodes of absorb abandoned with a collision-free IK solution no approach reaches: "
+        f"[{first}]." in text
+    )

@@ -513,7 +513,7 @@ planner: {{strategy: grid, seed: 0}}
     text = " ".join(result.output.split())
     assert (
         f"failed: {action} water on floor_patch: the tool never touches the surface (49 valid "
-        "of 49 coverage nodes, 49 abandoned: no IK solution from the base pose)" in text
+        "of 49 coverage nodes, 49 abandoned with no IK solution from the base pose)" in text
     ), text
     report = json.loads((tmp_path / "out" / "report.json").read_text())
     assert report["actions"][0]["nodes"]["abandoned"] == 49

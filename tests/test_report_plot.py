@@ -72,7 +72,7 @@ def test_a_whole_body_plan_draws_abandoned_and_unreached_nodes_apart():
     matplotlib.use("Agg")
     from matplotlib import pyplot as plt
 
-    from wipecli.motion.resolve import ActionMotion
+    from wipecli.motion.action_motion import ActionMotion
     from wipecli.report.plot import _draw_sdg
     from wipecli.sdg.graph import Branch
 
@@ -94,7 +94,7 @@ def test_a_whole_body_plan_draws_abandoned_and_unreached_nodes_apart():
     _draw_sdg(cartesian, plan, None)
     plt.close(figure)
     assert _labels(whole_body) == {
-        "nodes reached": 2, "nodes not reached": 1, "abandoned (no IK)": 1, "disconnected": 1,
+        "nodes reached": 2, "nodes not reached": 1, "abandoned": 1, "disconnected": 1,
         "goal": 1,
     }  # fmt: skip
     assert _labels(cartesian) == {"nodes": 4, "disconnected": 1, "goal": 1}

@@ -1049,6 +1049,6 @@ def test_nodes_abandoned_in_collision_say_what_collides(tmp_path):
     assert result.exit_code == 1, result.output
     said = " ".join(result.output.split())
     assert (
-        "6 abandoned: no IK solution from the base pose free of collisions (at 6 of them "
-        "IK's solution collides, most often panda_leftfinger with scene:board: at 6)" in said
+        "6 abandoned where every IK solution found collides (most often panda_leftfinger "
+        "with scene:board: at 6)" in said
     ), said

@@ -16,13 +16,12 @@ from __future__ import annotations
 
 import logging
 import math
-from collections import Counter
-from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from wipecli.collision.model import Contact
+from wipecli.motion.action_motion import ActionMotion
 from wipecli.motion.branch_change import LiftOff, fastest_change
 from wipecli.motion.context import MotionContext
 from wipecli.motion.joint_path import JointPathBuilder
@@ -67,40 +66,6 @@ HORIZON = 3
 weighs the next branch's twin. Measured on the chopping board (collect and skim, 3
 strategies, seeds 0..4, TIAGo and Panda): 2, 3 and 5 give execution times within 0.4 s
 of each other per cell; the search grows with it."""
-
-
-@dataclass
-class ActionMotion:
-    """What resolving one action did, for the report."""
-
-    reached: set[int] = field(default_factory=set)
-    abandoned: set[int] = field(default_factory=set)
-    unswept_edges: list[tuple[int, int]] = field(default_factory=list)
-    yaw: float = 0.0
-    collided: dict[int, Contact] = field(default_factory=dict)
-    """Abandoned nodes that IK did reach, with the contact its solution had there: a link
-    that touches the surface with the tool, say, rather than a node out of reach."""
-
-    def abandoned_of(self, coverage: Iterable[int]) -> list[int]:
-        """The ``coverage`` nodes abandoned and never reached another way, sorted (the
-        report's ``abandoned_nodes``; goal nodes are no coverage)."""
-        return sorted((self.abandoned - self.reached) & set(coverage))
-
-    def abandon_note(self, coverage: Iterable[int]) -> str:
-        """Why the ``coverage`` nodes were abandoned, for the problem of an action that never
-        touched its surface ("" when none was)."""
-        nodes = self.abandoned_of(coverage)
-        if not nodes:
-            return ""
-        note = f"{len(nodes)} abandoned: no IK solution from the base pose"
-        collided = [self.collided[n] for n in nodes if n in self.collided]
-        if collided:
-            (a, b), count = Counter(collided).most_common(1)[0]
-            note += (
-                f" free of collisions (at {len(collided)} of them IK's solution collides, "
-                f"most often {a} with {b}: at {count})"
-            )
-        return note
 
 
 @dataclass
@@ -149,6 +114,8 @@ class ActionResolver:
         self._lifted: LiftOff | None = None
         # the contact of the last node a touch-down gave up although IK reached it
         self._collided: Contact | None = None
+        # whether that touch-down found a collision-free IK solution it could not approach
+        self._unapproached = False
 
     def resolve(self, sdg: Sdg) -> ActionMotion:
         """Resolve every branch of ``sdg`` in order."""
@@ -207,7 +174,9 @@ class ActionResolver:
                 run = self._touch_down(points[i], yaws[i] if i < len(yaws) else self.motion.yaw)
             if run is None:
                 self.motion.abandoned.add(node_ids[i])
-                if self._collided is not None:
+                if self._unapproached:
+                    self.motion.unapproached.add(node_ids[i])
+                elif self._collided is not None:
                     self.motion.collided[node_ids[i]] = self._collided
                 i += 1
                 continue
@@ -281,10 +250,12 @@ class ActionResolver:
         :data:`SEARCH_YAWS` more yaws spread over the free DOF (a yaw is skipped when
         no yaw had a warm solution and random restarts find none at it either: out
         of reach there), and then, for a node some yaw reached, at every other yaw.
-        None when no IK solution can be approached: the node is abandoned.
+        None when no IK solution can be approached: the node is abandoned (why is left in
+        ``_collided`` and ``_unapproached``).
         """
         start = self.builder.last
         self._collided = None
+        self._unapproached = False
         if self.ctx.out_of_reach(start, self._world(xy)):
             return None
         yaws = [nearest_turn(self.motion.yaw, yaw_default + offset) for offset in self.offsets]
@@ -297,6 +268,7 @@ class ActionResolver:
                 run = self._approach(np.array(result.q), xy, yaw)
                 if run is not None:
                     return run
+                self._unapproached = True
             if k == 0 and (run := self._search(xy, yaw, start, warm[0])) is not None:
                 return run
         reached = any(q is not None for q in warm)
@@ -327,7 +299,11 @@ class ActionResolver:
         ``tried`` (the warm start's, when it had one), or None."""
         target = tcp_target(self.surface, xy, yaw)
         q_contact = self.ctx.ik_free(target, start, self.allowed, exclude=tried)
-        return None if q_contact is None else self._approach(q_contact, xy, yaw)
+        if q_contact is None:
+            return None
+        run = self._approach(q_contact, xy, yaw)
+        self._unapproached |= run is None
+        return run
 
     def _approach(self, q_contact: np.ndarray, xy: np.ndarray, yaw: float) -> _Run | None:
         """Transit above ``q_contact`` and approach it along the normal, the retract before

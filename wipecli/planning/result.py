@@ -18,7 +18,7 @@ from wipecli.task.task import Task
 from wipecli.toolpath.path import ToolPath
 
 if TYPE_CHECKING:
-    from wipecli.motion.resolve import ActionMotion
+    from wipecli.motion.action_motion import ActionMotion
     from wipecli.trajectory import Trajectory
     from wipecli.validation import ValidationReport
 

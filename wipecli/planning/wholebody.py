@@ -18,6 +18,7 @@ from itertools import groupby
 import numpy as np
 
 from wipecli.medium import in_contact_with_any
+from wipecli.motion.action_motion import ActionMotion
 from wipecli.motion.base_drive import Drive, base_q, base_speeds
 from wipecli.motion.base_placement import (
     choose_base_pose,
@@ -33,7 +34,7 @@ from wipecli.motion.free_dof import yaw_offsets
 from wipecli.motion.joint_path import JointPath, JointPathBuilder
 from wipecli.motion.kinematics import movable_joints
 from wipecli.motion.placement_value import PlacementTarget, placement_target
-from wipecli.motion.resolve import ActionMotion, ActionResolver
+from wipecli.motion.resolve import ActionResolver
 from wipecli.motion.transit import Clearance, clear_of, transit
 from wipecli.motion.yaw_reference import reference_yaw
 from wipecli.planning.reasoning import Progress, Reasoned

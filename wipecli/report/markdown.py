@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from wipecli.motion.action_motion import ABANDONED_WHY
+
 
 def _pct(value: float | None) -> str:
     return "–" if value is None else f"{100.0 * value:.1f} %"
@@ -115,12 +117,8 @@ def markdown_report(data: dict[str, Any], picture: str = "outcome.png") -> str:
         if a.get("rejected_by"):
             by = ", ".join(f"{k} ({v})" for k, v in a["rejected_by"].items())
             lines += ["", f"Nodes of {a['action']} rejected by the collision sphere: {by}."]
-        if a.get("abandoned_nodes"):
-            lines += [
-                "",
-                f"Nodes of {a['action']} abandoned (no IK solution from the base pose): "
-                f"{a['abandoned_nodes']}.",
-            ]
+        for key, nodes in a.get("abandoned_why", {}).items():
+            lines += ["", f"Nodes of {a['action']} abandoned {ABANDONED_WHY[key]}: {nodes}."]
         if a.get("disconnected_nodes"):
             lines += ["", f"Disconnected nodes of {a['action']}: {a['disconnected_nodes']}."]
         if a.get("unreached_nodes"):

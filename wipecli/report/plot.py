@@ -221,8 +221,8 @@ def _draw_tool_path(ax, result: PlanResult, plan, surface) -> None:  # noqa: ANN
 
 def _draw_sdg(ax, plan, motion) -> None:  # noqa: ANN001
     """The SDG's edges with their directions, its nodes and goals, the disconnected and
-    the rejected nodes; for a whole-body plan (``motion``) the nodes it abandoned (no IK
-    solution) and those it never reached apart from the reached ones."""
+    the rejected nodes; for a whole-body plan (``motion``) the nodes it abandoned
+    and those it never reached apart from the reached ones."""
     sdg = plan.sdg
     nodes = sdg.nodes
     kinds = np.array(sdg.node_kind)
@@ -243,7 +243,7 @@ def _draw_sdg(ax, plan, motion) -> None:  # noqa: ANN001
     styles = (
         (reached, {"color": "#2ca02c"}, "nodes" if motion is None else "nodes reached"),
         (sorted(missed), {"facecolor": "none", "edgecolor": "#2ca02c"}, "nodes not reached"),
-        (sorted(abandoned), {"facecolor": "none", "edgecolor": "#7f7f7f"}, "abandoned (no IK)"),
+        (sorted(abandoned), {"facecolor": "none", "edgecolor": "#7f7f7f"}, "abandoned"),
         (sorted(apart), {"facecolor": "none", "edgecolor": "#000000"}, "disconnected"),
     )
     for chosen, style, label in styles:

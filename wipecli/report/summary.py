@@ -89,6 +89,7 @@ def _action(plan: ActionPlan, motion: Any | None, trajectory: Any | None) -> dic
     entry["tree"] = sdg.tree
     entry["abandoned_nodes"] = abandoned
     if motion is not None:
+        entry["abandoned_why"] = motion.abandoned_why(coverage)
         entry["unswept_edges"] = [list(e) for e in motion.unswept_edges]
         # valid nodes with an IK solution the tool still never touched: those a branch was
         # cut back from (it could not rise from its end), so the counts add up
