@@ -118,6 +118,7 @@ def test_a_run_the_arm_cannot_rise_from_is_cut_back_to_the_last_node_it_can(boar
     monkeypatch.setattr(ActionResolver, "_retract", nowhere_past_node_1)
     motion, path = _resolve(board, "collect", points, [(0, 1, 2, 3), (4, 1)])
     assert motion.unswept_edges == [(1, 2), (2, 3)]
+    assert motion.cut_edges == [(1, 2), (2, 3)]  # not swept, and not carried on after either
     assert motion.reached == {0, 1, 4}
     kinds = [s.kind for s in path.segments]
     assert kinds == ["transit", "approach", "contact", "retract"] * 2

@@ -486,6 +486,13 @@ def test_unswept_edges_are_told_in_report_md_and_on_the_terminal(planned):
     assert "SDG edges of collect that whole-body resolution could not sweep (2; " in text
     assert "is not moved): 3→4, 7→8." in text
     assert nodes_cell(data["actions"][0]).endswith("valid, 2 edges unswept")
+    assert data["actions"][0]["cut_edges"] == []
+    data["actions"][0]["cut_edges"] = [[7, 8]]  # a run cut back: it does not go on after it
+    text = markdown_report(data)
+    assert "could not sweep (1; the branch lifts off before each and goes on" in text
+    assert "is not moved): 3→4." in text
+    assert "could not rise from (1; the run lifts off before them, so what it pushes" in text
+    assert "is not moved): 7→8." in text
     assert data["actions"][0]["unreached_goals"] == []  # the board's collect goal is reached
     assert "never reached" not in text
     data["actions"][0]["unreached_goals"] = [49]

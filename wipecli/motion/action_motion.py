@@ -19,6 +19,10 @@ class ActionMotion:
     reached: set[int] = field(default_factory=set)
     abandoned: set[int] = field(default_factory=set)
     unswept_edges: list[tuple[int, int]] = field(default_factory=list)
+    cut_edges: list[tuple[int, int]] = field(default_factory=list)
+    """Those of ``unswept_edges`` cut from the end of a contact run the arm could not rise
+    from: the run lifts off before them and does not go on after them, so what it pushes
+    stays where it lifts off (the others it lifts off before and goes on after)."""
     yaw: float = 0.0
     collided: dict[int, Contact] = field(default_factory=dict)
     """Abandoned nodes that IK did reach, with the contact its solution had there: a link

@@ -394,6 +394,7 @@ class ActionResolver:
         last = run.marks[-1][0]
         for p in range(position, last):
             self.motion.unswept_edges.append((node_ids[p], node_ids[p + 1]))
+            self.motion.cut_edges.append((node_ids[p], node_ids[p + 1]))
             self.ctx.stats.split_edges += 1
             if node_ids[p + 1] in run.first_reached:
                 self.motion.reached.discard(node_ids[p + 1])

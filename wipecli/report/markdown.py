@@ -127,13 +127,23 @@ def markdown_report(data: dict[str, Any], picture: str = "outcome.png") -> str:
                 f"Nodes of {a['action']} never reached though the arm reaches them (cut from "
                 f"the end of a branch it could not rise from): {a['unreached_nodes']}.",
             ]
-        if a.get("unswept_edges"):
-            edges = ", ".join(f"{i}→{j}" for i, j in a["unswept_edges"])
+        cut = [e for e in a.get("unswept_edges", []) if e in a.get("cut_edges", [])]
+        split = [e for e in a.get("unswept_edges", []) if e not in cut]
+        if split:
+            edges = ", ".join(f"{i}→{j}" for i, j in split)
             lines += [
                 "",
                 f"SDG edges of {a['action']} that whole-body resolution could not sweep "
-                f"({len(a['unswept_edges'])}; the branch lifts off before each and goes on "
+                f"({len(split)}; the branch lifts off before each and goes on "
                 f"after it, so what lies on them is not moved): {edges}.",
+            ]
+        if cut:
+            edges = ", ".join(f"{i}→{j}" for i, j in cut)
+            lines += [
+                "",
+                f"SDG edges of {a['action']} cut from the end of a contact run the arm could "
+                f"not rise from ({len(cut)}; the run lifts off before them, so what it pushes "
+                f"stays where it lifts off and what lies on them is not moved): {edges}.",
             ]
         if a.get("unreached_goals"):
             lines += [

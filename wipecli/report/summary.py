@@ -91,6 +91,7 @@ def _action(plan: ActionPlan, motion: Any | None, trajectory: Any | None) -> dic
     if motion is not None:
         entry["abandoned_why"] = motion.abandoned_why(coverage)
         entry["unswept_edges"] = [list(e) for e in motion.unswept_edges]
+        entry["cut_edges"] = [list(e) for e in motion.cut_edges]
         # valid nodes with an IK solution the tool still never touched: those a branch was
         # cut back from (it could not rise from its end), so the counts add up
         left = coverage - set(reached) - set(abandoned) - set(entry["disconnected_nodes"])
