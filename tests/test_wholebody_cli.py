@@ -504,7 +504,7 @@ def test_a_yaml_file_without_a_seed_says_why_it_may_have_none(planned, tmp_path,
     trajectory = dataclasses.replace(read_yaml(planned / "trajectory.yaml"), seed=None)
     path = tmp_path / "unseeded.yaml"
     path.write_text(write_yaml(trajectory))
-    args = ["validate", str(path), "--task", str(TASK)]
+    args = ["simulate", str(path), "--task", str(TASK), "-o", str(tmp_path / "out")]
     with caplog.at_level("WARNING"):
         result = CliRunner().invoke(app, args)
     assert result.exit_code == 0, result.output
@@ -512,6 +512,11 @@ def test_a_yaml_file_without_a_seed_says_why_it_may_have_none(planned, tmp_path,
         "unseeded.yaml records no seed (another tool's file, or wipe plan's for a task whose "
         "media and planner seeds differ)" in caplog.text
     )
+    caplog.clear()  # validation replays no particles: it needs no seed, and asks for none
+    with caplog.at_level("WARNING"):
+        result = CliRunner().invoke(app, ["validate", str(path), "--task", str(TASK)])
+    assert result.exit_code == 0, result.output
+    assert "no seed" not in caplog.text
 
 
 def test_a_file_whose_base_starts_away_from_the_tasks_start_is_checked_with_a_warning(

@@ -279,6 +279,14 @@ TaskOpt = Annotated[Path, typer.Option("--task", help="The task file the traject
 ReplaySeedOpt = Annotated[
     int | None, typer.Option("--seed", help="Override the seed the trajectory records.")
 ]
+ValidateSeedOpt = Annotated[
+    int | None,
+    typer.Option(
+        "--seed",
+        help="Override the seed the trajectory records (as for wipe simulate; no check of "
+        "validation depends on it).",
+    ),
+]
 
 
 @app.command(cls=_Command)
@@ -325,7 +333,7 @@ def validate_command(
     trajectory: TrajectoryArg,
     task: TaskOpt,
     goal: ReplayGoalOpt = None,
-    seed: ReplaySeedOpt = None,
+    seed: ValidateSeedOpt = None,
     json_output: JsonOpt = False,
     debug: Debug = False,
 ) -> None:

@@ -34,11 +34,12 @@ log = logging.getLogger(__name__)
 
 
 def _load(
-    path: Path | str, task: Task, seed: int | None
+    path: Path | str, task: Task, seed: int | None, particles: bool
 ) -> tuple[Task, Trajectory, SymbolicPlan, list[str]]:
     """The trajectory, the task as it was planned (its goal and seed, or the overrides:
     ``seed`` and the task's ``--goal``), that goal's symbolic plan, and the warnings to
-    give once the file is accepted (what it does not record).
+    give once the file is accepted (what it does not record; its seed only when the
+    ``particles`` are replayed: nothing else depends on it).
 
     Raises:
         TrajectoryFileError: the file is invalid or is for another task or robot.
@@ -63,7 +64,7 @@ def _load(
         )
     goal = task.goal_override
     notes = []
-    if seed is None and trajectory.seed is None:
+    if particles and seed is None and trajectory.seed is None:
         why = (
             "a CSV file does not"
             if path.suffix.lower() == ".csv"
@@ -280,7 +281,7 @@ def simulate(path: Path | str, task: Task, *, seed: int | None = None) -> PlanRe
     """
     from wipecli.planning.wholebody import trajectory_tool_path
 
-    task, trajectory, symbolic, setup = _replayed(path, task, seed)
+    task, trajectory, symbolic, setup = _replayed(path, task, seed, particles=True)
     validation, validation_s = _validation(trajectory, task, symbolic, setup, Path(path))
     scene = setup.scene
     media = {
@@ -331,19 +332,21 @@ def simulate(path: Path | str, task: Task, *, seed: int | None = None) -> PlanRe
 def validate_file(path: Path | str, task: Task, *, seed: int | None = None) -> ValidationReport:
     """Validate a trajectory file against the task's robot, scene and limits (``wipe validate``).
 
-    ``seed`` and the task's ``--goal`` override what the file records; the goal's
-    symbolic plan decides which tool's geometry each action's points are checked with.
+    ``seed`` and the task's ``--goal`` override what the file records (DESIGN §2.4; no
+    check depends on the seed); the goal's symbolic plan decides which tool's geometry
+    each action's points are checked with.
     """
-    task, labelled, symbolic, setup = _replayed(path, task, seed)
+    task, labelled, symbolic, setup = _replayed(path, task, seed, particles=False)
     return _validation(labelled, task, symbolic, setup, Path(path))[0]
 
 
 def _replayed(
-    path: Path | str, task: Task, seed: int | None
+    path: Path | str, task: Task, seed: int | None, *, particles: bool
 ) -> tuple[Task, Trajectory, SymbolicPlan, Setup]:
     """A trajectory file read and checked against the task (:func:`_load`, the robot's
-    joints), its segments labelled by the plan, and what replaying it needs loaded."""
-    task, trajectory, symbolic, notes = _load(path, task, seed)
+    joints), its segments labelled by the plan, and what replaying it needs loaded
+    (``particles``: whether the medium's particles are replayed too)."""
+    task, trajectory, symbolic, notes = _load(path, task, seed, particles)
     setup = prepare(task, whole_body=True)
     trajectory, read = _robot_joints(trajectory, setup, Path(path))
     notes += [read] if read else []
