@@ -500,6 +500,20 @@ def test_unswept_edges_are_told_in_report_md_and_on_the_terminal(planned):
     assert nodes_cell(data["actions"][0]).endswith("valid, 2 edges unswept, 1 goal unreached")
 
 
+def test_report_md_says_when_the_tcp_deviation_was_not_checked(planned):
+    """A CSV replay has no SDG reference per contact point: report.md read "largest TCP
+    deviation in contact –." where `wipe validate` says the check was skipped."""
+    from wipecli.report.markdown import markdown_report
+
+    data = _report(planned)
+    deviation = data["validation"]["max_tcp_deviation_m"]
+    assert f"largest TCP deviation in contact {1000 * deviation:.2f} mm." in (markdown_report(data))
+    data["validation"]["max_tcp_deviation_m"] = None
+    text = markdown_report(data)
+    assert "limit violations, TCP deviation not checked (no contact point of the file " in text
+    assert "largest TCP deviation" not in text
+
+
 def test_a_yaml_file_without_a_seed_says_why_it_may_have_none(planned, tmp_path, caplog):
     trajectory = dataclasses.replace(read_yaml(planned / "trajectory.yaml"), seed=None)
     path = tmp_path / "unseeded.yaml"

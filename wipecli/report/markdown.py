@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from wipecli.motion.action_motion import ABANDONED_WHY
+from wipecli.validation.report import UNCHECKED_TCP
 
 
 def _pct(value: float | None) -> str:
@@ -155,13 +156,19 @@ def markdown_report(data: dict[str, Any], picture: str = "outcome.png") -> str:
         lines += _execution_lines(data["execution"], metrics["execution_time_s"])
     validation = data.get("validation")
     if validation is not None:
+        deviation = validation["max_tcp_deviation_m"]
         lines += [
             "",
             "## Validation",
             "",
             f"{'valid' if validation['ok'] else 'INVALID'}: {validation['collisions']} "
-            f"collisions, {validation['limit_violations']} limit violations, largest TCP "
-            f"deviation in contact {_num(_mm(validation['max_tcp_deviation_m']), 'mm')}.",
+            f"collisions, {validation['limit_violations']} limit violations, "
+            + (
+                UNCHECKED_TCP
+                if deviation is None
+                else f"largest TCP deviation in contact {_num(_mm(deviation), 'mm')}"
+            )
+            + ".",
         ]
         for v in validation["violations"][:20]:
             lines.append(f"- point {v['index']}: {v['kind']} {v.get('detail', '')}")

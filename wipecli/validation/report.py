@@ -28,6 +28,12 @@ MAX_LISTED_VIOLATIONS = 100
 """How many violations a report lists (the first by point index); its counts are complete."""
 
 
+UNCHECKED_TCP = "TCP deviation not checked (no contact point of the file has an SDG reference)"
+"""What ``wipe validate`` and ``report.md`` say for a ``max_tcp_deviation_m`` of None: a
+file that records no ``ref`` per contact point (a CSV file, another tool's) has no
+reference to measure the deviation from."""
+
+
 @dataclass(frozen=True)
 class Violation:
     """One failed check.
