@@ -113,3 +113,7 @@ def test_two_actions_of_one_kind_get_a_timeline_row_each():
         crumbs: "contact collect",
     }  # fmt: skip
     assert _contact_rows(segments[:2]) == {milk: "contact"}
+    # an absorb that never touched its surface (its transit only) and a collect that did:
+    # the collect's row says whose it is
+    untouched = [Segment("transit", 0, 3, *milk), Segment("contact", 4, 6, *crumbs)]
+    assert _contact_rows(untouched) == {crumbs: "contact collect"}

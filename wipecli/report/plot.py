@@ -189,14 +189,16 @@ def _draw_timeline(ax, trajectory) -> None:  # noqa: ANN001
 
 def _contact_rows(segments) -> dict[tuple, str]:  # noqa: ANN001
     """The timeline row of each (action, medium, surface) that has contact segments:
-    ``contact``, or with several of them ``contact <action>`` (with its medium and
-    surface where two share the action)."""
+    ``contact``, or where the segments name several of them (one that never touched
+    its surface included) ``contact <action>`` (with its medium and surface where two
+    share the action)."""
     keys = list(
         dict.fromkeys((s.action, s.medium, s.surface) for s in segments if s.kind == "contact")
     )
-    if len(keys) <= 1:
+    labelled = list(dict.fromkeys((s.action, s.medium, s.surface) for s in segments if s.action))
+    if len(set(labelled) | set(keys)) <= 1:
         return dict.fromkeys(keys, "contact")
-    actions = [action for action, _, _ in keys]
+    actions = [action for action, _, _ in dict.fromkeys(labelled + keys)]
 
     def row(key: tuple) -> str:
         named = key[:1] if actions.count(key[0]) == 1 else key
