@@ -224,6 +224,9 @@ def test_a_node_no_approach_reaches_is_reported_as_such(monkeypatch):
     first = int(np.argmin(np.linalg.norm(result.actions[0].sdg.nodes - refused[0], axis=1)))
     assert action["abandoned_nodes"] == [first]
     assert action["abandoned_why"] == {"no_approach": [first]}
+    # no base pose serves an unreachable node: the cluster has every other coverage node
+    served = action["clusters"][0]["nodes"]
+    assert sorted([*served, first]) == sorted(result.actions[0].sdg.coverage_ids)
     text = markdown_report(data)
     assert (
         f"Nodes of absorb abandoned with a collision-free IK solution no approach reaches: "

@@ -100,20 +100,26 @@ def _action(plan: ActionPlan, motion: Any | None, trajectory: Any | None) -> dic
         ends = {b.goal for b in sdg.branches if b.goal is not None}
         ends |= {i for i, kind in enumerate(sdg.node_kind) if kind == "goal"}
         entry["unreached_goals"] = sorted(ends - motion.reached)
-    entry["clusters"] = _clusters(trajectory, plan)
+    entry["clusters"] = _clusters(trajectory, plan, abandoned)
     entry["unreachable_nodes"] = abandoned
     return entry
 
 
-def _clusters(trajectory: Any | None, plan: ActionPlan) -> list[dict[str, Any]]:
-    """Until capability maps land, one cluster per action: all its nodes, one base pose."""
+def _clusters(
+    trajectory: Any | None, plan: ActionPlan, unreachable: list[int]
+) -> list[dict[str, Any]]:
+    """Until capability maps land, one cluster per action: one base pose, and its coverage
+    nodes but the ``unreachable`` ones, which no base pose serves (DESIGN §2.5)."""
     if trajectory is None or plan.end < plan.start:
         return []
     names = trajectory.joint_names
     if names[:3] != ("base_x", "base_y", "base_yaw"):
         return []
     base = [float(v) for v in trajectory.positions[plan.start, :3]]
-    nodes = [i for i, kind in enumerate(plan.sdg.node_kind) if kind == "coverage"]
+    left_out = set(unreachable)
+    nodes = [
+        i for i, kind in enumerate(plan.sdg.node_kind) if kind == "coverage" and i not in left_out
+    ]
     return [{"base_pose": base, "nodes": nodes}]
 
 
