@@ -62,10 +62,11 @@ def test_the_shares_add_up_to_the_duration_with_each_segment_owning_the_motion_i
 def test_contact_runs_turning_in_place_and_the_time_between_runs():
     shares = time_shares(_trajectory())
     assert shares.contact_runs == 2
-    # the steps 6 → 7 and 7 → 8 move the TCP 0 mm: the tool turns in place (1.0 + 0.5 s);
-    # the contact steps that move 5 cm are sweeps
+    # the step 7 → 8 moves the TCP 0 mm: the tool turns in place (0.5 s); 6 → 7 does not
+    # move it either, but it is the motion into the run (an approach's last descent, on
+    # the windshield it was counted as turning); the contact steps that move 5 cm are sweeps
     assert TURN_STEP_M < 0.05
-    assert shares.turning_s == pytest.approx(1.5)
+    assert shares.turning_s == pytest.approx(0.5)
     # from the first run's last point (4, t = 3.0) to the motion into the second's first
     # (6 → 7, contact time): the retract and the transit between them
     assert shares.between_runs_s == pytest.approx(1.0)
@@ -93,4 +94,5 @@ def test_turning_can_be_measured_on_positions_the_caller_gives():
     n = len(TIMES)
     still = np.column_stack([np.zeros(n), np.zeros(n), np.full(n, 0.8)])  # never moves
     shares = time_shares(_trajectory(tool_path=False), still)
-    assert shares.turning_s == pytest.approx(3.5)  # every contact second turns in place
+    # every step between contact points turns in place: 3 → 4, 7 → 8, 8 → 9
+    assert shares.turning_s == pytest.approx(1.5)

@@ -36,8 +36,10 @@ class TimeShares:
             each segment counted with the motion into its first point.
         unlabelled_s: Seconds in no segment (a file without segment labels has only these).
         contact_runs: The number of contact segments (one touch-down, sweep and lift-off).
-        turning_s: Contact seconds spent turning the tool in place (steps of the TCP
-            shorter than :data:`TURN_STEP_M`); None without TCP positions.
+        turning_s: Contact seconds spent turning the tool in place: steps between two
+            points of a contact segment that move the TCP less than :data:`TURN_STEP_M`
+            (not the motion into its first point, an approach's last descent); None
+            without TCP positions.
         between_runs_s: Seconds from each contact segment's last point to the motion into
             the next one's first: the segments between them (retract, transit, approach
             and any base move), so nothing is counted both here and as contact.
@@ -84,8 +86,8 @@ def time_shares(trajectory: Trajectory, xyz: np.ndarray | None = None) -> TimeSh
             continue
         runs += 1
         if xyz is not None:
-            moved = np.linalg.norm(np.diff(xyz[first : segment.end + 1], axis=0), axis=1)
-            turning += float(steps[first : segment.end][moved < TURN_STEP_M].sum())
+            moved = np.linalg.norm(np.diff(xyz[segment.start : segment.end + 1], axis=0), axis=1)
+            turning += float(steps[segment.start : segment.end][moved < TURN_STEP_M].sum())
         if last_end is not None:
             between += begin - float(t[last_end])
         last_end = segment.end
