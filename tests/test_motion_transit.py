@@ -260,8 +260,8 @@ def test_a_short_retract_is_taken_with_a_warning(caplog):
     # no move along the normal (a slanted one), so no turning retract may replace it
     assert up is not None and len(up) == 1 and turned is None
     assert (
-        "the arm cannot rise further than 10 mm from (0.200, 0.100) m on 'chopping_board': "
-        "a short retract" in caplog.text
+        "the arm cannot rise further than 10 mm from (0.200, 0.100) m on 'chopping_board' (in "
+        "its frame): a short retract" in caplog.text
     )
 
 

@@ -98,6 +98,12 @@ def test_a_whole_body_plan_draws_abandoned_and_unreached_nodes_apart():
         "goal": 1,
     }  # fmt: skip
     assert _labels(cartesian) == {"nodes": 4, "disconnected": 1, "goal": 1}
+    # the goal not reached (report.md lists it): drawn hollow, not as a reached one
+    motion.reached.discard(4)
+    figure, ax = plt.subplots()
+    _draw_sdg(ax, plan, motion)
+    plt.close(figure)
+    assert _labels(ax)["goal not reached"] == 1 and "goal" not in _labels(ax)
 
 
 def test_two_actions_of_one_kind_get_a_timeline_row_each():

@@ -431,8 +431,8 @@ class ActionResolver:
         slanted = self._slanted_retract(last, xy, yaw)
         if slanted is not None and len(slanted) == 1:
             log.warning(
-                "the arm cannot rise further than %.0f mm from (%.3f, %.3f) m on '%s': a short "
-                "retract",
+                "the arm cannot rise further than %.0f mm from (%.3f, %.3f) m on '%s' (in its "
+                "frame): a short retract",
                 1e3 * float(retract_heights()[0]),
                 float(xy[0]),
                 float(xy[1]),

@@ -14,6 +14,7 @@ import numpy as np
 
 from wipecli.medium import ParticleState, collected
 from wipecli.planning.result import PlanResult
+from wipecli.report.summary import unreached_goals
 from wipecli.trajectory.time_shares import owned_interval, time_shares
 
 _STATE_STYLE = {
@@ -263,15 +264,15 @@ def _draw_sdg(ax, plan, motion) -> None:  # noqa: ANN001
             zorder=3,
             label="rejected nodes",
         )
-    goals = nodes[(kinds == "goal") | (kinds == "virtual_goal")]
-    if len(goals):
-        ax.scatter(
-            goals[:, 0],
-            goals[:, 1],
-            s=60,
-            marker="*",
-            color="#ffbf00",
-            edgecolor="black",
-            zorder=4,
-            label="goal",
-        )
+    goal_ids = np.flatnonzero((kinds == "goal") | (kinds == "virtual_goal"))
+    unreached = set() if motion is None else set(unreached_goals(sdg, motion))
+    for chosen, style, label in (
+        ([i for i in goal_ids if i not in unreached], {"color": "#ffbf00"}, "goal"),
+        (sorted(unreached), {"color": "none"}, "goal not reached"),
+    ):
+        if chosen:
+            points = nodes[chosen]
+            ax.scatter(
+                points[:, 0], points[:, 1], s=60, marker="*", edgecolor="black", zorder=4,
+                label=label, **style,
+            )  # fmt: skip

@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 from importlib import metadata
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from wipecli.outcome.replay import state_counts
 from wipecli.outcome.spans import action_spans, segment_owners
 from wipecli.planning.result import ActionPlan, PlanResult
 from wipecli.trajectory.time_shares import owned_interval, time_shares
+
+if TYPE_CHECKING:
+    from wipecli.motion.action_motion import ActionMotion
+    from wipecli.sdg.graph import Sdg
 
 _PACKAGES = (
     "wipecli", "numpy", "scipy", "pin", "coal", "python-fcl", "trimesh", "toppra",
@@ -96,14 +100,19 @@ def _action(plan: ActionPlan, motion: Any | None, trajectory: Any | None) -> dic
         # cut back from (it could not rise from its end), so the counts add up
         left = coverage - set(reached) - set(abandoned) - set(entry["disconnected_nodes"])
         entry["unreached_nodes"] = sorted(int(i) for i in left)
-        # the collect goal, and the skim goals a branch leads to
-        ends = {b.goal for b in sdg.branches if b.goal is not None}
-        ends |= {i for i, kind in enumerate(sdg.node_kind) if kind == "goal"}
-        entry["unreached_goals"] = sorted(ends - motion.reached)
+        entry["unreached_goals"] = unreached_goals(sdg, motion)
     entry["clusters"] = _clusters(trajectory, plan, abandoned)
     entry["unreachable_nodes"] = abandoned
     return entry
 
+
+
+def unreached_goals(sdg: Sdg, motion: ActionMotion) -> list[int]:
+    """The goal nodes of ``sdg`` the tool never reached, sorted: the collect goal, and the
+    skim goals a branch leads to."""
+    ends = {b.goal for b in sdg.branches if b.goal is not None}
+    ends |= {i for i, kind in enumerate(sdg.node_kind) if kind == "goal"}
+    return sorted(int(i) for i in ends - motion.reached)
 
 def _clusters(
     trajectory: Any | None, plan: ActionPlan, unreachable: list[int]
