@@ -284,6 +284,22 @@ def test_a_relative_xdg_cache_home_is_ignored(monkeypatch, tmp_path: Path) -> No
     assert default_cache_dir() == tmp_path / "xdg" / "wipecli"
 
 
+def test_a_ctrl_c_while_a_cache_entry_is_written_leaves_no_temporary_file(
+    monkeypatch, tmp_path: Path
+) -> None:
+    """A Ctrl-C (or SIGTERM) during the one-time write left a third of an entry in the
+    cache folder for good."""
+    from wipecli.collision import cache
+
+    def interrupted(*_args, **_kwargs):  # noqa: ANN202
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cache.json, "dump", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        cache.write_entry(tmp_path / "entry.json", {"a": 1}, {"pairs": []})
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_unwritable_cache_falls_back_to_memory(tiago, tmp_path: Path) -> None:
     blocker = tmp_path / "file"
     blocker.write_text("not a folder")

@@ -207,32 +207,126 @@ def test_a_failing_cleanup_does_not_hide_why_the_write_failed(tmp_path, monkeypa
         write.write_files(tmp_path, {"a.json": b"{}"})
 
 
-def test_a_ctrl_c_while_the_files_are_renamed_waits_until_the_whole_set_is_in_place(
-    tmp_path, monkeypatch
+@pytest.mark.parametrize("name", ["SIGINT", "SIGTERM"])
+def test_a_stop_signal_while_the_files_are_renamed_waits_until_the_whole_set_is_in_place(
+    tmp_path, monkeypatch, name
 ):
+    """Ctrl-C, or the SIGTERM of `timeout`, `kill` and CI runners (which cut the renames:
+    a seed-1 trajectory.yaml beside seed-0 files, and half-written temporary files)."""
     import os
     import signal
 
+    from wipecli.cli.running import on_interrupt
     from wipecli.output import write
 
-    for name in ("a.json", "b.csv", "c.png"):
-        (tmp_path / name).write_text("old")
+    signum = getattr(signal, name)
+    for file in ("a.json", "b.csv", "c.png"):
+        (tmp_path / file).write_text("old")
     rename, renamed = os.replace, []
 
-    def ctrl_c_on_the_first(src, dst):  # noqa: ANN001, ANN202
+    def stopped_on_the_first(src, dst):  # noqa: ANN001, ANN202
         if not renamed:
-            os.kill(os.getpid(), signal.SIGINT)
+            os.kill(os.getpid(), signum)
         renamed.append(dst)
         for _ in range(1000):  # the handler runs between bytecodes
             pass
         rename(src, dst)
 
-    monkeypatch.setattr(write.os, "replace", ctrl_c_on_the_first)
-    with pytest.raises(KeyboardInterrupt):
-        write.write_files(tmp_path, {name: b"new" for name in ("a.json", "b.csv", "c.png")})
+    monkeypatch.setattr(write.os, "replace", stopped_on_the_first)
+    previous = signal.signal(signum, on_interrupt)  # as `wipe` runs its commands
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            write.write_files(tmp_path, {n: b"new" for n in ("a.json", "b.csv", "c.png")})
+        assert signal.getsignal(signum) is on_interrupt
+    finally:
+        signal.signal(signum, previous)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.json", "b.csv", "c.png"]
     assert {(tmp_path / n).read_text() for n in ("a.json", "b.csv", "c.png")} == {"new"}
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def test_two_writers_into_one_folder_leave_one_whole_set(tmp_path, monkeypatch):
+    """Two plans into one OUT: a writer slow between its renames (a stalled process) left
+    the other's trajectory beside its own report."""
+    import os
+    import threading
+    import time
+
+    from wipecli.output import write
+
+    rename = os.replace
+
+    def slow(src, dst):  # noqa: ANN001, ANN202
+        rename(src, dst)
+        time.sleep(0.05)
+
+    monkeypatch.setattr(write.os, "replace", slow)
+    names = ("a.json", "b.csv", "c.md")
+    writers = [
+        threading.Thread(
+            target=write.write_files, args=(tmp_path, {n: run.encode() for n in names})
+        )
+        for run in ("first", "second")
+    ]
+    for w in writers:
+        w.start()
+        time.sleep(0.02)  # the second starts while the first renames
+    for w in writers:
+        w.join()
+    assert sorted(p.name for p in tmp_path.iterdir()) == list(names)
+    assert len({(tmp_path / n).read_text() for n in names}) == 1
+
+
+def test_a_sigterm_stops_a_command_as_ctrl_c_does(monkeypatch):
+    import os
+    import signal
+
+    import wipecli.planning.check as check
+
+    def terminated(*_args, **_kwargs):  # noqa: ANN202
+        os.kill(os.getpid(), signal.SIGTERM)
+        for _ in range(1000):  # the handler runs between bytecodes
+            pass
+        raise AssertionError("not stopped")
+
+    monkeypatch.setattr(check, "check_task", terminated)
+    result = CliRunner().invoke(app, ["check", str(ROOT / "tasks" / "chopping_board.yaml")])
+    assert result.exit_code == 143, result.output
+    assert result.output == "terminated (SIGTERM)\n"
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
+
+
+def test_a_stop_signal_while_the_command_line_loads_is_no_traceback(monkeypatch):
+    """Ctrl-C in the first second (typer and rich still importing) printed a traceback
+    of the import: `wipe` sets its own handlers before it imports them."""
+    import signal
+    import subprocess
+
+    import wipecli.__main__ as entry
+    import wipecli.cli
+
+    seen = {}
+    monkeypatch.setattr(
+        wipecli.cli, "app", lambda **_: seen.update(
+            {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+        ),
+    )  # fmt: skip
+    previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        entry.main()
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+    assert set(seen.values()) == {entry._stopped_while_loading}
+    code = (
+        "import os, signal, time, wipecli.__main__ as m\n"
+        "signal.signal(signal.SIGINT, m._stopped_while_loading)\n"
+        "os.kill(os.getpid(), signal.SIGINT)\n"
+        "time.sleep(30)\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=False
+    )
+    assert (done.returncode, done.stderr) == (130, "interrupted (Ctrl-C)\n")
 
 
 @pytest.mark.parametrize("sub", ["", "new/deeper"])

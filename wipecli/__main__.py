@@ -1,5 +1,31 @@
-"""``python -m wipecli`` runs the ``wipe`` command line."""
+"""``python -m wipecli`` and the ``wipe`` script run the ``wipe`` command line."""
 
-from wipecli.cli import app
+import contextlib
+import os
+import signal
+from typing import Any
 
-app(prog_name="wipe")
+from wipecli.stop_signals import STOP_SIGNALS, exit_code, stop_message
+
+
+def _stopped_while_loading(signum: int, _frame: Any) -> None:
+    """Ctrl-C (or SIGTERM) before a command runs: nothing is done yet, nothing to clean."""
+    with contextlib.suppress(OSError):  # stderr closed: the exit code alone says it
+        os.write(2, f"{stop_message(signum)}\n".encode())
+    os._exit(exit_code(signum))
+
+
+def main() -> None:
+    """Run ``wipe``; a stop signal while the command line loads (typer, rich: up to a
+    second on a busy machine) ends it with its message, not a traceback of the import.
+    Each command then handles the signals itself (:func:`wipecli.cli.running.run`)."""
+    for s in STOP_SIGNALS:
+        if signal.getsignal(s) in (signal.SIG_DFL, signal.default_int_handler):
+            signal.signal(s, _stopped_while_loading)
+    from wipecli.cli import app
+
+    app(prog_name="wipe")
+
+
+if __name__ == "__main__":
+    main()

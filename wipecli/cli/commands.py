@@ -209,7 +209,7 @@ def plan(
 
     Writes trajectory.yaml, trajectory.csv, sdg.json, particles.csv, tool_path.csv, report.json, report.md and outcome.png into OUT (--cartesian: no trajectory files).
 
-    Exits 0 on success; 1 when the trajectory fails validation, a wiping action never reaches the surface, or the performance is below the task's min_performance (the files are written all the same); 2 on bad input (nothing is written); 130 on Ctrl-C (OUT keeps its old files, or holds the whole new set if the Ctrl-C came while they were put in place; never a mix).
+    Exits 0 on success; 1 when the trajectory fails validation, a wiping action never reaches the surface, or the performance is below the task's min_performance (the files are written all the same); 2 on bad input (nothing is written); 130 on Ctrl-C, 143 on SIGTERM (OUT keeps its old files, or holds the whole new set if the signal came while they were put in place; never a mix).
     """  # noqa: E501
 
     def work() -> int:

@@ -1,8 +1,9 @@
 """Running a ``wipe`` command: its errors as messages and exit codes, Ctrl-C as exit 130.
 
 Errors are mapped to exit codes (DESIGN §2.1): 2 for bad input, 1 for a plan
-that failed (or a bug in wipecli), 130 for Ctrl-C; a user sees one clear message
-and no traceback unless ``--debug``.
+that failed (or a bug in wipecli), 130 for Ctrl-C (SIGTERM 143 and SIGHUP 129
+alike, :mod:`wipecli.stop_signals`); a user sees one clear message and no traceback
+unless ``--debug``.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from rich.console import Console
 from rich.markup import escape
 
 from wipecli.errors import WipeError
+from wipecli.stop_signals import STOP_SIGNALS, exit_code, stop_message
 
 stdout = Console()
 stderr = Console(stderr=True)
@@ -27,11 +29,17 @@ T = TypeVar("T")
 
 
 INTERRUPTED = threading.Event()
-"""Set by Ctrl-C during a command, and kept: some libraries swallow the KeyboardInterrupt
-(trimesh's optional imports catch BaseException), so :func:`checkpoint` asks again."""
+"""Set by Ctrl-C (or another stop signal) during a command, and kept: some libraries
+swallow the KeyboardInterrupt (trimesh's optional imports catch BaseException), so
+:func:`checkpoint` asks again."""
+STOPPED_BY: list[int] = []
+"""The stop signal that set :data:`INTERRUPTED` (the first, if several came)."""
 
 
-def on_interrupt(_signum: int, _frame: Any) -> None:
+def on_interrupt(signum: int, _frame: Any) -> None:
+    """Stop the command as Ctrl-C does, whichever stop signal came."""
+    if not STOPPED_BY:
+        STOPPED_BY.append(signum)
     INTERRUPTED.set()
     raise KeyboardInterrupt
 
@@ -54,17 +62,19 @@ def run(debug: bool, work: Callable[[], T]) -> T:
     # matplotlib warns of its own config folder (an unwritable HOME): nothing of the plan
     logging.getLogger("matplotlib").setLevel(logging.WARNING if debug else logging.ERROR)
     INTERRUPTED.clear()
+    STOPPED_BY.clear()
     main = threading.current_thread() is threading.main_thread()
-    previous = signal.getsignal(signal.SIGINT) if main else None
-    # an ignored Ctrl-C stays ignored (nohup, &); None: a handler not set from Python
-    ours = main and previous not in (signal.SIG_IGN, None)
-    if ours:
-        signal.signal(signal.SIGINT, on_interrupt)
+    previous = {s: signal.getsignal(s) for s in STOP_SIGNALS} if main else {}
+    # an ignored signal stays ignored (Ctrl-C with &, SIGHUP with nohup); None: a
+    # handler not set from Python
+    ours = [s for s, handler in previous.items() if handler not in (signal.SIG_IGN, None)]
+    for s in ours:
+        signal.signal(s, on_interrupt)
     try:
         return _mapped(debug, work)
     finally:
-        if ours:
-            signal.signal(signal.SIGINT, previous)
+        for s in ours:
+            signal.signal(s, previous[s])
 
 
 def _mapped(debug: bool, work: Callable[[], T]) -> T:
@@ -79,9 +89,11 @@ def _mapped(debug: bool, work: Callable[[], T]) -> T:
             if INTERRUPTED.is_set():  # whatever broke after a swallowed Ctrl-C
                 raise KeyboardInterrupt from None
             raise
-    except KeyboardInterrupt:
-        stderr.print("[bold red]interrupted[/] (Ctrl-C)", highlight=False)
-        raise typer.Exit(130) from None
+    except KeyboardInterrupt:  # raised by no signal: as Ctrl-C
+        signum = STOPPED_BY[0] if STOPPED_BY else signal.SIGINT
+        word, why = stop_message(signum).split(" ", 1)
+        stderr.print(f"[bold red]{word}[/] {why}", highlight=False)
+        raise typer.Exit(exit_code(signum)) from None
     except WipeError as e:
         if debug:
             stderr.print_exception()

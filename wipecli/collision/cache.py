@@ -7,6 +7,7 @@ caller keeps its result in memory.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import logging
@@ -62,9 +63,12 @@ def write_entry(path: Path, parameters: dict[str, Any], content: dict[str, Any])
         with os.fdopen(fd, "w") as f:
             json.dump({"parameters": parameters, **content}, f, indent=1, sort_keys=True)
         os.replace(tmp, path)
-    except OSError as e:
+    except BaseException as e:  # a Ctrl-C or SIGTERM too: no half-written entry left
         if tmp is not None:
-            Path(tmp).unlink(missing_ok=True)
+            with contextlib.suppress(OSError):
+                Path(tmp).unlink(missing_ok=True)
+        if not isinstance(e, OSError):
+            raise
         logger.warning("cannot write cache entry %s (%s); keeping the result in memory", path, e)
         return False
     return True

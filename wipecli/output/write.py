@@ -14,8 +14,6 @@ import json
 import logging
 import os
 import re
-import signal
-import threading
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -26,6 +24,7 @@ from wipecli.planning.result import PlanResult
 from wipecli.report.markdown import markdown_report
 from wipecli.report.plot import outcome_png
 from wipecli.report.summary import report
+from wipecli.stop_signals import stops_deferred
 
 TRAJECTORY_FILES = ("trajectory.yaml", "trajectory.csv")
 _FIRST_LINE = {
@@ -67,27 +66,25 @@ def check_folder(out: Path) -> None:
 
 
 @contextlib.contextmanager
-def _ctrl_c_deferred() -> Iterator[None]:
-    """Within it a Ctrl-C waits: the handler that was in place gets it on the way out.
-
-    So the renames of :func:`write_files` are not cut between two files, which would
-    leave OUT holding some old files and some new. Only the main thread can set a
-    handler, and only a Python handler can be called later; elsewhere, or with Ctrl-C
-    ignored or left to the default action, nothing changes.
+def _locked(folder: Path) -> Iterator[None]:
+    """Hold ``folder`` for this process alone: another process (or thread) writing into it
+    through here waits until this one is done, so two plans into one OUT leave the
+    whole set of one of them, the last. An advisory ``flock`` on the folder itself, so
+    no lock file is left in it; where the system has none (Windows) or refuses it (some
+    network file systems), the files are written unlocked.
     """
-    previous = signal.getsignal(signal.SIGINT)
-    main = threading.current_thread() is threading.main_thread()
-    if not main or not callable(previous):
+    try:
+        import fcntl
+    except ImportError:  # not POSIX
         yield
         return
-    pending: list[int] = []
-    signal.signal(signal.SIGINT, lambda signum, _frame: pending.append(signum))
+    fd = os.open(folder, os.O_RDONLY)
     try:
+        with contextlib.suppress(OSError):
+            fcntl.flock(fd, fcntl.LOCK_EX)
         yield
     finally:
-        signal.signal(signal.SIGINT, previous)
-        if pending:
-            previous(signal.SIGINT, None)
+        os.close(fd)  # and with it the lock
 
 
 def write_files(out: Path, files: dict[str, bytes], remove: tuple[str, ...] = ()) -> list[Path]:
@@ -111,15 +108,16 @@ def write_files(out: Path, files: dict[str, bytes], remove: tuple[str, ...] = ()
                         f"cannot write {out / name}: a folder of that name is in the way"
                     )
             out.mkdir(parents=True, exist_ok=True)
-            for name, content in files.items():
-                temp = out / f".{name}.{os.getpid()}.tmp"
-                temporary.append((temp, out / name))
-                temp.write_bytes(content)
-            with _ctrl_c_deferred():  # a Ctrl-C does not cut the renames
-                for temp, final in temporary:
-                    os.replace(temp, final)
-                for name in remove:
-                    (out / name).unlink(missing_ok=True)
+            with _locked(out):  # another wipecli writing into OUT waits: one whole set
+                for name, content in files.items():
+                    temp = out / f".{name}.{os.getpid()}.tmp"
+                    temporary.append((temp, out / name))
+                    temp.write_bytes(content)
+                with stops_deferred():  # a Ctrl-C or SIGTERM does not cut the renames
+                    for temp, final in temporary:
+                        os.replace(temp, final)
+                    for name in remove:
+                        (out / name).unlink(missing_ok=True)
         except OSError as e:
             raise InputError(f"cannot write the output folder {out}: {e.strerror or e}") from e
     finally:  # after a failure or an interrupt; after success there is nothing left to remove

@@ -106,13 +106,13 @@ def _action(plan: ActionPlan, motion: Any | None, trajectory: Any | None) -> dic
     return entry
 
 
-
 def unreached_goals(sdg: Sdg, motion: ActionMotion) -> list[int]:
     """The goal nodes of ``sdg`` the tool never reached, sorted: the collect goal, and the
     skim goals a branch leads to."""
     ends = {b.goal for b in sdg.branches if b.goal is not None}
     ends |= {i for i, kind in enumerate(sdg.node_kind) if kind == "goal"}
     return sorted(int(i) for i in ends - motion.reached)
+
 
 def _clusters(
     trajectory: Any | None, plan: ActionPlan, unreachable: list[int]
