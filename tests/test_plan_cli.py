@@ -276,6 +276,21 @@ def test_two_writers_into_one_folder_leave_one_whole_set(tmp_path, monkeypatch):
     assert len({(tmp_path / n).read_text() for n in names}) == 1
 
 
+def test_the_temporary_files_a_killed_writer_left_are_removed(tmp_path):
+    """A SIGKILL cannot be caught: the next writer into the folder removes what it left
+    (only wipecli's own temporary files of the names it writes)."""
+    from wipecli.output import write
+
+    left = [tmp_path / ".report.json.4242.tmp", tmp_path / ".trajectory.yaml.17.tmp"]
+    kept = [tmp_path / ".report.json.mine.tmp", tmp_path / ".other.txt.4242.tmp"]
+    for path in left + kept:
+        path.write_text("half")
+    write.write_files(tmp_path, {"report.json": b"{}", "trajectory.yaml": b"x"})
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        [p.name for p in kept] + ["report.json", "trajectory.yaml"]
+    )
+
+
 def test_a_sigterm_stops_a_command_as_ctrl_c_does(monkeypatch):
     import os
     import signal

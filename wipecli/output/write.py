@@ -2,7 +2,8 @@
 
 Every file is rendered in memory first, then written under a temporary name in
 OUT and renamed over the old one, so a failed run never leaves a file
-half-written. Trajectory files an earlier whole-body run left are removed by a
+half-written; a folder is written by one process at a time, which first removes the
+temporary files a killed one left. Trajectory files an earlier whole-body run left are removed by a
 Cartesian one (they are not its plan); a file of that name wipecli did not write is
 kept.
 """
@@ -10,11 +11,12 @@ kept.
 from __future__ import annotations
 
 import contextlib
+import glob
 import json
 import logging
 import os
 import re
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -66,25 +68,39 @@ def check_folder(out: Path) -> None:
 
 
 @contextlib.contextmanager
-def _locked(folder: Path) -> Iterator[None]:
+def _locked(folder: Path) -> Iterator[bool]:
     """Hold ``folder`` for this process alone: another process (or thread) writing into it
     through here waits until this one is done, so two plans into one OUT leave the
     whole set of one of them, the last. An advisory ``flock`` on the folder itself, so
     no lock file is left in it; where the system has none (Windows) or refuses it (some
-    network file systems), the files are written unlocked.
+    network file systems), the files are written unlocked. Yields whether it is held.
     """
     try:
         import fcntl
     except ImportError:  # not POSIX
-        yield
+        yield False
         return
     fd = os.open(folder, os.O_RDONLY)
     try:
-        with contextlib.suppress(OSError):
+        try:
             fcntl.flock(fd, fcntl.LOCK_EX)
-        yield
+        except OSError:
+            yield False
+        else:
+            yield True
     finally:
         os.close(fd)  # and with it the lock
+
+
+def _remove_stale(folder: Path, names: Iterable[str]) -> None:
+    """Remove the temporary files of ``names`` a killed writer (SIGKILL, a power cut) left
+    in ``folder``: while the folder is held (:func:`_locked`) no other writer has any."""
+    for name in names:
+        for stale in folder.glob(f".{glob.escape(name)}.*.tmp"):
+            if not stale.name[len(name) + 2 : -len(".tmp")].isdigit():
+                continue  # not one of ours: .<name>.<pid>.tmp
+            with contextlib.suppress(OSError):
+                stale.unlink()
 
 
 def write_files(out: Path, files: dict[str, bytes], remove: tuple[str, ...] = ()) -> list[Path]:
@@ -108,7 +124,9 @@ def write_files(out: Path, files: dict[str, bytes], remove: tuple[str, ...] = ()
                         f"cannot write {out / name}: a folder of that name is in the way"
                     )
             out.mkdir(parents=True, exist_ok=True)
-            with _locked(out):  # another wipecli writing into OUT waits: one whole set
+            with _locked(out) as held:  # another wipecli writing into OUT waits
+                if held:
+                    _remove_stale(out, files)
                 for name, content in files.items():
                     temp = out / f".{name}.{os.getpid()}.tmp"
                     temporary.append((temp, out / name))
