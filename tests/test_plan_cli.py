@@ -163,6 +163,31 @@ def test_a_folder_in_the_way_of_an_output_file_is_bad_input_and_nothing_is_writt
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report.json"]  # no .tmp, no files
 
 
+@pytest.mark.parametrize("name", ["report.md", "trajectory.csv"])
+def test_a_folder_in_the_way_is_refused_before_planning(tmp_path, monkeypatch, name):
+    """It was found only once the whole plan had run (tens of seconds on a large scene)."""
+    import wipecli.planning as planning
+
+    def not_planned(*_args, **_kwargs):  # noqa: ANN202
+        raise AssertionError("planned")
+
+    monkeypatch.setattr(planning, "plan", not_planned)
+    (tmp_path / name).mkdir()
+    result = _plan(ROOT / "tasks" / "chopping_board.yaml", tmp_path, "--quiet")
+    assert result.exit_code == 2, result.output
+    assert f"{name}: a folder of that name is in the way" in " ".join(result.output.split())
+
+
+def test_the_files_a_plan_writes_are_those_it_checks_the_folder_for(tmp_path):
+    from wipecli.output.write import PLAN_FILES, REPLAY_FILES, plan_files
+    from wipecli.planning import plan
+    from wipecli.task import load_task
+
+    _, files = plan_files(plan(load_task(ROOT / "tasks" / "chopping_board.yaml"), cartesian=True))
+    assert set(files) == set(PLAN_FILES) - {"trajectory.yaml", "trajectory.csv"}
+    assert set(REPLAY_FILES) <= set(files)
+
+
 def test_a_folder_in_the_way_of_a_stale_file_is_bad_input_and_nothing_is_changed(tmp_path):
     """--cartesian removes an earlier trajectory; a folder by that name is found first."""
     (tmp_path / "trajectory.yaml").mkdir()

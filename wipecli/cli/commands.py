@@ -213,13 +213,13 @@ def plan(
     """  # noqa: E501
 
     def work() -> int:
-        from wipecli.output.write import check_folder, write_plan
+        from wipecli.output.write import PLAN_FILES, check_folder, write_plan
         from wipecli.planning import plan as run_plan
         from wipecli.task import load_task
 
         loaded = _configured(load_task(task, goal=goal), strategy, seed)
         folder = out if out is not None else Path("out") / loaded.name
-        check_folder(folder)
+        check_folder(folder, PLAN_FILES)  # a folder in the way: before the plan, not after
         status = nullcontext() if quiet else stderr.status("planning", spinner="dots")
 
         def progress(stage: str) -> None:
@@ -308,13 +308,13 @@ def simulate(
     """  # noqa: E501
 
     def work() -> None:
-        from wipecli.output.write import check_folder, write_replay
+        from wipecli.output.write import REPLAY_FILES, check_folder, write_replay
         from wipecli.planning.replay import simulate as run_simulate
         from wipecli.task import load_task
 
         loaded = load_task(task, goal=goal)
         folder = out if out is not None else Path("out") / loaded.name / "simulate"
-        check_folder(folder)
+        check_folder(folder, REPLAY_FILES)
         result = run_simulate(trajectory, loaded, seed=_checked_seed(seed))
         checkpoint()
         data, _ = write_replay(result, folder)

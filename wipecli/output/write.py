@@ -29,6 +29,10 @@ from wipecli.report.summary import report
 from wipecli.stop_signals import stops_deferred
 
 TRAJECTORY_FILES = ("trajectory.yaml", "trajectory.csv")
+REPLAY_FILES = ("report.json", "report.md", "outcome.png")
+"""What ``wipe simulate`` writes."""
+PLAN_FILES = (*TRAJECTORY_FILES, "sdg.json", "particles.csv", "tool_path.csv", *REPLAY_FILES)
+"""What ``wipe plan`` writes (a ``--cartesian`` plan removes the trajectory files)."""
 _FIRST_LINE = {
     "trajectory.yaml": re.compile(rb"format: wipecli-trajectory/\d+\r?\n?"),
     "trajectory.csv": re.compile(rb"time,.*,contact,segment,action\r?\n?"),
@@ -42,10 +46,11 @@ def json_text(data: Any) -> str:
     return json.dumps(data, indent=2, allow_nan=False) + "\n"
 
 
-def check_folder(out: Path) -> None:
+def check_folder(out: Path, names: Iterable[str] = ()) -> None:
     """Refuse, before any work for it is done, an output that is a file, a link to
-    nothing, a path under a file, or a folder (or the nearest existing folder above
-    one still to be made) that this process may not write.
+    nothing, a path under a file, a folder (or the nearest existing folder above
+    one still to be made) that this process may not write, or one holding a folder
+    in the way of one of the files ``names``.
 
     Raises:
         InputError: ``out`` cannot be written, or the system cannot tell.
@@ -65,6 +70,9 @@ def check_folder(out: Path) -> None:
     effective = os.access in os.supports_effective_ids
     if not os.access(existing, os.W_OK | os.X_OK, effective_ids=effective):
         raise InputError(f"cannot write the output folder {out}: {existing} is not writable")
+    for name in names:
+        if (out / name).is_dir():
+            raise InputError(f"cannot write {out / name}: a folder of that name is in the way")
 
 
 @contextlib.contextmanager
@@ -116,13 +124,8 @@ def write_files(out: Path, files: dict[str, bytes], remove: tuple[str, ...] = ()
     """
     temporary: list[tuple[Path, Path]] = []
     try:
-        check_folder(out)
+        check_folder(out, (*files, *remove))
         try:
-            for name in (*files, *remove):
-                if (out / name).is_dir():
-                    raise InputError(
-                        f"cannot write {out / name}: a folder of that name is in the way"
-                    )
             out.mkdir(parents=True, exist_ok=True)
             with _locked(out) as held:  # another wipecli writing into OUT waits
                 if held:
