@@ -189,11 +189,19 @@ def test_the_sweep_rule_lets_a_push_reach_over_an_allowed_edge_only():
     """Into a node 3 cm from −y the leading face reaches over the edge: fine when −y is open."""
     points = np.array([[0.20, 0.09], [0.20, 0.03], [0.03, 0.15], [0.09, 0.15]])
     child, parent = np.array([0, 3]), np.array([1, 2])  # down towards −y; left towards −x
-    no_exit = np.zeros(len(points), dtype=bool)
-    closed = keeps_medium_on(points, (0.4, 0.3), FOOTPRINT, no_exit)
+    closed = keeps_medium_on(points, (0.4, 0.3), FOOTPRINT)
     assert not closed(child, parent).any()
-    open_y = keeps_medium_on(points, (0.4, 0.3), FOOTPRINT, no_exit, ("-y",))
+    open_y = keeps_medium_on(points, (0.4, 0.3), FOOTPRINT, ("-y",))
     assert open_y(child, parent).tolist() == [True, False]
+
+
+def test_the_sweep_rule_holds_on_the_way_into_a_skim_goal_too():
+    """An edge into a goal on the open +x edge that runs 35 cm along the closed +y edge
+    pushed what it picked up off +y (edges into a goal were exempt from the rule); one
+    straight at the goal is fine."""
+    points = np.array([[0.255, 0.355], [0.60, 0.385], [0.45, 0.20], [0.60, 0.20]])
+    rule = keeps_medium_on(points, (0.6, 0.4), FOOTPRINT, ("+x",))
+    assert rule(np.array([0, 2]), np.array([1, 3])).tolist() == [False, True]
 
 
 @pytest.mark.parametrize("drop", [0.0, 0.06])
@@ -206,7 +214,7 @@ def test_the_sweep_rule_counts_what_the_face_picks_up_along_the_whole_edge(drop)
 
     size = (0.45, 0.35)
     points = np.array([[0.259, 0.296 - drop], [0.093, 0.336 - drop]])
-    rule = keeps_medium_on(points, size, FOOTPRINT, np.zeros(2, dtype=bool))
+    rule = keeps_medium_on(points, size, FOOTPRINT)
     gx, gy = np.meshgrid(np.linspace(0.0, 0.45, 46), np.linspace(0.0, 0.35, 36))
     spread = Particles.from_positions(np.column_stack([gx.ravel(), gy.ravel()]))
     d = (points[1] - points[0]) / np.linalg.norm(points[1] - points[0])

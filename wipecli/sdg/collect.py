@@ -82,9 +82,8 @@ def build_collect(
     is_goal = np.zeros(len(points), dtype=bool)
     is_goal[goal] = True
     pairs = candidate_edges(points, sphere, sphere.diameter, node_free, is_goal)
-    # the collect goal is no exception: nothing may be pushed off on the way to it
-    no_exit = np.zeros(len(points), dtype=bool)
-    rule = None if footprint is None else keeps_medium_on(points, surface.size, footprint, no_exit)
+    # nothing may be pushed off on the way to the collect goal
+    rule = None if footprint is None else keeps_medium_on(points, surface.size, footprint)
     forest = grow_forest(points, pairs, [goal], tree, sphere, node_free, rule)
     (branches,) = forest_branches(
         forest.parent, [goal], points, [None], np.asarray(start_xy, dtype=float)

@@ -222,7 +222,7 @@ def build_skim(
     rule = (
         None
         if footprint is None
-        else keeps_medium_on(points, surface.size, footprint, is_goal, surface.skim_edges)
+        else keeps_medium_on(points, surface.size, footprint, surface.skim_edges)
     )
     forest = grow_forest(points, pairs, roots, tree, sphere, node_free, rule)
     start = np.asarray(start_xy, dtype=float)

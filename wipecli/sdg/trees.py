@@ -42,10 +42,10 @@ def keeps_medium_on(
     points: np.ndarray,
     size: tuple[float, float],
     footprint: tuple[float, float],
-    exits: np.ndarray,
     open_edges: tuple[str, ...] = (),
 ) -> SweepRule:
-    """A sweep rule: what the footprint pushes stays on the surface, except at a goal.
+    """A sweep rule: what the footprint pushes stays on the surface, or leaves it by an
+    open edge.
 
     A push carries each particle along the motion to the footprint's leading
     face, b/2 ahead of the TCP (the long side a leads, DESIGN §3), and the face
@@ -53,12 +53,12 @@ def keeps_medium_on(
     the parent, every point of the leading face that a particle on the surface
     can be pushed to — one the footprint picked up anywhere along the edge, from
     b/2 behind the child on — lies on the surface (checked at 11 lateral
-    offsets across the face, 1 cm apart for the sponge), or when the parent is a
-    node in ``exits`` (a skim goal on an allowed edge is meant to push the medium
-    off).
+    offsets across the face, 1 cm apart for the sponge).
     Beyond an edge in ``open_edges`` (skim's allowed edges) a leading face may lie
     anywhere: what it pushes there leaves the surface the way the task wants. This
-    keeps collect and skim from pushing the medium off the wrong edge.
+    keeps collect and skim from pushing the medium off the wrong edge, on the way to
+    a skim goal too (an edge into one that ran along a closed edge was allowed, and
+    pushed 16 % of a medium off it).
     """
     sx, sy = size
     a, b = footprint
@@ -96,7 +96,7 @@ def keeps_medium_on(
         source = centre[:, :, None, :] + d[:, None, None, :] * reach  # (E,L,9,2)
         fed = on_surface(source).any(axis=2)  # (E,L): particles can be pushed to that point
         safe = ~fed | inside_or_out_through_open(front)
-        return safe.all(axis=1) | exits[parent]
+        return safe.all(axis=1)
 
     return rule
 
