@@ -368,6 +368,21 @@ def test_a_flat_tool_mesh_is_bad_input_at_its_key(tmp_path, vertices):
     assert "key 'tools[0].mesh': 'flat.obj' is flat" in result.output
 
 
+def test_a_flat_scene_mesh_is_bad_input_at_its_key(tmp_path):
+    """A sheet 5 mm above the board: its bounding box has no height, the broad phase never
+    paired it with the sponge, and a plan through it validated with 0 collisions."""
+    (tmp_path / "sheet.obj").write_text(
+        "v 0 0 0\nv 0.1 0 0\nv 0.1 0.1 0\nv 0 0.1 0\nf 1 2 3\nf 1 3 4\n"
+    )
+    sheet = {"name": "sheet", "mesh": "sheet.obj", "pose": {"xyz": [0.72, -0.05, 0.775]}}
+    file = _task_file(tmp_path, [(("scene", 3), sheet)])
+    result = _check(file)
+    assert result.exit_code == 2, result.output
+    said = " ".join(result.output.split())
+    assert said.startswith(f"error: {file}:"), said
+    assert "key 'scene[3].mesh': 'sheet.obj' is flat: a scene object of zero thickness" in said
+
+
 def test_files_a_task_names_may_start_at_the_home_folder(tmp_path, monkeypatch):
     """`~` worked in robot.model only: a mesh or domain named so was looked for in a
     folder called `~` beside the task file."""

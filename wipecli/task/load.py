@@ -206,7 +206,7 @@ class _Checker:
                     )
         for i, tool in enumerate(spec.tools):
             if tool.mesh is not None:
-                self._mesh_readable(tool.mesh, ("tools", i, "mesh"), solid=True)
+                self._mesh_readable(tool.mesh, ("tools", i, "mesh"), tool=True)
         for i, obj in enumerate(spec.scene):
             if obj.mesh is not None:
                 self._mesh_readable(obj.mesh, ("scene", i, "mesh"))
@@ -244,9 +244,11 @@ class _Checker:
         if not path.is_file():
             self.fail(f"file '{relative}' not found (looked for {path})", key_path)
 
-    def _mesh_readable(self, relative: str, key_path: KeyPath, solid: bool = False) -> None:
-        """The mesh file reads as triangles; with ``solid`` (a tool's, whose collision
-        shape is its convex hull) they must also span a volume."""
+    def _mesh_readable(self, relative: str, key_path: KeyPath, tool: bool = False) -> None:
+        """The mesh file reads as triangles that span a volume: a tool's collision shape
+        is its convex hull, and a scene object's flat mesh (a sheet of zero thickness)
+        has a bounding box the broad phase of the collision checks never finds
+        overlapping, so the robot would pass through it unseen."""
         import numpy as np
 
         from wipecli.scene.objects import load_mesh
@@ -260,17 +262,18 @@ class _Checker:
                 "its bytes are no mesh format trimesh reads" if isinstance(e, ImportError) else e
             )
             self.fail(f"'{relative}' is not a readable triangle mesh ({reason})", key_path)
-        if solid:
-            spread = np.asarray(mesh.vertices, dtype=float)
-            spread = spread - spread.mean(axis=0)
-            extent = np.linalg.svd(spread, compute_uv=False) if len(spread) >= 3 else [0.0]
-            if len(extent) < 3 or extent[2] <= FLAT_RATIO * extent[0]:
-                self.fail(
-                    f"'{relative}' is flat: a tool's collision shape is the convex hull of "
-                    "its mesh, which needs vertices that span a volume (at least 4, not "
-                    "all in one plane)",
-                    key_path,
-                )
+        spread = np.asarray(mesh.vertices, dtype=float)
+        spread = spread - spread.mean(axis=0)
+        extent = np.linalg.svd(spread, compute_uv=False) if len(spread) >= 3 else [0.0]
+        if len(extent) < 3 or extent[2] <= FLAT_RATIO * extent[0]:
+            why = (
+                "a tool's collision shape is the convex hull of its mesh, which needs "
+                "vertices that span a volume (at least 4, not all in one plane)"
+                if tool
+                else "a scene object of zero thickness is no obstacle the collision checks "
+                "can rely on; give the mesh a thickness (a solid, even 1 mm thin)"
+            )
+            self.fail(f"'{relative}' is flat: {why}", key_path)
 
 
 def _load_robot(spec: TaskSpec, file: Path, doc: YamlDocument) -> RobotFile:
