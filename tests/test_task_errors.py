@@ -98,6 +98,12 @@ CASES = [
         ["greater than or equal to 0.01", "(got 0.0001)"],
     ),
     (
+        "tool-below-1.5-cm",
+        [(("tools", 0, "area_of_effect"), [0.005, 0.005])],
+        "tools[0].area_of_effect[0]",
+        ["greater than or equal to 0.015", "(got 0.005)"],
+    ),
+    (
         "rrt-step-below-5-mm",
         [(("planner", "rrt"), {"step": 0.00001})],
         "planner.rrt.step",

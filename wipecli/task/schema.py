@@ -73,6 +73,11 @@ MIN_SPACING_M = 0.01
 multiplies the nodes: 14 400 on the 1.6 x 0.9 m table, planned in ~20 s)."""
 MIN_STEP_M = 0.005
 """Finest RRT step and KDE bandwidth [m]."""
+MIN_FOOTPRINT_M = 0.015
+"""Shortest side of a tool's area of effect [m]: then r_s = d_s / 2 ≥ 1.06 cm, so the
+default GRID spacing and RRT step (r_s) keep to :data:`MIN_SPACING_M` and
+:data:`MIN_STEP_M` (a 5 mm tool's default grid of 3.5 mm ran for minutes on a 0.6 x 0.4 m
+surface and took 2.7 GB)."""
 MIN_YAW_STEP_RAD = math.radians(0.5)
 """Finest step of a free yaw range [rad] (720 alternatives on the full circle)."""
 
@@ -157,7 +162,7 @@ class ToolSpec(_Strict):
 
     name: Name
     mesh: str | None = Field(None, description="mesh file, origin at the TCP, body at z <= 0")
-    area_of_effect: tuple[Positive, Positive] = Field(
+    area_of_effect: tuple[at_least(MIN_FOOTPRINT_M), at_least(MIN_FOOTPRINT_M)] = Field(  # type: ignore[valid-type]
         description="footprint [m] along TCP +x and +y"
     )
     free_dof: FreeDofSpec = Field(
