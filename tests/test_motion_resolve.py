@@ -232,3 +232,24 @@ def test_a_node_no_approach_reaches_is_reported_as_such(monkeypatch):
         f"Nodes of absorb abandoned with a collision-free IK solution no approach reaches: "
         f"[{first}]." in text
     )
+
+
+def test_a_node_ik_reaches_only_from_random_starts_in_collision_is_in_collision(
+    board, monkeypatch
+):
+    """No warm solution at any yaw, but random restarts find some, and all collide: the
+    node read "no IK solution from the base pose" (only a warm solution was checked)."""
+    from wipecli.motion.context import MotionContext
+
+    ctx, _, _ = board
+    real_ik = MotionContext.ik
+
+    def warm_fails(self, target, q_init):  # noqa: ANN001, ANN202
+        return real_ik(self, target, q_init)._replace(success=False)
+
+    elbow = Contact("arm_4_link", "scene:board")
+    monkeypatch.setattr(MotionContext, "ik", warm_fails)
+    monkeypatch.setattr(ctx.collision, "check", lambda q, allowed=frozenset(): [elbow])
+    motion, _ = _resolve(board, "collect", np.array([[0.20, 0.14]]), [(0,)])
+    assert motion.abandoned_why([0]) == {"in_collision": [0]}
+    assert motion.collided[0] == elbow

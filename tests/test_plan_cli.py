@@ -243,6 +243,7 @@ def test_a_stop_signal_while_the_files_are_renamed_waits_until_the_whole_set_is_
 
     from wipecli.cli.running import on_interrupt
     from wipecli.output import write
+    from wipecli.stop_signals import STOPPED
 
     signum = getattr(signal, name)
     for file in ("a.json", "b.csv", "c.png"):
@@ -259,12 +260,14 @@ def test_a_stop_signal_while_the_files_are_renamed_waits_until_the_whole_set_is_
 
     monkeypatch.setattr(write.os, "replace", stopped_on_the_first)
     previous = signal.signal(signum, on_interrupt)  # as `wipe` runs its commands
+    STOPPED.clear()  # as run() starts a command
     try:
         with pytest.raises(KeyboardInterrupt):
             write.write_files(tmp_path, {n: b"new" for n in ("a.json", "b.csv", "c.png")})
         assert signal.getsignal(signum) is on_interrupt
     finally:
         signal.signal(signum, previous)
+        STOPPED.clear()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.json", "b.csv", "c.png"]
     assert {(tmp_path / n).read_text() for n in ("a.json", "b.csv", "c.png")} == {"new"}
 
@@ -306,14 +309,52 @@ def test_the_temporary_files_a_killed_writer_left_are_removed(tmp_path):
     (only wipecli's own temporary files of the names it writes)."""
     from wipecli.output import write
 
-    left = [tmp_path / ".report.json.4242.tmp", tmp_path / ".trajectory.yaml.17.tmp"]
+    # a killed whole-body plan's trajectory too, though a replay writes none
+    left = [tmp_path / ".report.json.4242.tmp", tmp_path / ".trajectory.csv.17.tmp"]
     kept = [tmp_path / ".report.json.mine.tmp", tmp_path / ".other.txt.4242.tmp"]
     for path in left + kept:
         path.write_text("half")
-    write.write_files(tmp_path, {"report.json": b"{}", "trajectory.yaml": b"x"})
+    write.write_files(tmp_path, {"report.json": b"{}", "report.md": b"x"})
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
-        [p.name for p in kept] + ["report.json", "trajectory.yaml"]
+        [p.name for p in kept] + ["report.json", "report.md"]
     )
+
+
+def test_a_folder_that_cannot_be_opened_to_lock_is_written_unlocked(tmp_path, monkeypatch):
+    """A write-only folder (mode 0o300) takes files but cannot be opened to lock it: the
+    lock made a plan into it fail after the whole plan had run."""
+    from wipecli.output import write
+
+    real_open = write.os.open
+
+    def refuse_the_folder(path, flags, *args):  # noqa: ANN001, ANN002, ANN202
+        if Path(path) == tmp_path:
+            raise PermissionError(13, "Permission denied", str(path))
+        return real_open(path, flags, *args)
+
+    monkeypatch.setattr(write.os, "open", refuse_the_folder)
+    write.write_files(tmp_path, {"report.json": b"{}"})
+    assert (tmp_path / "report.json").read_text() == "{}"
+
+
+def test_a_second_stop_signal_while_the_first_unwinds_is_let_be():
+    """`timeout` and CI runners signal the process group, so wipe often gets SIGTERM twice:
+    the second, raised inside the first's handler, hung the process on a lock for good,
+    or inside the cleanup and the message cut them short (exit 130, no message)."""
+    import signal
+
+    from wipecli.cli.running import on_interrupt
+    from wipecli.stop_signals import STOPPED
+
+    STOPPED.clear()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            on_interrupt(signal.SIGTERM, None)
+        assert on_interrupt(signal.SIGTERM, None) is None  # no second raise
+        assert on_interrupt(signal.SIGINT, None) is None
+        assert STOPPED == [signal.SIGTERM]  # the first decides the message and code
+    finally:
+        STOPPED.clear()
 
 
 def test_a_sigterm_stops_a_command_as_ctrl_c_does(monkeypatch):

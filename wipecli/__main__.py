@@ -5,11 +5,14 @@ import os
 import signal
 from typing import Any
 
-from wipecli.stop_signals import STOP_SIGNALS, exit_code, stop_message
+from wipecli.stop_signals import STOP_SIGNALS, STOPPED, exit_code, stop_message
 
 
 def _stopped_while_loading(signum: int, _frame: Any) -> None:
-    """Ctrl-C (or SIGTERM) before a command runs: nothing is done yet, nothing to clean."""
+    """Ctrl-C (or SIGTERM) before a command runs: nothing is done yet, nothing to clean.
+    After a command that a stop ended (it said so), another is let be: wipe is exiting."""
+    if STOPPED:
+        return
     with contextlib.suppress(OSError):  # stderr closed: the exit code alone says it
         os.write(2, f"{stop_message(signum)}\n".encode())
     os._exit(exit_code(signum))

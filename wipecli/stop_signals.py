@@ -18,6 +18,11 @@ STOP_SIGNALS: tuple[signal.Signals, ...] = tuple(
 )
 """The signals a command stops on (SIGHUP is POSIX only)."""
 
+STOPPED: list[int] = []
+"""The stop signals a command got (the first decides its message and exit code). A
+handler only appends to it: it takes no lock, so a second signal whose handler runs
+inside the first's cannot hang the process (a ``threading.Event`` did)."""
+
 SAID = {"SIGINT": "interrupted (Ctrl-C)", "SIGTERM": "terminated (SIGTERM)"}
 """How a stop is told; others read ``stopped (<name>)``."""
 
@@ -46,11 +51,13 @@ def stops_deferred() -> Iterator[None]:
         yield
         return
     previous = {s: signal.getsignal(s) for s in STOP_SIGNALS}
-    deferred = [s for s, handler in previous.items() if callable(handler)]
     pending: list[int] = []
-    for s in deferred:
-        signal.signal(s, lambda signum, _frame: pending.append(signum))
+    deferred: list[signal.Signals] = []
     try:
+        for s, handler in previous.items():
+            if callable(handler):
+                signal.signal(s, lambda signum, _frame: pending.append(signum))
+                deferred.append(s)
         yield
     finally:
         for s in deferred:

@@ -21,32 +21,31 @@ from rich.console import Console
 from rich.markup import escape
 
 from wipecli.errors import WipeError
-from wipecli.stop_signals import STOP_SIGNALS, exit_code, stop_message
+from wipecli.stop_signals import STOP_SIGNALS, STOPPED, exit_code, stop_message
 
 stdout = Console()
 stderr = Console(stderr=True)
 T = TypeVar("T")
 
 
-INTERRUPTED = threading.Event()
-"""Set by Ctrl-C (or another stop signal) during a command, and kept: some libraries
-swallow the KeyboardInterrupt (trimesh's optional imports catch BaseException), so
-:func:`checkpoint` asks again."""
-STOPPED_BY: list[int] = []
-"""The stop signal that set :data:`INTERRUPTED` (the first, if several came)."""
-
-
 def on_interrupt(signum: int, _frame: Any) -> None:
-    """Stop the command as Ctrl-C does, whichever stop signal came."""
-    if not STOPPED_BY:
-        STOPPED_BY.append(signum)
-    INTERRUPTED.set()
+    """Stop the command as Ctrl-C does, whichever stop signal came; once only.
+
+    The stop is kept in :data:`~wipecli.stop_signals.STOPPED`: some libraries swallow
+    the KeyboardInterrupt (trimesh's optional imports catch BaseException), so
+    :func:`checkpoint` asks again. A second stop while the first unwinds is let be
+    (``timeout`` and CI runners send SIGTERM to the process group, so wipe often gets
+    two): raised again inside the cleanup or the message, it cut them short.
+    """
+    if STOPPED:
+        return
+    STOPPED.append(signum)
     raise KeyboardInterrupt
 
 
 def checkpoint() -> None:
     """Stop here if Ctrl-C was pressed, even where a library swallowed the interrupt."""
-    if INTERRUPTED.is_set():
+    if STOPPED:
         raise KeyboardInterrupt
 
 
@@ -61,19 +60,20 @@ def run(debug: bool, work: Callable[[], T]) -> T:
     logging.getLogger("wipecli").setLevel(logging.DEBUG if debug else logging.NOTSET)
     # matplotlib warns of its own config folder (an unwritable HOME): nothing of the plan
     logging.getLogger("matplotlib").setLevel(logging.WARNING if debug else logging.ERROR)
-    INTERRUPTED.clear()
-    STOPPED_BY.clear()
+    STOPPED.clear()
     main = threading.current_thread() is threading.main_thread()
     previous = {s: signal.getsignal(s) for s in STOP_SIGNALS} if main else {}
-    # an ignored signal stays ignored (Ctrl-C with &, SIGHUP with nohup); None: a
-    # handler not set from Python
-    ours = [s for s, handler in previous.items() if handler not in (signal.SIG_IGN, None)]
-    for s in ours:
-        signal.signal(s, on_interrupt)
+    installed: list[signal.Signals] = []
     try:
+        for s, handler in previous.items():
+            # an ignored signal stays ignored (Ctrl-C with &, SIGHUP with nohup); None:
+            # a handler not set from Python
+            if handler not in (signal.SIG_IGN, None):
+                signal.signal(s, on_interrupt)
+                installed.append(s)
         return _mapped(debug, work)
     finally:
-        for s in ours:
+        for s in installed:
             signal.signal(s, previous[s])
 
 
@@ -86,13 +86,14 @@ def _mapped(debug: bool, work: Callable[[], T]) -> T:
         except (typer.Exit, typer.Abort):
             raise
         except BaseException:
-            if INTERRUPTED.is_set():  # whatever broke after a swallowed Ctrl-C
+            if STOPPED:  # whatever broke after a swallowed Ctrl-C
                 raise KeyboardInterrupt from None
             raise
     except KeyboardInterrupt:  # raised by no signal: as Ctrl-C
-        signum = STOPPED_BY[0] if STOPPED_BY else signal.SIGINT
+        signum = STOPPED[0] if STOPPED else signal.SIGINT
         word, why = stop_message(signum).split(" ", 1)
-        stderr.print(f"[bold red]{word}[/] {why}", highlight=False)
+        with contextlib.suppress(OSError):  # a hung-up terminal: the exit code says it
+            stderr.print(f"[bold red]{word}[/] {why}", highlight=False)
         raise typer.Exit(exit_code(signum)) from None
     except WipeError as e:
         if debug:

@@ -113,6 +113,7 @@ class MotionContext:
         allowed: frozenset[str] = frozenset(),
         exclude: np.ndarray | None = None,
         accept: Callable[[np.ndarray], bool] | None = None,
+        rejected: list[np.ndarray] | None = None,
     ) -> np.ndarray | None:
         """A collision-free IK solution of ``target``: the warm start's, else another one.
 
@@ -120,11 +121,15 @@ class MotionContext:
         random seeds (:func:`~wipecli.motion.ik.ik_solutions`); None if all collide.
         With ``exclude`` (a solution the caller has tried already) the warm start is
         skipped, and so is every solution within :data:`DISTINCT_RAD` of ``exclude``.
-        ``accept`` is a further test a solution must pass.
+        ``accept`` is a further test a solution must pass. The solutions found but
+        refused are appended to ``rejected``, if given (why a node was given up).
         """
 
         def usable(q: np.ndarray) -> bool:
-            return self.free(q, allowed) and (accept is None or accept(q))
+            ok = self.free(q, allowed) and (accept is None or accept(q))
+            if not ok and rejected is not None:
+                rejected.append(np.array(q))
+            return ok
 
         if exclude is None:
             result = self.ik(target, q_init)

@@ -116,6 +116,8 @@ class ActionResolver:
         self._collided: Contact | None = None
         # whether that touch-down found a collision-free IK solution it could not approach
         self._unapproached = False
+        # the IK solutions that touch-down found and refused (they collide)
+        self._refused: list[np.ndarray] = []
 
     def resolve(self, sdg: Sdg) -> ActionMotion:
         """Resolve every branch of ``sdg`` in order."""
@@ -256,6 +258,7 @@ class ActionResolver:
         start = self.builder.last
         self._collided = None
         self._unapproached = False
+        self._refused = []
         if self.ctx.out_of_reach(start, self._world(xy)):
             return None
         yaws = [nearest_turn(self.motion.yaw, yaw_default + offset) for offset in self.offsets]
@@ -274,8 +277,11 @@ class ActionResolver:
         reached = any(q is not None for q in warm)
         for k in searched[1:]:
             target = tcp_target(self.surface, xy, yaws[k])
-            if not reached and not self.ctx.ik_cold(target, start, restarts=2).success:
-                continue  # neither warm nor from random starts: not at this yaw
+            if not reached:
+                cold = self.ctx.ik_cold(target, start, restarts=2)
+                if not cold.success:
+                    continue  # neither warm nor from random starts: not at this yaw
+                self._refused.append(np.array(cold.q))  # kept only if nothing works
             if (run := self._search(xy, yaws[k], start, warm[k])) is not None:
                 return run
         if reached:
@@ -286,10 +292,11 @@ class ActionResolver:
                     continue
                 if (run := self._search(xy, yaws[k], start, warm[k])) is not None:
                     return run
-        solved = next((q for q in warm if q is not None), None)
-        if solved is not None:  # what the report says of the node: in collision, or not
-            contacts = self.ctx.collision.check(solved, allowed=self.allowed)
-            self._collided = contacts[0] if contacts else None
+        for q in (q for q in [*warm, *self._refused] if q is not None):
+            contacts = self.ctx.collision.check(q, allowed=self.allowed)
+            if contacts:  # what the report says of the node: IK reached it, in collision
+                self._collided = contacts[0]
+                break
         return None
 
     def _search(
@@ -298,7 +305,9 @@ class ActionResolver:
         """Approach ``xy`` at ``yaw`` through a collision-free IK solution other than
         ``tried`` (the warm start's, when it had one), or None."""
         target = tcp_target(self.surface, xy, yaw)
-        q_contact = self.ctx.ik_free(target, start, self.allowed, exclude=tried)
+        q_contact = self.ctx.ik_free(
+            target, start, self.allowed, exclude=tried, rejected=self._refused
+        )
         if q_contact is None:
             return None
         run = self._approach(q_contact, xy, yaw)

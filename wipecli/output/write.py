@@ -81,17 +81,26 @@ def _locked(folder: Path) -> Iterator[bool]:
     through here waits until this one is done, so two plans into one OUT leave the
     whole set of one of them, the last. An advisory ``flock`` on the folder itself, so
     no lock file is left in it; where the system has none (Windows) or refuses it (some
-    network file systems), the files are written unlocked. Yields whether it is held.
+    network file systems, or a folder this process may write but not read), the files
+    are written unlocked. Yields whether it is held.
     """
     try:
         import fcntl
     except ImportError:  # not POSIX
         yield False
         return
-    fd = os.open(folder, os.O_RDONLY)
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:  # a write-only folder (mode 0o300) cannot be opened to lock
+        yield False
+        return
     try:
         try:
-            fcntl.flock(fd, fcntl.LOCK_EX)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                logger.warning("waiting for another wipe writing into %s", folder)
+                fcntl.flock(fd, fcntl.LOCK_EX)
         except OSError:
             yield False
         else:
@@ -128,8 +137,8 @@ def write_files(out: Path, files: dict[str, bytes], remove: tuple[str, ...] = ()
         try:
             out.mkdir(parents=True, exist_ok=True)
             with _locked(out) as held:  # another wipecli writing into OUT waits
-                if held:
-                    _remove_stale(out, files)
+                if held:  # any name wipecli writes: a killed plan's, before a replay too
+                    _remove_stale(out, dict.fromkeys([*PLAN_FILES, *files]))
                 for name, content in files.items():
                     temp = out / f".{name}.{os.getpid()}.tmp"
                     temporary.append((temp, out / name))
