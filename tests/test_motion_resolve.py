@@ -253,3 +253,17 @@ def test_a_node_ik_reaches_only_from_random_starts_in_collision_is_in_collision(
     motion, _ = _resolve(board, "collect", np.array([[0.20, 0.14]]), [(0,)])
     assert motion.abandoned_why([0]) == {"in_collision": [0]}
     assert motion.collided[0] == elbow
+
+
+def test_a_node_no_normal_approach_reaches_is_approached_down_its_retract(board, monkeypatch):
+    """Windshield node 30 had a collision-free IK solution at every yaw, and no approach
+    along the normal from any: it is now approached down the path a retract from it
+    would rise by, and reached (the approach owns the move onto the surface)."""
+    import wipecli.motion.resolve as resolve
+
+    monkeypatch.setattr(resolve, "fastest_change", lambda *_args, **_kwargs: None)
+    motion, path = _resolve(board, "collect", np.array([[0.20, 0.14]]), [(0,)])
+    assert motion.reached == {0} and not motion.abandoned
+    kinds = [s.kind for s in path.segments]
+    assert kinds[-3:] == ["approach", "contact", "retract"]
+    assert "transit" not in kinds[kinds.index("approach") :]

@@ -35,6 +35,7 @@ from wipecli.motion.transit import (
     normal_line,
     retract_heights,
     stays_on_normal,
+    transit,
 )
 from wipecli.motion.yaw_reference import branch_twin
 from wipecli.motion.yaw_sequence import twin_choices
@@ -118,6 +119,8 @@ class ActionResolver:
         self._unapproached = False
         # the IK solutions that touch-down found and refused (they collide)
         self._refused: list[np.ndarray] = []
+        # the collision-free ones no approach along the normal reached, with their yaws
+        self._stranded: list[tuple[np.ndarray, float]] = []
 
     def resolve(self, sdg: Sdg) -> ActionMotion:
         """Resolve every branch of ``sdg`` in order."""
@@ -259,6 +262,7 @@ class ActionResolver:
         self._collided = None
         self._unapproached = False
         self._refused = []
+        self._stranded = []
         if self.ctx.out_of_reach(start, self._world(xy)):
             return None
         yaws = [nearest_turn(self.motion.yaw, yaw_default + offset) for offset in self.offsets]
@@ -292,6 +296,11 @@ class ActionResolver:
                     continue
                 if (run := self._search(xy, yaws[k], start, warm[k])) is not None:
                     return run
+        for q_contact, yaw in self._stranded:
+            # no approach along the normal at any yaw: come down the way a retract that
+            # cannot go straight up rises (windshield node 30: no normal line rose)
+            if (run := self._approach_as_retract(q_contact, xy, yaw)) is not None:
+                return run
         for q in (q for q in [*warm, *self._refused] if q is not None):
             contacts = self.ctx.collision.check(q, allowed=self.allowed)
             if contacts:  # what the report says of the node: IK reached it, in collision
@@ -329,11 +338,37 @@ class ActionResolver:
             self._transit_clearance,
         )  # fmt: skip
         if change is None:
+            self._stranded.append((np.array(q_contact), yaw))
             return None
         if change.retract is not None:
             self.builder.replace_last("retract", change.retract, **self.labels)
         self.builder.add("transit", change.transit, **self.labels)
         self.builder.add("approach", change.approach[1:], **self.labels)
+        return self._touching(q_contact, xy, yaw)
+
+    def _approach_as_retract(
+        self, q_contact: np.ndarray, xy: np.ndarray, yaw: float
+    ) -> _Run | None:
+        """Transit to the top of the path a retract from ``q_contact`` would rise by
+        (:meth:`_retract`: a fresh top, slanted or tilted) and come down it, for a
+        contact configuration no approach along the normal reaches; None if impossible.
+        The approach owns its top, so the move from there onto the surface, which
+        passes the contact band, is the approach's, not the transit's."""
+        up, _ = self._retract(q_contact, xy, yaw)
+        if not up:
+            return None
+        approach = up[::-1]
+        start = self.builder.last
+        path = transit(self.ctx, start, approach[0], self._transit_clearance(start))
+        if path is None:
+            return None
+        self.builder.add("transit", path[:-1], **self.labels)
+        self.builder.add("approach", approach, **self.labels)
+        return self._touching(q_contact, xy, yaw)
+
+    def _touching(self, q_contact: np.ndarray, xy: np.ndarray, yaw: float) -> _Run:
+        """The contact run that an approach onto ``q_contact`` (over ``xy``, at ``yaw``)
+        starts."""
         self._lifted = None
         self.motion.yaw = yaw
         return _Run([q_contact], [self._world(xy)], yaw, np.asarray(xy))
