@@ -343,18 +343,31 @@ def test_a_second_stop_signal_while_the_first_unwinds_is_let_be():
     or inside the cleanup and the message cut them short (exit 130, no message)."""
     import signal
 
+    import wipecli.__main__ as entry
     from wipecli.cli.running import on_interrupt
-    from wipecli.stop_signals import STOPPED
+    from wipecli.stop_signals import REPEAT_S, STOPPED, STOPPED_AT
+
+    def raises(signum: int) -> bool:
+        try:
+            on_interrupt(signum, None)
+        except KeyboardInterrupt:
+            return True
+        return False
 
     STOPPED.clear()
+    STOPPED_AT.clear()
     try:
-        with pytest.raises(KeyboardInterrupt):
-            on_interrupt(signal.SIGTERM, None)
-        assert on_interrupt(signal.SIGTERM, None) is None  # no second raise
-        assert on_interrupt(signal.SIGINT, None) is None
+        assert raises(signal.SIGTERM)
+        assert not raises(signal.SIGTERM) and not raises(signal.SIGINT)  # fanned out
         assert STOPPED == [signal.SIGTERM]  # the first decides the message and code
+        # once the command has said it stopped, wipe's own handler lets one be too
+        assert entry._stopped_while_loading(signal.SIGTERM, None) is None
+        # a user's second press, after a library swallowed the first, stops again
+        STOPPED_AT[0] -= 2 * REPEAT_S
+        assert raises(signal.SIGINT)
     finally:
         STOPPED.clear()
+        STOPPED_AT.clear()
 
 
 def test_a_sigterm_stops_a_command_as_ctrl_c_does(monkeypatch):
@@ -374,6 +387,32 @@ def test_a_sigterm_stops_a_command_as_ctrl_c_does(monkeypatch):
     assert result.exit_code == 143, result.output
     assert result.output == "terminated (SIGTERM)\n"
     assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
+
+
+@pytest.mark.parametrize(
+    "broken", [OSError(5, "Input/output error"), SystemExit(1)], ids=["hung-up", "closed pipe"]
+)
+def test_a_stop_with_stderr_gone_keeps_its_exit_code(monkeypatch, broken):
+    """A hung-up terminal (EIO), or a closed pipe, where rich exits 1 itself: the stop
+    exited 1 instead of 143."""
+    import os
+    import signal
+
+    import wipecli.planning.check as check
+    from wipecli.cli import running
+
+    def terminated(*_args, **_kwargs):  # noqa: ANN202
+        os.kill(os.getpid(), signal.SIGTERM)
+        for _ in range(1000):  # the handler runs between bytecodes
+            pass
+
+    def gone(*_args, **_kwargs):  # noqa: ANN202
+        raise broken
+
+    monkeypatch.setattr(check, "check_task", terminated)
+    monkeypatch.setattr(running.stderr, "print", gone)
+    result = CliRunner().invoke(app, ["check", str(ROOT / "tasks" / "chopping_board.yaml")])
+    assert result.exit_code == 143, result.output
 
 
 def test_a_stop_signal_while_the_command_line_loads_is_no_traceback(monkeypatch):

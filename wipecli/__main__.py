@@ -3,6 +3,7 @@
 import contextlib
 import os
 import signal
+import sys
 from typing import Any
 
 from wipecli.stop_signals import STOP_SIGNALS, STOPPED, exit_code, stop_message
@@ -27,7 +28,17 @@ def main() -> None:
             signal.signal(s, _stopped_while_loading)
     from wipecli.cli import app
 
-    app(prog_name="wipe")
+    try:
+        app(prog_name="wipe")
+    except SystemExit as e:
+        if not STOPPED:
+            raise
+        # stopped: exit now; the interpreter's teardown (half a second) first restores
+        # the signals' default action, so a second SIGTERM would kill it (code -15)
+        for stream in (sys.stdout, sys.stderr):
+            with contextlib.suppress(Exception):
+                stream.flush()
+        os._exit(e.code if isinstance(e.code, int) else 1)
 
 
 if __name__ == "__main__":

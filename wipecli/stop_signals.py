@@ -22,6 +22,12 @@ STOPPED: list[int] = []
 """The stop signals a command got (the first decides its message and exit code). A
 handler only appends to it: it takes no lock, so a second signal whose handler runs
 inside the first's cannot hang the process (a ``threading.Event`` did)."""
+STOPPED_AT: list[float] = []
+"""When (``time.monotonic``) the first of :data:`STOPPED` came."""
+REPEAT_S = 0.2
+"""A stop signal this soon [s] after the first is the same stop, fanned out to the
+process group (``timeout``, CI runners: milliseconds apart): it is let be. A later one
+is a user's second press, after a library swallowed the first: it stops again."""
 
 SAID = {"SIGINT": "interrupted (Ctrl-C)", "SIGTERM": "terminated (SIGTERM)"}
 """How a stop is told; others read ``stopped (<name>)``."""

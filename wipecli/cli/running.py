@@ -13,6 +13,7 @@ import logging
 import signal
 import sys
 import threading
+import time
 from collections.abc import Callable
 from typing import Any, TypeVar
 
@@ -21,7 +22,14 @@ from rich.console import Console
 from rich.markup import escape
 
 from wipecli.errors import WipeError
-from wipecli.stop_signals import STOP_SIGNALS, STOPPED, exit_code, stop_message
+from wipecli.stop_signals import (
+    REPEAT_S,
+    STOP_SIGNALS,
+    STOPPED,
+    STOPPED_AT,
+    exit_code,
+    stop_message,
+)
 
 stdout = Console()
 stderr = Console(stderr=True)
@@ -33,13 +41,18 @@ def on_interrupt(signum: int, _frame: Any) -> None:
 
     The stop is kept in :data:`~wipecli.stop_signals.STOPPED`: some libraries swallow
     the KeyboardInterrupt (trimesh's optional imports catch BaseException), so
-    :func:`checkpoint` asks again. A second stop while the first unwinds is let be
-    (``timeout`` and CI runners send SIGTERM to the process group, so wipe often gets
-    two): raised again inside the cleanup or the message, it cut them short.
+    :func:`checkpoint` asks again. A second stop within
+    :data:`~wipecli.stop_signals.REPEAT_S` of the first is let be (``timeout`` and CI
+    runners send SIGTERM to the process group, so wipe often gets two): raised again
+    inside the cleanup or the message, it cut them short. A later one stops again.
     """
+    now = time.monotonic()
     if STOPPED:
-        return
+        if now - STOPPED_AT[0] < REPEAT_S:
+            return
+        raise KeyboardInterrupt
     STOPPED.append(signum)
+    STOPPED_AT.append(now)
     raise KeyboardInterrupt
 
 
@@ -61,25 +74,30 @@ def run(debug: bool, work: Callable[[], T]) -> T:
     # matplotlib warns of its own config folder (an unwritable HOME): nothing of the plan
     logging.getLogger("matplotlib").setLevel(logging.WARNING if debug else logging.ERROR)
     STOPPED.clear()
+    STOPPED_AT.clear()
     main = threading.current_thread() is threading.main_thread()
     previous = {s: signal.getsignal(s) for s in STOP_SIGNALS} if main else {}
     installed: list[signal.Signals] = []
-    try:
+
+    def install() -> None:  # within _mapped: a stop between two handlers is mapped too
         for s, handler in previous.items():
             # an ignored signal stays ignored (Ctrl-C with &, SIGHUP with nohup); None:
             # a handler not set from Python
             if handler not in (signal.SIG_IGN, None):
                 signal.signal(s, on_interrupt)
                 installed.append(s)
-        return _mapped(debug, work)
+
+    try:
+        return _mapped(debug, work, install)
     finally:
         for s in installed:
             signal.signal(s, previous[s])
 
 
-def _mapped(debug: bool, work: Callable[[], T]) -> T:
+def _mapped(debug: bool, work: Callable[[], T], install: Callable[[], None]) -> T:
     try:
         try:
+            install()
             result = work()
             checkpoint()  # a Ctrl-C swallowed on the way, though work ended
             return result
@@ -92,7 +110,8 @@ def _mapped(debug: bool, work: Callable[[], T]) -> T:
     except KeyboardInterrupt:  # raised by no signal: as Ctrl-C
         signum = STOPPED[0] if STOPPED else signal.SIGINT
         word, why = stop_message(signum).split(" ", 1)
-        with contextlib.suppress(OSError):  # a hung-up terminal: the exit code says it
+        # a hung-up terminal (EIO), or a closed pipe (rich exits 1 then): the code says it
+        with contextlib.suppress(OSError, SystemExit):
             stderr.print(f"[bold red]{word}[/] {why}", highlight=False)
         raise typer.Exit(exit_code(signum)) from None
     except WipeError as e:
@@ -142,7 +161,7 @@ def report_io_error(e: OSError) -> None:
         where = f": {e.filename}"
     else:  # the standard streams' errors carry an errno; an OSError(text) is no I/O
         where = " (writing the command's output)" if e.errno is not None else ""
-    with contextlib.suppress(OSError):  # stderr broken too: the exit code says it alone
+    with contextlib.suppress(OSError, SystemExit):  # stderr broken too (rich exits 1)
         stderr.print(
             f"[bold red]error:[/] {escape(e.strerror or str(e))}{escape(where)}",
             highlight=False,

@@ -285,7 +285,8 @@ class ActionResolver:
                 cold = self.ctx.ik_cold(target, start, restarts=2)
                 if not cold.success:
                     continue  # neither warm nor from random starts: not at this yaw
-                self._refused.append(np.array(cold.q))  # kept only if nothing works
+                if self.ctx.collision.check(cold.q, allowed=self.allowed):
+                    self._refused.append(np.array(cold.q))  # why, if nothing works
             if (run := self._search(xy, yaws[k], start, warm[k])) is not None:
                 return run
         if reached:
