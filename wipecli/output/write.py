@@ -28,6 +28,11 @@ from wipecli.report.plot import outcome_png
 from wipecli.report.summary import report
 from wipecli.stop_signals import stops_deferred
 
+try:
+    import fcntl
+except ImportError:  # not POSIX (Windows): writes go unlocked
+    fcntl = None  # type: ignore[assignment]
+
 TRAJECTORY_FILES = ("trajectory.yaml", "trajectory.csv")
 REPLAY_FILES = ("report.json", "report.md", "outcome.png")
 """What ``wipe simulate`` writes."""
@@ -84,9 +89,7 @@ def _locked(folder: Path) -> Iterator[bool]:
     network file systems, or a folder this process may write but not read), the files
     are written unlocked. Yields whether it is held.
     """
-    try:
-        import fcntl
-    except ImportError:  # not POSIX
+    if fcntl is None:  # not POSIX
         yield False
         return
     try:
@@ -95,18 +98,23 @@ def _locked(folder: Path) -> Iterator[bool]:
         yield False
         return
     try:
-        try:
-            try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except BlockingIOError:
-                logger.warning("waiting for another wipe writing into %s", folder)
-                fcntl.flock(fd, fcntl.LOCK_EX)
-        except OSError:
-            yield False
-        else:
-            yield True
+        yield _flock(fd, folder)
     finally:
         os.close(fd)  # and with it the lock
+
+
+def _flock(fd: int, folder: Path) -> bool:
+    """Take the exclusive ``flock`` of ``fd`` (the open ``folder``), waiting for another
+    writer, and saying so; False where the file system refuses it."""
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            logger.warning("waiting for another wipe writing into %s", folder)
+            fcntl.flock(fd, fcntl.LOCK_EX)
+    except OSError:
+        return False
+    return True
 
 
 def _remove_stale(folder: Path, names: Iterable[str]) -> None:

@@ -130,22 +130,17 @@ def markdown_report(data: dict[str, Any], picture: str = "outcome.png") -> str:
             ]
         cut = [e for e in a.get("unswept_edges", []) if e in a.get("cut_edges", [])]
         split = [e for e in a.get("unswept_edges", []) if e not in cut]
-        if split:
-            edges = ", ".join(f"{i}→{j}" for i, j in split)
-            lines += [
-                "",
-                f"SDG edges of {a['action']} that whole-body resolution could not sweep "
-                f"({len(split)}; the branch lifts off before each and goes on "
-                f"after it, so what lies on them is not moved): {edges}.",
-            ]
-        if cut:
-            edges = ", ".join(f"{i}→{j}" for i, j in cut)
-            lines += [
-                "",
-                f"SDG edges of {a['action']} cut from the end of a contact run the arm could "
-                f"not rise from ({len(cut)}; the run lifts off before them, so what it pushes "
-                f"stays where it lifts off and what lies on them is not moved): {edges}.",
-            ]
+        for edges, what, why in (
+            (split, "that whole-body resolution could not sweep",
+             "the branch lifts off before each and goes on after it, so what lies on them "
+             "is not moved"),
+            (cut, "cut from the end of a contact run the arm could not rise from",
+             "the run lifts off before them, so what it pushes stays where it lifts off and "
+             "what lies on them is not moved"),
+        ):  # fmt: skip
+            if edges:
+                listed = ", ".join(f"{i}→{j}" for i, j in edges)
+                lines += ["", f"SDG edges of {a['action']} {what} ({len(edges)}; {why}): {listed}."]
         if a.get("unreached_goals"):
             lines += [
                 "",
