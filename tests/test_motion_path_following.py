@@ -136,6 +136,38 @@ def test_when_every_local_alternative_fails_the_global_method_solves_the_edge(bl
     _assert_follows(ctx, surface, q_start, solution)
 
 
+def test_a_push_tries_only_the_alternatives_that_keep_the_medium_on(blocked, monkeypatch):
+    """Offsets the sweep rule refuses are tried neither locally nor by the global method;
+    the path's own yaw (offset 0) always is."""
+    from wipecli.motion import ladder
+
+    ctx, surface, offsets = blocked
+    q_start = _start(ctx, surface, DEFAULT_YAW - math.pi / 2.0)
+    tried, asked, given = [], [], []
+
+    def failing_local(ctx, surface, allowed, q_start, poses):  # noqa: ANN001, ANN202
+        tried.append(float(poses.yaw[-1]))
+        return []
+
+    def recording_ladder(*args):  # noqa: ANN002, ANN202
+        given.append(args[-1])
+
+    def keeps_on(offset: float) -> bool:
+        asked.append(offset)
+        return abs(offset) > 2.0  # only the twin and its neighbours
+
+    monkeypatch.setattr(path_following, "follow_local", failing_local)
+    monkeypatch.setattr(ladder, "solve_ladder", recording_ladder)
+    follow_edge(
+        ctx, surface, frozenset(surface.body), q_start, A, B,
+        DEFAULT_YAW - math.pi / 2.0, DEFAULT_YAW, offsets, keeps_on,
+    )  # fmt: skip
+    expected = [0.0] + [float(o) for o in offsets[1:] if abs(o) > 2.0]
+    assert len(asked) == len(offsets) - 1  # offset 0 is not asked about
+    assert len(tried) == len(expected) == 1 + 9  # 0, 180°, ±165°, ±150°, ±135°, ±120°
+    assert given and given[0].tolist() == expected
+
+
 def test_yaw_offsets_are_tried_by_the_footprints_turn_and_a_full_circle_counts_pi_once(blocked):
     """The sponge's rectangle turned by π is the same footprint: π (the default's twin)
     comes right after the default, ±165° with ±15°, and so on; the smaller offset first."""

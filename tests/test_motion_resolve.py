@@ -267,3 +267,24 @@ def test_a_node_no_normal_approach_reaches_is_approached_down_its_retract(board,
     kinds = [s.kind for s in path.segments]
     assert kinds[-3:] == ["approach", "contact", "retract"]
     assert "transit" not in kinds[kinds.index("approach") :]
+
+
+def test_a_push_refuses_the_yaws_whose_turned_footprint_pushes_over_a_closed_edge(board):
+    """Towards −y, ending 4.5 cm from it: the path's yaw and its twin keep the pile on;
+    turned by 30° a corner leads and would push it off, unless −y is a skim edge. An
+    absorb has no rule."""
+    ctx, surface, offsets = board
+    a, b = np.array([0.20, 0.14]), np.array([0.20, 0.045])
+
+    def rule(action: str, exits: tuple[str, ...] = ()):  # noqa: ANN202
+        resolver = ActionResolver(
+            ctx, JointPathBuilder(ctx.robot.home()), surface, offsets, (0.10, 0.07),
+            {"action": action}, 0.0, keep_short=action == "absorb", exits=exits,
+        )  # fmt: skip
+        return resolver._keeps_on(a, b, 0.0)  # the default yaw for the motion along −y
+
+    collect = rule("collect")
+    assert collect(0.0) and collect(math.pi) and collect(-math.pi)
+    assert not collect(math.radians(30.0)) and not collect(math.radians(-90.0))
+    assert rule("skim", ("-y",))(math.radians(30.0))
+    assert rule("absorb") is None

@@ -209,7 +209,7 @@ def test_the_edges_are_checked_in_chunks_with_the_same_result(scene, tree):
     """Memory stays bounded on fine spacings: checked a few edges at a time, the SDG is
     the one checked all at once."""
     import wipecli.sdg.edges as edges
-    import wipecli.sdg.trees as tree_rules
+    import wipecli.sdg.sweep_rule as tree_rules
 
     surface, sphere, nodes, start = scene
     whole = build_collect(nodes, surface, sphere, start, tree)

@@ -24,7 +24,7 @@ from test_sdg_scenes import (
 
 from wipecli.sdg import TREES, build_skim
 from wipecli.sdg.skim import goal_stations, virtual_goals
-from wipecli.sdg.trees import keeps_medium_on
+from wipecli.sdg.sweep_rule import keeps_medium_on
 
 trees = st.sampled_from(TREES)
 LINE = {"-y": (1, 0.0), "+y": (1, None), "-x": (0, 0.0), "+x": (0, None)}

@@ -6,12 +6,15 @@ yaw, then the free-DOF alternatives in the order of
 succeeds (Eq. 7), nothing collides and no joint moves more than 0.1 rad from
 the previous pose. On failure the edge is retried from its start with the next
 alternative. When none succeeds, the edge goes to the global method
-(:mod:`wipecli.motion.ladder`).
+(:mod:`wipecli.motion.ladder`). A push tries only the alternatives whose turned
+footprint keeps what it pushes on the surface, as the SDG's trees do for the
+default yaw (:func:`~wipecli.sdg.sweep_rule.sweeps_keep_on`).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -113,6 +116,7 @@ def follow_edge(
     yaw_start: float,
     yaw_default: float,
     offsets: np.ndarray,
+    keeps_on: Callable[[float], bool] | None = None,
 ) -> EdgeSolution | None:
     """Resolve one SDG edge a → b (Algorithm 1), falling back to the global method.
 
@@ -127,6 +131,10 @@ def follow_edge(
         yaw_default: The edge's default yaw (DESIGN §3) [rad].
         offsets: Free-DOF yaw offsets in the order to try
             (:func:`~wipecli.motion.free_dof.yaw_offsets`).
+        keeps_on: For a push, whether the sweep at an offset keeps what it pushes
+            on the surface (the turned footprint leads with other faces,
+            :func:`~wipecli.sdg.sweep_rule.sweeps_keep_on`); an offset it refuses is
+            not tried, locally or globally. Offset 0, the ideal path's, is always tried.
 
     Returns:
         The edge's joint path, or None when even the global method finds none.
@@ -136,7 +144,11 @@ def follow_edge(
     if ctx.out_of_reach(q_start, surface.to_world(b[None, :])[0]):
         return None
     end_reached = False
+    tried: list[float] = []  # in order, what the global method may try too
     for k, offset in enumerate(offsets):
+        if k > 0 and keeps_on is not None and not keeps_on(float(offset)):
+            continue
+        tried.append(float(offset))
         poses = edge_poses(a, b, yaw_start, nearest_turn(yaw_start, yaw_default + offset))
         path = follow_local(ctx, surface, allowed, q_start, poses)
         if len(path) == len(poses.xy):
@@ -145,9 +157,11 @@ def follow_edge(
             return EdgeSolution(path, poses, float(offset), "local")
         end_reached = end_reached or _has_ik(ctx, surface, q_start, b, float(poses.yaw[-1]))
     if not end_reached:
-        return None  # no IK at b for any yaw: the caller splits the branch and touches down anew
+        return None  # no IK at b for any yaw tried: the caller splits the branch, touches down anew
     ctx.stats.global_edges += 1
-    return solve_ladder(ctx, surface, allowed, q_start, a, b, yaw_start, yaw_default, offsets)
+    return solve_ladder(
+        ctx, surface, allowed, q_start, a, b, yaw_start, yaw_default, np.array(tried)
+    )
 
 
 def _has_ik(

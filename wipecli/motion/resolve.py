@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -41,6 +42,7 @@ from wipecli.motion.yaw_reference import branch_twin
 from wipecli.motion.yaw_sequence import twin_choices
 from wipecli.scene.surface import Surface
 from wipecli.sdg.graph import Sdg
+from wipecli.sdg.sweep_rule import sweeps_keep_on
 from wipecli.spatial import rpy_to_matrix
 from wipecli.toolpath.ideal import RETRACT_M, branch_waypoints, branch_yaws
 
@@ -99,6 +101,7 @@ class ActionResolver:
         yaw: float,
         keep_short: bool = False,
         clear: Clearance | None = None,
+        exits: tuple[str, ...] = (),
     ) -> None:
         self.ctx = ctx
         self.builder = builder
@@ -107,6 +110,7 @@ class ActionResolver:
         self.footprint = footprint
         self.labels = labels
         self.keep_short = keep_short
+        self.exits = exits
         self.allowed = frozenset(surface.body)
         # transits stay out of contact with every surface the caller names (default: this one)
         self.clear = clear if clear is not None else clear_of(ctx, [surface])
@@ -198,6 +202,7 @@ class ActionResolver:
                 solution = follow_edge(
                     self.ctx, self.surface, self.allowed, q, points[i], points[i + 1],
                     run.yaw, nearest_turn(run.yaw, yaws[i]), self.offsets,
+                    self._keeps_on(points[i], points[i + 1], yaws[i]),
                 )  # fmt: skip
                 if solution is not None and solution.reconnect:
                     # the global method found the edge only from another IK branch:
@@ -227,6 +232,29 @@ class ActionResolver:
                 self.motion.unswept_edges.append((node_ids[i], node_ids[i + 1]))
                 self.ctx.stats.split_edges += 1
             i += 1
+
+    def _keeps_on(
+        self, a: np.ndarray, b: np.ndarray, yaw: float
+    ) -> Callable[[float], bool] | None:
+        """For a push, whether sweeping a → b at a free-DOF offset from ``yaw`` keeps the
+        medium on the surface (or lets it out by one of ``exits``): the sweep rule of
+        the SDG's trees for the footprint turned by the offset; None when absorbing."""
+        if self.keep_short or np.linalg.norm(b - a) < 1e-9:
+            return None
+        # the footprint's turn from the default yaw at offset 0 (a kept yaw's, or 0)
+        along = math.atan2(float(b[1] - a[1]), float(b[0] - a[0]))
+        turn = yaw - along - math.pi / 2.0
+
+        def keeps_on(offset: float) -> bool:
+            if abs(math.remainder(offset, math.pi)) < 1e-9:
+                return True  # the twin: the same rectangle as the path's own yaw
+            verdict = sweeps_keep_on(
+                a[None, :], b[None, :], self.surface.size, self.footprint, self.exits,
+                turn + offset,
+            )  # fmt: skip
+            return bool(verdict[0])
+
+        return keeps_on
 
     def _world(self, xy: np.ndarray) -> np.ndarray:
         return self.surface.to_world(np.asarray(xy)[None, :])[0]

@@ -125,7 +125,7 @@ def _warn_if_goal_blocked(action: GroundedAction, scene: Scene) -> None:
 def _warn_if_goal_at_edge(action: GroundedAction, scene: Scene) -> None:
     """Warn when the collect goal lies closer to an edge of its surface than half the
     tool's depth (b/2, DESIGN §3's leading face): a sweep that ends there pushes its
-    pile over the edge, which the trees refuse (:func:`~wipecli.sdg.trees.keeps_medium_on`),
+    pile over the edge, which the trees refuse (:func:`~wipecli.sdg.sweep_rule.keeps_medium_on`),
     so few edges reach the goal, or none (the chopping board's goal 2 cm from its edge:
     5.25 % collected, 3.5 cm: 97.75 %, --cartesian)."""
     surface = scene.surfaces[action.surface]

@@ -116,6 +116,7 @@ def resolve_whole_body(task: Task, reasoned: Reasoned, setup: Setup, say: Progre
             ctx, builder, action.surface, yaw_offsets(g.tool),
             (float(g.tool.area_of_effect[0]), float(g.tool.area_of_effect[1])),
             labels, yaw, keep_short=g.action.effect == "absorb", clear=everywhere,
+            exits=action.surface.skim_edges if g.name == "skim" else (),
         )  # fmt: skip
         motion = resolver.resolve(action.sdg)
         yaw = motion.yaw

@@ -34,7 +34,8 @@ from wipecli.scene.surface import Surface
 from wipecli.sdg.branches import forest_branches
 from wipecli.sdg.edges import candidate_edges
 from wipecli.sdg.graph import Branch, Sdg, check_tree, make_sdg
-from wipecli.sdg.trees import grow_forest, keeps_medium_on
+from wipecli.sdg.sweep_rule import keeps_medium_on
+from wipecli.sdg.trees import grow_forest
 
 logger = logging.getLogger(__name__)
 

@@ -22,83 +22,13 @@ from scipy.sparse.csgraph import dijkstra
 
 from wipecli.coverage.collision_sphere import CollisionSphere
 from wipecli.sdg.edges import free_edges
+from wipecli.sdg.sweep_rule import SweepRule
 
 TIE_TOLERANCE_M = 1e-9
 """Path lengths closer than this are equal (sums of equal grid steps differ in the last bits)."""
 
 LONG_EDGE_BATCH = 64
 """Candidate long edges checked per batch, shortest first."""
-
-RULE_CHUNK = 50_000
-"""Sweeps :func:`keeps_medium_on` judges at a time: it samples 99 points per sweep, and on
-the finest node spacing a task may ask for (1 cm on the 1.6 × 0.9 m table, 6 million
-sweeps) all at once took 6 GB."""
-
-SweepRule = Callable[[np.ndarray, np.ndarray], np.ndarray]
-"""(child ids, parent ids) → whether sweeping child → parent is allowed."""
-
-
-def keeps_medium_on(
-    points: np.ndarray,
-    size: tuple[float, float],
-    footprint: tuple[float, float],
-    open_edges: tuple[str, ...] = (),
-) -> SweepRule:
-    """A sweep rule: what the footprint pushes stays on the surface, or leaves it by an
-    open edge.
-
-    A push carries each particle along the motion to the footprint's leading
-    face, b/2 ahead of the TCP (the long side a leads, DESIGN §3), and the face
-    carries it on to the edge's end. Sweeping child → parent is allowed when, at
-    the parent, every point of the leading face that a particle on the surface
-    can be pushed to — one the footprint picked up anywhere along the edge, from
-    b/2 behind the child on — lies on the surface (checked at 11 lateral
-    offsets across the face, 1 cm apart for the sponge).
-    Beyond an edge in ``open_edges`` (skim's allowed edges) a leading face may lie
-    anywhere: what it pushes there leaves the surface the way the task wants. This
-    keeps collect and skim from pushing the medium off the wrong edge, on the way to
-    a skim goal too (an edge into one that ran along a closed edge was allowed, and
-    pushed 16 % of a medium off it).
-    """
-    sx, sy = size
-    a, b = footprint
-    lateral = np.linspace(-a / 2.0, a / 2.0, 11)
-    along = np.linspace(0.0, 1.0, 9)  # from b/2 behind the child to the parent's face
-
-    def on_surface(xy: np.ndarray) -> np.ndarray:
-        return (xy[..., 0] >= 0.0) & (xy[..., 0] <= sx) & (xy[..., 1] >= 0.0) & (xy[..., 1] <= sy)
-
-    def inside_or_out_through_open(xy: np.ndarray) -> np.ndarray:
-        """Within every bound whose edge is not open (beyond an open edge is fine)."""
-        x, y = xy[..., 0], xy[..., 1]
-        ok = np.ones(x.shape, dtype=bool)
-        for edge, beyond in (("-x", x < 0.0), ("+x", x > sx), ("-y", y < 0.0), ("+y", y > sy)):
-            if edge not in open_edges:
-                ok &= ~beyond
-        return ok
-
-    def rule(child: np.ndarray, parent: np.ndarray) -> np.ndarray:
-        verdicts = [
-            sweeps(child[k : k + RULE_CHUNK], parent[k : k + RULE_CHUNK])
-            for k in range(0, len(child), RULE_CHUNK)
-        ]
-        return np.concatenate(verdicts) if verdicts else np.zeros(0, dtype=bool)
-
-    def sweeps(child: np.ndarray, parent: np.ndarray) -> np.ndarray:
-        delta = points[parent] - points[child]
-        length = np.maximum(np.linalg.norm(delta, axis=1), 1e-12)
-        d = delta / length[:, None]
-        side = np.column_stack([-d[:, 1], d[:, 0]])
-        centre = points[parent][:, None, :] + side[:, None, :] * lateral[None, :, None]  # (E,L,2)
-        front = centre + d[:, None, :] * (b / 2.0)
-        back = -(length + b / 2.0)  # the footprint's trailing face at the child, from the parent
-        reach = (back[:, None] + (b / 2.0 - back[:, None]) * along[None, :])[:, None, :, None]
-        source = centre[:, :, None, :] + d[:, None, None, :] * reach  # (E,L,9,2)
-        fed = on_surface(source).any(axis=2)  # (E,L): particles can be pushed to that point
-        safe = ~fed | inside_or_out_through_open(front)
-        return safe.all(axis=1)
-
-    return rule
 
 
 def _everything(child: np.ndarray, parent: np.ndarray) -> np.ndarray:
@@ -142,8 +72,8 @@ def grow_forest(
             ``shortest_path`` (shortest-path forest) or ``mst`` (plain Prim forest).
         sphere: The collision sphere, to check long edges.
         node_free: (M,) whether each node's own sphere is free.
-        sweep_ok: Which child → parent sweeps are allowed (e.g. :func:`keeps_medium_on`);
-            default all.
+        sweep_ok: Which child → parent sweeps are allowed (e.g.
+            :func:`~wipecli.sdg.sweep_rule.keeps_medium_on`); default all.
     """
     sweep_ok = sweep_ok or _everything
     pairs = np.asarray(pairs, dtype=int).reshape(-1, 2)
