@@ -104,6 +104,9 @@ def test_a_whole_body_plan_draws_abandoned_and_unreached_nodes_apart():
     _draw_sdg(ax, plan, motion)
     plt.close(figure)
     assert _labels(ax)["goal not reached"] == 1 and "goal" not in _labels(ax)
+    # filled white, so an allowed edge's orange line under it does not read as a goal's fill
+    (star,) = [c for c in ax.collections if c.get_label() == "goal not reached"]
+    assert tuple(star.get_facecolor()[0]) == (1.0, 1.0, 1.0, 1.0)
 
 
 def test_two_actions_of_one_kind_get_a_timeline_row_each():

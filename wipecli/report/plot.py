@@ -268,7 +268,8 @@ def _draw_sdg(ax, plan, motion) -> None:  # noqa: ANN001
     unreached = set() if motion is None else set(unreached_goals(sdg, motion))
     for chosen, style, label in (
         ([i for i in goal_ids if i not in unreached], {"color": "#ffbf00"}, "goal"),
-        (sorted(unreached), {"color": "none"}, "goal not reached"),
+        # white inside, not hollow: the allowed edge's orange line under it looked filled
+        (sorted(unreached), {"facecolor": "white"}, "goal not reached"),
     ):
         if chosen:
             points = nodes[chosen]
