@@ -507,11 +507,34 @@ def test_report_md_says_when_the_tcp_deviation_was_not_checked(planned):
 
     data = _report(planned)
     deviation = data["validation"]["max_tcp_deviation_m"]
-    assert f"largest TCP deviation in contact {1000 * deviation:.2f} mm." in (markdown_report(data))
+    assert f"largest TCP deviation from its reference in contact {1000 * deviation:.2f} mm (" in (
+        markdown_report(data)
+    )
     data["validation"]["max_tcp_deviation_m"] = None
     text = markdown_report(data)
     assert "limit violations, TCP deviation not checked (no contact point of the file " in text
     assert "largest TCP deviation" not in text
+
+
+def test_the_tcp_deviation_is_the_contact_bands_depth_and_keeps_to_the_path_on_the_surface(
+    planned,
+):
+    """report.md's "largest TCP deviation in contact" read 5.00 mm for every plan: the
+    approach and retract points in the 5 mm contact band have their reference on the
+    surface below. The report says so; on the surface the TCP keeps to its path."""
+    import yaml
+
+    tool_path = yaml.safe_load((planned / "trajectory.yaml").read_text())["tool_path"]
+    refs = [p for p in tool_path if p.get("ref") is not None]
+    xyz = np.array([p["xyz"] for p in refs])
+    ref = np.array([p["ref"] for p in refs])
+    height = np.abs(xyz[:, 2] - ref[:, 2])  # the chopping board is level: its normal is +z
+    deviation = np.linalg.norm(xyz - ref, axis=1)
+    on_surface = height < 1e-4
+    assert on_surface.sum() > 0.8 * len(refs)
+    assert deviation[on_surface].max() < 1e-3
+    assert deviation.max() == pytest.approx(_report(planned)["validation"]["max_tcp_deviation_m"])
+    assert 4e-3 < deviation.max() < 5.1e-3
 
 
 def test_a_yaml_file_without_a_seed_says_why_it_may_have_none(planned, tmp_path, caplog):

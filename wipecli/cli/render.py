@@ -143,15 +143,15 @@ def print_problems(data: Any) -> None:
 def print_validation(report: Any) -> None:
     """``wipe validate``'s verdict, the count of each kind, and the listed violations."""
     from wipecli.validation import Tolerances  # lazily: `wipe --help` needs none of it
-    from wipecli.validation.report import UNCHECKED_TCP
+    from wipecli.validation.report import TCP_DEVIATION, TCP_DEVIATION_BAND, UNCHECKED_TCP
 
     verdict = "[green]valid[/]" if report.ok else "[bold red]INVALID[/]"
     deviation = report.max_tcp_deviation_m
     deviation_text = (
         UNCHECKED_TCP
         if deviation is None
-        else f"largest TCP deviation in contact {1000 * deviation:.1f} mm (allowed "
-        f"{1000 * Tolerances().tcp_deviation_m:g} mm)"
+        else f"{TCP_DEVIATION} {1000 * deviation:.1f} mm (allowed "
+        f"{1000 * Tolerances().tcp_deviation_m:g} mm; {TCP_DEVIATION_BAND})"
     )
     stderr.print(
         f"{verdict}: {report.collisions} of {report.configurations} configurations "

@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from wipecli.motion.action_motion import ABANDONED_WHY
-from wipecli.validation.report import UNCHECKED_TCP
+from wipecli.validation.report import TCP_DEVIATION, TCP_DEVIATION_BAND, UNCHECKED_TCP
 
 
 def _pct(value: float | None) -> str:
@@ -161,7 +161,7 @@ def markdown_report(data: dict[str, Any], picture: str = "outcome.png") -> str:
             + (
                 UNCHECKED_TCP
                 if deviation is None
-                else f"largest TCP deviation in contact {_num(_mm(deviation), 'mm')}"
+                else f"{TCP_DEVIATION} {_num(_mm(deviation), 'mm')} ({TCP_DEVIATION_BAND})"
             )
             + ".",
         ]
