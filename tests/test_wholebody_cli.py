@@ -39,6 +39,7 @@ def _report(folder: Path) -> dict:
 def test_plan_writes_every_file_and_a_valid_trajectory(planned):
     for name in PLAN_FILES:
         assert (planned / name).stat().st_size > 0, name
+    assert "changes tools" not in (planned / "report.md").read_text()  # one tool, no change
     report = _report(planned)
     assert report["mode"] == "whole-body"
     assert report["validation"]["ok"] is True
@@ -227,6 +228,8 @@ def test_two_goals_with_a_tool_change_on_two_surfaces_plan_a_valid_trajectory(br
     actions = sum(a["metrics"]["execution_time_s"] for a in report["actions"])
     base = _duration(trajectory, [s for s in trajectory.segments if s.kind == "base"])
     assert actions + base == pytest.approx(report["metrics"]["execution_time_s"], abs=1e-9)
+    # ... and nothing for the tool change, which report.md says
+    assert "The plan changes tools once:" in (tmp_path / "report.md").read_text()
     # IK solves each TCP point to 0.1 mm: the sweep's targets are spaced for that
     assert_contact_points_1_cm_apart(tmp_path)
 

@@ -54,6 +54,20 @@ def _execution_lines(shares: dict[str, Any], total: float | None) -> list[str]:
     return [*lines, "", ", ".join(note) + "."]
 
 
+def _tool_change_lines(plan: list[str]) -> list[str]:
+    """Say that a plan's tool changes take no time: the trajectory has no motion for them."""
+    changes = [step for step in plan if step.startswith("release(")]
+    if not changes:
+        return []
+    times = "once" if len(changes) == 1 else f"{len(changes)} times"
+    return [
+        "",
+        f"The plan changes tools {times}: each wiping step moves with its own tool in hand, "
+        "and the trajectory has no motion to a tool rack, so the execution time counts none "
+        "for a change.",
+    ]
+
+
 def markdown_report(data: dict[str, Any], picture: str = "outcome.png") -> str:
     """Render a report object (``report.json``'s content) as Markdown."""
     metrics = data["metrics"]
@@ -149,6 +163,7 @@ def markdown_report(data: dict[str, Any], picture: str = "outcome.png") -> str:
             ]
     if data.get("execution"):
         lines += _execution_lines(data["execution"], metrics["execution_time_s"])
+        lines += _tool_change_lines(data["plan"])
     validation = data.get("validation")
     if validation is not None:
         deviation = validation["max_tcp_deviation_m"]
