@@ -288,3 +288,23 @@ def test_a_push_refuses_the_yaws_whose_turned_footprint_pushes_over_a_closed_edg
     assert not collect(math.radians(30.0)) and not collect(math.radians(-90.0))
     assert rule("skim", ("-y",))(math.radians(30.0))
     assert rule("absorb") is None
+
+
+def test_the_twin_offset_of_the_tasks_steps_is_the_paths_own_rectangle(board):
+    """The sponge's twin offset is 12 steps of 0.26179939, 2.6e-8 short of π: judged as a
+    footprint turned by that much, it was refused where the leading face ends exactly on
+    a closed edge, which the path's own yaw may."""
+    ctx, surface, offsets = board
+    twin = float(offsets[1])
+    assert 0.0 < abs(abs(twin) - math.pi) < 1e-6
+    sx = surface.size[0]
+    b_half = 0.035  # the sponge's depth along the motion, halved
+    a, b = np.array([sx - b_half - 0.08, 0.15]), np.array([sx - b_half, 0.15])
+    resolver = ActionResolver(
+        ctx, JointPathBuilder(ctx.robot.home()), surface, offsets, (0.10, 0.07),
+        {"action": "collect"}, 0.0,
+    )  # fmt: skip
+    keeps_on = resolver._keeps_on(a, b, math.pi / 2.0)  # the default yaw along +x
+    assert keeps_on(0.0) and keeps_on(twin)
+    # a turned footprint's corner leads past the edge
+    assert not keeps_on(float(offsets[2]))

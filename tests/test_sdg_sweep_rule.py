@@ -69,3 +69,46 @@ def test_a_footprint_turned_by_pi_is_judged_as_the_same_rectangle(start, end, tu
     once = sweeps_keep_on(a, b, SIZE, FOOTPRINT, (), turn)
     twin = sweeps_keep_on(a, b, SIZE, FOOTPRINT, (), turn + math.pi)
     assert once.tolist() == twin.tolist()
+
+
+@pytest.mark.parametrize(
+    ("end_y", "open_edges", "allowed"),
+    [(0.036, (), True), (0.034, (), False), (0.034, ("-y",), True), (0.034, ("+x",), False)],
+)
+def test_at_the_default_yaw_the_leading_face_may_end_on_a_closed_edge_not_past_it(
+    end_y, open_edges, allowed
+):
+    """Towards −y the long side leads, b/2 = 3.5 cm ahead of the TCP: the sweep may end
+    with it 1 mm short of the edge, not 1 mm past it, unless the edge is open."""
+    a, b = np.array([[0.20, 0.20]]), np.array([[0.20, end_y]])
+    assert sweeps_keep_on(a, b, SIZE, FOOTPRINT, open_edges)[0] == allowed
+
+
+def test_along_an_edge_the_face_hanging_past_it_pushes_nothing_off():
+    """Along +x 1 cm from −y the footprint hangs past −y, but what hangs there picked
+    up nothing: the sweep keeps the medium on; ending 2 cm short of +x it does not."""
+    a = np.array([[0.05, 0.01]])
+    assert sweeps_keep_on(a, np.array([[0.30, 0.01]]), SIZE, FOOTPRINT)[0]
+    assert not sweeps_keep_on(a, np.array([[0.38, 0.01]]), SIZE, FOOTPRINT)[0]
+
+
+def test_a_sweep_the_rule_allows_pushes_nothing_off_at_any_turn():
+    """The contact model as the oracle, on random sweeps off the centre and turns of the
+    sponge's 15° steps: a sweep the rule allows leaves every particle of a dense spread on
+    the surface (with the turn mirrored, a sign error, one of them pushes 2 off)."""
+    rng = np.random.default_rng(3)
+    allowed_clean = refused_lossy = 0
+    for _ in range(150):
+        a = rng.uniform((0.0, 0.0), SIZE)
+        heading = rng.uniform(-math.pi, math.pi)
+        b = np.clip(a + rng.uniform(0.02, 0.15) * np.array([math.cos(heading), math.sin(heading)]),
+                    (0.0, 0.0), SIZE)  # fmt: skip
+        if np.linalg.norm(b - a) < 0.01:
+            continue
+        turn = math.radians(15.0 * int(rng.integers(-12, 12)))
+        allowed = bool(sweeps_keep_on(a[None, :], b[None, :], SIZE, FOOTPRINT, (), turn)[0])
+        lost = _lost(a, b, turn)
+        assert not (allowed and lost), (a, b, math.degrees(turn), lost)
+        allowed_clean += allowed
+        refused_lossy += (not allowed) and lost > 0
+    assert allowed_clean > 30 and refused_lossy > 30

@@ -134,7 +134,8 @@ def follow_edge(
         keeps_on: For a push, whether the sweep at an offset keeps what it pushes
             on the surface (the turned footprint leads with other faces,
             :func:`~wipecli.sdg.sweep_rule.sweeps_keep_on`); an offset it refuses is
-            not tried, locally or globally. Offset 0, the ideal path's, is always tried.
+            not tried, locally or globally. The first offset (0, the ideal path's, when
+            the task's range holds it) is always tried.
 
     Returns:
         The edge's joint path, or None when even the global method finds none.

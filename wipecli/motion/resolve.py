@@ -64,6 +64,11 @@ TILT_DIRECTIONS = 8
 SEARCH_YAWS = 4
 """Yaws, spread over the free DOF, at which a node no warm start reaches is searched
 with several distinct IK solutions before it is abandoned."""
+SAME_RECTANGLE_RAD = 1e-3
+"""An offset within this of a multiple of π turns the footprint into the path's own
+rectangle: the offsets are whole steps of the task's ``free_dof`` (12 steps of
+0.26179939 make π to 3e-8, of 0.2618 to 7e-6), and a milliradian moves the sponge's
+corners by 0.05 mm."""
 HORIZON = 3
 """Branches, the next one included, over which :func:`~wipecli.motion.yaw_sequence.twin_choices`
 weighs the next branch's twin. Measured on the chopping board (collect and skim, 3
@@ -246,8 +251,8 @@ class ActionResolver:
         turn = yaw - along - math.pi / 2.0
 
         def keeps_on(offset: float) -> bool:
-            if abs(math.remainder(offset, math.pi)) < 1e-9:
-                return True  # the twin: the same rectangle as the path's own yaw
+            if abs(math.remainder(offset, math.pi)) < SAME_RECTANGLE_RAD:
+                return True  # the path's own yaw or its twin: the same rectangle
             verdict = sweeps_keep_on(
                 a[None, :], b[None, :], self.surface.size, self.footprint, self.exits,
                 turn + offset,

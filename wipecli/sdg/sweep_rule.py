@@ -13,7 +13,8 @@ from collections.abc import Callable
 import numpy as np
 
 RULE_CHUNK = 50_000
-"""Sweeps :func:`sweeps_keep_on` judges at a time: it samples 99 points per sweep, and on
+"""Sweeps :func:`sweeps_keep_on` judges at a time: it samples 99 points per sweep (180
+for the sponge turned, when a side face leads too), and on
 the finest node spacing a task may ask for (1 cm on the 1.6 × 0.9 m table, 6 million
 sweeps) all at once took 6 GB."""
 

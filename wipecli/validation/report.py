@@ -36,11 +36,13 @@ reference to measure the deviation from."""
 TCP_DEVIATION = "largest TCP deviation from its reference in contact"
 """How ``wipe validate`` and ``report.md`` name ``max_tcp_deviation_m``."""
 TCP_DEVIATION_BAND = (
-    "approach and retract count, up to 5 mm above their reference in the contact band"
+    "in wipecli's plans approach and retract count, up to 5 mm above their reference in "
+    "the contact band"
 )
-"""Why a whole-body plan's deviation reads about 5 mm: the points of an approach or a
-retract inside the contact band are in contact, with their reference on the surface
-below (on the surface itself the TCP keeps to a fraction of a millimetre)."""
+"""Why a whole-body plan's deviation reads about 5 mm: the points of its approaches and
+retracts inside the contact band are in contact, with their reference on the surface
+below (on the surface itself the TCP keeps to a fraction of a millimetre). Another
+tool's file may give references to contact points only."""
 
 
 @dataclass(frozen=True)
