@@ -10,7 +10,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from wipecli.motion.base_drive import base_moves, plan_drive, route_moves
+from wipecli.motion.base_drive import (
+    WAYS_TRIED,
+    base_moves,
+    plan_drive,
+    route_alternatives,
+    route_moves,
+)
 from wipecli.motion.joint_path import straight_fill
 from wipecli.timing import sideways_speed
 
@@ -198,12 +204,26 @@ def assert_legs(start, moves) -> np.ndarray:
     return poses
 
 
-@settings(max_examples=100, deadline=None)
-@given(
+ROUTE = (
     st.tuples(st.floats(-2, 2), st.floats(-2, 2), st.floats(-10, 10)),
     st.lists(st.tuples(st.floats(-2, 2), st.floats(-2, 2)), min_size=1, max_size=4),
     st.floats(-math.pi, math.pi),
 )
+"""A start pose, the points of a route and the final yaw."""
+
+
+def leg_headings(start, points) -> list[float]:  # noqa: ANN001
+    """The direction of each leg of a route, legs shorter than 1 µm skipped [rad]."""
+    legs, position = [], start[:2]
+    for p in points:
+        if math.hypot(p[0] - position[0], p[1] - position[1]) >= 1e-6:
+            legs.append(math.atan2(p[1] - position[1], p[0] - position[0]))
+            position = p
+    return legs
+
+
+@settings(max_examples=100, deadline=None)
+@given(*ROUTE)
 def test_route_moves_pass_every_point_and_turn_least(start, points, final_yaw):
     moves = route_moves(start, points, final_yaw)
     poses = assert_legs(start, moves)
@@ -216,11 +236,7 @@ def test_route_moves_pass_every_point_and_turn_least(start, points, final_yaw):
     np.testing.assert_allclose(poses[-1, :2], position, atol=1e-12)
     assert math.remainder(poses[-1, 2] - final_yaw, 2 * math.pi) == pytest.approx(0.0, abs=1e-9)
     # no way of driving the legs, each forward or in reverse, turns less
-    legs, position = [], start[:2]
-    for p in points:
-        if math.hypot(p[0] - position[0], p[1] - position[1]) >= 1e-6:
-            legs.append(math.atan2(p[1] - position[1], p[0] - position[0]))
-            position = p
+    legs = leg_headings(start, points)
     best = math.inf
     for ways in itertools.product((0.0, math.pi), repeat=len(legs)):
         yaw, turned = start[2], 0.0
@@ -229,6 +245,61 @@ def test_route_moves_pass_every_point_and_turn_least(start, points, final_yaw):
             turned, yaw = turned + abs(turn), yaw + turn
         best = min(best, turned + abs(math.remainder(final_yaw - yaw, 2 * math.pi)))
     assert total_turn(poses) == pytest.approx(best, abs=1e-9)
+
+
+@settings(max_examples=60, deadline=None)
+@given(*ROUTE)
+def test_route_alternatives_drive_the_same_legs_other_ways_turning_more(start, points, final_yaw):
+    ways = route_alternatives(start, points, final_yaw)
+    assert ways[0] == route_moves(start, points, final_yaw)
+    assert len(ways) == min(WAYS_TRIED, 2 ** len(leg_headings(start, points)))
+    stops = None
+    turning = []
+    for moves in ways:
+        poses = assert_legs(start, moves)
+        drives = np.hypot(*np.diff(poses[:, :2], axis=0).T) > 0.0
+        ends = [tuple(p) for p in poses[1:, :2][drives]]  # the same places, in order
+        assert stops is None or np.allclose(ends, stops)
+        stops = ends
+        assert math.remainder(poses[-1, 2] - final_yaw, 2 * math.pi) == pytest.approx(0.0, abs=1e-9)
+        turning.append(total_turn(poses))
+    assert turning[0] == pytest.approx(min(turning), abs=1e-9)
+    assert all(a <= b + 1e-9 for a, b in zip(turning[1:-1], turning[2:], strict=True))
+    assert len({tuple(np.round(np.array(m).ravel(), 9)) for m in ways}) == len(ways)
+
+
+class _ArmOut:
+    """A base whose arm reaches 0.4 m out to its left, and a post the arm can hit."""
+
+    def __init__(self, post, radius):  # noqa: ANN001
+        self.post, self.radius = np.asarray(post, dtype=float), radius
+
+    def free(self, q, allowed=frozenset()):  # noqa: ANN001, ANN201
+        hand = np.asarray(q[:2]) + 0.4 * np.array([-math.sin(q[2]), math.cos(q[2])])
+        return float(np.linalg.norm(hand - self.post)) > self.radius
+
+    def segment_free(self, a, b, allowed=frozenset()):  # noqa: ANN001, ANN201
+        return all(self.free(a + (b - a) * t) for t in np.linspace(0.0, 1.0, 401))
+
+
+def test_a_drive_the_held_arm_blocks_one_way_is_driven_the_other_way():
+    """Forward along +x the arm, out to the left, meets a post; in reverse it passes on
+    the right of the base, clear of it. The drive takes the reverse way, every move free,
+    and the arm is not stowed."""
+    ctx = _ArmOut(post=(1.0, 0.4), radius=0.1)
+    q = np.array([0.0, 0.0, 0.0, 0.3])
+    goal = (2.0, 0.0, 0.0)
+    forward = base_moves(tuple(q[:3]), goal)
+    assert [m[2] for m in forward] == [0.0]  # the way that turns least: straight ahead
+    drive = plan_drive(ctx, q, goal)  # type: ignore[arg-type]
+    assert [kind for kind, _ in drive] == ["base"]
+    configurations = drive[0][1]
+    assert any(abs(abs(c[2]) - math.pi) < 1e-9 for c in configurations)  # in reverse
+    np.testing.assert_allclose(configurations[-1][:2], goal[:2])
+    previous = q
+    for c in configurations:
+        assert c[3] == 0.3 and ctx.free(c) and ctx.segment_free(previous, c)
+        previous = c
 
 
 def test_a_drive_the_table_blocks_goes_around_it(board):

@@ -9,6 +9,7 @@ full collision model.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 
@@ -26,6 +27,10 @@ Drive = list[tuple[str, list[np.ndarray]]]
 
 ROUTES_TRIED = 8
 """Routes checked in full before a drive is given up (a failed leg is left out of the next)."""
+WAYS_TRIED = 4
+"""Ways of driving one route (forward or in reverse per leg) checked before the next route."""
+MAX_LEGS_ENUMERATED = 8
+"""Routes of more legs are driven only the way that turns least."""
 
 
 def wrap(angle: float) -> float:
@@ -63,12 +68,44 @@ def route_moves(start: Pose, points: Sequence[Sequence[float]], final_yaw: float
     Each leg is driven forward or in reverse, whichever makes the turns of the
     whole route smallest; the yaw is unwrapped. Legs shorter than 1 µm are skipped.
     """
+    return route_alternatives(start, points, final_yaw, 1)[0]
+
+
+def route_alternatives(
+    start: Pose, points: Sequence[Sequence[float]], final_yaw: float, count: int = WAYS_TRIED
+) -> list[list[Pose]]:
+    """Up to ``count`` ways to drive the route of :func:`route_moves`: its own first, then
+    the other choices of forward or reverse per leg by how much they turn in all.
+
+    An arm held out to one side may hit a table beside the leg driven one way and
+    clear it driven the other.
+    """
+    legs = _legs(start, points)
+    best = _least_turning(start, legs, final_yaw)
+    ways = [best]
+    if count > 1 and len(legs) <= MAX_LEGS_ENUMERATED:
+        others = [w for w in itertools.product((0, 1), repeat=len(legs)) if w != best]
+        turning = [_moves(start, legs, w, final_yaw)[1] for w in others]
+        ways += [others[k] for k in sorted(range(len(others)), key=lambda k: turning[k])]
+    return [_moves(start, legs, w, final_yaw)[0] for w in ways[:count]]
+
+
+Leg = tuple[tuple[float, float], float]
+"""A leg's end (x, y) and its direction [m, rad]."""
+
+
+def _legs(start: Pose, points: Sequence[Sequence[float]]) -> list[Leg]:
     position = (start[0], start[1])
     legs = []
     for x, y in points:
         if math.hypot(x - position[0], y - position[1]) >= 1e-6:
             legs.append(((float(x), float(y)), math.atan2(y - position[1], x - position[0])))
             position = (float(x), float(y))
+    return legs
+
+
+def _least_turning(start: Pose, legs: Sequence[Leg], final_yaw: float) -> tuple[int, ...]:
+    """Per leg 0 (forward) or 1 (reverse), the choices that turn least in all."""
     # per leg and way of driving it: (total turning so far, yaw, the choices that led here)
     states: list[tuple[float, float, tuple[int, ...]]] = [(0.0, start[2], ())]
     for _, angle in legs:
@@ -81,19 +118,27 @@ def route_moves(start: Pose, points: Sequence[Sequence[float]], final_yaw: float
             options.append(min(reached, key=lambda state: state[0]))
         states = options
     closing = [(turned + abs(wrap(final_yaw - yaw)), ways) for turned, yaw, ways in states]
-    _, ways = min(closing)
+    return min(closing)[1]
+
+
+def _moves(
+    start: Pose, legs: Sequence[Leg], ways: Sequence[int], final_yaw: float
+) -> tuple[list[Pose], float]:
+    """The waypoints of ``legs`` driven the ``ways`` given, and how much they turn [rad]."""
     moves: list[Pose] = []
     yaw, position = start[2], (start[0], start[1])
+    turned = 0.0
     for ((x, y), angle), way in zip(legs, ways, strict=True):
         heading = yaw + wrap(angle + way * math.pi - yaw)
         if abs(heading - yaw) > 1e-9:
             moves.append((position[0], position[1], heading))
+        turned += abs(heading - yaw)
         moves.append((x, y, heading))
         yaw, position = heading, (x, y)
     end = yaw + wrap(final_yaw - yaw)
     if abs(end - yaw) > 1e-9:
         moves.append((position[0], position[1], end))
-    return moves
+    return moves, turned + abs(end - yaw)
 
 
 def base_moves(start: Pose, goal: Pose) -> list[Pose]:
@@ -117,8 +162,10 @@ def plan_drive(
     The arm is held as it is; if the robot would collide, the arm is stowed
     first. With either arm, one turn–drive–turn is tried first, then (given
     ``routes``) up to :data:`ROUTES_TRIED` routes around the floor footprints,
-    quickest first. Returns (segment kind, configurations) pieces: an optional arm
-    ``transit`` to the stowed posture, then the ``base`` moves. Every point the
+    quickest first; each drive forward or in reverse per leg, the way that turns
+    least first (:func:`route_alternatives`). Returns (segment kind,
+    configurations) pieces: an optional arm ``transit`` to the stowed posture,
+    then the ``base`` moves. Every point the
     path stores passes ``clear`` (if given; these segments name no surface, so
     the tool must be out of contact with all of them). ``stowing`` keeps the
     transit to the stowed posture (or None where there is none) per start
@@ -126,9 +173,9 @@ def plan_drive(
     does not depend on the goal.
     """
     start: Pose = (float(q_start[0]), float(q_start[1]), float(q_start[2]))
-    moves = base_moves(start, goal)
-    if not moves:
+    if not base_moves(start, goal):
         return []
+    direct = route_alternatives(start, [goal[:2]], goal[2])
     stowing = {} if stowing is None else stowing
     for stow in (False, True):
         pieces: Drive = []
@@ -143,7 +190,7 @@ def plan_drive(
                 continue
             pieces.append(("transit", to_stowed))
             q_from = stowed
-        configurations, _ = _drive(ctx, q_from, moves, clear)
+        configurations, _ = _drive_one_way(ctx, q_from, direct, clear)
         if configurations is None and routes is not None:
             configurations = _route(ctx, q_from, start, goal, clear, routes)
         if configurations is not None:
@@ -167,6 +214,21 @@ def _drive(
     return configurations, len(moves)
 
 
+def _drive_one_way(
+    ctx: MotionContext, q_from: np.ndarray, ways: Sequence[list[Pose]], clear: Clearance | None
+) -> tuple[list[np.ndarray] | None, int]:
+    """The configurations of the first of ``ways`` (:func:`route_alternatives`) that is
+    free with the arm of ``q_from``, or None and the first move of the first way that
+    collides."""
+    first_failed = 0
+    for k, moves in enumerate(ways):
+        configurations, failed = _drive(ctx, q_from, moves, clear)
+        if configurations is not None:
+            return configurations, len(moves)
+        first_failed = failed if k == 0 else first_failed
+    return None, first_failed
+
+
 def _route(
     ctx: MotionContext,
     q_from: np.ndarray,
@@ -182,11 +244,11 @@ def _route(
         if route is None:
             return None
         points = routes.points(np.array(start[:2]), np.array(goal[:2]), route)
-        moves = route_moves(start, points[1:], goal[2])
-        configurations, failed = _drive(ctx, q_from, moves, clear)
+        ways = route_alternatives(start, points[1:], goal[2])
+        configurations, failed = _drive_one_way(ctx, q_from, ways, clear)
         if configurations is not None:
             return configurations
-        leg = min(leg_of_move(start, moves, failed), len(route) - 1)
+        leg = min(leg_of_move(start, ways[0], failed), len(route) - 1)
         blocked.add((route[leg - 1], route[leg]))
         blocked.add((route[leg], route[leg - 1]))
     return None
