@@ -165,9 +165,9 @@ def plan_drive(
     quickest first; each drive forward or in reverse per leg, the way that turns
     least first (:func:`route_alternatives`). Returns (segment kind,
     configurations) pieces: an optional arm ``transit`` to the stowed posture,
-    then the ``base`` moves. Every point the
-    path stores passes ``clear`` (if given; these segments name no surface, so
-    the tool must be out of contact with all of them). ``stowing`` keeps the
+    then the ``base`` moves. Every point the path stores passes ``clear`` (if
+    given; these segments name no surface, so the tool must be out of contact
+    with all of them). ``stowing`` keeps the
     transit to the stowed posture (or None where there is none) per start
     configuration, for later calls from it with the same ``ctx`` and ``clear``: it
     does not depend on the goal.
