@@ -236,15 +236,22 @@ def test_route_moves_pass_every_point_and_turn_least(start, points, final_yaw):
     np.testing.assert_allclose(poses[-1, :2], position, atol=1e-12)
     assert math.remainder(poses[-1, 2] - final_yaw, 2 * math.pi) == pytest.approx(0.0, abs=1e-9)
     # no way of driving the legs, each forward or in reverse, turns less
+    best = min(every_ways_turning(start, points, final_yaw))
+    assert total_turn(poses) == pytest.approx(best, abs=1e-9)
+
+
+def every_ways_turning(start, points, final_yaw) -> list[float]:  # noqa: ANN001
+    """How much each way of driving the route's legs, each forward or in reverse, turns in
+    all [rad], by brute force."""
     legs = leg_headings(start, points)
-    best = math.inf
+    totals = []
     for ways in itertools.product((0.0, math.pi), repeat=len(legs)):
         yaw, turned = start[2], 0.0
         for angle, way in zip(legs, ways, strict=True):
             turn = math.remainder(angle + way - yaw, 2 * math.pi)
             turned, yaw = turned + abs(turn), yaw + turn
-        best = min(best, turned + abs(math.remainder(final_yaw - yaw, 2 * math.pi)))
-    assert total_turn(poses) == pytest.approx(best, abs=1e-9)
+        totals.append(turned + abs(math.remainder(final_yaw - yaw, 2 * math.pi)))
+    return totals
 
 
 @settings(max_examples=60, deadline=None)
@@ -263,8 +270,9 @@ def test_route_alternatives_drive_the_same_legs_other_ways_turning_more(start, p
         stops = ends
         assert math.remainder(poses[-1, 2] - final_yaw, 2 * math.pi) == pytest.approx(0.0, abs=1e-9)
         turning.append(total_turn(poses))
-    assert turning[0] == pytest.approx(min(turning), abs=1e-9)
-    assert all(a <= b + 1e-9 for a, b in zip(turning[1:-1], turning[2:], strict=True))
+    # the ways that turn least, in that order
+    least = sorted(every_ways_turning(start, points, final_yaw))[: len(ways)]
+    np.testing.assert_allclose(turning, least, atol=1e-9)
     assert len({tuple(np.round(np.array(m).ravel(), 9)) for m in ways}) == len(ways)
 
 
@@ -300,6 +308,61 @@ def test_a_drive_the_held_arm_blocks_one_way_is_driven_the_other_way():
     for c in configurations:
         assert c[3] == 0.3 and ctx.free(c) and ctx.segment_free(previous, c)
         previous = c
+
+
+class _TwoRoutes:
+    """A route map of two routes that share their first leg: A, start → (2, 2) → goal,
+    and B, on through (3.5, 2.5)."""
+
+    waypoints = np.array([[2.0, 2.0], [3.5, 2.5]])  # nodes 2 and 3
+    routes = ([0, 2, 1], [0, 2, 3, 1])
+
+    def shortest(self, start, goal, blocked=()):  # noqa: ANN001, ANN201
+        for route in self.routes:
+            if not any((a, b) in blocked for a, b in zip(route, route[1:], strict=False)):
+                return list(route)
+        return None
+
+    def points(self, start, goal, route):  # noqa: ANN001, ANN201
+        return np.vstack([start, goal, self.waypoints])[list(route)]
+
+
+class _PostAndPillar(_ArmOut):
+    """The arm out to the left meets a post beside the shared leg driven forward; a
+    pillar on route A's second leg stops the base whichever way it drives."""
+
+    pillar = np.array([3.0, 1.0])
+
+    def __init__(self):  # noqa: ANN204
+        super().__init__(post=np.array([1.0, 1.0]) + 0.4 * np.array([-1.0, 1.0]) / math.sqrt(2),
+                         radius=0.1)  # fmt: skip
+
+    def free(self, q, allowed=frozenset()):  # noqa: ANN001, ANN201
+        hand = np.asarray(q[:2]) + 0.4 * np.array([-math.sin(q[2]), math.cos(q[2])])
+        clear = min(np.linalg.norm(hand - self.pillar), np.linalg.norm(q[:2] - self.pillar))
+        return super().free(q) and float(clear) > 0.3
+
+
+def test_a_route_none_of_whose_ways_is_free_loses_the_furthest_leg_a_way_failed_on():
+    """Route A's shared leg fails driven forward and is free in reverse; its second leg
+    fails every way. Leaving out the second leg, not the first (where the way that turns
+    least failed), finds route B, driving the shared leg in reverse."""
+    from wipecli.motion.base_drive import _route
+
+    ctx, routes = _PostAndPillar(), _TwoRoutes()
+    start, goal = (0.0, 0.0, 0.0), (4.0, 0.0, 0.0)
+    q = np.array([*start, 0.3])
+    points = routes.points(np.array(start[:2]), np.array(goal[:2]), routes.routes[0])
+    first = route_alternatives(start, points[1:], goal[2])[0]
+    assert first[0][2] == pytest.approx(math.pi / 4)  # the shared leg forward, hand at the post
+    configurations = _route(ctx, q, start, goal, None, routes)  # type: ignore[arg-type]
+    assert configurations is not None
+    assert any(np.allclose(c[:2], (3.5, 2.5)) for c in configurations)  # route B
+    previous = q
+    for c in configurations:
+        assert ctx.free(c) and ctx.segment_free(previous, c)
+        previous = c
+    np.testing.assert_allclose(configurations[-1][:2], goal[:2])
 
 
 def test_a_drive_the_table_blocks_goes_around_it(board):

@@ -167,10 +167,9 @@ def plan_drive(
     configurations) pieces: an optional arm ``transit`` to the stowed posture,
     then the ``base`` moves. Every point the path stores passes ``clear`` (if
     given; these segments name no surface, so the tool must be out of contact
-    with all of them). ``stowing`` keeps the
-    transit to the stowed posture (or None where there is none) per start
-    configuration, for later calls from it with the same ``ctx`` and ``clear``: it
-    does not depend on the goal.
+    with all of them). ``stowing`` keeps the transit to the stowed posture (or
+    None where there is none) per start configuration, for later calls from it
+    with the same ``ctx`` and ``clear``: it does not depend on the goal.
     """
     start: Pose = (float(q_start[0]), float(q_start[1]), float(q_start[2]))
     if not base_moves(start, goal):
@@ -190,7 +189,7 @@ def plan_drive(
                 continue
             pieces.append(("transit", to_stowed))
             q_from = stowed
-        configurations, _ = _drive_one_way(ctx, q_from, direct, clear)
+        configurations, _ = _drive_one_way(ctx, q_from, start, direct, clear)
         if configurations is None and routes is not None:
             configurations = _route(ctx, q_from, start, goal, clear, routes)
         if configurations is not None:
@@ -215,18 +214,23 @@ def _drive(
 
 
 def _drive_one_way(
-    ctx: MotionContext, q_from: np.ndarray, ways: Sequence[list[Pose]], clear: Clearance | None
+    ctx: MotionContext,
+    q_from: np.ndarray,
+    start: Pose,
+    ways: Sequence[list[Pose]],
+    clear: Clearance | None,
 ) -> tuple[list[np.ndarray] | None, int]:
-    """The configurations of the first of ``ways`` (:func:`route_alternatives`) that is
-    free with the arm of ``q_from``, or None and the first move of the first way that
-    collides."""
-    first_failed = 0
-    for k, moves in enumerate(ways):
+    """The configurations of the first of ``ways`` (:func:`route_alternatives`) from
+    ``start`` that is free with the arm of ``q_from``, or None and the furthest leg
+    (:func:`leg_of_move`) on which a way failed: the legs before it are free driven
+    that way."""
+    furthest = 0
+    for moves in ways:
         configurations, failed = _drive(ctx, q_from, moves, clear)
         if configurations is not None:
-            return configurations, len(moves)
-        first_failed = failed if k == 0 else first_failed
-    return None, first_failed
+            return configurations, 0
+        furthest = max(furthest, leg_of_move(start, moves, failed))
+    return None, furthest
 
 
 def _route(
@@ -245,10 +249,10 @@ def _route(
             return None
         points = routes.points(np.array(start[:2]), np.array(goal[:2]), route)
         ways = route_alternatives(start, points[1:], goal[2])
-        configurations, failed = _drive_one_way(ctx, q_from, ways, clear)
+        configurations, failed_leg = _drive_one_way(ctx, q_from, start, ways, clear)
         if configurations is not None:
             return configurations
-        leg = min(leg_of_move(start, ways[0], failed), len(route) - 1)
+        leg = min(failed_leg, len(route) - 1)
         blocked.add((route[leg - 1], route[leg]))
         blocked.add((route[leg], route[leg - 1]))
     return None
