@@ -304,6 +304,30 @@ def test_two_writers_into_one_folder_leave_one_whole_set(tmp_path, monkeypatch):
     assert len({(tmp_path / n).read_text() for n in names}) == 1
 
 
+def test_a_writer_removes_its_temporary_files_before_it_lets_the_folder_go(tmp_path, monkeypatch):
+    """Threads of one process name their temporary files alike: a writer that removed its
+    own after letting the folder go removed those of the thread that took it next, whose
+    renames then failed and left a mix of the two sets (seen once in CI, under load)."""
+    import contextlib
+    import os
+
+    from wipecli.output import write
+
+    locked = write._locked
+    nexts = tmp_path / f".b.csv.{os.getpid()}.tmp"
+
+    @contextlib.contextmanager
+    def next_writer_starts_at_release(folder):  # noqa: ANN001, ANN202
+        with locked(folder) as held:
+            yield held
+        nexts.write_text("the next writer's")  # it takes the folder at once, and writes
+
+    monkeypatch.setattr(write, "_locked", next_writer_starts_at_release)
+    write.write_files(tmp_path, {n: b"first" for n in ("a.json", "b.csv")})
+    assert nexts.read_text() == "the next writer's"
+    assert (tmp_path / "b.csv").read_text() == "first"
+
+
 def test_the_temporary_files_a_killed_writer_left_are_removed(tmp_path):
     """A SIGKILL cannot be caught: the next writer into the folder removes what it left
     (only wipecli's own temporary files of the names it writes)."""

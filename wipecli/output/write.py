@@ -139,25 +139,32 @@ def write_files(out: Path, files: dict[str, bytes], remove: tuple[str, ...] = ()
     Raises:
         InputError: OUT cannot be created or written, or a folder is in the way.
     """
+    check_folder(out, (*files, *remove))
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        with _locked(out) as held:  # another wipecli writing into OUT waits
+            if held:  # any name wipecli writes: a killed plan's, before a replay too
+                _remove_stale(out, dict.fromkeys([*PLAN_FILES, *files]))
+            return _put_in_place(out, files, remove)
+    except OSError as e:
+        raise InputError(f"cannot write the output folder {out}: {e.strerror or e}") from e
+
+
+def _put_in_place(out: Path, files: dict[str, bytes], remove: tuple[str, ...]) -> list[Path]:
+    """Write ``files`` under temporary names, rename them into place, delete ``remove``;
+    whatever happens, remove the temporary files before the folder is let go (another
+    thread of this process names its own alike)."""
     temporary: list[tuple[Path, Path]] = []
     try:
-        check_folder(out, (*files, *remove))
-        try:
-            out.mkdir(parents=True, exist_ok=True)
-            with _locked(out) as held:  # another wipecli writing into OUT waits
-                if held:  # any name wipecli writes: a killed plan's, before a replay too
-                    _remove_stale(out, dict.fromkeys([*PLAN_FILES, *files]))
-                for name, content in files.items():
-                    temp = out / f".{name}.{os.getpid()}.tmp"
-                    temporary.append((temp, out / name))
-                    temp.write_bytes(content)
-                with stops_deferred():  # a Ctrl-C or SIGTERM does not cut the renames
-                    for temp, final in temporary:
-                        os.replace(temp, final)
-                    for name in remove:
-                        (out / name).unlink(missing_ok=True)
-        except OSError as e:
-            raise InputError(f"cannot write the output folder {out}: {e.strerror or e}") from e
+        for name, content in files.items():
+            temp = out / f".{name}.{os.getpid()}.tmp"
+            temporary.append((temp, out / name))
+            temp.write_bytes(content)
+        with stops_deferred():  # a Ctrl-C or SIGTERM does not cut the renames
+            for temp, final in temporary:
+                os.replace(temp, final)
+            for name in remove:
+                (out / name).unlink(missing_ok=True)
     finally:  # after a failure or an interrupt; after success there is nothing left to remove
         for temp, _ in temporary:
             # a folder that refused to hold it may refuse its removal too (a read-only
