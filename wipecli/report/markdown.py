@@ -55,11 +55,12 @@ def _execution_lines(shares: dict[str, Any], total: float | None) -> list[str]:
 
 
 def _tool_change_lines(plan: list[str]) -> list[str]:
-    """Say that a plan's tool changes take no time: the trajectory has no motion for them."""
-    changes = [step for step in plan if step.startswith("release(")]
-    if not changes:
+    """Say that a plan's tool changes (a grasp after the first) take no time: the
+    trajectory has no motion for them."""
+    changes = sum(step.startswith("grasp(") for step in plan) - 1
+    if changes < 1:
         return []
-    times = "once" if len(changes) == 1 else f"{len(changes)} times"
+    times = "once" if changes == 1 else f"{changes} times"
     return [
         "",
         f"The plan changes tools {times}: each wiping step moves with its own tool in hand, "
