@@ -10,7 +10,6 @@ from rich.markup import escape
 from rich.table import Table
 
 from wipecli.cli.running import stderr, stdout
-from wipecli.report.markdown import nothing_wiped
 
 
 def add_row(table: Table, *cells: str) -> None:
@@ -100,6 +99,9 @@ def nodes_cell(action: dict[str, Any]) -> str:
 
 
 def print_plan(data: dict[str, Any], folder: Path) -> None:
+    # lazily: report.markdown brings the validation package (0.45 s) that `wipe --help` needs not
+    from wipecli.report.markdown import nothing_wiped
+
     if not data["actions"]:
         text = f"{data['task']}: {data['goal']}: {nothing_wiped(data)}"
         stderr.print(escape(text), highlight=False)

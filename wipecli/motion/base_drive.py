@@ -172,9 +172,9 @@ def plan_drive(
     with the same ``ctx`` and ``clear``: it does not depend on the goal.
     """
     start: Pose = (float(q_start[0]), float(q_start[1]), float(q_start[2]))
-    if not base_moves(start, goal):
-        return []
     direct = route_alternatives(start, [goal[:2]], goal[2])
+    if not direct[0]:  # at the goal already
+        return []
     stowing = {} if stowing is None else stowing
     for stow in (False, True):
         pieces: Drive = []

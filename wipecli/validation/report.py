@@ -8,6 +8,8 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any
 
+from wipecli.medium.contact import CONTACT_DISTANCE_M
+
 VIOLATION_KINDS: tuple[str, ...] = (
     "time",
     "position_limit",
@@ -36,8 +38,8 @@ reference to measure the deviation from."""
 TCP_DEVIATION = "largest TCP deviation from its reference in contact"
 """How ``wipe validate`` and ``report.md`` name ``max_tcp_deviation_m``."""
 TCP_DEVIATION_BAND = (
-    "in wipecli's plans approach and retract count, up to 5 mm above their reference in "
-    "the contact band"
+    "in wipecli's plans approach and retract count, up to "
+    f"{1000 * CONTACT_DISTANCE_M:g} mm above their reference in the contact band"
 )
 """Why a whole-body plan's deviation reads about 5 mm: the points of its approaches and
 retracts inside the contact band are in contact, with their reference on the surface
