@@ -271,3 +271,36 @@ def test_ik_solutions_lie_whole_turns_nearest_their_start(tmp_path) -> None:
             inside = (other >= ur10.lower) & (other <= ur10.upper) & turns
             assert np.all(np.abs(other - home)[inside] >= np.abs(solution.q - home)[inside])
         np.testing.assert_allclose(ur10.tcp_pose(solution.q), target, atol=1e-3)
+
+
+def test_a_context_solves_a_warm_start_once_and_its_cold_ik_matches_the_plain_one(
+    board, monkeypatch
+) -> None:
+    """The same target from the same start is solved once per context (the descent is
+    deterministic) and counted each time; a cold IK that starts with such a warm start
+    gives what ``solve_ik`` gives without the memo."""
+    from dataclasses import replace
+
+    import wipecli.motion.ik as ik_module
+    from wipecli.motion.path_following import tcp_target
+
+    ctx, surface, _ = board
+    ctx = replace(ctx, ik_memo={}, rng=np.random.default_rng(3))
+    q = ctx.robot.home()
+    target = tcp_target(surface, np.array([0.1, 0.1]), 0.0)
+    descents = []
+    real = ik_module._descend
+    monkeypatch.setattr(
+        ik_module, "_descend", lambda *args: descents.append(1) or real(*args)
+    )
+    calls = ctx.stats.ik_calls
+    first, again = ctx.ik(target, q), ctx.ik(np.array(target), np.array(q))
+    assert again is first and len(descents) == 1 and ctx.stats.ik_calls == calls + 2
+    assert ctx.ik(target, q + 1e-3 * ctx.movable).q is not first.q and len(descents) == 2
+    far = tcp_target(surface, np.array([0.9, 0.9]), 1.0)  # beyond the arm: restarts run
+    cold = ctx.ik_cold(far, q, restarts=2, rng=np.random.default_rng(5))
+    plain = ik_module.solve_ik(
+        ctx.robot, far, q, ctx.movable, restarts=2, rng=np.random.default_rng(5)
+    )
+    assert not ctx.ik(far, q).success  # so the restarts did run
+    assert np.array_equal(cold.q, plain.q) and cold.iterations == plain.iterations

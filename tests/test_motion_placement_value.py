@@ -90,6 +90,33 @@ def test_every_action_counts_alike_whatever_its_particles():
     assert share([a, b], reaching(0, 1, 3)) == pytest.approx((5 / 6 + 1.0) / 2)
 
 
+def test_a_floor_stops_the_count_once_the_share_cannot_reach_it():
+    """With a floor, a pose that cannot reach it is not asked to the end and comes out
+    below it; a pose that can, or one that ties it, is counted as without a floor."""
+    a = placement_target(SURFACE, TREE, PARTICLES, reach_m=0.12)
+    b = placement_target(SURFACE, TREE, PARTICLES[:3], reach_m=0.12)
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        reachable = {(k, i) for k in (0, 1) for i in range(4) if rng.random() < 0.8}
+        asked_full, asked_cut = [], []
+
+        def asking(log, reachable=reachable):
+            return lambda t, n: log.append((t, n)) or (t, n) in reachable
+
+        full = share([a, b], asking(asked_full))
+        floor = float(rng.choice([0.0, 0.25, 0.5, 5 / 12, 11 / 12, 1.0, full]))
+        cut = share([a, b], asking(asked_cut), floor=floor)
+        if full >= floor:
+            assert cut == full and asked_cut == asked_full
+        else:
+            assert cut < floor
+            assert asked_cut == asked_full[: len(asked_cut)]
+    # node 0's way is lost first (3 of a's 6 particles): a floor above 3/4 is out of reach
+    asked = []
+    assert share([a, b], lambda k, i: asked.append((k, i)) or i != 0, floor=0.8) < 0.8
+    assert asked == [(0, 3), (0, 1), (0, 0)]
+
+
 def test_the_best_ranked_base_pose_reaches_the_whole_way_not_only_the_medium():
     """A collect whose crumbs lie at one end of a 1.2 m surface and whose goal at the other:
     poses that reach every crumby node abound, and the nearest to the start reaches no
@@ -135,7 +162,8 @@ def test_the_ik_share_checks_each_action_with_its_own_tool():
     ctx = SimpleNamespace(
         collision=sponge,
         collisions={"sponge": sponge, "brush": brush},
-        ik_cold=lambda pose, q, restarts: SimpleNamespace(success=True, q=q),
+        ik_cold=lambda pose, q, restarts, rng: SimpleNamespace(success=True, q=q),
+        rng=np.random.default_rng(0),
         free=free,
     )
     nodes = np.array([[0.1, 0.1], [0.2, 0.1]])
@@ -158,12 +186,12 @@ def test_the_base_stays_when_ik_reaches_nothing_from_any_candidate(board, monkey
     sdg = make_sdg("absorb", nodes, ("coverage",) * 3, [Branch((0, 1, 2))])
     target = placement_target(surface, sdg, nodes, reach_m=0.1)
     start = ctx.robot.home()
-    monkeypatch.setattr(base_placement, "ik_share", lambda ctx, q, targets: 0.0)
+    monkeypatch.setattr(base_placement, "ik_share", lambda ctx, q, targets, floor=None: 0.0)
     placed = base_placement.choose_base_pose(ctx, [target], start)
     assert placed.drive == [] and placed.share == 0.0
     assert np.allclose(placed.pose, start[:3])
     assert "IK reaches none of the medium's ways" in placed.problem
     # where IK reaches some of it, the base drives
-    monkeypatch.setattr(base_placement, "ik_share", lambda ctx, q, targets: 0.5)
+    monkeypatch.setattr(base_placement, "ik_share", lambda ctx, q, targets, floor=None: 0.5)
     moved = base_placement.choose_base_pose(ctx, [target], start)
     assert moved.problem is None and moved.drive and moved.share == 0.5

@@ -144,7 +144,7 @@ def choose_base_pose(
             continue
         checked += 1
         moves = [(float(c[0]), float(c[1]), float(c[2])) for c in drive[-1][1]] if drive else []
-        share = ik_share(ctx, q, targets)
+        share = ik_share(ctx, q, targets, None if best is None else best[1].share)
         key = (-share, drive_time(start, moves, speeds))
         if best is None or key < best[0]:
             best = (key, BasePlacement(pose, drive, share, None))
@@ -254,12 +254,25 @@ def _in_band(
     return (d >= REACH_BAND_M[0]) & (d <= REACH_BAND_M[1])
 
 
-def ik_share(ctx: MotionContext, q: np.ndarray, targets: Sequence[PlacementTarget]) -> float:
+def ik_share(
+    ctx: MotionContext,
+    q: np.ndarray,
+    targets: Sequence[PlacementTarget],
+    floor: float | None = None,
+) -> float:
     """The share of the medium whose way IK reaches from ``q`` (base fixed): a node counts
     as reached when IK solves it at some yaw (the base's heading and three quarter
     turns) and the robot, holding the action's tool, is free there, the tool touching
-    only the surface's body."""
+    only the surface's body.
+
+    The IK's random restarts come from a generator of this call's own, spawned from
+    the context's (which it leaves as it was), so what a pose is found to reach does
+    not depend on how far the poses measured before it were measured. With ``floor``
+    (the best share so far), a pose that cannot reach it is not measured to the end
+    (:func:`~wipecli.motion.placement_value.share`).
+    """
     held = ctx.collision
+    rng = ctx.rng.spawn(1)[0]
 
     def reaches(k: int, i: int) -> bool:
         target = targets[k]
@@ -269,14 +282,14 @@ def ik_share(ctx: MotionContext, q: np.ndarray, targets: Sequence[PlacementTarge
         try:
             for yaw in (0.0, math.pi / 2.0, math.pi, -math.pi / 2.0):
                 pose = tcp_target(target.surface, target.nodes[i], q[2] + yaw)
-                result = ctx.ik_cold(pose, q, restarts=2)
+                result = ctx.ik_cold(pose, q, restarts=2, rng=rng)
                 if result.success and ctx.free(result.q, allowed):
                     return True
             return False
         finally:
             ctx.collision = held
 
-    return share(targets, reaches)
+    return share(targets, reaches, floor=floor)
 
 
 SLOW_JOINT_HEIGHTS_M = (0.25, 0.35, 0.15, 0.30, 0.20, 0.10, 0.05, 0.0)
@@ -316,7 +329,7 @@ def choose_slow_joints(
         candidate[slow] = np.clip(height, ctx.robot.lower[slow], ctx.robot.upper[slow])
         if not ctx.free(candidate):
             continue
-        score = ik_share(ctx, candidate, targets)
+        score = ik_share(ctx, candidate, targets, None if best[0] < 0.0 else best[0])
         if score > best[0]:
             best = (score, candidate)
         if score >= 1.0:

@@ -24,6 +24,10 @@ CHECK_STEP_M = 0.01
 """TCP resolution at which straight joint-space moves are collision-checked (= validation's)."""
 
 
+IK_MEMO_LIMIT = 100_000
+"""Warm-started IK results a context keeps (see :meth:`MotionContext.ik`); the memo
+starts again when it is full."""
+
 REACH_SAMPLES = 2000
 """Random configurations sampled once to bound the arm's reach."""
 
@@ -71,6 +75,7 @@ class MotionContext:
             out of it (see :func:`~wipecli.motion.transit.transit`).
         collisions: Per tool name, the collision model with that tool held (for
             checks on behalf of an action whose tool is not the one held now).
+        ik_memo: Warm-started IK results by target and start (see :meth:`ik`).
     """
 
     robot: RobotModel
@@ -80,6 +85,7 @@ class MotionContext:
     stats: MotionStats = field(default_factory=MotionStats)
     failed_from: dict[tuple[int, bytes], int] = field(default_factory=dict, repr=False)
     collisions: Mapping[str, CollisionModel] = field(default_factory=dict, repr=False)
+    ik_memo: dict[bytes, IkResult] = field(default_factory=dict, repr=False)
     _reach: tuple[str, float] | None = field(default=None, repr=False)
 
     def out_of_reach(self, q: np.ndarray, position: np.ndarray) -> bool:
@@ -97,14 +103,42 @@ class MotionContext:
         return float(np.linalg.norm(np.asarray(position) - shoulder)) > radius
 
     def ik(self, target: np.ndarray, q_init: np.ndarray) -> IkResult:
-        """IK of a TCP pose warm-started at ``q_init`` (Eq. 7)."""
-        self.stats.ik_calls += 1
-        return solve_ik_local(self.robot, target, q_init, self.movable)
+        """IK of a TCP pose warm-started at ``q_init`` (Eq. 7).
 
-    def ik_cold(self, target: np.ndarray, q_init: np.ndarray, restarts: int = 8) -> IkResult:
-        """IK of a TCP pose with random restarts, for a node without a warm start."""
+        The descent is deterministic, so a result is kept by the exact bytes of target
+        and start and given again when they recur: a quarter of a collect or skim
+        plan's warm starts do (a look-ahead solves the node that path following
+        solves next, and a branch change plans again the retract the branch ended
+        with). Counted in ``stats.ik_calls`` either way.
+        """
+        self.stats.ik_calls += 1
+        return self._warm(target, q_init)
+
+    def ik_cold(
+        self,
+        target: np.ndarray,
+        q_init: np.ndarray,
+        restarts: int = 8,
+        rng: np.random.Generator | None = None,
+    ) -> IkResult:
+        """IK of a TCP pose with random restarts (from ``rng``, default the context's),
+        for a node without a warm start."""
         self.stats.ik_calls += 1 + restarts
-        return solve_ik(self.robot, target, q_init, self.movable, restarts=restarts, rng=self.rng)
+        return solve_ik(
+            self.robot, target, q_init, self.movable, restarts=restarts,
+            rng=self.rng if rng is None else rng, warm=self._warm(target, q_init),
+        )  # fmt: skip
+
+    def _warm(self, target: np.ndarray, q_init: np.ndarray) -> IkResult:
+        """:func:`~wipecli.motion.ik.solve_ik_local` from ``q_init``, through the memo."""
+        key = np.asarray(target, dtype=float).tobytes() + np.asarray(q_init, dtype=float).tobytes()
+        result = self.ik_memo.get(key)
+        if result is None:
+            result = solve_ik_local(self.robot, target, q_init, self.movable)
+            if len(self.ik_memo) >= IK_MEMO_LIMIT:
+                self.ik_memo.clear()
+            self.ik_memo[key] = result
+        return result
 
     def ik_free(
         self,

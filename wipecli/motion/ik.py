@@ -145,6 +145,7 @@ def solve_ik(
     rng: np.random.Generator | None = None,
     q_posture: np.ndarray | None = None,
     options: IkOptions = DEFAULT_OPTIONS,
+    warm: IkResult | None = None,
 ) -> IkResult:
     """IK (Eq. 7) from the warm start ``q_init``, then from up to ``restarts`` random seeds.
 
@@ -155,6 +156,8 @@ def solve_ik(
     Args:
         restarts: Random seeds to try after the warm start fails.
         rng: Generator for the seeds; required when ``restarts`` > 0.
+        warm: The result of :func:`solve_ik_local` from ``q_init`` with the same
+            arguments, when the caller has it already (it is not solved again).
 
     Returns:
         The first success, else the failure closest to the target; iterations of all starts.
@@ -164,7 +167,9 @@ def solve_ik(
     """
     if restarts > 0 and rng is None:
         raise ValueError("random restarts need an np.random.Generator (rng)")
-    best = solve_ik_local(robot, target, q_init, movable, q_posture=q_posture, options=options)
+    best = warm
+    if best is None:
+        best = solve_ik_local(robot, target, q_init, movable, q_posture=q_posture, options=options)
     if best.success or restarts <= 0:
         return best
     setup = active_joints(robot, movable)

@@ -9,8 +9,10 @@ pinocchio is imported inside functions.
 
 from __future__ import annotations
 
+import functools
 import math
 import weakref
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
@@ -189,9 +191,11 @@ def null_space_motion(
     """
     q0 = reference - q
     q0 *= posture_gain
-    s = (q - active.middle) * active.inv_half
-    intrusion = np.abs(s) - (1.0 - limit_margin)
-    if intrusion.max() > 0.0:
+    s = q - active.middle
+    s *= active.inv_half
+    # the same test as "any intrusion > 0"; on a handful of joints plain Python is quicker
+    if max(map(abs, s.tolist())) > 1.0 - limit_margin:
+        intrusion = np.abs(s) - (1.0 - limit_margin)
         q0 -= limit_gain * np.sign(s) * np.maximum(intrusion, 0.0) * active.half
     return q0
 
@@ -221,13 +225,13 @@ def damped_step(
     Returns:
         The joint step q̇ [rad or m].
     """
-    from scipy.linalg.lapack import dposv
-
+    dposv = _cholesky_solver()
     jjt = jacobian @ jacobian.T
     rhs = error - jacobian @ q0
     jjt.flat[::7] += damping_min
     factor, y, _ = dposv(jjt, rhs)
-    manipulability = float(factor.diagonal().prod())  # ≈ √det(JJᵀ): Cholesky diagonal
+    d = factor.diagonal().tolist()  # ≈ √det(JJᵀ): the Cholesky diagonal's product
+    manipulability = d[0] * d[1] * d[2] * d[3] * d[4] * d[5]
     if manipulability < manipulability_threshold:
         ratio = 1.0 - manipulability / manipulability_threshold
         jjt.flat[::7] += (damping_max - damping_min) * ratio**2
@@ -235,6 +239,14 @@ def damped_step(
     dq = jacobian.T @ y
     dq += q0
     return dq
+
+
+@functools.cache
+def _cholesky_solver() -> Callable[..., tuple[np.ndarray, np.ndarray, int]]:
+    """LAPACK's ``dposv`` (Cholesky factor and solve), imported once on first use."""
+    from scipy.linalg.lapack import dposv
+
+    return dposv
 
 
 def bounded_step(
@@ -261,7 +273,9 @@ def bounded_step(
     lower, upper = active.lower, active.upper
     weight = active.weight
     at_upper, at_lower = q >= upper, q <= lower
-    if at_upper.any() or at_lower.any():
+    # count_nonzero and Python's max: the same answers as any() and max() on a handful
+    # of joints, without the cost of a numpy reduction (a third of an iteration's time)
+    if np.count_nonzero(at_upper) or np.count_nonzero(at_lower):
         pull = jacobian.T @ error
         weight = np.where((at_upper & (pull > 0.0)) | (at_lower & (pull < 0.0)), 0.0, weight)
     for _ in range(3):
@@ -273,12 +287,12 @@ def bounded_step(
             damping_max,
             manipulability_threshold,
         )
-        largest = float(abs(dq).max())
+        largest = max(map(abs, dq.tolist()))
         if largest > max_step:
             dq *= max_step / largest
         trial = q + dq
         crossing = (trial < lower) | (trial > upper)
-        if not crossing.any():
+        if not np.count_nonzero(crossing):
             break
         weight = np.where(crossing, 0.0, weight)
         stop = np.where(crossing, np.clip(trial, lower, upper) - q, 0.0)

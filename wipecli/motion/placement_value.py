@@ -27,6 +27,10 @@ import numpy as np
 from wipecli.scene.surface import Surface
 from wipecli.sdg.graph import Sdg
 
+FLOOR_TOLERANCE = 1e-9
+"""How far below the floor of :func:`share` a share must be bound to fall before its
+count stops: float sums of the same particles in another order may differ by that."""
+
 
 @dataclass(frozen=True)
 class PlacementTarget:
@@ -48,13 +52,20 @@ class PlacementTarget:
     needs: tuple[np.ndarray, ...]
     tool: str | None = None
 
-    def value(self, reaches: Callable[[int], bool], ways: bool = True) -> float:
+    def value(
+        self,
+        reaches: Callable[[int], bool],
+        ways: bool = True,
+        give_up: Callable[[float], bool] | None = None,
+    ) -> float:
         """The particles counted when ``reaches(i)`` tells whether node i is reachable:
         those of the nodes whose whole way is reachable (or, without ``ways``, that are
         reachable themselves).
 
         Each node is asked at most once, and a node's way is asked from the goal end
-        (shared by many nodes' ways), stopping at the first node out of reach.
+        (shared by many nodes' ways), stopping at the first node out of reach. With
+        ``give_up``, told the particles lost so far after each loss, the count stops
+        where it says so, and what was counted until then is returned.
         """
         known: dict[int, bool] = {}
 
@@ -63,13 +74,15 @@ class PlacementTarget:
                 known[i] = bool(reaches(i))
             return known[i]
 
-        return float(
-            sum(
-                self.weights[i]
-                for i in np.flatnonzero(self.weights > 0.0)
-                if all(reachable(int(j)) for j in (self.needs[i][::-1] if ways else (i,)))
-            )
-        )
+        counted = lost = 0.0
+        for i in np.flatnonzero(self.weights > 0.0):
+            if all(reachable(int(j)) for j in (self.needs[i][::-1] if ways else (i,))):
+                counted += self.weights[i]
+            else:
+                lost += self.weights[i]
+                if give_up is not None and give_up(float(lost)):
+                    break
+        return float(counted)
 
 
 def placement_target(
@@ -116,7 +129,10 @@ def placement_target(
 
 
 def share(
-    targets: Sequence[PlacementTarget], reaches: Callable[[int, int], bool], ways: bool = True
+    targets: Sequence[PlacementTarget],
+    reaches: Callable[[int, int], bool],
+    ways: bool = True,
+    floor: float | None = None,
 ) -> float:
     """The mean over the targets of the share [0, 1] of each one's particles counted
     (:meth:`PlacementTarget.value`), when ``reaches(t, i)`` tells whether node i of
@@ -124,10 +140,35 @@ def share(
 
     Each wiping action counts alike, whatever its particle count: a pose that serves a
     goal's every action in part beats one that serves its larger medium alone.
+
+    With ``floor``, the count stops as soon as the share can no longer reach
+    ``floor`` (less :data:`FLOOR_TOLERANCE`), and a number below that is returned
+    instead: a candidate that cannot beat the best one so far is not measured to
+    the end. ``reaches`` is then asked a first part of what it is asked without.
     """
-    shares = [
-        t.value(lambda i, k=k: reaches(k, i), ways) / float(t.weights.sum())
-        for k, t in enumerate(targets)
-        if t.weights.sum() > 0.0
-    ]
+    counted = [(k, t) for k, t in enumerate(targets) if t.weights.sum() > 0.0]
+    shares: list[float] = []
+    for k, t in counted:
+        whole = float(t.weights.sum())
+        give_up = None
+        if floor is not None:
+            ahead = len(counted) - len(shares) - 1
+            give_up = _below(floor, sum(shares), ahead, whole, len(counted))
+        shares.append(t.value(lambda i, k=k: reaches(k, i), ways, give_up) / whole)
+        if give_up is not None and give_up(whole - shares[-1] * whole):
+            return min(sum(shares) / len(counted), floor - 2.0 * FLOOR_TOLERANCE)
     return sum(shares) / len(shares) if shares else 0.0
+
+
+def _below(
+    floor: float, done: float, ahead: int, whole: float, count: int
+) -> Callable[[float], bool]:
+    """Whether, with ``lost`` of a target's ``whole`` particles lost, the mean share of
+    ``count`` targets falls below ``floor`` (less the tolerance) even if the rest of this
+    target and all ``ahead`` targets after it count in full; ``done`` is the sum of
+    the shares before it."""
+
+    def below(lost: float) -> bool:
+        return (done + (whole - lost) / whole + ahead) / count < floor - FLOOR_TOLERANCE
+
+    return below
