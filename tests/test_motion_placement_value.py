@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wipecli.motion.placement_value import placement_target, share
+from wipecli.motion.placement_value import FLOOR_TOLERANCE, placement_target, share
 from wipecli.scene.surface import Surface
 from wipecli.sdg.graph import Branch, make_sdg
 
@@ -105,12 +105,18 @@ def test_a_floor_stops_the_count_once_the_share_cannot_reach_it():
 
         full = share([a, b], asking(asked_full))
         floor = float(rng.choice([0.0, 0.25, 0.5, 5 / 12, 11 / 12, 1.0, full]))
-        cut = share([a, b], asking(asked_cut), floor=floor)
-        if full >= floor:
+        beat = bool(rng.random() < 0.5)
+        cut = share([a, b], asking(asked_cut), floor=floor, beat=beat)
+        # shares within the tolerance of the floor count as equal to it
+        if full > floor + FLOOR_TOLERANCE or (full >= floor - FLOOR_TOLERANCE and not beat):
             assert cut == full and asked_cut == asked_full
         else:
             assert cut < floor
             assert asked_cut == asked_full[: len(asked_cut)]
+    # a tie that would lose is not measured at all when nothing can beat the floor
+    asked = []
+    assert share([a, b], lambda k, i: asked.append(i) or True, floor=1.0, beat=True) < 1.0
+    assert asked == []
     # node 0's way is lost first (3 of a's 6 particles): a floor above 3/4 is out of reach
     asked = []
     assert share([a, b], lambda k, i: asked.append((k, i)) or i != 0, floor=0.8) < 0.8
@@ -186,12 +192,12 @@ def test_the_base_stays_when_ik_reaches_nothing_from_any_candidate(board, monkey
     sdg = make_sdg("absorb", nodes, ("coverage",) * 3, [Branch((0, 1, 2))])
     target = placement_target(surface, sdg, nodes, reach_m=0.1)
     start = ctx.robot.home()
-    monkeypatch.setattr(base_placement, "ik_share", lambda ctx, q, targets, floor=None: 0.0)
+    monkeypatch.setattr(base_placement, "ik_share", lambda *args, **kwargs: 0.0)
     placed = base_placement.choose_base_pose(ctx, [target], start)
     assert placed.drive == [] and placed.share == 0.0
     assert np.allclose(placed.pose, start[:3])
     assert "IK reaches none of the medium's ways" in placed.problem
     # where IK reaches some of it, the base drives
-    monkeypatch.setattr(base_placement, "ik_share", lambda ctx, q, targets, floor=None: 0.5)
+    monkeypatch.setattr(base_placement, "ik_share", lambda *args, **kwargs: 0.5)
     moved = base_placement.choose_base_pose(ctx, [target], start)
     assert moved.problem is None and moved.drive and moved.share == 0.5

@@ -144,8 +144,12 @@ def choose_base_pose(
             continue
         checked += 1
         moves = [(float(c[0]), float(c[1]), float(c[2])) for c in drive[-1][1]] if drive else []
-        share = ik_share(ctx, q, targets, None if best is None else best[1].share)
-        key = (-share, drive_time(start, moves, speeds))
+        seconds = drive_time(start, moves, speeds)
+        if best is None:
+            share = ik_share(ctx, q, targets)
+        else:  # with a drive no shorter, a tie loses
+            share = ik_share(ctx, q, targets, best[1].share, beat=seconds >= best[0][1])
+        key = (-share, seconds)
         if best is None or key < best[0]:
             best = (key, BasePlacement(pose, drive, share, None))
     if best is not None and best[1].share > 0.0:
@@ -259,6 +263,7 @@ def ik_share(
     q: np.ndarray,
     targets: Sequence[PlacementTarget],
     floor: float | None = None,
+    beat: bool = False,
 ) -> float:
     """The share of the medium whose way IK reaches from ``q`` (base fixed): a node counts
     as reached when IK solves it at some yaw (the base's heading and three quarter
@@ -268,8 +273,8 @@ def ik_share(
     The IK's random restarts come from a generator of this call's own, spawned from
     the context's (which it leaves as it was), so what a pose is found to reach does
     not depend on how far the poses measured before it were measured. With ``floor``
-    (the best share so far), a pose that cannot reach it is not measured to the end
-    (:func:`~wipecli.motion.placement_value.share`).
+    (the best share so far), a pose that cannot reach it (with ``beat``: exceed it) is
+    not measured to the end (:func:`~wipecli.motion.placement_value.share`).
     """
     held = ctx.collision
     rng = ctx.rng.spawn(1)[0]
@@ -289,7 +294,7 @@ def ik_share(
         finally:
             ctx.collision = held
 
-    return share(targets, reaches, floor=floor)
+    return share(targets, reaches, floor=floor, beat=beat)
 
 
 SLOW_JOINT_HEIGHTS_M = (0.25, 0.35, 0.15, 0.30, 0.20, 0.10, 0.05, 0.0)
@@ -329,7 +334,7 @@ def choose_slow_joints(
         candidate[slow] = np.clip(height, ctx.robot.lower[slow], ctx.robot.upper[slow])
         if not ctx.free(candidate):
             continue
-        score = ik_share(ctx, candidate, targets, None if best[0] < 0.0 else best[0])
+        score = ik_share(ctx, candidate, targets, None if best[0] < 0.0 else best[0], beat=True)
         if score > best[0]:
             best = (score, candidate)
         if score >= 1.0:

@@ -133,6 +133,7 @@ def share(
     reaches: Callable[[int, int], bool],
     ways: bool = True,
     floor: float | None = None,
+    beat: bool = False,
 ) -> float:
     """The mean over the targets of the share [0, 1] of each one's particles counted
     (:meth:`PlacementTarget.value`), when ``reaches(t, i)`` tells whether node i of
@@ -141,10 +142,12 @@ def share(
     Each wiping action counts alike, whatever its particle count: a pose that serves a
     goal's every action in part beats one that serves its larger medium alone.
 
-    With ``floor``, the count stops as soon as the share can no longer reach
-    ``floor`` (less :data:`FLOOR_TOLERANCE`), and a number below that is returned
-    instead: a candidate that cannot beat the best one so far is not measured to
-    the end. ``reaches`` is then asked a first part of what it is asked without.
+    With ``floor`` (the best share so far), the count stops as soon as the share can
+    no longer reach ``floor`` or, with ``beat`` (a tie would lose), exceed it (shares
+    within :data:`FLOOR_TOLERANCE` of each other count as equal), and a number below
+    ``floor`` is returned instead: a candidate that cannot win is not measured to the
+    end. ``reaches`` is then asked a first part of what it is asked without, perhaps
+    nothing.
     """
     counted = [(k, t) for k, t in enumerate(targets) if t.weights.sum() > 0.0]
     shares: list[float] = []
@@ -153,22 +156,27 @@ def share(
         give_up = None
         if floor is not None:
             ahead = len(counted) - len(shares) - 1
-            give_up = _below(floor, sum(shares), ahead, whole, len(counted))
+            give_up = _hopeless(floor, beat, sum(shares), ahead, whole, len(counted))
+            if give_up(0.0):
+                return floor - 2.0 * FLOOR_TOLERANCE
         shares.append(t.value(lambda i, k=k: reaches(k, i), ways, give_up) / whole)
         if give_up is not None and give_up(whole - shares[-1] * whole):
             return min(sum(shares) / len(counted), floor - 2.0 * FLOOR_TOLERANCE)
     return sum(shares) / len(shares) if shares else 0.0
 
 
-def _below(
-    floor: float, done: float, ahead: int, whole: float, count: int
+def _hopeless(
+    floor: float, beat: bool, done: float, ahead: int, whole: float, count: int
 ) -> Callable[[float], bool]:
     """Whether, with ``lost`` of a target's ``whole`` particles lost, the mean share of
-    ``count`` targets falls below ``floor`` (less the tolerance) even if the rest of this
-    target and all ``ahead`` targets after it count in full; ``done`` is the sum of
-    the shares before it."""
+    ``count`` targets cannot reach ``floor`` (or, with ``beat``, exceed it) even if the
+    rest of this target and all ``ahead`` targets after it count in full; ``done`` is
+    the sum of the shares before it."""
 
-    def below(lost: float) -> bool:
-        return (done + (whole - lost) / whole + ahead) / count < floor - FLOOR_TOLERANCE
+    def hopeless(lost: float) -> bool:
+        best_case = (done + (whole - lost) / whole + ahead) / count
+        if beat:
+            return best_case <= floor + FLOOR_TOLERANCE
+        return best_case < floor - FLOOR_TOLERANCE
 
-    return below
+    return hopeless
