@@ -147,12 +147,24 @@ def test_ik_solutions_are_distinct_and_all_reach_the_target(robot: RobotModel) -
     rng = np.random.default_rng(4)
     mask, home = movable_joints(robot), robot.home()
     target = robot.tcp_pose(home)
-    solutions = ik_solutions(robot, target, [home], mask, rng=rng, count=6)
+    solutions = tuple(ik_solutions(robot, target, [home], mask, rng=rng, count=6))
     assert len(solutions) >= 3
     for i, a in enumerate(solutions):
         assert reaches(robot, a, target)
         for b in solutions[i + 1 :]:
             assert max_joint_distance(a.q[mask], b.q[mask]) >= 0.1
+
+
+def test_ik_solutions_are_searched_only_as_far_as_they_are_taken(robot: RobotModel) -> None:
+    """The first solution comes before the search for the others: a caller that takes it
+    alone leaves the generator where the whole search would not."""
+    mask, home = movable_joints(robot), robot.home()
+    target = robot.tcp_pose(home)
+    whole_rng, first_rng = np.random.default_rng(4), np.random.default_rng(4)
+    whole = tuple(ik_solutions(robot, target, [home], mask, rng=whole_rng, count=6))
+    first = next(ik_solutions(robot, target, [home], mask, rng=first_rng, count=6))
+    assert len(whole) >= 3 and np.array_equal(first.q, whole[0].q)
+    assert first_rng.random() != whole_rng.random()
 
 
 def test_requested_yaw_is_kept_not_traded(tiago: RobotModel) -> None:
@@ -263,7 +275,7 @@ def test_ik_solutions_lie_whole_turns_nearest_their_start(tmp_path) -> None:
     turned = home + np.array([2 * np.pi, 0, 0, 0, 2 * np.pi, -2 * np.pi])
     np.testing.assert_allclose(unwound(ur10, turned, home, movable), home, atol=1e-12)
     target = ur10.tcp_pose(home)
-    solutions = ik_solutions(ur10, target, [home], rng=np.random.default_rng(0), count=6)
+    solutions = tuple(ik_solutions(ur10, target, [home], rng=np.random.default_rng(0), count=6))
     assert len(solutions) >= 3
     for solution in solutions:  # no whole turn of a joint brings it nearer the start
         for shift in (-2 * np.pi, 2 * np.pi):

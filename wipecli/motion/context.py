@@ -152,7 +152,8 @@ class MotionContext:
         """A collision-free IK solution of ``target``: the warm start's, else another one.
 
         Tries the solution warm-started at ``q_init``, then distinct solutions from
-        random seeds (:func:`~wipecli.motion.ik.ik_solutions`); None if all collide.
+        random seeds (:func:`~wipecli.motion.ik.ik_solutions`, searched only until one
+        is usable); None if all collide.
         With ``exclude`` (a solution the caller has tried already) the warm start is
         skipped, and so is every solution within :data:`DISTINCT_RAD` of ``exclude``.
         ``accept`` is a further test a solution must pass. The solutions found but

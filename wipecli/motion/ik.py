@@ -15,7 +15,7 @@ The inner loop of path following (~10⁴ calls per plan): an iteration is one
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -202,8 +202,10 @@ def ik_solutions(
     min_distance_rad: float = 0.1,
     known: Sequence[np.ndarray] = (),
     options: IkOptions = DEFAULT_OPTIONS,
-) -> tuple[IkResult, ...]:
-    """Several distinct IK solutions (Eq. 7) of one target, for global (ladder-graph) search.
+) -> Iterator[IkResult]:
+    """Several distinct IK solutions (Eq. 7) of one target, for global (ladder-graph)
+    search, one by one as they are found: a caller that takes the first good one
+    leaves the rest unsearched (and the random generator as far as they got).
 
     Starts from each of ``q_seeds`` in turn, then from random seeds within the limits;
     a solution closer than ``min_distance_rad`` (max-norm over the movable joints) to
@@ -222,11 +224,11 @@ def ik_solutions(
         known: Configurations the solutions must also be that far from.
         options: Tolerances and gains.
 
-    Returns:
-        Up to ``count`` successful results, in the order found; empty if none.
+    Yields:
+        Up to ``count`` successful results, in the order found.
 
     Raises:
-        ValueError: ``q_seeds`` is empty or holds no configurations.
+        ValueError: ``q_seeds`` is empty or holds no configurations (on the first step).
     """
     seeds = [as_configuration(robot, s) for s in np.atleast_2d(np.asarray(q_seeds, dtype=float))]
     setup = active_joints(robot, movable)
@@ -250,8 +252,8 @@ def ik_solutions(
             max_joint_distance(result.q[mask], other) >= min_distance_rad for other in taken
         ):
             found.append(result)
+            yield result
             taken.append(result.q[mask])
-    return tuple(found)
 
 
 def lift_motion(

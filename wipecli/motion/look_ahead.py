@@ -195,9 +195,11 @@ def touch_down_solution(
     if branches <= 0 and not tour and own.failures == 0 and own.margin >= TWIN_MARGIN:
         return None
     best, best_key = None, key(q_warm, own, 0.0)
-    others = ik_solutions(
-        ctx.robot, target, [start], ctx.movable, rng=ctx.rng, count=SOLUTIONS,
-        min_distance_rad=SOLUTION_SPACING_RAD, known=(warm.q,),
+    others = tuple(
+        ik_solutions(
+            ctx.robot, target, [start], ctx.movable, rng=ctx.rng, count=SOLUTIONS,
+            min_distance_rad=SOLUTION_SPACING_RAD, known=(warm.q,),
+        )
     )  # fmt: skip
     ctx.stats.ik_calls += SOLUTIONS
     for other in others:
