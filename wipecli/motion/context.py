@@ -75,7 +75,7 @@ class MotionContext:
             out of it (see :func:`~wipecli.motion.transit.transit`).
         collisions: Per tool name, the collision model with that tool held (for
             checks on behalf of an action whose tool is not the one held now).
-        ik_memo: Warm-started IK results by target and start (see :meth:`ik`).
+        ik_memo: Warm-started IK results by target, start and mask (see :meth:`ik`).
     """
 
     robot: RobotModel
@@ -105,8 +105,8 @@ class MotionContext:
     def ik(self, target: np.ndarray, q_init: np.ndarray) -> IkResult:
         """IK of a TCP pose warm-started at ``q_init`` (Eq. 7).
 
-        The descent is deterministic, so a result is kept by the exact bytes of target
-        and start and given again when they recur: a quarter of a collect or skim
+        The descent is deterministic, so a result is kept by the exact bytes of target,
+        start and ``movable`` and given again when they recur: a quarter of a collect or skim
         plan's warm starts do (a look-ahead solves the node that path following
         solves next, and a branch change plans again the retract the branch ended
         with). Counted in ``stats.ik_calls`` either way.
@@ -131,7 +131,9 @@ class MotionContext:
 
     def _warm(self, target: np.ndarray, q_init: np.ndarray) -> IkResult:
         """:func:`~wipecli.motion.ik.solve_ik_local` from ``q_init``, through the memo."""
-        key = np.asarray(target, dtype=float).tobytes() + np.asarray(q_init, dtype=float).tobytes()
+        key = b"".join(
+            np.asarray(a, dtype=float).tobytes() for a in (target, q_init, self.movable)
+        )  # the mask too: a context copied with another one shares the memo
         result = self.ik_memo.get(key)
         if result is None:
             result = solve_ik_local(self.robot, target, q_init, self.movable)

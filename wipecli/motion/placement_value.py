@@ -28,8 +28,8 @@ from wipecli.scene.surface import Surface
 from wipecli.sdg.graph import Sdg
 
 FLOOR_TOLERANCE = 1e-9
-"""How far below the floor of :func:`share` a share must be bound to fall before its
-count stops: float sums of the same particles in another order may differ by that."""
+"""Shares within this of each other count as equal where :func:`share` weighs one against
+a floor: float sums of the same particles in another order may differ by that."""
 
 
 @dataclass(frozen=True)
