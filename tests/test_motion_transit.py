@@ -391,3 +391,39 @@ def test_the_nearest_tree_node_is_the_first_of_the_closest_in_the_max_norm():
         distances = [float(np.max(np.abs(node - q))) for node in tree]
         assert _nearest(tree, q) == distances.index(min(distances))
     assert _nearest(tree, tree[40] + 1e-3) == 40
+
+
+def test_a_move_is_checked_at_the_very_configurations_validation_checks_on_it():
+    """Stored as the path stores it (filled off the surface, as it is in contact), a
+    move's points and its interior samples are exactly those validation's dense
+    resampling checks; a graze between the old samples is caught."""
+    from wipecli.motion.context import MotionContext
+    from wipecli.validation.dense import interior_samples, subdivisions
+
+    robot = SimpleNamespace(tcp_pose=lambda q: np.block([[np.eye(3), q[:3, None]], [0, 0, 0, 1]]))
+    checked: list[np.ndarray] = []
+    collision = SimpleNamespace(check=lambda q, allowed=frozenset(): checked.append(q) or [])
+    ctx = MotionContext(robot, collision, np.ones(4, dtype=bool), np.random.default_rng(0))
+    rng = np.random.default_rng(1)
+    for filled in (True, False):
+        for _ in range(20):
+            a = rng.uniform(-1.0, 1.0, 4)
+            b = a + rng.uniform(-0.09, 0.09, 4) * (1.0 if not filled else rng.uniform(1, 6))
+            checked.clear()
+            assert ctx.segment_free(a, b, filled=filled)
+            stored = np.vstack([a, straight_fill(a, b), b]) if filled else np.vstack([a, b])
+            counts = subdivisions(stored, stored[:, :3])
+            _, _, inside = interior_samples(stored, counts)
+            expected = np.vstack([stored[1:-1], inside])
+            got = np.array(checked).reshape(-1, 4)
+            assert len(got) == len(expected)
+            assert {p.tobytes() for p in got} == {p.tobytes() for p in expected}
+    # one validation sample in collision, which the old 1/n sampling of the whole move
+    # (n = 5 here) passes over
+    a, b = np.zeros(4), np.array([0.05, 0.0, 0.0, 0.0])
+    stored = np.vstack([a, straight_fill(a, b), b])
+    _, _, inside = interior_samples(stored, subdivisions(stored, stored[:, :3]))
+    old = [a + (b - a) * t for t in np.arange(1, 5) / 5]
+    graze = next(q for q in inside if not any(np.allclose(q, o) for o in old))
+    collision.check = lambda q, allowed=frozenset(): ["arm/table"] * np.array_equal(q, graze)
+    assert not ctx.segment_free(a, b)

@@ -9,6 +9,7 @@ import numpy as np
 
 from wipecli.collision.model import CollisionModel
 from wipecli.motion.ik import IkResult, ik_solutions, solve_ik, solve_ik_local
+from wipecli.motion.joint_path import straight_fill
 from wipecli.motion.kinematics import max_joint_distance
 from wipecli.robot.model import RobotModel
 
@@ -193,16 +194,33 @@ class MotionContext:
         return max_joint_distance(q_a, q_b) <= MAX_JOINT_STEP_RAD + 1e-12
 
     def segment_free(
-        self, q_a: np.ndarray, q_b: np.ndarray, allowed: frozenset[str] = frozenset()
+        self,
+        q_a: np.ndarray,
+        q_b: np.ndarray,
+        allowed: frozenset[str] = frozenset(),
+        filled: bool = True,
     ) -> bool:
-        """Whether the straight joint-space move a → b is free, checked as validation does.
+        """Whether the straight joint-space move a → b is free, checked at the very
+        configurations validation will check on it (DESIGN §3).
 
-        Interior samples at ≤ :data:`CHECK_STEP_RAD` per joint and ≤ :data:`CHECK_STEP_M`
-        of TCP motion; the end points themselves are not checked.
+        The path stores a move off the surface (``filled``) as
+        :func:`~wipecli.motion.joint_path.straight_fill` splits it, and a step in contact
+        as it is. Validation checks each stored point and, between two, equal steps of at
+        most :data:`CHECK_STEP_RAD` in every joint and :data:`CHECK_STEP_M` of the TCP's
+        chord; the same points are checked here, the end points a and b themselves aside.
+        (Checked at other points, a move could graze an obstacle between them that
+        validation then finds.)
         """
-        dq = float(np.max(np.abs(q_b - q_a)))
-        dx = float(
-            np.linalg.norm(self.robot.tcp_pose(q_b)[:3, 3] - self.robot.tcp_pose(q_a)[:3, 3])
+        points = np.vstack([q_a, straight_fill(q_a, q_b), q_b]) if filled else np.vstack([q_a, q_b])
+        tcp = np.array([self.robot.tcp_pose(q)[:3, 3] for q in points])
+        steps = np.maximum(
+            np.linalg.norm(np.diff(tcp, axis=0), axis=1) / CHECK_STEP_M,
+            np.abs(np.diff(points, axis=0)).max(axis=1) / CHECK_STEP_RAD,
         )
-        n = max(1, int(np.ceil(dq / CHECK_STEP_RAD - 1e-9)), int(np.ceil(dx / CHECK_STEP_M - 1e-9)))
-        return all(self.free(q_a + (q_b - q_a) * t, allowed) for t in np.arange(1, n) / n)
+        for i, n in enumerate(np.maximum(1, np.ceil(steps - 1e-9)).astype(int)):
+            if i > 0 and not self.free(points[i], allowed):
+                return False
+            move = points[i + 1] - points[i]
+            if not all(self.free(points[i] + (k / n) * move, allowed) for k in range(1, n)):
+                return False
+        return True

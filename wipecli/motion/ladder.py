@@ -65,7 +65,10 @@ def solve_ladder(
         cost, index, configurations = found
         _, turn, connected = starts[index]
         moves = [starts[index][0], *configurations]
-        if not all(ctx.segment_free(a, b, allowed) for a, b in zip(moves, moves[1:], strict=False)):
+        if not all(
+            ctx.segment_free(a, b, allowed, filled=False)
+            for a, b in zip(moves, moves[1:], strict=False)
+        ):
             continue  # a rung-to-rung move sweeps through an obstacle: try the next yaw
         poses = EdgePoses(xy[1:], np.full(steps, yaw))
         if connected:

@@ -99,7 +99,7 @@ def follow_local(
         result = ctx.ik(target, q)
         if not result.success or not ctx.step_ok(q, result.q) or not ctx.free(result.q, allowed):
             break
-        if not ctx.segment_free(q, result.q, allowed):  # the motion between, as validated
+        if not ctx.segment_free(q, result.q, allowed, filled=False):  # the step, as validated
             break
         q = np.array(result.q)
         path.append(q)
