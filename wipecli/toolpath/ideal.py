@@ -69,8 +69,13 @@ def tcp_rotations(surface: Surface, yaws: np.ndarray) -> np.ndarray:
     frame = surface.transform[:3, :3]
     yaws = np.asarray(yaws, dtype=float).reshape(-1)
     x = np.cos(yaws)[:, None] * frame[:, 0] + np.sin(yaws)[:, None] * frame[:, 1]
-    z = np.broadcast_to(-frame[:, 2], x.shape)
-    return np.stack([x, np.cross(z, x), z], axis=2)
+    z0, z1, z2 = (-frame[:, 2]).tolist()
+    # y = z × x, written out (np.cross computes the same products and differences, at
+    # five times the cost: this is on the path of every IK target)
+    y = np.column_stack(
+        [z1 * x[:, 2] - z2 * x[:, 1], z2 * x[:, 0] - z0 * x[:, 2], z0 * x[:, 1] - z1 * x[:, 0]]
+    )
+    return np.stack([x, y, np.broadcast_to([z0, z1, z2], x.shape)], axis=2)
 
 
 class _Builder:
