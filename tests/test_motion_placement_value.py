@@ -123,6 +123,41 @@ def test_a_floor_stops_the_count_once_the_share_cannot_reach_it():
     assert asked == [(0, 3), (0, 1), (0, 0)]
 
 
+def test_measuring_against_the_best_so_far_picks_the_winner_a_full_measure_picks():
+    """Base placement's loop: each candidate measured with the best share as its floor
+    (a tie losing when its drive is no shorter) ends with the same winner as measuring
+    every candidate fully, ties within the tolerance included (shares one ulp apart)."""
+    from wipecli.motion.base_placement import _better
+
+    a = placement_target(SURFACE, TREE, PARTICLES, reach_m=0.12)
+    b = placement_target(SURFACE, TREE, PARTICLES[:3], reach_m=0.12)
+    rng = np.random.default_rng(11)
+    for _ in range(300):
+        poses = [
+            ({(k, i) for k in (0, 1) for i in range(4) if rng.random() < 0.85},
+             float(rng.choice([1.0, 2.0, 3.0])))
+            for _ in range(5)
+        ]  # fmt: skip
+        winners = []
+        for floored in (False, True):
+            best = None
+            for index, (reachable, seconds) in enumerate(poses):
+                def reaches(k, i, reachable=reachable):  # noqa: ANN001, ANN202
+                    return (k, i) in reachable
+
+                if best is None or not floored:
+                    value = share([a, b], reaches)
+                else:
+                    value = share([a, b], reaches, floor=best[0][0], beat=seconds >= best[0][1])
+                if best is None or _better((value, seconds), best[0]):
+                    best = ((value, seconds), index)
+            winners.append(best[1])
+        assert winners[0] == winners[1]
+    # one ulp apart counts as a tie: the shorter drive wins, the longer one loses
+    assert _better((0.028333333333333332, 1.0), (0.028333333333333335, 2.0))
+    assert not _better((0.028333333333333335, 2.0), (0.028333333333333332, 1.0))
+
+
 def test_the_best_ranked_base_pose_reaches_the_whole_way_not_only_the_medium():
     """A collect whose crumbs lie at one end of a 1.2 m surface and whose goal at the other:
     poses that reach every crumby node abound, and the nearest to the start reaches no

@@ -33,7 +33,7 @@ from wipecli.motion.base_drive import (
 from wipecli.motion.base_route import RouteMap
 from wipecli.motion.context import MotionContext
 from wipecli.motion.path_following import tcp_target
-from wipecli.motion.placement_value import PlacementTarget, share
+from wipecli.motion.placement_value import FLOOR_TOLERANCE, PlacementTarget, share
 from wipecli.motion.transit import Clearance
 from wipecli.robot.model import RobotModel
 
@@ -149,9 +149,8 @@ def choose_base_pose(
             share = ik_share(ctx, q, targets)
         else:  # with a drive no shorter, a tie loses
             share = ik_share(ctx, q, targets, best[1].share, beat=seconds >= best[0][1])
-        key = (-share, seconds)
-        if best is None or key < best[0]:
-            best = (key, BasePlacement(pose, drive, share, None))
+        if best is None or _better((share, seconds), best[0]):
+            best = ((share, seconds), BasePlacement(pose, drive, share, None))
     if best is not None and best[1].share > 0.0:
         return best[1]
     if best is not None:
@@ -176,6 +175,16 @@ def choose_base_pose(
     else:
         why = f"none of the {len(ranked)} candidate poses around the surface is free"
     return BasePlacement(start, [], 0.0, why)
+
+
+def _better(candidate: tuple[float, float], best: tuple[float, float]) -> bool:
+    """Whether a pose reaching share ``candidate[0]`` with a drive of ``candidate[1]`` [s]
+    beats the best so far: a larger share, or the same share (within
+    :data:`~wipecli.motion.placement_value.FLOOR_TOLERANCE`, as the floor of
+    :func:`ik_share` counts it) and a shorter drive."""
+    if abs(candidate[0] - best[0]) <= FLOOR_TOLERANCE:
+        return candidate[1] < best[1]
+    return candidate[0] > best[0]
 
 
 def ranked_poses(
@@ -271,8 +280,8 @@ def ik_share(
     only the surface's body.
 
     The IK's random restarts come from a generator of this call's own, spawned from
-    the context's (which it leaves as it was), so what a pose is found to reach does
-    not depend on how far the poses measured before it were measured. With ``floor``
+    the context's (no number is drawn from that one), so what a pose is found to reach
+    does not depend on how far the poses measured before it were measured. With ``floor``
     (the best share so far), a pose that cannot reach it (with ``beat``: exceed it) is
     not measured to the end (:func:`~wipecli.motion.placement_value.share`).
     """
@@ -335,7 +344,7 @@ def choose_slow_joints(
         if not ctx.free(candidate):
             continue
         score = ik_share(ctx, candidate, targets, None if best[0] < 0.0 else best[0], beat=True)
-        if score > best[0]:
+        if score > best[0] + FLOOR_TOLERANCE:  # a tie (as the floor counts it) loses
             best = (score, candidate)
         if score >= 1.0:
             break

@@ -200,8 +200,9 @@ class MotionContext:
         allowed: frozenset[str] = frozenset(),
         filled: bool = True,
     ) -> bool:
-        """Whether the straight joint-space move a → b is free, checked at the very
-        configurations validation will check on it (DESIGN §3).
+        """Whether the straight joint-space move a → b is free, checked at the
+        configurations validation will check on it (DESIGN §3; to rounding where the path
+        stores the move the other way round, as an approach planned as a retract).
 
         The path stores a move off the surface (``filled``) as
         :func:`~wipecli.motion.joint_path.straight_fill` splits it, and a step in contact

@@ -132,6 +132,7 @@ def share(
     targets: Sequence[PlacementTarget],
     reaches: Callable[[int, int], bool],
     ways: bool = True,
+    *,
     floor: float | None = None,
     beat: bool = False,
 ) -> float:
@@ -144,9 +145,10 @@ def share(
 
     With ``floor`` (the best share so far), the count stops as soon as the share can
     no longer reach ``floor`` or, with ``beat`` (a tie would lose), exceed it (shares
-    within :data:`FLOOR_TOLERANCE` of each other count as equal), and a number below
-    ``floor`` is returned instead: a candidate that cannot win is not measured to the
-    end. ``reaches`` is then asked a first part of what it is asked without, perhaps
+    within :data:`FLOOR_TOLERANCE` of each other count as equal, and the callers weigh
+    shares so too), and a number below ``floor`` is returned instead (given a target
+    with particles): a candidate that cannot win is not measured to the end.
+    ``reaches`` is then asked a first part of what it is asked without, perhaps
     nothing.
     """
     counted = [(k, t) for k, t in enumerate(targets) if t.weights.sum() > 0.0]
