@@ -13,8 +13,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import os
-import platform
 import statistics
 import sys
 import time
@@ -24,6 +22,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+
+from machine import describe, loop_ms, speed_note  # noqa: E402  (benchmarks/machine.py)
 
 from wipecli import load_task, plan  # noqa: E402
 from wipecli.evaluation import ACTIONS, GOAL_PREDICATE, SCENARIOS, TABLE_1  # noqa: E402
@@ -127,15 +127,17 @@ def mean(trials: list[dict], key: str) -> float:
     return float(np.mean([t[key] for t in trials]))
 
 
-def render(rows: list[dict], seeds: int, wall_s: float) -> str:
+def render(rows: list[dict], seeds: int, wall_s: float, speed: str) -> str:
     by = {(r["scenario"], r["action"], r["strategy"], r["tree"]): r for r in rows}
     times = [t["computation"] for r in rows for t in r["trials"] if r["tree"] == "goal_directed"]
     lines = [
         "# Cartesian level vs the paper's Table 1",
         "",
-        f"`python benchmarks/cartesian.py` — {platform.platform()}, {os.cpu_count()} cores, "
-        f"Python {platform.python_version()}; seeds 0..{seeds - 1}; {len(times)} plans "
-        f"(default goal-directed trees) in {wall_s:.0f} s wall including the MST comparison.",
+        f"`python benchmarks/cartesian.py` — {describe()}; seeds 0..{seeds - 1}; "
+        f"{len(times)} plans (default goal-directed trees) in {wall_s:.0f} s wall including "
+        "the MST comparison.",
+        "",
+        speed,
         "",
         "Performance is the mean over the seeds; the paper's in brackets. Computation time is "
         "the median per plan (stages 2–5 and the ideal tool path, DESIGN §3).",
@@ -246,9 +248,11 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--out", type=Path, default=ROOT / "benchmarks/results/cartesian.md")
     args = parser.parse_args()
+    before = loop_ms()
     started = time.perf_counter()
     rows = run(args.seeds)
-    text = render(rows, args.seeds, time.perf_counter() - started)
+    wall = time.perf_counter() - started
+    text = render(rows, args.seeds, wall, speed_note(before, loop_ms()))
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(text)
     print(text)

@@ -12,8 +12,6 @@ benchmarks/results/wholebody.md.
 from __future__ import annotations
 
 import argparse
-import os
-import platform
 import statistics
 import subprocess
 import sys
@@ -24,6 +22,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+
+from machine import describe, loop_ms, speed_note  # noqa: E402  (benchmarks/machine.py)
 
 from wipecli import load_task, plan  # noqa: E402
 from wipecli.evaluation import ACTIONS, GOAL_PREDICATE, TABLE_1  # noqa: E402
@@ -198,14 +198,18 @@ def slower_cells(rows: list[dict]) -> list[str]:
     return lines
 
 
-def render(rows: list[dict], seeds: int, wall_s: float, memory: dict[str, float]) -> str:
+def render(
+    rows: list[dict], seeds: int, wall_s: float, memory: dict[str, float], speed: str
+) -> str:
     times = [t["computation"] for r in rows for t in r["trials"]]
     lines = [
         "# Whole-body planning on the chopping board vs the paper's Table 1",
         "",
-        f"`python benchmarks/wholebody.py` — {platform.platform()}, {os.cpu_count()} cores, "
-        f"Python {platform.python_version()}; seeds 0..{seeds - 1}; {len(times)} whole-body "
-        f"plans (plus the Cartesian level of each) in {wall_s:.0f} s wall.",
+        f"`python benchmarks/wholebody.py` — {describe()}; seeds 0..{seeds - 1}; "
+        f"{len(times)} whole-body plans (plus the Cartesian level of each) in {wall_s:.0f} s "
+        "wall.",
+        "",
+        speed,
         "",
         "Means over the seeds; the paper's values in brackets. *Cartesian* is the ideal-pose "
         "performance of the same task and seed (`--cartesian`); comp. is the median of stages "
@@ -292,15 +296,17 @@ def main() -> None:
     parser.add_argument("--robots", default="tiago,panda")
     parser.add_argument("--out", type=Path, default=ROOT / "benchmarks/results/wholebody.md")
     args = parser.parse_args()
+    before = loop_ms()
     started = time.perf_counter()
     rows = []
     for robot in args.robots.split(","):
         rows += run(robot, args.seeds)
     wall = time.perf_counter() - started
+    speed = speed_note(before, loop_ms())
     memory = {
         robot: peak_memory_mb(ROOT / "tasks" / TASKS[robot]) for robot in args.robots.split(",")
     }
-    text = render(rows, args.seeds, wall, memory)
+    text = render(rows, args.seeds, wall, memory, speed)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(text)
     print(text)

@@ -50,7 +50,21 @@ def _reach_sphere(robot: RobotModel, movable: np.ndarray) -> tuple[str, float]:
 
 @dataclass
 class MotionStats:
-    """Counters of one whole-body resolution, for the report."""
+    """Counters of one whole-body resolution, for the report.
+
+    Attributes:
+        ik_calls: IK solutions asked for: 1 per warm-started solve (a repeat the memo
+            answers included), 1 + the restarts allowed per cold solve, and the number
+            of solutions wanted per search for several (ik_free's alternatives, the
+            look-ahead's, a ladder's rungs), even when the search stops at the first.
+            It counts what was asked for, not the descents run.
+        collision_checks: Configurations checked for collisions.
+        local_edges: Edges path following (Algorithm 1) solved at one of its yaws.
+        yaw_switches: Of those, the edges solved at a yaw other than the first tried.
+        global_edges: Edges handed to the global (ladder-graph) method.
+        split_edges: Edges left unswept where a branch was cut.
+        rrt_transits: Transits that needed a joint-space RRT-Connect.
+    """
 
     ik_calls: int = 0
     collision_checks: int = 0
