@@ -263,6 +263,12 @@ def test_a_short_retract_is_taken_with_a_warning(caplog):
         "the arm cannot rise further than 10 mm from (0.200, 0.100) m on 'chopping_board' (in "
         "its frame): a short retract" in caplog.text
     )
+    # planned again at the same spot (a branch change does), it is not reported again
+    again, _ = resolver._retract(np.array([*xy, 0.0]), xy, 0.0)
+    assert again is not None and len(again) == 1
+    assert caplog.text.count("a short retract") == 1
+    resolver._retract(np.array([0.20, 0.15, 0.0]), np.array([0.20, 0.15]), 0.0)
+    assert caplog.text.count("a short retract") == 2  # another spot is
 
 
 def test_an_arm_that_can_only_rise_a_centimetre_gets_a_short_retract():

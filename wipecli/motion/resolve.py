@@ -130,6 +130,8 @@ class ActionResolver:
         self._refused: list[np.ndarray] = []
         # the collision-free ones no approach along the normal reached, with their yaws
         self._stranded: list[tuple[np.ndarray, float]] = []
+        # the spots (surface frame, whole mm) a short retract was reported at, once each
+        self._short_retracts: set[tuple[int, int]] = set()
 
     def resolve(self, sdg: Sdg) -> ActionMotion:
         """Resolve every branch of ``sdg`` in order."""
@@ -507,7 +509,9 @@ class ActionResolver:
         if top is not None:
             return [top], None
         slanted = self._slanted_retract(last, xy, yaw)
-        if slanted is not None and len(slanted) == 1:
+        spot = (round(1e3 * float(xy[0])), round(1e3 * float(xy[1])))
+        if slanted is not None and len(slanted) == 1 and spot not in self._short_retracts:
+            self._short_retracts.add(spot)  # retracts there are often planned again
             log.warning(
                 "the arm cannot rise further than %.0f mm from (%.3f, %.3f) m on '%s' (in its "
                 "frame): a short retract",
