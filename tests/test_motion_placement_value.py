@@ -206,6 +206,7 @@ def test_the_ik_share_checks_each_action_with_its_own_tool():
         ik_cold=lambda pose, q, restarts, rng: SimpleNamespace(success=True, q=q),
         rng=np.random.default_rng(0),
         free=free,
+        out_of_reach=lambda q, position: False,
     )
     nodes = np.array([[0.1, 0.1], [0.2, 0.1]])
     sdg = make_sdg("absorb", nodes, ("coverage",) * 2, [Branch((0, 1))])
@@ -215,6 +216,32 @@ def test_the_ik_share_checks_each_action_with_its_own_tool():
     assert ctx.collision is sponge
     held = placement_target(SURFACE, sdg, nodes, reach_m=0.1)  # no tool: the one held
     assert ik_share(ctx, np.zeros(3), [held]) == 0.0
+
+
+def test_the_ik_share_searches_no_ik_for_a_node_beyond_the_reach_sphere():
+    """A node beyond the arm's reach sphere counts as unreached, as path following
+    abandons it, and costs no IK: on the windshield 336 of placement's 1814 cold IK
+    searches were for such nodes, and none succeeded."""
+    from types import SimpleNamespace
+
+    from wipecli.motion.base_placement import ik_share
+
+    asked = []
+
+    def ik_cold(pose, q, restarts, rng):
+        asked.append(pose[0, 3])
+        return SimpleNamespace(success=True, q=q)
+
+    ctx = SimpleNamespace(
+        collision=None, collisions={}, ik_cold=ik_cold, rng=np.random.default_rng(0),
+        free=lambda q, allowed=frozenset(): True,
+        out_of_reach=lambda q, position: position[0] > 0.25,  # the surface frame is the world's
+    )  # fmt: skip
+    nodes = np.array([[0.1, 0.1], [0.2, 0.1], [0.3, 0.1]])
+    sdg = make_sdg("absorb", nodes, ("coverage",) * 3, [Branch((0, 1, 2))])
+    target = placement_target(SURFACE, sdg, nodes, reach_m=0.01)
+    assert np.isclose(ik_share(ctx, np.zeros(3), [target]), 2.0 / 3.0)
+    assert asked and max(asked) < 0.25  # the third node was never searched
 
 
 def test_the_base_stays_when_ik_reaches_nothing_from_any_candidate(board, monkeypatch):
