@@ -206,7 +206,7 @@ def test_the_ik_share_checks_each_action_with_its_own_tool():
         ik_cold=lambda pose, q, restarts, rng: SimpleNamespace(success=True, q=q),
         rng=np.random.default_rng(0),
         free=free,
-        out_of_reach=lambda q, position: False,
+        out_of_reach=lambda q, position, normal=None: False,
     )
     nodes = np.array([[0.1, 0.1], [0.2, 0.1]])
     sdg = make_sdg("absorb", nodes, ("coverage",) * 2, [Branch((0, 1))])
@@ -218,8 +218,8 @@ def test_the_ik_share_checks_each_action_with_its_own_tool():
     assert ik_share(ctx, np.zeros(3), [held]) == 0.0
 
 
-def test_the_ik_share_searches_no_ik_for_a_node_beyond_the_reach_sphere():
-    """A node beyond the arm's reach sphere counts as unreached, as path following
+def test_the_ik_share_searches_no_ik_for_a_node_beyond_the_arms_reach():
+    """A node beyond the arm's reach counts as unreached, as path following
     abandons it, and costs no IK: on the windshield 336 of placement's 1814 cold IK
     searches were for such nodes, and none succeeded."""
     from types import SimpleNamespace
@@ -235,7 +235,7 @@ def test_the_ik_share_searches_no_ik_for_a_node_beyond_the_reach_sphere():
     ctx = SimpleNamespace(
         collision=None, collisions={}, ik_cold=ik_cold, rng=np.random.default_rng(0),
         free=lambda q, allowed=frozenset(): True,
-        out_of_reach=lambda q, position: position[0] > 0.25,  # the surface frame is the world's
+        out_of_reach=lambda q, position, normal=None: position[0] > 0.25,  # surface frame = world
     )  # fmt: skip
     nodes = np.array([[0.1, 0.1], [0.2, 0.1], [0.3, 0.1]])
     sdg = make_sdg("absorb", nodes, ("coverage",) * 3, [Branch((0, 1, 2))])

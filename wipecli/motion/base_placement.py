@@ -277,9 +277,9 @@ def ik_share(
     """The share of the medium whose way IK reaches from ``q`` (base fixed): a node counts
     as reached when IK solves it at some yaw (the base's heading and three quarter
     turns) and the robot, holding the action's tool, is free there, the tool touching
-    only the surface's body. A node beyond the arm's reach sphere
-    (:meth:`~wipecli.motion.context.MotionContext.out_of_reach`) counts as unreached
-    without an IK search, as path following abandons it.
+    only the surface's body. A node beyond the arm's reach
+    (:meth:`~wipecli.motion.context.MotionContext.out_of_reach`: its TCP's and its
+    wrist's) counts as unreached without an IK search, as path following abandons it.
 
     The IK's random restarts come from a generator of this call's own, spawned from
     the context's (no number is drawn from that one), so what a pose is found to reach
@@ -296,7 +296,8 @@ def ik_share(
         if target.tool is not None:
             ctx.collision = ctx.collisions.get(target.tool, held)
         try:
-            if ctx.out_of_reach(q, target.surface.to_world(target.nodes[i][None, :])[0]):
+            position = target.surface.to_world(target.nodes[i][None, :])[0]
+            if ctx.out_of_reach(q, position, target.surface.normal):
                 return False  # path following abandons it so too, without an IK
             for yaw in (0.0, math.pi / 2.0, math.pi, -math.pi / 2.0):
                 pose = tcp_target(target.surface, target.nodes[i], q[2] + yaw)

@@ -11,6 +11,7 @@ from wipecli.collision.model import CollisionModel
 from wipecli.motion.ik import IkResult, ik_solutions, solve_ik, solve_ik_local
 from wipecli.motion.joint_path import straight_fill
 from wipecli.motion.kinematics import max_joint_distance
+from wipecli.motion.reach import Reach, measure_reach
 from wipecli.robot.model import RobotModel
 
 MAX_JOINT_STEP_RAD = 0.1
@@ -28,25 +29,6 @@ CHECK_STEP_M = 0.01
 IK_MEMO_LIMIT = 100_000
 """Warm-started IK results a context keeps (see :meth:`MotionContext.ik`); the memo
 starts again when it is full."""
-
-REACH_SAMPLES = 2000
-"""Random configurations sampled once to bound the arm's reach."""
-
-
-def _reach_sphere(robot: RobotModel, movable: np.ndarray) -> tuple[str, float]:
-    """The first movable joint's frame and the TCP's largest distance from it [m] (+2 cm)."""
-    from wipecli.motion.kinematics import sample_configuration
-
-    first = robot.joint_names[int(np.flatnonzero(movable)[0])]
-    rng = np.random.default_rng(0)
-    q0 = robot.home()
-    radius = 0.0
-    for _ in range(REACH_SAMPLES):
-        q = sample_configuration(robot, rng, movable, q0)
-        tcp = robot.tcp_pose(q)[:3, 3]
-        radius = max(radius, float(np.linalg.norm(tcp - robot.frame_pose(q, first)[:3, 3])))
-    return first, radius + 0.02
-
 
 @dataclass
 class MotionStats:
@@ -101,21 +83,21 @@ class MotionContext:
     failed_from: dict[tuple[int, bytes], int] = field(default_factory=dict, repr=False)
     collisions: Mapping[str, CollisionModel] = field(default_factory=dict, repr=False)
     ik_memo: dict[bytes, IkResult] = field(default_factory=dict, repr=False)
-    _reach: tuple[str, float] | None = field(default=None, repr=False)
+    _reach: Reach | None = field(default=None, repr=False)
 
-    def out_of_reach(self, q: np.ndarray, position: np.ndarray) -> bool:
-        """Whether the TCP cannot reach ``position`` (world) from ``q``'s fixed joints.
+    def out_of_reach(
+        self, q: np.ndarray, position: np.ndarray, normal: np.ndarray | None = None
+    ) -> bool:
+        """Whether the TCP cannot reach ``position`` (world) from ``q``'s fixed joints; with
+        ``normal`` (the surface's), in contact at any yaw.
 
-        A cheap necessary test before any IK: the distance from the first movable
-        joint must not exceed the farthest TCP distance seen over random
-        configurations of the movable joints (plus 2 cm), so unreachable nodes are
-        abandoned without an IK search.
+        A cheap proof before any IK (:meth:`~wipecli.motion.reach.Reach.excludes`:
+        the TCP's distance from the first movable joint, and in contact the wrist's),
+        so that such nodes are abandoned without an IK search.
         """
         if self._reach is None:
-            self._reach = _reach_sphere(self.robot, self.movable)
-        frame, radius = self._reach
-        shoulder = self.robot.frame_pose(q, frame)[:3, 3]
-        return float(np.linalg.norm(np.asarray(position) - shoulder)) > radius
+            self._reach = measure_reach(self.robot, self.movable)
+        return self._reach.excludes(self.robot, q, position, normal)
 
     def ik(self, target: np.ndarray, q_init: np.ndarray) -> IkResult:
         """IK of a TCP pose warm-started at ``q_init`` (Eq. 7).

@@ -142,7 +142,7 @@ def follow_edge(
     """
     from wipecli.motion.ladder import solve_ladder
 
-    if ctx.out_of_reach(q_start, surface.to_world(b[None, :])[0]):
+    if ctx.out_of_reach(q_start, surface.to_world(b[None, :])[0], surface.normal):
         return None
     end_reached = False
     tried: list[float] = []  # in order, what the global method may try too

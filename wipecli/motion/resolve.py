@@ -266,11 +266,15 @@ class ActionResolver:
     def _world(self, xy: np.ndarray) -> np.ndarray:
         return self.surface.to_world(np.asarray(xy)[None, :])[0]
 
+    def _out_of_reach(self, q: np.ndarray, xy: np.ndarray) -> bool:
+        """Whether no IK solution from ``q`` touches the surface at ``xy`` at any yaw."""
+        return self.ctx.out_of_reach(q, self._world(xy), self.surface.normal)
+
     def _look_ahead(self, points: np.ndarray, yaws: list[float], family: int = 0) -> _Run | None:
         """Touch the branch down in the IK solution the look-ahead prefers to the warm
         start's (:mod:`~wipecli.motion.look_ahead`; ``family`` as its ``branches``);
         None to leave it to :meth:`_touch_down`."""
-        if len(points) < 2 or self.ctx.out_of_reach(self.builder.last, self._world(points[0])):
+        if len(points) < 2 or self._out_of_reach(self.builder.last, points[0]):
             return None
         # the first yaw Algorithm 1 tries: the default, or the free DOF's nearest to it
         first = [y + float(self.offsets[0]) for y in yaws]
@@ -298,7 +302,7 @@ class ActionResolver:
         self._unapproached = False
         self._refused = []
         self._stranded = []
-        if self.ctx.out_of_reach(start, self._world(xy)):
+        if self._out_of_reach(start, xy):
             return None
         yaws = [nearest_turn(self.motion.yaw, yaw_default + offset) for offset in self.offsets]
         searched = list(range(0, len(yaws), max(1, len(yaws) // SEARCH_YAWS)))

@@ -1,0 +1,101 @@
+"""The arm's reach: what it excludes must be out of reach indeed."""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from wipecli.motion.base_placement import slow_joints
+from wipecli.motion.kinematics import movable_joints, sample_configuration
+from wipecli.motion.reach import Reach, measure_reach
+from wipecli.robot import load_robot_file, load_robot_model
+
+
+@pytest.fixture(scope="module", params=["tiago", "panda"])
+def arm(request):  # noqa: ANN001, ANN201
+    robot = load_robot_model(load_robot_file(request.param))
+    movable = movable_joints(robot) & ~slow_joints(robot)
+    return robot, movable, measure_reach(robot, movable)
+
+
+def test_the_wrist_sits_a_tool_length_behind_the_tcp(arm):
+    robot, _, reach = arm
+    assert reach.wrist is not None and reach.shoulder != reach.wrist
+    assert 0.1 < -reach.wrist_offset[2] < 0.3  # behind the TCP, along its axis
+    assert np.hypot(*reach.wrist_offset[:2]) < 1e-9
+    assert reach.wrist_radius < reach.tcp_radius
+
+
+def test_no_pose_the_arm_reaches_is_excluded(arm):
+    """Contact poses from forward kinematics of random configurations (the surface normal
+    is then the TCP's −z): the arm reaches every one, so none may be excluded, at any
+    shoulder position the fixed joints give."""
+    robot, movable, reach = arm
+    rng = np.random.default_rng(7)
+    home = robot.home()
+    for _ in range(500):
+        q = sample_configuration(robot, rng, movable, home)
+        tcp = robot.tcp_pose(q)
+        start = sample_configuration(robot, rng, movable, home)  # same fixed joints
+        assert not reach.excludes(robot, start, tcp[:3, 3], -tcp[:3, 2])
+
+
+def test_a_node_the_wrist_cannot_follow_the_tcp_to_is_excluded(arm):
+    """Inside the TCP's sphere, on a wall facing away from the shoulder: the wrist would
+    have to stand a tool length farther out than it ever does."""
+    robot, _, reach = arm
+    q = robot.home()
+    shoulder = robot.frame_pose(q, reach.shoulder)[:3, 3]
+    out = np.array([1.0, 0.0, 0.0])
+    position = shoulder + (reach.wrist_radius + 0.01 + reach.wrist_offset[2]) * out
+    assert np.linalg.norm(position - shoulder) < reach.tcp_radius
+    assert not reach.excludes(robot, q, position)  # the TCP alone could be there
+    assert reach.excludes(robot, q, position, normal=out)
+    assert not reach.excludes(robot, q, position, normal=-out)  # facing the shoulder
+    assert reach.excludes(robot, q, shoulder + (reach.tcp_radius + 0.01) * out)
+
+
+def test_the_wrist_circle_is_measured_at_its_nearest_point():
+    """A tool mounted off the wrist's axis: the wrist turns with the yaw on a circle, and
+    a node is excluded only when all of the circle is out of the wrist's reach (checked
+    against the circle sampled at every degree)."""
+    robot = SimpleNamespace(frame_pose=lambda q, frame: np.eye(4))  # the shoulder at 0
+    offset = np.array([0.05, 0.03, -0.15])
+    reach = Reach("shoulder", 10.0, "wrist", offset, 0.6)
+    rng = np.random.default_rng(3)
+    yaws = np.radians(np.arange(360))
+    decided = {True: 0, False: 0}
+    for _ in range(400):
+        position = rng.uniform(-0.8, 0.8, 3)
+        normal = rng.normal(size=3)
+        normal /= np.linalg.norm(normal)
+        # a TCP frame with +z = −normal, turned by each yaw about it
+        x0 = np.cross(normal, [0.0, 0.0, 1.0] if abs(normal[2]) < 0.9 else [1.0, 0.0, 0.0])
+        x0 /= np.linalg.norm(x0)
+        y0 = np.cross(-normal, x0)
+        nearest = min(
+            np.linalg.norm(
+                position
+                + offset[0] * (math.cos(a) * x0 + math.sin(a) * y0)
+                + offset[1] * (-math.sin(a) * x0 + math.cos(a) * y0)
+                - offset[2] * normal
+            )
+            for a in yaws
+        )
+        excluded = reach.excludes(robot, np.zeros(1), position, normal)
+        if abs(nearest - 0.6) > 1e-3:  # a degree's sampling is that close to the circle
+            assert excluded == (nearest > 0.6)
+            decided[excluded] += 1
+    assert decided[True] > 20 and decided[False] > 20
+
+
+def test_a_prismatic_first_joint_excludes_nothing():
+    """TIAGo with its torso movable: the torso carries the shoulder up and down, so no
+    distance from it bounds the reach."""
+    robot = load_robot_model(load_robot_file("tiago"))
+    reach = measure_reach(robot, movable_joints(robot))
+    assert reach.shoulder == "torso_lift_joint"
+    assert not reach.excludes(robot, robot.home(), np.array([50.0, 0.0, 0.0]), np.eye(3)[2])
