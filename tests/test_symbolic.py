@@ -495,6 +495,25 @@ def test_a_goal_that_does_not_parse_says_how_to_write_it(tmp_path: Path, goal, s
     assert says in _error(_spec(goal), tmp_path).message
 
 
+def test_a_goal_nested_deeper_than_pythons_recursion_limit_still_parses() -> None:
+    """(and (and ... )) 5000 deep crashed the recursive parser (RecursionError); the facts
+    come out flattened, left to right, and a bad one deep inside is still named."""
+    from wipecli.errors import GoalError
+    from wipecli.symbolic.goal import GoalOrigin, parse_goal
+
+    deep = "(and " * 5000 + "(absorbed water table) (and (Collected crumbs table))" + ")" * 5000
+    facts = parse_goal(f"(and (skimmed dust table) {deep})", GoalOrigin("goal"))
+    assert facts == (
+        ("skimmed", "dust", "table"),
+        ("absorbed", "water", "table"),
+        ("collected", "crumbs", "table"),
+    )
+    with pytest.raises(GoalError, match="'or' is not supported"):
+        parse_goal("(and " * 5000 + "(or (a b) (c d))" + ")" * 5000, GoalOrigin("goal"))
+    with pytest.raises(GoalError, match="a '\\)' is missing"):
+        parse_goal("(and " * 5000 + "(absorbed water table)" + ")" * 4999, GoalOrigin("goal"))
+
+
 def test_a_domain_the_planner_cannot_handle_says_what_it_handles(tmp_path: Path) -> None:
     """A negative precondition: pyperplan's dump of the action, at the task's goal key."""
     text = (ROOT / "tasks" / "domain.pddl").read_text()

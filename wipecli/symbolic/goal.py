@@ -131,22 +131,45 @@ def check_goal(
 
 
 def _read(tokens: list[str], i: int, text: str, origin: GoalOrigin) -> tuple[Expr, int]:
+    """The expression starting at token ``i`` and the index after it (no recursion: a
+    goal may nest as deep as it likes)."""
     token = tokens[i]
     if token == ")":
         raise origin.error(f"goal '{text.strip()}' does not parse: unexpected ')'.")
     if token != "(":
         return token, i + 1
-    items: list[Expr] = []
+    open_lists: list[list[Expr]] = [[]]
     i += 1
-    while i < len(tokens) and tokens[i] != ")":
-        item, i = _read(tokens, i, text, origin)
-        items.append(item)
-    if i == len(tokens):
-        raise origin.error(f"goal '{text.strip()}' does not parse: a ')' is missing.")
-    return items, i + 1
+    while i < len(tokens):
+        token = tokens[i]
+        i += 1
+        if token == "(":
+            open_lists.append([])
+        elif token == ")":
+            closed = open_lists.pop()
+            if not open_lists:
+                return closed, i
+            open_lists[-1].append(closed)
+        else:
+            open_lists[-1].append(token)
+    raise origin.error(f"goal '{text.strip()}' does not parse: a ')' is missing.")
 
 
 def _atoms(expr: Expr, text: str, origin: GoalOrigin) -> list[Atom]:
+    """The facts of ``expr`` from left to right, ``(and ...)`` flattened at any depth."""
+    atoms: list[Atom] = []
+    pending = [expr]
+    while pending:
+        atom = _fact(pending.pop(), text, origin)
+        if isinstance(atom, list):
+            pending.extend(reversed(atom))  # an (and ...): its parts, first one next
+        else:
+            atoms.append(atom)
+    return atoms
+
+
+def _fact(expr: Expr, text: str, origin: GoalOrigin) -> Atom | list[Expr]:
+    """The fact ``expr`` is, or the parts of the ``(and ...)`` it is."""
     if isinstance(expr, str):
         raise origin.error(
             f"goal '{text.strip()}' does not parse: '{expr}' is not in parentheses; "
@@ -161,7 +184,7 @@ def _atoms(expr: Expr, text: str, origin: GoalOrigin) -> list[Atom]:
     if head == "and":
         if len(expr) == 1:
             raise origin.error("the goal (and) is empty; list the facts to achieve inside it.")
-        return [atom for sub in expr[1:] for atom in _atoms(sub, text, origin)]
+        return list(expr[1:])
     if head in _UNSUPPORTED:
         raise origin.error(
             f"'{head}' is not supported in a goal: give a fact, or (and ...) of facts "
@@ -178,4 +201,4 @@ def _atoms(expr: Expr, text: str, origin: GoalOrigin) -> list[Atom]:
             raise origin.error(
                 f"goal '{text.strip()}' names variable '{arg}'; a goal names objects of the task."
             )
-    return [(head, *(a.lower() for a in args))]
+    return (head, *(a.lower() for a in args))
