@@ -374,6 +374,27 @@ def test_a_flat_tool_mesh_is_bad_input_at_its_key(tmp_path, vertices):
     assert "key 'tools[0].mesh': 'flat.obj' is flat" in result.output
 
 
+def test_a_tool_mesh_whose_body_lies_above_the_tcp_is_bad_input_at_its_key(tmp_path):
+    """DESIGN §2.2: the tool mesh's origin is the TCP and its body lies at z <= 0. A sponge
+    4 cm above its origin checked as fine, and its whole-body plan ran 43 s to say that
+    every IK solution collides with the table."""
+    cube = "".join(
+        f"v {x} {y} {z}\n" for x in (-0.05, 0.05) for y in (-0.035, 0.035) for z in (0.0, 0.04)
+    )
+    faces = "f 1 2 4 3\nf 5 7 8 6\nf 1 5 6 2\nf 3 4 8 7\nf 1 3 7 5\nf 2 6 8 4\n"
+    (tmp_path / "up.obj").write_text(cube + faces)
+    file = _task_file(tmp_path, [(("tools", 0, "mesh"), "up.obj")])
+    result = _check(file)
+    assert result.exit_code == 2, result.output
+    said = " ".join(result.output.split())
+    assert said.startswith(f"error: {file}:"), said
+    assert "key 'tools[0].mesh': 'up.obj' reaches 40.0 mm above its origin" in said
+    assert "its body lies at z <= 0" in said and "move it down by 40.0 mm" in said
+    (tmp_path / "down.obj").write_text(cube.replace(" 0.04\n", " -0.04\n") + faces)
+    fine = _task_file(tmp_path, [(("tools", 0, "mesh"), "down.obj")])
+    assert _check(fine).exit_code == 0, _check(fine).output
+
+
 def test_a_flat_scene_mesh_is_bad_input_at_its_key(tmp_path):
     """A sheet 5 mm above the board: its bounding box has no height, the broad phase never
     paired it with the sponge, and a plan through it validated with 0 collisions."""
@@ -546,6 +567,24 @@ def test_a_folder_given_as_the_task_file(tmp_path):
     result = _check(tmp_path)
     assert result.exit_code == 2, result.output
     assert " ".join(result.output.split()) == f"error: {tmp_path}: is a folder, not a task file"
+
+
+def test_a_pipe_or_device_given_for_a_file_is_bad_input_not_a_hang(tmp_path):
+    """/dev/null was "no such task file"; a named pipe with no writer would block the read."""
+    import os
+
+    from wipecli.task.load import NOT_REGULAR
+
+    pipe = tmp_path / "pipe.yaml"
+    os.mkfifo(pipe)
+    for path in (pipe, Path("/dev/null")):
+        result = _check(path)
+        assert result.exit_code == 2, result.output
+        said = " ".join(result.output.split())
+        assert said == f"error: {path}: {NOT_REGULAR}, not a task file"
+    result = _check(_task_file(tmp_path, [(("tools", 0, "mesh"), "pipe.yaml")]))
+    assert result.exit_code == 2, result.output
+    assert "tools[0].mesh" in result.output and "'pipe.yaml' is no regular file" in result.output
 
 
 def test_error_names_the_line_of_the_offending_key(tmp_path):

@@ -320,6 +320,15 @@ def test_a_folder_is_no_trajectory_file(tmp_path: Path) -> None:
         load_trajectory(tmp_path)
 
 
+def test_a_pipe_is_no_trajectory_file_and_blocks_nothing(tmp_path: Path) -> None:
+    import os
+
+    pipe = tmp_path / "pipe.yaml"
+    os.mkfifo(pipe)
+    with pytest.raises(TrajectoryFileError, match="is no regular file"):
+        load_trajectory(pipe)
+
+
 def test_unreadable_and_empty_files_are_input_errors(tmp_path: Path) -> None:
     with pytest.raises(TrajectoryFileError, match="cannot read"):
         read_yaml(tmp_path / "missing.yaml")

@@ -18,6 +18,11 @@ from wipecli.yaml12 import YamlDocument, load_yaml
 
 FLAT_RATIO = 1e-6
 """A mesh whose thinnest spread is at most this fraction of its widest is flat."""
+NOT_REGULAR = "is no regular file (a device, pipe or socket)"
+"""What is said of a path that exists but cannot be read as a file (a pipe would block)."""
+TOOL_ABOVE_TCP_M = 1e-3
+"""How far a tool mesh's body may reach above its origin, the TCP [m] (DESIGN §2.2: the
+body lies at z <= 0; this much for meshes exported in single precision)."""
 
 if typing.TYPE_CHECKING:
     from wipecli.robot.robot_file import RobotFile
@@ -41,6 +46,8 @@ def load_task(path: Path | str, goal: str | None = None) -> Task:
         raise TaskFileError(f"cannot read the file: {e}", file=path) from e
     if file.is_dir():
         raise TaskFileError("is a folder, not a task file", file=path)
+    if file.exists() and not file.is_file():
+        raise TaskFileError(NOT_REGULAR + ", not a task file", file=path)
     if not file.is_file():
         raise TaskFileError(f"no such task file{_shipped_hint(Path(path))}", file=path)
     document = load_yaml(file)
@@ -241,6 +248,8 @@ class _Checker:
             self.fail(f"cannot read '{relative}': {e}", key_path)
         if path.is_dir():
             self.fail(f"'{relative}' is a folder, not a file ({path})", key_path)
+        if path.exists() and not path.is_file():
+            self.fail(f"'{relative}' {NOT_REGULAR} ({path})", key_path)
         if not path.is_file():
             self.fail(f"file '{relative}' not found (looked for {path})", key_path)
 
@@ -274,6 +283,14 @@ class _Checker:
                 "can rely on; give the mesh a thickness (a solid, even 1 mm thin)"
             )
             self.fail(f"'{relative}' is flat: {why}", key_path)
+        top = float(np.max(mesh.vertices[:, 2]))
+        if tool and top > TOOL_ABOVE_TCP_M:
+            self.fail(
+                f"'{relative}' reaches {1e3 * top:.1f} mm above its origin: a tool mesh's "
+                "origin is the TCP, the centre of its contact face, and its body lies at "
+                f"z <= 0, +z pointing out of the face; move it down by {1e3 * top:.1f} mm",
+                key_path,
+            )
 
 
 def _load_robot(spec: TaskSpec, file: Path, doc: YamlDocument) -> RobotFile:

@@ -24,6 +24,8 @@ def load_trajectory(path: Path | str) -> Trajectory:
         raise TrajectoryFileError(
             "is a folder; give its trajectory.yaml or trajectory.csv", file=path
         )
+    if path.exists() and not path.is_file():  # a pipe would block the reader
+        raise TrajectoryFileError("is no regular file (a device, pipe or socket)", file=path)
     reader = READERS.get(path.suffix.lower())
     if reader is None:
         raise TrajectoryFileError(
