@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import time
 from pathlib import Path
 
@@ -188,6 +189,14 @@ def _insert_second_line(lines: list[str]) -> int:
     return 2
 
 
+def _insert_second_line_as(text: str):
+    def insert(lines: list[str]) -> int:
+        lines.insert(1, text)
+        return 2
+
+    return insert
+
+
 @pytest.mark.parametrize(
     ("edit", "key_path", "message"),
     [
@@ -219,6 +228,17 @@ def _insert_second_line(lines: list[str]) -> int:
             "duplicate joint name",
         ),
         (_insert_second_line, ("colour",), "unknown key"),
+        (_insert_second_line_as("header: 5"), ("header",), "expected a mapping"),
+        (
+            _insert_second_line_as("header: {frame: map}"),
+            ("header", "frame"),
+            "unknown key 'frame'",
+        ),
+        (
+            _edit("- {kind: contact", lambda line, L: re.sub(r"branch: [^,]+", "branch: -3", line)),
+            ("segments", 1, "branch"),
+            "must be at least 0",
+        ),
     ],
     ids=[
         "format",
@@ -228,6 +248,9 @@ def _insert_second_line(lines: list[str]) -> int:
         "contact-flag",
         "duplicate-joint",
         "unknown-key",
+        "header-not-a-mapping",
+        "header-key",
+        "negative-branch",
     ],
 )
 def test_malformed_files_name_file_key_and_line(tmp_path: Path, edit, key_path, message) -> None:

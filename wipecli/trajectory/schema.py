@@ -33,6 +33,8 @@ TOP_KEYS = (
 POINT_KEYS = ("positions", "velocities", "accelerations", "effort", "time_from_start")
 SEGMENT_KEYS = ("kind", "start", "end", "action", "medium", "surface", "branch")
 TOOL_PATH_KEYS = ("xyz", "quat_xyzw", "contact", "ref")
+HEADER_KEYS = ("seq", "stamp", "frame_id")
+"""std_msgs/Header's fields (ROS 1 has seq, ROS 2 not); a header is accepted and not used."""
 _NUMERIC = {float, int}
 
 
@@ -136,6 +138,8 @@ def trajectory_from_document(document: YamlDocument, file: Path) -> Trajectory:
     data = r.mapping(document.data, (), TOP_KEYS)
     if "format" in data and data["format"] != FORMAT:
         r.fail(f"unknown format {data['format']!r}", ("format",), valid=(FORMAT,))
+    if data.get("header") is not None:
+        r.mapping(data["header"], ("header",), HEADER_KEYS)
     meta = {key: r.text(data.get(key), (key,)) for key in ("robot", "task", "goal")}
     seed = data.get("seed")
     if seed is not None:
@@ -277,7 +281,7 @@ def _segments(r: _Reader, value: Any, count: int) -> tuple[Segment, ...]:
         labels = {key: r.text(item.get(key), key_path + (key,)) for key in SEGMENT_KEYS[3:6]}
         branch = item.get("branch")
         if branch is not None:
-            r.integer(branch, key_path + ("branch",))
+            r.integer(branch, key_path + ("branch",), 0)  # branches count from 0
         segments.append(Segment(item["kind"], start, end, branch=branch, **labels))
     if segments and segments[-1].end != count - 1:
         r.fail(f"segments end at point {segments[-1].end}, not the last point ({count - 1})",
