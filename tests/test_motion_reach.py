@@ -99,3 +99,44 @@ def test_a_prismatic_first_joint_excludes_nothing():
     reach = measure_reach(robot, movable_joints(robot))
     assert reach.shoulder == "torso_lift_joint"
     assert not reach.excludes(robot, robot.home(), np.array([50.0, 0.0, 0.0]), np.eye(3)[2])
+
+
+def test_a_joint_held_between_the_shoulder_and_the_tcp_excludes_nothing():
+    """The distances are measured with the held joints at home; held elsewhere (as the
+    torso heights are, were the lift after the shoulder) they would bound nothing."""
+    robot = load_robot_model(load_robot_file("tiago"))
+    movable = movable_joints(robot) & ~slow_joints(robot)
+    movable[robot.joint_names.index("arm_4_joint")] = False  # the elbow held
+    reach = measure_reach(robot, movable)
+    assert reach.shoulder == "arm_1_joint" and reach.tcp_radius == math.inf
+    assert not reach.excludes(robot, robot.home(), np.array([50.0, 0.0, 0.0]), np.eye(3)[2])
+
+
+def test_path_following_gives_up_a_node_only_the_wrist_bound_excludes_without_ik(board):
+    """An edge to a node inside the TCP's sphere, on the board, that the wrist cannot
+    follow the TCP to: abandoned before any IK. One a little nearer, which only a wrist
+    below the board could not reach, is searched: the callers pass the surface's normal
+    the right way round."""
+    from wipecli.motion.context import MotionContext
+    from wipecli.motion.path_following import follow_edge
+
+    held, surface, offsets = board
+    movable = movable_joints(held.robot) & ~slow_joints(held.robot)
+    ctx = MotionContext(held.robot, held.collision, movable, np.random.default_rng(0))
+    q = ctx.robot.home()
+    a, n = np.array([0.2, 0.1]), surface.normal
+
+    def node(test) -> np.ndarray:  # noqa: ANN001
+        for x in np.arange(0.2, 3.0, 0.005):  # along the board's x axis, away from the robot
+            b = np.array([x, 0.1])
+            if test(surface.to_world(b[None, :])[0]):
+                return b
+        pytest.fail("no such node")
+
+    beyond = node(lambda p: ctx.out_of_reach(q, p, n) and not ctx.out_of_reach(q, p))
+    nearer = node(lambda p: ctx.out_of_reach(q, p, -n) and not ctx.out_of_reach(q, p, n))
+    for b, searched in ((beyond, False), (nearer, True)):
+        calls = ctx.stats.ik_calls
+        solved = follow_edge(ctx, surface, frozenset(surface.body), q, a, b, 0.0, 0.0, offsets)
+        assert (ctx.stats.ik_calls > calls) == searched
+        assert searched or solved is None

@@ -570,21 +570,26 @@ def test_a_folder_given_as_the_task_file(tmp_path):
 
 
 def test_a_pipe_or_device_given_for_a_file_is_bad_input_not_a_hang(tmp_path):
-    """/dev/null was "no such task file"; a named pipe with no writer would block the read."""
+    """/dev/null was "no such task file"; a named pipe with no writer would block the read
+    (so `wipe check` runs in a child process with a timeout here)."""
     import os
 
     from wipecli.task.load import NOT_REGULAR
 
     pipe = tmp_path / "pipe.yaml"
     os.mkfifo(pipe)
-    for path in (pipe, Path("/dev/null")):
-        result = _check(path)
-        assert result.exit_code == 2, result.output
-        said = " ".join(result.output.split())
-        assert said == f"error: {path}: {NOT_REGULAR}, not a task file"
-    result = _check(_task_file(tmp_path, [(("tools", 0, "mesh"), "pipe.yaml")]))
-    assert result.exit_code == 2, result.output
-    assert "tools[0].mesh" in result.output and "'pipe.yaml' is no regular file" in result.output
+    task = _task_file(tmp_path, [(("tools", 0, "mesh"), "pipe.yaml")])
+    for path, says in (
+        (pipe, f"error: {pipe}: {NOT_REGULAR}, not a task file"),
+        (Path("/dev/null"), f"error: /dev/null: {NOT_REGULAR}, not a task file"),
+        (task, f"key 'tools[0].mesh': 'pipe.yaml' {NOT_REGULAR}"),
+    ):
+        done = subprocess.run(
+            [sys.executable, "-m", "wipecli", "check", str(path)],
+            capture_output=True, text=True, timeout=120,
+        )  # fmt: skip
+        assert done.returncode == 2, done.stdout + done.stderr
+        assert says in " ".join((done.stdout + done.stderr).split())
 
 
 def test_error_names_the_line_of_the_offending_key(tmp_path):

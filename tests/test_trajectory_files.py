@@ -344,12 +344,26 @@ def test_a_folder_is_no_trajectory_file(tmp_path: Path) -> None:
 
 
 def test_a_pipe_is_no_trajectory_file_and_blocks_nothing(tmp_path: Path) -> None:
+    """Read in a child process with a timeout: a regression would block on the open."""
     import os
+    import subprocess
+    import sys
 
     pipe = tmp_path / "pipe.yaml"
     os.mkfifo(pipe)
-    with pytest.raises(TrajectoryFileError, match="is no regular file"):
-        load_trajectory(pipe)
+    code = (
+        "import sys\n"
+        "from wipecli.errors import TrajectoryFileError\n"
+        "from wipecli.trajectory import load_trajectory\n"
+        "try:\n"
+        "    load_trajectory(sys.argv[1])\n"
+        "except TrajectoryFileError as e:\n"
+        "    print(e)\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code, str(pipe)], capture_output=True, text=True, timeout=60
+    )
+    assert "is no regular file" in done.stdout, done.stdout + done.stderr
 
 
 def test_unreadable_and_empty_files_are_input_errors(tmp_path: Path) -> None:

@@ -91,16 +91,24 @@ class Reach:
 
 def measure_reach(robot: RobotModel, movable: np.ndarray) -> Reach:
     """The :class:`Reach` of ``robot`` moving the joints in ``movable`` (from its home
-    posture; the others do not change the distances, which are measured in the chain
-    after the shoulder). One that excludes nothing when the first movable joint is not
-    revolute: only a revolute joint's origin stays put while the IK moves it."""
+    posture; the joints before the shoulder do not change the distances). One that
+    excludes nothing when the first movable joint is not revolute (only a revolute
+    joint's origin stays put while the IK moves it) or when a joint between it and the
+    TCP is not movable (the distances would depend on where that joint is held)."""
     names = [robot.joint_names[i] for i in np.flatnonzero(movable)]
     shoulder, wrist = names[0], names[-1]
     model = robot.model
+    unbounded = Reach(shoulder, math.inf, None, np.zeros(3), math.inf)
     if not model.joints[model.getJointId(shoulder)].shortname().startswith("JointModelR"):
         # a prismatic first joint (TIAGo's torso, when IK may move it) carries its own
         # frame along: distances from it bound nothing
-        return Reach(shoulder, math.inf, None, np.zeros(3), math.inf)
+        return unbounded
+    chain = list(model.supports[model.frames[robot.tcp_frame_id].parentJoint])
+    after = chain[chain.index(model.getJointId(shoulder)) + 1 :]
+    if any(model.names[j] not in names for j in after):
+        # a joint held still between the shoulder and the TCP (a lift after a turntable)
+        # may be held anywhere, and the distances measured at home then bound nothing
+        return unbounded
     rng = np.random.default_rng(0)
     q0 = robot.home()
     tcp_far = wrist_far = 0.0
