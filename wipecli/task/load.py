@@ -257,7 +257,9 @@ class _Checker:
         """The mesh file reads as triangles that span a volume: a tool's collision shape
         is its convex hull, and a scene object's flat mesh (a sheet of zero thickness)
         has a bounding box the broad phase of the collision checks never finds
-        overlapping, so the robot would pass through it unseen."""
+        overlapping, so the robot would pass through it unseen. A tool's body lies at
+        z <= 0 of its mesh (DESIGN §2.2: the origin is the TCP); one above it would hold
+        the robot off the surface by that much, in collision wherever it wipes."""
         import numpy as np
 
         from wipecli.scene.objects import load_mesh
