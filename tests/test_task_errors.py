@@ -574,7 +574,7 @@ def test_a_pipe_or_device_given_for_a_file_is_bad_input_not_a_hang(tmp_path):
     (so `wipe check` runs in a child process with a timeout here)."""
     import os
 
-    from wipecli.task.load import NOT_REGULAR
+    from wipecli.errors import NOT_REGULAR
 
     pipe = tmp_path / "pipe.yaml"
     os.mkfifo(pipe)

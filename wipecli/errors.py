@@ -14,6 +14,9 @@ from pathlib import Path
 
 KeyPath = tuple[str | int, ...]
 
+NOT_REGULAR = "is no regular file (a device, pipe or socket)"
+"""What is said of an input path that exists but is no file to read (a pipe would block)."""
+
 
 def format_key_path(key_path: KeyPath) -> str:
     """Render a key path the way a user reads it: ``media[0].particles.count``."""

@@ -30,6 +30,7 @@ IK_MEMO_LIMIT = 100_000
 """Warm-started IK results a context keeps (see :meth:`MotionContext.ik`); the memo
 starts again when it is full."""
 
+
 @dataclass
 class MotionStats:
     """Counters of one whole-body resolution, for the report.

@@ -11,15 +11,13 @@ from typing import Any, NoReturn
 import pydantic
 from pydantic import BaseModel
 
-from wipecli.errors import KeyPath, RobotFileError, TaskFileError, format_key_path
+from wipecli.errors import NOT_REGULAR, KeyPath, RobotFileError, TaskFileError, format_key_path
 from wipecli.task.schema import TaskSpec
 from wipecli.task.task import Task, home_expanded, named_path
 from wipecli.yaml12 import YamlDocument, load_yaml
 
 FLAT_RATIO = 1e-6
 """A mesh whose thinnest spread is at most this fraction of its widest is flat."""
-NOT_REGULAR = "is no regular file (a device, pipe or socket)"
-"""What is said of a path that exists but cannot be read as a file (a pipe would block)."""
 TOOL_ABOVE_TCP_M = 1e-3
 """How far a tool mesh's body may reach above its origin, the TCP [m] (DESIGN §2.2: the
 body lies at z <= 0; this much for meshes exported in single precision)."""

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from wipecli.errors import TrajectoryFileError
+from wipecli.errors import NOT_REGULAR, TrajectoryFileError
 from wipecli.trajectory.csv_io import read_csv
 from wipecli.trajectory.trajectory import Trajectory
 from wipecli.trajectory.yaml_io import read_yaml
@@ -25,7 +25,7 @@ def load_trajectory(path: Path | str) -> Trajectory:
             "is a folder; give its trajectory.yaml or trajectory.csv", file=path
         )
     if path.exists() and not path.is_file():  # a pipe would block the reader
-        raise TrajectoryFileError("is no regular file (a device, pipe or socket)", file=path)
+        raise TrajectoryFileError(NOT_REGULAR, file=path)
     reader = READERS.get(path.suffix.lower())
     if reader is None:
         raise TrajectoryFileError(
