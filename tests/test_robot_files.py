@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
@@ -134,6 +135,36 @@ def test_malformed_robot_file_names_file_key_and_line(
     leaf = key.split(".")[-1].split("[")[0] + ":"
     lines = path.read_text().splitlines()
     assert info.value.line is not None and leaf in lines[info.value.line - 1]
+
+
+def test_a_robot_file_urdf_or_srdf_that_is_no_regular_file_says_what_it_is(
+    tmp_path: Path,
+) -> None:
+    """/dev/null, a named pipe (whose read would block) and a folder were all "not found"."""
+    import os
+
+    from wipecli.errors import NOT_REGULAR
+    from wipecli.robot import load_robot_model
+
+    pipe = tmp_path / "pipe.yaml"
+    os.mkfifo(pipe)
+    for path, said in (
+        (pipe, NOT_REGULAR),
+        (Path("/dev/null"), NOT_REGULAR),
+        (tmp_path, "is a folder"),
+    ):
+        with pytest.raises(RobotFileError, match=re.escape(f"robot file {said}")) as info:
+            load_robot_file(str(path))
+        assert str(path) in str(info.value)
+    text = (data_dir("robots") / "tiago.yaml").read_text()
+    robot = tmp_path / "mine.yaml"
+    robot.write_text(text.replace("srdf: null", "srdf: /dev/null"))
+    with pytest.raises(RobotFileError, match=re.escape(f"key 'srdf': SRDF {NOT_REGULAR}")):
+        load_robot_file(str(robot))
+    urdf = load_robot_file("tiago").urdf
+    robot.write_text(text.replace(f"urdf: {urdf}", f"urdf: {tmp_path}"))
+    with pytest.raises(RobotFileError, match="key 'urdf': URDF is a folder"):
+        load_robot_model(load_robot_file(str(robot)))
 
 
 def test_an_empty_srdf_is_none(tmp_path: Path) -> None:

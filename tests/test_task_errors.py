@@ -203,7 +203,7 @@ CASES = [
         "robot-model-is-a-folder",
         [(("robot", "model"), str(ROOT / "robots"))],
         "robot.model",
-        ["unknown robot", "neither a shipped robot nor a robot file", "Valid choices: panda"],
+        [f"robot file '{ROOT / 'robots'}' is a folder"],
     ),
     (
         # a start yaw this large has no fractional part: the base could not turn from it
@@ -579,10 +579,17 @@ def test_a_pipe_or_device_given_for_a_file_is_bad_input_not_a_hang(tmp_path):
     pipe = tmp_path / "pipe.yaml"
     os.mkfifo(pipe)
     task = _task_file(tmp_path, [(("tools", 0, "mesh"), "pipe.yaml")])
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    piped_robot = _task_file(tmp_path / "a", [(("robot", "model"), "../pipe.yaml")])
+    null_robot = _task_file(tmp_path / "b", [(("robot", "model"), "/dev/null")])
     for path, says in (
         (pipe, f"error: {pipe}: {NOT_REGULAR}, not a task file"),
         (Path("/dev/null"), f"error: /dev/null: {NOT_REGULAR}, not a task file"),
         (task, f"key 'tools[0].mesh': 'pipe.yaml' {NOT_REGULAR}"),
+        # the robot file was "unknown robot (neither a shipped robot nor a robot file)"
+        (piped_robot, f"key 'robot.model': robot file '../pipe.yaml' {NOT_REGULAR} ("),
+        (null_robot, f"key 'robot.model': robot file '/dev/null' {NOT_REGULAR}"),
     ):
         done = subprocess.run(
             [sys.executable, "-m", "wipecli", "check", str(path)],

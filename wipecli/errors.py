@@ -18,6 +18,16 @@ NOT_REGULAR = "is no regular file (a device, pipe or socket)"
 """What is said of an input path that exists but is no file to read (a pipe would block)."""
 
 
+def unreadable(path: Path) -> str | None:
+    """Why ``path`` is no file to read — "not found", "is a folder" or :data:`NOT_REGULAR`
+    — or None when it is a regular file (a symlink to one counts)."""
+    if path.is_file():
+        return None
+    if path.is_dir():
+        return "is a folder"
+    return NOT_REGULAR if path.exists() else "not found"
+
+
 def format_key_path(key_path: KeyPath) -> str:
     """Render a key path the way a user reads it: ``media[0].particles.count``."""
     text = ""

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from wipecli.errors import RobotFileError
+from wipecli.errors import RobotFileError, unreadable
 from wipecli.robot.robot_file import RobotFile, ToolMount
 from wipecli.robot.urdf import UrdfError, build_model
 from wipecli.robot.urdf_joints import (
@@ -249,8 +249,8 @@ def _add_tcp_frame(model: Any, robot_file: RobotFile, tcp_in_mount: np.ndarray) 
 
 def _urdf_model(robot_file: RobotFile) -> Any:
     path = robot_file.urdf_path
-    if not path.is_file():
-        raise _file_error(robot_file, f"URDF not found: {path}", ("urdf",))
+    if (problem := unreadable(path)) is not None:
+        raise _file_error(robot_file, f"URDF {problem}: {path}", ("urdf",))
     try:
         return build_model(path)
     except UrdfError as e:

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from wipecli.errors import KeyPath, RobotFileError
+from wipecli.errors import KeyPath, RobotFileError, unreadable
 from wipecli.resources import data_dir
 from wipecli.spatial import pose_matrix
 from wipecli.task.task import home_expanded
@@ -178,8 +178,8 @@ def load_robot_file(model: str, relative_to: Path | None = None) -> RobotFile:
         path = home_expanded(model)
         if not path.is_absolute() and relative_to is not None:
             path = Path(relative_to) / path
-        if not path.is_file():
-            raise RobotFileError("robot file not found", file=path)
+        if (problem := unreadable(path)) is not None:
+            raise RobotFileError(f"robot file {problem}", file=path)
     else:
         msg = f"unknown robot '{model}'."
         raise RobotFileError(msg, key_path=("robot", "model"), valid=shipped_robots())
@@ -278,8 +278,9 @@ def _parse(path: Path) -> RobotFile:
             )
     srdf = r.get("srdf", default=None, kind=(str, type(None)))
     srdf_path = robot_data_dir() / home_expanded(srdf) if srdf else None
-    if srdf_path is not None and not srdf_path.is_file():  # "" or null: no SRDF
-        raise r.error(f"SRDF not found: {srdf_path}", ("srdf",))
+    problem = None if srdf_path is None else unreadable(srdf_path)  # "" or null: no SRDF
+    if problem is not None:
+        raise r.error(f"SRDF {problem}: {srdf_path}", ("srdf",))
     return RobotFile(
         name=r.get("name", kind=str),
         file=path,

@@ -11,7 +11,14 @@ from typing import Any, NoReturn
 import pydantic
 from pydantic import BaseModel
 
-from wipecli.errors import NOT_REGULAR, KeyPath, RobotFileError, TaskFileError, format_key_path
+from wipecli.errors import (
+    NOT_REGULAR,
+    KeyPath,
+    RobotFileError,
+    TaskFileError,
+    format_key_path,
+    unreadable,
+)
 from wipecli.task.schema import TaskSpec
 from wipecli.task.task import Task, home_expanded, named_path
 from wipecli.yaml12 import YamlDocument, load_yaml
@@ -300,13 +307,22 @@ def _load_robot(spec: TaskSpec, file: Path, doc: YamlDocument) -> RobotFile:
     try:
         robot = load_robot_file(spec.robot.model, relative_to=file.parent)
     except RobotFileError as e:
-        if e.file is None or not e.file.is_file():
+        problem = "not found" if e.file is None else unreadable(e.file)
+        if problem == "not found":
             raise TaskFileError(
                 f"unknown robot '{spec.robot.model}' (neither a shipped robot nor a robot file)",
                 file=file,
                 key_path=key_path,
                 line=doc.line_of(key_path),
                 valid=shipped_robots(),
+            ) from e
+        if problem is not None:  # there, but no file to read
+            where = "" if str(e.file) == spec.robot.model else f" ({e.file})"
+            raise TaskFileError(
+                f"robot file '{spec.robot.model}' {problem}{where}",
+                file=file,
+                key_path=key_path,
+                line=doc.line_of(key_path),
             ) from e
         raise
     expected = 3 if robot.base_type == "planar" else 4
