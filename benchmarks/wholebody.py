@@ -179,10 +179,11 @@ def slower_cells(rows: list[dict]) -> list[str]:
             continue
         at_bound = exec_s - mean(trials, "change") + mean(trials, "change_bound")
         unreachable += at_bound > paper
+        per_seed = ", ".join(f"{t['execution']:.1f}" for t in trials)
         lines.append(
             f"  - {r['robot']} {r['action']} {r['strategy']}: {exec_s:.1f} s (paper "
-            f"{paper:.1f} s); with every branch change at its bound {at_bound:.1f} s"
-            + (": still above" if at_bound > paper else "")
+            f"{paper:.1f} s; per seed {per_seed}); with every branch change at its bound "
+            f"{at_bound:.1f} s" + (": still above" if at_bound > paper else "")
         )
     if lines:
         lines.insert(

@@ -111,6 +111,45 @@ def test_an_actions_first_branch_weighs_the_move_there_and_every_branchs_lifts(
     assert choose(tour=False, branches=10) is None  # then the margin
 
 
+def test_an_actions_first_branch_weighs_more_solutions_cheapest_first(scripted, monkeypatch):
+    """The first branch asks for FIRST_SOLUTIONS distinct solutions, the others for
+    SOLUTIONS; the first follows the branch ahead from the cheapest first and stops where
+    even an outlook without failures could not make one beat the best: the choice of
+    following every candidate, with fewer outlooks."""
+    script, choose, _ = scripted
+    asked: list[int] = []
+    followed: list[int] = []
+    others = [SimpleNamespace(q=np.full(1, k)) for k in (1, 2, 3, 4, 5)]
+
+    def solutions(*args, count, **kwargs):
+        asked.append(count)
+        return others
+
+    monkeypatch.setattr(look_ahead, "ik_solutions", solutions)
+    monkeypatch.setattr(look_ahead, "SWITCH_GAIN_S", 1.0)
+    # all at the start configuration (no move there): the lifts alone rank them
+    monkeypatch.setattr(look_ahead, "rest_to_rest_s", lambda *a: 0.0)
+    lifts = {0: 0.9, 1: 0.5, 2: 0.2, 3: 0.3, 4: 0.7, 5: 0.25}
+    monkeypatch.setattr(look_ahead, "lift_s", lambda ctx, q: lifts[int(q[0])])
+    script.update({0: Outlook(0, 0.01), 1: Outlook(0, 0.3), 2: Outlook(2, 0.3)})
+    script.update({3: Outlook(0, 0.05), 4: Outlook(0, 0.3), 5: Outlook(0, 0.01)})
+
+    def follow(c, s, al, q, *rest):
+        followed.append(int(q[0]))
+        return script[int(q[0])]
+
+    monkeypatch.setattr(look_ahead, "outlook", follow)
+    # 10 branches: a candidate costs 20 lifts (+1 s to switch); 2 fails, 5 nears a limit
+    assert choose(tour=False, branches=10) == 3
+    assert asked == [look_ahead.FIRST_SOLUTIONS]
+    # the warm start, then 2 (0.2 s), 5 (0.25 s), 3 (0.3 s); 1 and 4 cost more than 3
+    assert followed == [0, 2, 5, 3]
+    asked.clear()
+    script[0] = Outlook(1, 0.3)
+    assert choose(tour=False) == 1  # not the first branch: the first that fails less
+    assert asked == [look_ahead.SOLUTIONS]
+
+
 def test_lift_s_is_the_rest_to_rest_time_of_the_lifts_joint_motion(monkeypatch):
     robot = SimpleNamespace(velocity=np.ones(2), acceleration=np.full(2, 2.0))
     ctx = SimpleNamespace(robot=robot, movable=np.ones(2, dtype=bool))

@@ -64,6 +64,19 @@ KDE ran 0.3 and 0.4 s slower; 0.5 s gives the Panda's cells as 1 s does and TIAG
 0.3 s; 2 s loses the Panda's collect RRT 45.0 → 48.9 s."""
 SOLUTIONS = 6
 """Distinct IK solutions of the first node weighed besides the warm start's."""
+FIRST_SOLUTIONS = 24
+"""As :data:`SOLUTIONS`, at a pushing action's first branch, whose posture family the
+action's every retract and approach keeps; they are followed ahead cheapest first, and
+only while one could still win. With six, which families were found was luck: the
+Panda's collect GRID on the chopping board, seed 0, under six motion seeds ran
+34.9–52.9 s (mean 39.6 s; the families it kept lifted 5 cm in 0.6–1.0 s, first order);
+with 24, 34.9–36.0 s (mean 35.2 s). ``python benchmarks/wholebody.py`` (seeds 0..4):
+Panda collect GRID 42.8 → 35.4 s, skim GRID 23.2 → 21.2 s, skim KDE 42.2 → 39.5 s,
+collect KDE 42.8 → 42.4 s, collect RRT 39.9 → 40.0 s, skim RRT 40.0 → 42.4 s (its seed
+2 picks the same family, and the random draws after it differ: 36.0 → 58.9 s); the
+same 30 Panda plans under another motion seed: 5 of 6 cells faster, 235.7 → 227.6 s in
+all. TIAGo's families lift alike: its cells within 0.3 s. Performance unchanged; median
+computation 1.82 → 1.85 s per plan (the machine 38 → 41 ms on the benchmarks' loop)."""
 SOLUTION_SPACING_RAD = 0.3
 """The solutions weighed are at least this far apart (max-norm over the movable joints)
 [rad]: distinct IK branches, not the same one twice."""
@@ -195,15 +208,23 @@ def touch_down_solution(
     if branches <= 0 and not tour and own.failures == 0 and own.margin >= TWIN_MARGIN:
         return None
     best, best_key = None, key(q_warm, own, 0.0)
-    others = tuple(
-        ik_solutions(
-            ctx.robot, target, [start], ctx.movable, rng=ctx.rng, count=SOLUTIONS,
+    count = FIRST_SOLUTIONS if branches > 0 else SOLUTIONS
+    others = [
+        np.array(other.q)
+        for other in ik_solutions(
+            ctx.robot, target, [start], ctx.movable, rng=ctx.rng, count=count,
             min_distance_rad=SOLUTION_SPACING_RAD, known=(warm.q,),
         )
-    )  # fmt: skip
-    ctx.stats.ik_calls += SOLUTIONS
-    for other in others:
-        q = np.array(other.q)
+    ]  # fmt: skip
+    ctx.stats.ik_calls += count
+    if branches > 0:
+        # cheapest first: once no outlook can make one beat the best, none after it can
+        costs = [key(q, Outlook(0, TWIN_MARGIN), SWITCH_GAIN_S) for q in others]
+        order = sorted(range(len(others)), key=lambda k: costs[k])
+        others = [others[k] for k in order]
+    for k, q in enumerate(others):
+        if branches > 0 and costs[order[k]] >= best_key:
+            break  # its key is at least this: no failures and the margin kept at best
         if not ctx.free(q, allowed):
             continue
         weighed = key(q, outlook(ctx, surface, allowed, q, points, yaws, yaw), SWITCH_GAIN_S)
