@@ -15,6 +15,7 @@ from wipecli.motion.transit import (
     blend_curve,
     clear_of,
     curve_free,
+    line_free,
     normal_line,
     retract_heights,
     stays_on_normal,
@@ -162,6 +163,45 @@ def test_a_normal_line_step_the_ik_cannot_make_is_halved():
     assert [round(float(q[0]), 4) for q in line] == [*band, 0.01, 0.015, 0.02]
     # two halvings at most: a 3 cm step would need three
     assert normal_line(ctx, surface, frozenset(), np.zeros(1), xy, 0.0, np.array([0.03])) is None
+
+
+@dataclass
+class _CeilingIk(_StepLimitedIk):
+    """As :class:`_StepLimitedIk`, with every height above ``ceiling`` in collision; it
+    records the heights each check was asked about."""
+
+    ceiling: float = 1.0
+    asked: list = field(default_factory=list)
+
+    def free(self, q: np.ndarray, allowed: frozenset[str] = frozenset()) -> bool:
+        self.asked.append(("point", round(float(q[0]), 4)))
+        return float(q[0]) <= self.ceiling
+
+    def segment_free(self, a: np.ndarray, b: np.ndarray, allowed: frozenset[str] = frozenset()):  # noqa: ANN201
+        self.asked.append(("move", round(float(a[0]), 4), round(float(b[0]), 4)))
+        return max(float(a[0]), float(b[0])) <= self.ceiling
+
+
+def test_a_normal_line_built_unchecked_and_checked_by_line_free_gets_the_same_verdict():
+    """Branch changes build their turning lines unchecked and check the one a chosen move
+    uses: line_free makes the checks normal_line would have made, with the same verdict."""
+    surface = _board_surface()
+    xy, heights = np.array([0.2, 0.1]), np.array([0.01, 0.02])
+    for ceiling, free in ((1.0, True), (0.012, False)):
+        ctx = _CeilingIk(surface, ceiling=ceiling)
+        checked = normal_line(ctx, surface, frozenset(), np.zeros(1), xy, 0.0, heights)
+        made = list(ctx.asked)
+        ctx.asked.clear()
+        line = normal_line(ctx, surface, frozenset(), np.zeros(1), xy, 0.0, heights, checked=False)
+        assert not ctx.asked  # built without a single check
+        assert [round(float(q[0]), 4) for q in line] == [0.0025, 0.005, 0.01, 0.015, 0.02]
+        assert line_free(ctx, frozenset(), np.zeros(1), line) is free
+        assert (checked is not None) is free
+        if free:
+            assert all(np.array_equal(a, b) for a, b in zip(checked, line, strict=True))
+            assert ctx.asked == made
+        else:
+            assert ctx.asked[: len(made)] == made  # up to the first collision, in order
 
 
 def test_a_lift_to_a_far_ik_branch_does_not_count_as_along_the_normal(board):

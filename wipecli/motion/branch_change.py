@@ -17,8 +17,11 @@ transit's curve (:func:`~wipecli.motion.transit.blend_curve`; the plain retract
 and approach by the straight move too), times each whole move (contact end to the
 next contact, stage 8's time law, at rest at both ends) and keeps the fastest that
 is free. Collisions are checked only for the candidates in order of their time, so
-mostly for one. Where none is free, the plain approach is reached by
-:func:`~wipecli.motion.transit.transit` (straight, else a joint-space RRT-Connect).
+mostly for one: the turning retracts and approaches are built unchecked and checked
+once a candidate uses them (on three chopping-board plans their checks had cost 0.3
+of 5.6 s, mostly for lines no chosen move used). Where none is free, the plain
+approach is reached by :func:`~wipecli.motion.transit.transit` (straight, else a
+joint-space RRT-Connect).
 
 Measured by ``python benchmarks/wholebody.py`` (chopping board, seeds 0..4, mean
 execution time against the plain retract and approach; 2-core VM, 2026-12-24):
@@ -41,6 +44,7 @@ from wipecli.motion.transit import (
     Clearance,
     blend_curve,
     curve_free,
+    line_free,
     normal_line,
     retract_heights,
     transit,
@@ -125,6 +129,8 @@ def fastest_change(
     # the whole turn, from the yaw the tool left the surface in to the next branch's
     turn = yaw - (yaw_from if lift_off is None else lift_off.yaw)
     retracts: list[tuple[float, list[np.ndarray] | None]] = [(0.0, None)]
+    # the turning lines, from where each was built, to be collision-checked when used
+    unchecked: dict[tuple[str, float], tuple[np.ndarray, list[np.ndarray]]] = {}
     if lift_off is not None:
         for share in RETRACT_TURN_SHARES[1:]:
             up = _along_normal(
@@ -132,14 +138,16 @@ def fastest_change(
             )
             if up is not None and len(up) > 1:
                 retracts.append((share, up))
+                unchecked[("retract", share)] = (lift_off.q_contact, up)
     approaches: list[tuple[float, list[np.ndarray]]] = [(0.0, plain[::-1])]
     for share in APPROACH_TURN_SHARES[1:]:
         up = _along_normal(ctx, surface, q_contact, xy, yaw, -share * turn)
         if up is not None:
             approaches.append((share, up[::-1]))
+            unchecked[("approach", share)] = (q_contact, up)
     q_from = arrival[-1]
     q_before = arrival[-2] if len(arrival) > 1 else None  # the transit carries it on
-    timed: list[tuple[float, int, BranchChange, np.ndarray]] = []
+    timed: list[tuple[float, int, BranchChange, np.ndarray, float, float]] = []
     for retract_share, retract in retracts:
         top, before = (q_from, q_before) if retract is None else (retract[-1], retract[-2])
         moved = arrival if retract is None else [arrival[0], *retract]
@@ -156,9 +164,18 @@ def fastest_change(
                     [*moved, *curve, *approach[1:], q_contact], ctx.robot.velocity,
                     ctx.robot.acceleration,
                 )  # fmt: skip
-                timed.append((seconds, len(timed), BranchChange(retract, curve, approach), top))
-    for _, _, change, top in sorted(timed, key=lambda entry: entry[:2]):
-        if curve_free(ctx, top, change.transit, clearance(top)):
+                change = BranchChange(retract, curve, approach)
+                timed.append((seconds, len(timed), change, top, retract_share, approach_share))
+    # the turning lines were built unchecked: each is checked once, when a move uses it
+    verdicts: dict[tuple[str, float], bool] = {}
+    for _, _, change, top, retract_share, approach_share in sorted(timed, key=lambda e: e[:2]):
+        lines = (("retract", retract_share), ("approach", approach_share))
+        for key in lines:
+            if key in unchecked and key not in verdicts:
+                verdicts[key] = line_free(ctx, frozenset(), *unchecked[key])
+        if all(verdicts.get(key, True) for key in lines) and curve_free(
+            ctx, top, change.transit, clearance(top)
+        ):
             return change
     approach = plain[::-1]
     path = transit(ctx, q_from, approach[0], clearance(q_from))
@@ -170,10 +187,13 @@ def _along_normal(
 ) -> list[np.ndarray] | None:
     """The move from contact configuration ``q`` up the normal over ``xy`` to the retract
     height, turning the tool by ``turn`` [rad] above its first centimetre; None for a
-    turn too small to be another move, or when the arm cannot make it."""
+    turn too small to be another move, or when the arm cannot make it. Not checked for
+    collisions (:func:`~wipecli.motion.transit.line_free` checks it if it is used)."""
     if abs(turn) < _LEAST_TURN_RAD:
         return None
-    return normal_line(ctx, surface, frozenset(), q, xy, yaw, retract_heights(), turn=turn)
+    return normal_line(
+        ctx, surface, frozenset(), q, xy, yaw, retract_heights(), turn=turn, checked=False
+    )
 
 
 def move_seconds(points: list[np.ndarray], v_max: np.ndarray, a_max: np.ndarray) -> float:

@@ -49,6 +49,7 @@ def normal_line(
     turn: float = 0.0,
     start: float = 0.0,
     tilt: np.ndarray | None = None,
+    checked: bool = True,
 ) -> list[np.ndarray] | None:
     """Configurations moving the TCP along the surface normal over ``xy`` through ``heights``.
 
@@ -60,7 +61,8 @@ def normal_line(
     :data:`BAND_HEIGHTS_M`. A step
     IK cannot make within :data:`NORMAL_STEP_RAD` (it stalls at a joint limit, or
     jumps) is halved, up to :data:`NORMAL_SPLITS` times. None if it still fails or
-    anything collides.
+    anything collides; without ``checked``, collisions are left to :func:`line_free`
+    (the same checks, for a line that may never be used).
     """
     first = float(heights[0]) if len(heights) else 0.0
     rise = float(heights[-1]) - first if len(heights) else 0.0
@@ -79,7 +81,7 @@ def normal_line(
     path: list[np.ndarray] = []
     q, previous = q_from, float(start)
     for height in heights:
-        reached = _normal_step(ctx, allowed, q, pose, previous, float(height))
+        reached = _normal_step(ctx, allowed if checked else None, q, pose, previous, float(height))
         if reached is None:
             return None
         path += reached
@@ -87,19 +89,33 @@ def normal_line(
     return path
 
 
+def line_free(
+    ctx: MotionContext, allowed: frozenset[str], q_from: np.ndarray, path: list[np.ndarray]
+) -> bool:
+    """Whether a line :func:`normal_line` built from ``q_from`` without ``checked`` passes
+    the collision checks it would have made: each point, and each move onto it."""
+    return all(
+        ctx.free(q, allowed) and ctx.segment_free(q_prev, q, allowed)
+        for q_prev, q in zip([q_from, *path[:-1]], path, strict=True)
+    )
+
+
 def _normal_step(
     ctx: MotionContext,
-    allowed: frozenset[str],
+    allowed: frozenset[str] | None,
     q: np.ndarray,
     pose: Callable[[float], np.ndarray],
     low: float,
     high: float,
     splits: int = NORMAL_SPLITS,
 ) -> list[np.ndarray] | None:
-    """The configurations from height ``low`` (at ``q``) to ``high``, halving on failure."""
+    """The configurations from height ``low`` (at ``q``) to ``high``, halving on failure;
+    collision-checked unless ``allowed`` is None."""
     result = ctx.ik(pose(high), q)
     if result.success and max_joint_distance(q, result.q) <= NORMAL_STEP_RAD:
-        if ctx.free(result.q, allowed) and ctx.segment_free(q, result.q, allowed):
+        if allowed is None or (
+            ctx.free(result.q, allowed) and ctx.segment_free(q, result.q, allowed)
+        ):
             return [np.array(result.q)]
         return None  # a collision: halving the step does not move the obstacle
     if splits == 0:
