@@ -43,6 +43,7 @@ breakfast example (TIAGo, two surfaces), seeds 0 and 1: 63.4 → 57.4 s and
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -217,14 +218,17 @@ def touch_down_solution(
         )
     ]  # fmt: skip
     ctx.stats.ik_calls += count
+    ranked: list[tuple[tuple[float, ...] | None, np.ndarray]] = [(None, q) for q in others]
     if branches > 0:
-        # cheapest first: once no outlook can make one beat the best, none after it can
-        costs = [key(q, Outlook(0, TWIN_MARGIN), SWITCH_GAIN_S) for q in others]
-        order = sorted(range(len(others)), key=lambda k: costs[k])
-        others = [others[k] for k in order]
-    for k, q in enumerate(others):
-        if branches > 0 and costs[order[k]] >= best_key:
-            break  # its key is at least this: no failures and the margin kept at best
+        # cheapest first, each with the key it would have with the best outlook there
+        # is; once that cannot beat the best, no candidate after it can
+        unbeaten = Outlook(0, math.inf)
+        ranked = sorted(
+            ((key(q, unbeaten, SWITCH_GAIN_S), q) for q in others), key=lambda pair: pair[0]
+        )
+    for bound, q in ranked:
+        if bound is not None and bound >= best_key:
+            break
         if not ctx.free(q, allowed):
             continue
         weighed = key(q, outlook(ctx, surface, allowed, q, points, yaws, yaw), SWITCH_GAIN_S)
