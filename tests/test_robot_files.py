@@ -140,19 +140,12 @@ def test_malformed_robot_file_names_file_key_and_line(
 def test_a_robot_file_urdf_or_srdf_that_is_no_regular_file_says_what_it_is(
     tmp_path: Path,
 ) -> None:
-    """/dev/null, a named pipe (whose read would block) and a folder were all "not found"."""
-    import os
-
+    """/dev/null and a folder were "not found" (a named pipe, whose read would block, is
+    tested through `wipe check` in a child process with a timeout: test_task_errors)."""
     from wipecli.errors import NOT_REGULAR
     from wipecli.robot import load_robot_model
 
-    pipe = tmp_path / "pipe.yaml"
-    os.mkfifo(pipe)
-    for path, said in (
-        (pipe, NOT_REGULAR),
-        (Path("/dev/null"), NOT_REGULAR),
-        (tmp_path, "is a folder"),
-    ):
+    for path, said in ((Path("/dev/null"), NOT_REGULAR), (tmp_path, "is a folder")):
         with pytest.raises(RobotFileError, match=re.escape(f"robot file {said}")) as info:
             load_robot_file(str(path))
         assert str(path) in str(info.value)
