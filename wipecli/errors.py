@@ -16,16 +16,20 @@ KeyPath = tuple[str | int, ...]
 
 NOT_REGULAR = "is no regular file (a device, pipe or socket)"
 """What is said of an input path that exists but is no file to read (a pipe would block)."""
+IS_FOLDER = "is a folder"
+"""What is said of an input path that is a folder."""
+NOT_FOUND = "not found"
+"""What is said of an input path where nothing is."""
 
 
 def unreadable(path: Path) -> str | None:
-    """Why ``path`` is no file to read — "not found", "is a folder" or :data:`NOT_REGULAR`
-    — or None when it is a regular file (a symlink to one counts)."""
+    """Why ``path`` is no file to read — :data:`NOT_FOUND`, :data:`IS_FOLDER` or
+    :data:`NOT_REGULAR` — or None when it is a regular file (a symlink to one counts)."""
     if path.is_file():
         return None
     if path.is_dir():
-        return "is a folder"
-    return NOT_REGULAR if path.exists() else "not found"
+        return IS_FOLDER
+    return NOT_REGULAR if path.exists() else NOT_FOUND
 
 
 def format_key_path(key_path: KeyPath) -> str:

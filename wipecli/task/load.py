@@ -12,7 +12,8 @@ import pydantic
 from pydantic import BaseModel
 
 from wipecli.errors import (
-    NOT_REGULAR,
+    IS_FOLDER,
+    NOT_FOUND,
     KeyPath,
     RobotFileError,
     TaskFileError,
@@ -49,12 +50,11 @@ def load_task(path: Path | str, goal: str | None = None) -> Task:
         file = _resolved(Path(path))
     except (OSError, RuntimeError) as e:
         raise TaskFileError(f"cannot read the file: {e}", file=path) from e
-    if file.is_dir():
-        raise TaskFileError("is a folder, not a task file", file=path)
-    if file.exists() and not file.is_file():
-        raise TaskFileError(NOT_REGULAR + ", not a task file", file=path)
-    if not file.is_file():
+    problem = unreadable(file)
+    if problem == NOT_FOUND:
         raise TaskFileError(f"no such task file{_shipped_hint(Path(path))}", file=path)
+    if problem is not None:
+        raise TaskFileError(f"{problem}, not a task file", file=path)
     document = load_yaml(file)
     if not isinstance(document.data, dict):
         raise TaskFileError("a task file must be a YAML mapping (key: value)", file=file, line=1)
@@ -251,12 +251,12 @@ class _Checker:
             path = _resolved(self.file.parent / home_expanded(relative))
         except (OSError, RuntimeError) as e:
             self.fail(f"cannot read '{relative}': {e}", key_path)
-        if path.is_dir():
-            self.fail(f"'{relative}' is a folder, not a file ({path})", key_path)
-        if path.exists() and not path.is_file():
-            self.fail(f"'{relative}' {NOT_REGULAR} ({path})", key_path)
-        if not path.is_file():
+        problem = unreadable(path)
+        if problem == NOT_FOUND:
             self.fail(f"file '{relative}' not found (looked for {path})", key_path)
+        if problem is not None:
+            what = f"{problem}, not a file" if problem == IS_FOLDER else problem
+            self.fail(f"'{relative}' {what} ({path})", key_path)
 
     def _mesh_readable(self, relative: str, key_path: KeyPath, tool: bool = False) -> None:
         """The mesh file reads as triangles that span a volume: a tool's collision shape
@@ -307,8 +307,8 @@ def _load_robot(spec: TaskSpec, file: Path, doc: YamlDocument) -> RobotFile:
     try:
         robot = load_robot_file(spec.robot.model, relative_to=file.parent)
     except RobotFileError as e:
-        problem = "not found" if e.file is None else unreadable(e.file)
-        if problem == "not found":
+        problem = NOT_FOUND if e.file is None else unreadable(e.file)
+        if problem == NOT_FOUND:
             raise TaskFileError(
                 f"unknown robot '{spec.robot.model}' (neither a shipped robot nor a robot file)",
                 file=file,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from wipecli.errors import NOT_REGULAR, TrajectoryFileError
+from wipecli.errors import IS_FOLDER, NOT_REGULAR, TrajectoryFileError, unreadable
 from wipecli.trajectory.csv_io import read_csv
 from wipecli.trajectory.trajectory import Trajectory
 from wipecli.trajectory.yaml_io import read_yaml
@@ -20,11 +20,12 @@ def load_trajectory(path: Path | str) -> Trajectory:
             file, the key path and the line).
     """
     path = Path(path)
-    if path.is_dir():
+    problem = unreadable(path)
+    if problem == IS_FOLDER:
         raise TrajectoryFileError(
             "is a folder; give its trajectory.yaml or trajectory.csv", file=path
         )
-    if path.exists() and not path.is_file():  # a pipe would block the reader
+    if problem == NOT_REGULAR:  # a pipe would block the reader
         raise TrajectoryFileError(NOT_REGULAR, file=path)
     reader = READERS.get(path.suffix.lower())
     if reader is None:
