@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from wipecli.coverage import CollisionSphere, CoverageInput, cover
-from wipecli.coverage.kde import density
+from wipecli.coverage.kde import REFINE_M, density
 from wipecli.scene import Surface
 from wipecli.scene.objects import build_scene_object
 from wipecli.task.schema import PlannerSpec, SceneObjectSpec
@@ -123,6 +123,20 @@ def test_a_blocked_peak_is_rejected_and_replaced_by_a_free_candidate_within_r_s(
     assert np.linalg.norm(nodes.rejected[0] - (0.17, 0.14)) < H / 2
     assert np.linalg.norm(nodes.valid[0] - nodes.rejected[0]) <= R_S
     assert gaps(particles, nodes.valid).max() <= R_S
+
+
+def test_a_replacement_node_sits_where_its_sphere_just_stays_free():
+    """Moved from the candidate grid towards the blocked peak: a little further would touch."""
+    box = build_scene_object(
+        SceneObjectSpec(name="box", box=(0.04, 0.04, 0.1), pose={"xyz": (0.1, 0.14, 0.05)})
+    )
+    particles = (0.17, 0.14) + 0.008 * np.random.default_rng(5).standard_normal((100, 2))
+    inp = kde_input((0.4, 0.28), particles, [box])
+    nodes = cover(inp, "kde")
+    node, peak = nodes.valid[0], nodes.rejected[0]
+    towards = (peak - node) / np.linalg.norm(peak - node)
+    assert inp.sphere.blocking(node)[0] is None
+    assert inp.sphere.blocking(node + 2 * REFINE_M * towards)[0] == "box"
 
 
 def test_particles_no_free_node_can_reach_end_the_selection():
