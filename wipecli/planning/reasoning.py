@@ -17,6 +17,7 @@ from wipecli.planning.sweep_order import best_sweep_order
 from wipecli.scene import Scene, Surface
 from wipecli.sdg import SDG_BUILDERS
 from wipecli.sdg.graph import Sdg
+from wipecli.sdg.lead_in import with_lead_ins
 from wipecli.symbolic import SymbolicPlan, plan_symbolic
 from wipecli.task.task import Task
 from wipecli.toolpath.ideal import ideal_tool_path
@@ -96,6 +97,7 @@ def reason(
             nodes.valid, surface, sphere, local[:2], tree=task.spec.planner.tree,
             footprint=footprint,
         )  # fmt: skip
+        sdg = with_lead_ins(sdg, surface, sphere, footprint, on_xy)
         initial_yaw = float(footprint_yaw(x_axis[None, :])[0])
         sdg = best_sweep_order(
             sdg, grounded, surface, particles, sphere.radius, initial_yaw, local[:2]

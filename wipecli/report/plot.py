@@ -253,6 +253,12 @@ def _draw_sdg(ax, plan, motion) -> None:  # noqa: ANN001
         if chosen:
             points = nodes[chosen]
             ax.scatter(points[:, 0], points[:, 1], s=14, zorder=3, label=label, **style)
+    leads = nodes[kinds == "lead_in"]
+    if len(leads):
+        ax.scatter(
+            leads[:, 0], leads[:, 1], s=6, color="#2ca02c", alpha=0.5, zorder=3,
+            label="lead-ins",
+        )  # fmt: skip
     rejected = plan.nodes.rejected
     if len(rejected):
         ax.scatter(

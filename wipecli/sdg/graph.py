@@ -18,8 +18,11 @@ import numpy as np
 from wipecli.coverage.collision_sphere import CollisionSphere
 from wipecli.scene.surface import Surface
 
-NODE_KINDS: tuple[str, ...] = ("coverage", "goal", "virtual_goal")
-"""What a node of an SDG is: placed by coverage, the collect goal n_g, or a skim virtual goal."""
+NODE_KINDS: tuple[str, ...] = ("coverage", "goal", "virtual_goal", "lead_in")
+"""What a node of an SDG is: placed by coverage, the collect goal n_g, a skim virtual goal,
+or where a pushing branch touches down behind its leaf (:mod:`~wipecli.sdg.lead_in`)."""
+GOAL_KINDS: tuple[str, ...] = ("goal", "virtual_goal")
+"""The node kinds a branch of a collect or skim SDG may end at."""
 
 TREES: tuple[str, ...] = ("goal_directed", "shortest_path", "mst")
 """Tree builders for collect and skim (DESIGN §3 "Trees for collect and skim"):
@@ -55,7 +58,7 @@ class Sdg:
         action: ``absorb``, ``collect`` or ``skim``.
         nodes: (M, 2) surface-frame positions [m]: coverage nodes first (in
             the order given), then the goal node (collect) or the virtual goal
-            nodes (skim); read-only.
+            nodes (skim), then the lead-ins (collect, skim); read-only.
         node_kind: Per node, one of :data:`NODE_KINDS`.
         edges: The directed edges swept in contact, in execution order.
         branches: The contact motions in execution order.
@@ -91,7 +94,7 @@ class Sdg:
     @property
     def goal_ids(self) -> tuple[int, ...]:
         """Indices of the goal and virtual goal nodes."""
-        return tuple(i for i, kind in enumerate(self.node_kind) if kind != "coverage")
+        return tuple(i for i, kind in enumerate(self.node_kind) if kind in GOAL_KINDS)
 
     def branch_points(self, branch: Branch) -> np.ndarray:
         """(L, 2) surface-frame positions [m] of a branch's nodes, in sweep order."""
