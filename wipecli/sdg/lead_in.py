@@ -20,10 +20,12 @@ Measured when this was introduced (mean performance over seeds 0..4 without → 
 → 91.4/74.5/88.1 %, skim 91.6/72.8/86.7 → 92.2/74.1/86.8 %; windshield skim
 99.9/95.3/98.4 → 100.0/97.3/98.8 %, collect within 0.1 pp; paths up to 10 % longer.
 ``benchmarks/wholebody.py``, TIAGo: collect RRT 92.0 → 93.0 %, KDE 95.8 → 96.4 %, skim
-RRT 91.7 → 94.0 %, KDE 95.5 → 96.3 %, GRID unchanged. Lead-ins everywhere (up to r_s −
-b/2 behind every leaf, particles or not) gained more (the chopping board's collect KDE
-96.7 %, skim KDE 96.9 %) but cost TIAGo 0.8–2.3 s per plan against 0–0.6 s where the
-posture stays the same (the rest is the random IK draws reshuffled).
+RRT 91.7 → 94.0 %, KDE 95.5 → 96.3 %, GRID unchanged; execution time of the GRID cells
++0.0 and +0.1 s, of the others −1.7 to +3.5 s, mostly the random IK draws reshuffled:
+under another motion seed the same tasks without → with lead-ins moved −22 to +11 s per
+plan, and Panda's 30 collect and skim plans took 228.5 → 227.4 s in all. Lead-ins
+behind every leaf, particles there or not, gained more (the chopping board's collect
+KDE 96.7 %, skim KDE 96.9 %) but cost TIAGo's cells 0.8–2.3 s each.
 """
 
 from __future__ import annotations
