@@ -23,7 +23,9 @@ Measured when this was introduced (mean performance over seeds 0..4 without → 
 RRT 91.7 → 94.0 %, KDE 95.5 → 96.3 %, GRID unchanged; execution time of the GRID cells
 +0.0 and +0.1 s, of the others −1.7 to +3.5 s, mostly the random IK draws reshuffled:
 under another motion seed the same tasks without → with lead-ins moved −22 to +11 s per
-plan, and Panda's 30 collect and skim plans took 228.5 → 227.4 s in all. Lead-ins
+plan, and Panda's 30 collect and skim plans took 228.5 → 227.4 s in all. On seeds the
+choice was not made on (5..9, TIAGo, collect and skim, 3 strategies, 30 plans): mean
+performance 96.76 → 97.47 %, execution time 1077.5 → 1077.4 s in all. Lead-ins
 behind every leaf, particles there or not, gained more (the chopping board's collect
 KDE 96.7 %, skim KDE 96.9 %) but cost TIAGo's cells 0.8–2.3 s each.
 """
