@@ -80,7 +80,9 @@ def with_lead_ins(
     branches = []
     for branch in sdg.branches:
         ids = branch.node_ids
-        start = _lead_in(nodes[ids[0]], nodes[ids[1]], xy, footprint, longest, surface, sphere)
+        start = None
+        if len(ids) >= 2:
+            start = _lead_in(nodes[ids[0]], nodes[ids[1]], xy, footprint, longest, surface, sphere)
         if start is None:
             branches.append(branch)
             continue
