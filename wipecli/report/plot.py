@@ -15,6 +15,7 @@ import numpy as np
 from wipecli.medium import ParticleState, collected
 from wipecli.planning.result import PlanResult
 from wipecli.report.summary import unreached_goals
+from wipecli.sdg.graph import GOAL_KINDS
 from wipecli.trajectory.time_shares import owned_interval, time_shares
 
 _STATE_STYLE = {
@@ -270,7 +271,7 @@ def _draw_sdg(ax, plan, motion) -> None:  # noqa: ANN001
             zorder=3,
             label="rejected nodes",
         )
-    goal_ids = np.flatnonzero((kinds == "goal") | (kinds == "virtual_goal"))
+    goal_ids = np.flatnonzero(np.isin(kinds, GOAL_KINDS))
     unreached = set() if motion is None else set(unreached_goals(sdg, motion))
     for chosen, style, label in (
         ([i for i in goal_ids if i not in unreached], {"color": "#ffbf00"}, "goal"),

@@ -22,7 +22,7 @@ NODE_KINDS: tuple[str, ...] = ("coverage", "goal", "virtual_goal", "lead_in")
 """What a node of an SDG is: placed by coverage, the collect goal n_g, a skim virtual goal,
 or where a pushing branch touches down behind its leaf (:mod:`~wipecli.sdg.lead_in`)."""
 GOAL_KINDS: tuple[str, ...] = ("goal", "virtual_goal")
-"""The node kinds a branch of a collect or skim SDG may end at."""
+"""The goals' kinds: the collect goal n_g and the skim virtual goals (:attr:`Sdg.goal_ids`)."""
 
 TREES: tuple[str, ...] = ("goal_directed", "shortest_path", "mst")
 """Tree builders for collect and skim (DESIGN §3 "Trees for collect and skim"):
