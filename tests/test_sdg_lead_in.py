@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 from hypothesis import given, settings
 from test_sdg_scenes import FOOTPRINT, R_S, make_surface, scenes
 
+from wipecli import load_task, plan
 from wipecli.sdg import build_absorb, build_collect, build_skim
 from wipecli.sdg.graph import Branch, make_sdg
 from wipecli.sdg.lead_in import MIN_LEAD_IN_M, lead_in_length, with_lead_ins
@@ -127,3 +130,20 @@ def test_absorb_tours_get_none():
     surface, sphere = make_surface((0.6, 0.4), [])
     tour = build_absorb(np.array(NODES), surface, sphere, np.zeros(2), footprint=FOOTPRINT)
     assert with_lead_ins(tour, surface, sphere, FOOTPRINT, behind(NODES[0], 0.01)) is tour
+
+
+def test_a_plans_contact_runs_start_at_their_lead_ins():
+    """Through the pipeline: the chopping board's collect (KDE, seed 0) gets lead-ins, and
+    each branch that has one touches down there, on the surface."""
+    task = load_task(Path(__file__).resolve().parents[1] / "tasks" / "chopping_board.yaml")
+    result = plan(task.with_strategy("kde").with_seed(0), cartesian=True)
+    (action,) = result.actions
+    sdg, surface = action.sdg, result.scene.surfaces[action.grounded.surface]
+    led = [k for k, b in enumerate(sdg.branches) if sdg.node_kind[b.node_ids[0]] == "lead_in"]
+    assert led
+    contact = [s for s in result.tool_path.segments if s.kind == "contact"]
+    assert len(contact) == len(sdg.branches)
+    for k in led:
+        start = surface.to_surface(result.tool_path.positions[contact[k].start])[0]
+        np.testing.assert_allclose(start[:2], sdg.nodes[sdg.branches[k].node_ids[0]], atol=1e-9)
+        assert abs(start[2]) < 1e-9
