@@ -62,8 +62,13 @@ def test_the_picture_reaches_every_particle_pushed_off():
 
 
 def _labels(ax) -> dict[str, int]:  # noqa: ANN001
-    """Per legend label, how many points its scatter draws."""
-    return {c.get_label(): len(c.get_offsets()) for c in ax.collections}
+    """Per legend label, how many points its scatter draws (artists the legend leaves out,
+    such as the edges' arrows, aside)."""
+    return {
+        c.get_label(): len(c.get_offsets())
+        for c in ax.collections
+        if not c.get_label().startswith("_")
+    }
 
 
 def test_a_whole_body_plan_draws_abandoned_and_unreached_nodes_apart():
@@ -71,6 +76,7 @@ def test_a_whole_body_plan_draws_abandoned_and_unreached_nodes_apart():
 
     matplotlib.use("Agg")
     from matplotlib import pyplot as plt
+    from matplotlib.quiver import Quiver
 
     from wipecli.motion.action_motion import ActionMotion
     from wipecli.report.plot import _draw_sdg
@@ -98,6 +104,10 @@ def test_a_whole_body_plan_draws_abandoned_and_unreached_nodes_apart():
         "goal": 1,
     }  # fmt: skip
     assert _labels(cartesian) == {"nodes": 4, "disconnected": 1, "goal": 1}
+    # the branch's four edges, one arrow each, from node to node
+    (arrows,) = [c for c in cartesian.collections if isinstance(c, Quiver)]
+    np.testing.assert_allclose(arrows.get_offsets(), nodes[:4])
+    np.testing.assert_allclose(np.column_stack([arrows.U, arrows.V]), np.diff(nodes[:5], axis=0))
     # the goal not reached (report.md lists it): drawn hollow, not as a reached one
     motion.reached.discard(4)
     figure, ax = plt.subplots()

@@ -230,15 +230,17 @@ def _draw_sdg(ax, plan, motion) -> None:  # noqa: ANN001
     sdg = plan.sdg
     nodes = sdg.nodes
     kinds = np.array(sdg.node_kind)
-    for branch in sdg.branches:
-        points = nodes[list(branch.node_ids)]
-        for a, b in zip(points[:-1], points[1:], strict=True):
-            ax.annotate(
-                "",
-                xy=b,
-                xytext=a,
-                arrowprops={"arrowstyle": "->", "color": "#444444", "lw": 0.9},
-            )
+    swept = [edge for branch in sdg.branches for edge in branch.edges]
+    if swept:
+        # one quiver for every edge: an annotation per edge took most of the picture's
+        # time on a large SDG (the table's 700 edges: 1.0 of 2.0 s)
+        ends = np.asarray(swept, dtype=int)
+        tail, step = nodes[ends[:, 0]], nodes[ends[:, 1]] - nodes[ends[:, 0]]
+        ax.quiver(
+            tail[:, 0], tail[:, 1], step[:, 0], step[:, 1], angles="xy", scale_units="xy",
+            scale=1.0, color="#444444", width=0.0025, headwidth=4.5, headlength=6.0,
+            headaxislength=5.0, zorder=2,
+        )  # fmt: skip
     ids = np.flatnonzero(kinds == "coverage")
     apart = {int(i) for i in sdg.disconnected}
     abandoned = set() if motion is None else set(motion.abandoned_of(ids))
