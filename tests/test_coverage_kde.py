@@ -139,6 +139,42 @@ def test_a_replacement_node_sits_where_its_sphere_just_stays_free():
     assert inp.sphere.blocking(node + 2 * REFINE_M * towards)[0] == "box"
 
 
+def test_a_replacement_node_is_the_free_point_nearest_the_blocked_peak():
+    """No free point within c_r of the rejected peak lies nearer it than the node that
+    replaces it (a fine ring search; the node's rays are 32, bisected to 0.5 mm)."""
+    box = build_scene_object(
+        SceneObjectSpec(name="box", box=(0.04, 0.04, 0.1), pose={"xyz": (0.1, 0.14, 0.05)})
+    )
+    particles = (0.17, 0.14) + 0.008 * np.random.default_rng(5).standard_normal((100, 2))
+    inp = kde_input((0.4, 0.28), particles, [box])
+    nodes = cover(inp, "kde")
+    peak, node = nodes.rejected[0], nodes.valid[0]
+    angles = np.linspace(0.0, 2.0 * np.pi, 720, endpoint=False)
+    ring = np.column_stack([np.cos(angles), np.sin(angles)])
+    nearest = np.inf
+    for radius in np.arange(0.001, C_R, 0.001):
+        points = peak + radius * ring
+        if inp.sphere.valid(points).any():
+            nearest = radius
+            break
+    assert np.linalg.norm(node - peak) <= nearest + 0.0015
+
+
+def test_rejected_peaks_closer_than_peaks_merge_are_one():
+    """A long wall rejects many candidates; those recorded lie r_s - c/2 apart or more."""
+    wall = build_scene_object(
+        SceneObjectSpec(name="wall", box=(0.4, 0.02, 0.1), pose={"xyz": (0.2, 0.14, 0.05)})
+    )
+    rng = np.random.default_rng(3)
+    particles = np.column_stack([rng.uniform(0.0, 0.4, 300), rng.normal(0.14, 0.02, 300)])
+    nodes = cover(kde_input((0.4, 0.28), particles, [wall]), "kde")
+    rejected = nodes.rejected
+    assert len(rejected) >= 2 and set(nodes.rejected_by) == {"wall"}
+    gaps = np.linalg.norm(rejected[:, None] - rejected[None], axis=2)
+    np.fill_diagonal(gaps, np.inf)
+    assert gaps.min() >= R_S - 0.02
+
+
 def test_particles_no_free_node_can_reach_end_the_selection():
     """Particles hugging a tall box (every candidate within r_s blocked) stay uncovered."""
     box = build_scene_object(

@@ -234,10 +234,13 @@ def test_route_moves_pass_every_point_and_turn_least(start, points, final_yaw):
             assert p in visited
             position = p
     np.testing.assert_allclose(poses[-1, :2], position, atol=1e-12)
-    assert math.remainder(poses[-1, 2] - final_yaw, 2 * math.pi) == pytest.approx(0.0, abs=1e-9)
+    # a turn of at most 1e-9 rad is not driven (route_moves skips it), so the yaws and the
+    # turning may fall short by that much per turn: a final yaw 1e-9 off ended at 0 once
+    slack = 1e-9 * (len(points) + 2)
+    assert math.remainder(poses[-1, 2] - final_yaw, 2 * math.pi) == pytest.approx(0.0, abs=slack)
     # no way of driving the legs, each forward or in reverse, turns less
     best = min(every_ways_turning(start, points, final_yaw))
-    assert total_turn(poses) == pytest.approx(best, abs=1e-9)
+    assert total_turn(poses) == pytest.approx(best, abs=slack)
 
 
 def every_ways_turning(start, points, final_yaw) -> list[float]:  # noqa: ANN001

@@ -748,8 +748,8 @@ def test_a_collect_goal_no_edge_reaches_is_reported_unreached(tmp_path, caplog):
     assert "no candidate pose" not in caplog.text
     (problem,) = report["problems"]
     assert problem.endswith(
-        "the SDG has no branch: none of its 27 nodes connects to a goal by an edge that is "
-        "free and keeps the pushed medium on the surface)"
+        f"the SDG has no branch: none of its {goal} nodes connects to a goal by an edge that "
+        "is free and keeps the pushed medium on the surface)"
     ), problem
 
 

@@ -30,18 +30,22 @@ Peaks are selected greedily, highest K first:
   suppressed (the paper's "peaks closer than r_s are merged"; c is the
   candidate cell's diagonal, so the cell holding a particle beyond r_s of
   every node is never suppressed).
-- A blocked candidate is recorded as rejected with its obstacle. Since a
-  rejected peak next to an obstacle would leave its particles uncovered, the
-  best free candidate within c_r of it (highest K among the free, not
-  suppressed candidates there that cover a new particle) is accepted
-  instead, if there is one, moved towards the blocked peak as far as its
-  sphere stays free (bisection to :data:`REFINE_M`): it sits as close to the
-  obstacle as the sphere allows, not up to a candidate cell further out. The
-  blocked candidates found on the way are removed, so no candidate is checked
-  twice. (Measured at the Cartesian level when the move was introduced, KDE,
-  seeds 0..4: chopping board absorb 96.6 → 96.9 %, collect 95.4 → 95.8 %,
-  skim 96.2 → 96.3 %, table absorb 93.8 → 94.2 %, collect 87.7 → 88.1 %,
-  the other cells unchanged.)
+- A blocked candidate is recorded as rejected with its obstacle, unless a
+  rejected peak lies within r_s - c/2 of it (merged with that one, as free
+  peaks are). Since a rejected peak next to an obstacle would leave its
+  particles uncovered, the free point nearest it within c_r is accepted
+  instead if it covers a new particle: searched along :data:`RAYS` directions
+  from the peak, each bisected to within :data:`REFINE_M` of where the sphere
+  starts to touch, so the node sits as close to the obstacle as the sphere
+  allows, on the side nearest the peak. Measured at the Cartesian level (KDE,
+  mean performance of the nine cells, 3 scenarios × 3 actions) against the
+  best free candidate within c_r (highest K, moved towards the peak until its
+  sphere would touch): seeds 0..4 95.19 → 95.72 % (chopping board absorb 96.8
+  → 98.5 %, collect 96.4 → 96.7 %, skim 96.6 → 97.15 %, table collect 88.1 →
+  89.0 %, skim 86.8 → 87.9 %, no cell lower); on seeds
+  5..9, which the choice was not made on, 94.46 → 95.31 %, with 22 and 48
+  rays 96.01 and 96.48 % (the table's collect moves most with the node
+  positions: 73.2 → 78.0, 84.2, 88.5 %).
 
 Default M (``options.kde.peaks`` is None): as many peaks as cover the medium —
 selection stops when every particle is covered, or when no candidate remains
@@ -53,8 +57,8 @@ r_s of that node, and particles every free candidate of which is blocked (e.g.
 in the lee of an obstacle) stay uncovered. Without obstacles, then, every
 particle lies within r_s of a node. With ``peaks`` = M it also stops at M
 accepted nodes. Every step removes at least one candidate, so it terminates.
-Only the candidates actually selected (and their neighbourhoods when blocked)
-go through the collision check.
+Only the candidates actually selected (and the points searched around the
+blocked ones) go through the collision check.
 """
 
 from __future__ import annotations
@@ -73,8 +77,9 @@ NAME = "kde"
 _EPS_M = 1e-9
 """Slack [m] for distance comparisons on the boundary."""
 
-FALLBACK_BATCH = 64
-"""Candidates around a blocked peak checked per collision call."""
+RAYS = 32
+"""Directions searched from a blocked peak for the free point nearest it: at c_r their
+ends lie c_r·2π/32 apart (7 mm for the sponge), closer than the candidate grid's cells."""
 
 REFINE_M = 5e-4
 """How close [m] a node replacing a blocked peak is moved to where its sphere would touch."""
@@ -138,6 +143,7 @@ class _PeakSelection:
         cell_diagonal = math.hypot(inp.size[0] / len(xs), inp.size[1] / len(ys))
         self.merge = max(0.0, self.radius - cell_diagonal / 2.0)
         self.particles = inp.particles_xy
+        self.size = np.asarray(inp.size, dtype=float)
         self.xs, self.ys = xs, ys
         gx, gy = np.meshgrid(xs, ys, indexing="xy")
         self.candidates = np.column_stack([gx.ravel(), gy.ravel()])
@@ -173,10 +179,11 @@ class _PeakSelection:
             if blocker is None:
                 self._accept(point)
                 continue
-            self.rejected.append(point.copy())
-            self.rejected_by.append(blocker)
             self.score[best] = -np.inf
-            self._fallback(point)
+            if not self._merged_with_rejected(point):
+                self.rejected.append(point.copy())
+                self.rejected_by.append(blocker)
+            self._replace(point)
         return CoverageNodes(
             strategy=NAME,
             valid=np.asarray(self.valid, dtype=float).reshape(-1, 2),
@@ -208,38 +215,35 @@ class _PeakSelection:
         offsets = self.particles - point
         self.uncovered &= np.einsum("ij,ij->i", offsets, offsets) > self.cover**2
 
-    def _fallback(self, peak: np.ndarray) -> None:
-        """Accept the best free candidate within c_r of a blocked peak; drop the blocked ones.
+    def _merged_with_rejected(self, point: np.ndarray) -> bool:
+        """Whether a rejected peak lies closer to ``point`` than peaks are merged."""
+        if not self.rejected:
+            return False
+        offsets = np.asarray(self.rejected) - point
+        return bool(np.einsum("ij,ij->i", offsets, offsets).min() < self.merge**2)
 
-        Only candidates that would cover a new particle are checked, best K first,
-        ``FALLBACK_BATCH`` per collision call, until one is free.
-        """
-        around = self._within(peak, self.cover)
-        around = around[self.score[around] > -np.inf]
-        if len(around) == 0:
+    def _replace(self, peak: np.ndarray) -> None:
+        """Accept the free point nearest a blocked peak, within c_r and on the surface, if
+        it covers a new particle: searched along :data:`RAYS` directions, each bisected
+        from its free end towards the peak (to :data:`REFINE_M`)."""
+        angles = 2.0 * math.pi * np.arange(RAYS) / RAYS
+        rays = np.column_stack([np.cos(angles), np.sin(angles)])
+        # each ray ends c_r out, or where it leaves the surface
+        with np.errstate(divide="ignore", invalid="ignore"):
+            room = np.where(rays > 0.0, (self.size - peak) / rays, np.inf)
+            room = np.minimum(room, np.where(rays < 0.0, -peak / rays, np.inf))
+        ends = peak + np.minimum(self.cover, room.min(axis=1))[:, None] * rays
+        free = np.array([name is None for name in self.sphere.blocking(ends)], dtype=bool)
+        if not free.any():
             return
-        rest = self.particles[self.uncovered]
-        offsets = self.candidates[around, None, :] - rest[None, :, :]
-        useful = (np.einsum("ijk,ijk->ij", offsets, offsets) <= self.cover**2).any(axis=1)
-        options = around[useful]
-        options = options[np.argsort(-self.k[options], kind="stable")]
-        for start in range(0, len(options), FALLBACK_BATCH):
-            batch = options[start : start + FALLBACK_BATCH]
-            blocking = self.sphere.blocking(self.candidates[batch])
-            free = np.array([name is None for name in blocking], dtype=bool)
-            self.score[batch[~free]] = -np.inf
-            if free.any():
-                self._accept(self._towards(self.candidates[batch[np.argmax(free)]], peak))
-                return
-
-    def _towards(self, free: np.ndarray, blocked: np.ndarray) -> np.ndarray:
-        """The point of the segment ``free``→``blocked`` nearest ``blocked`` found free by
-        bisection (within :data:`REFINE_M` of where the sphere first touches)."""
-        lo, hi = free.copy(), blocked.copy()
-        while float(np.linalg.norm(hi - lo)) > REFINE_M:
-            mid = (lo + hi) / 2.0
-            if self.sphere.blocking(mid)[0] is None:
-                lo = mid
-            else:
-                hi = mid
-        return lo
+        outer = ends[free]
+        inner = np.repeat(peak[None, :], len(outer), axis=0)
+        for _ in range(math.ceil(math.log2(self.cover / REFINE_M))):
+            middle = (outer + inner) / 2.0
+            ok = np.array([name is None for name in self.sphere.blocking(middle)], dtype=bool)
+            outer[ok] = middle[ok]
+            inner[~ok] = middle[~ok]
+        nearest = outer[int(np.argmin(np.linalg.norm(outer - peak, axis=1)))]
+        rest = self.particles[self.uncovered] - nearest
+        if np.einsum("ij,ij->i", rest, rest).min() <= self.cover**2:
+            self._accept(nearest)
