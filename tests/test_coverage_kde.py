@@ -112,13 +112,19 @@ def test_peaks_bounds_the_node_count(peaks, seed):
     np.testing.assert_array_equal(limited.valid, full.valid[:peaks])
 
 
-def test_a_blocked_peak_is_rejected_and_replaced_by_a_free_candidate_within_r_s():
-    """A cluster beside a box: the peak's sphere touches it, a neighbour covers the cluster."""
+def cluster_beside_box() -> tuple[CoverageInput, np.ndarray]:
+    """A cluster whose peak's sphere touches a box beside it: the input and the particles."""
     box = build_scene_object(
         SceneObjectSpec(name="box", box=(0.04, 0.04, 0.1), pose={"xyz": (0.1, 0.14, 0.05)})
     )
     particles = (0.17, 0.14) + 0.008 * np.random.default_rng(5).standard_normal((100, 2))
-    nodes = cover(kde_input((0.4, 0.28), particles, [box]), "kde")
+    return kde_input((0.4, 0.28), particles, [box]), particles
+
+
+def test_a_blocked_peak_is_rejected_and_replaced_by_a_free_point_within_r_s():
+    """The peak's sphere touches the box; a free node beside it covers the cluster."""
+    inp, particles = cluster_beside_box()
+    nodes = cover(inp, "kde")
     assert nodes.rejected_by[0] == "box"
     assert np.linalg.norm(nodes.rejected[0] - (0.17, 0.14)) < H / 2
     assert np.linalg.norm(nodes.valid[0] - nodes.rejected[0]) <= R_S
@@ -126,12 +132,8 @@ def test_a_blocked_peak_is_rejected_and_replaced_by_a_free_candidate_within_r_s(
 
 
 def test_a_replacement_node_sits_where_its_sphere_just_stays_free():
-    """Moved from the candidate grid towards the blocked peak: a little further would touch."""
-    box = build_scene_object(
-        SceneObjectSpec(name="box", box=(0.04, 0.04, 0.1), pose={"xyz": (0.1, 0.14, 0.05)})
-    )
-    particles = (0.17, 0.14) + 0.008 * np.random.default_rng(5).standard_normal((100, 2))
-    inp = kde_input((0.4, 0.28), particles, [box])
+    """On the ray from the blocked peak: a little further towards it would touch."""
+    inp, _ = cluster_beside_box()
     nodes = cover(inp, "kde")
     node, peak = nodes.valid[0], nodes.rejected[0]
     towards = (peak - node) / np.linalg.norm(peak - node)
@@ -142,19 +144,14 @@ def test_a_replacement_node_sits_where_its_sphere_just_stays_free():
 def test_a_replacement_node_is_the_free_point_nearest_the_blocked_peak():
     """No free point within c_r of the rejected peak lies nearer it than the node that
     replaces it (a fine ring search; the node's rays are 32, bisected to 0.5 mm)."""
-    box = build_scene_object(
-        SceneObjectSpec(name="box", box=(0.04, 0.04, 0.1), pose={"xyz": (0.1, 0.14, 0.05)})
-    )
-    particles = (0.17, 0.14) + 0.008 * np.random.default_rng(5).standard_normal((100, 2))
-    inp = kde_input((0.4, 0.28), particles, [box])
+    inp, _ = cluster_beside_box()
     nodes = cover(inp, "kde")
     peak, node = nodes.rejected[0], nodes.valid[0]
     angles = np.linspace(0.0, 2.0 * np.pi, 720, endpoint=False)
     ring = np.column_stack([np.cos(angles), np.sin(angles)])
     nearest = np.inf
     for radius in np.arange(0.001, C_R, 0.001):
-        points = peak + radius * ring
-        if inp.sphere.valid(points).any():
+        if inp.sphere.valid(peak + radius * ring).any():
             nearest = radius
             break
     assert np.linalg.norm(node - peak) <= nearest + 0.0015
