@@ -41,7 +41,7 @@ Peaks are selected greedily, highest K first:
   mean performance of the nine cells, 3 scenarios × 3 actions) against the
   best free candidate within c_r (highest K, moved towards the peak until its
   sphere would touch): seeds 0..4 95.19 → 95.72 % (chopping board absorb 96.8
-  → 98.5 %, collect 96.4 → 96.7 %, skim 96.6 → 97.15 %, table collect 88.1 →
+  → 98.5 %, collect 96.4 → 96.65 %, skim 96.6 → 97.15 %, table collect 88.1 →
   89.0 %, skim 86.8 → 87.9 %, no cell lower); on seeds
   5..9, which the choice was not made on, 94.46 → 95.31 %, with 22 and 48
   rays 96.01 and 96.48 % (the table's collect moves most with the node
