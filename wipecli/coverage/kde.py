@@ -143,7 +143,7 @@ class _PeakSelection:
         cell_diagonal = math.hypot(inp.size[0] / len(xs), inp.size[1] / len(ys))
         self.merge = max(0.0, self.radius - cell_diagonal / 2.0)
         self.particles = inp.particles_xy
-        self.size = np.asarray(inp.size, dtype=float)
+        self.surface = inp.surface
         self.xs, self.ys = xs, ys
         gx, gy = np.meshgrid(xs, ys, indexing="xy")
         self.candidates = np.column_stack([gx.ravel(), gy.ravel()])
@@ -229,10 +229,7 @@ class _PeakSelection:
         angles = 2.0 * math.pi * np.arange(RAYS) / RAYS
         rays = np.column_stack([np.cos(angles), np.sin(angles)])
         # each ray ends c_r out, or where it leaves the surface
-        with np.errstate(divide="ignore", invalid="ignore"):
-            room = np.where(rays > 0.0, (self.size - peak) / rays, np.inf)
-            room = np.minimum(room, np.where(rays < 0.0, -peak / rays, np.inf))
-        ends = peak + np.minimum(self.cover, room.min(axis=1))[:, None] * rays
+        ends = peak + np.minimum(self.cover, self.surface.room(peak, rays))[:, None] * rays
         free = np.array([name is None for name in self.sphere.blocking(ends)], dtype=bool)
         if not free.any():
             return

@@ -81,7 +81,7 @@ def normal_line(
     path: list[np.ndarray] = []
     q, previous = q_from, float(start)
     for height in heights:
-        reached = _normal_step(ctx, allowed if checked else None, q, pose, previous, float(height))
+        reached = _normal_step(ctx, allowed, q, pose, previous, float(height), checked)
         if reached is None:
             return None
         path += reached
@@ -102,18 +102,19 @@ def line_free(
 
 def _normal_step(
     ctx: MotionContext,
-    allowed: frozenset[str] | None,
+    allowed: frozenset[str],
     q: np.ndarray,
     pose: Callable[[float], np.ndarray],
     low: float,
     high: float,
+    checked: bool = True,
     splits: int = NORMAL_SPLITS,
 ) -> list[np.ndarray] | None:
     """The configurations from height ``low`` (at ``q``) to ``high``, halving on failure;
-    collision-checked unless ``allowed`` is None."""
+    collision-checked (the tool may touch ``allowed``) when ``checked``."""
     result = ctx.ik(pose(high), q)
     if result.success and max_joint_distance(q, result.q) <= NORMAL_STEP_RAD:
-        if allowed is None or (
+        if not checked or (
             ctx.free(result.q, allowed) and ctx.segment_free(q, result.q, allowed)
         ):
             return [np.array(result.q)]
@@ -121,10 +122,10 @@ def _normal_step(
     if splits == 0:
         return None
     middle = 0.5 * (low + high)
-    first = _normal_step(ctx, allowed, q, pose, low, middle, splits - 1)
+    first = _normal_step(ctx, allowed, q, pose, low, middle, checked, splits - 1)
     if first is None:
         return None
-    rest = _normal_step(ctx, allowed, first[-1], pose, middle, high, splits - 1)
+    rest = _normal_step(ctx, allowed, first[-1], pose, middle, high, checked, splits - 1)
     return None if rest is None else first + rest
 
 

@@ -68,6 +68,18 @@ class Surface:
             & (xy[:, 1] <= self.size[1])
         )
 
+    def room(self, xy: np.ndarray, directions: np.ndarray) -> np.ndarray:
+        """How far [m] each surface-frame point within the bounds may move along its unit
+        direction ((M, 2) or (2,) each, broadcast) before it leaves them."""
+        xy, directions = np.broadcast_arrays(
+            np.atleast_2d(np.asarray(xy, dtype=float)), np.atleast_2d(directions)
+        )
+        room = np.full(directions.shape, np.inf)
+        up, down = directions > 0.0, directions < 0.0
+        room[up] = (np.asarray(self.size, dtype=float) - xy)[up] / directions[up]
+        room[down] = -xy[down] / directions[down]
+        return room.min(axis=1)
+
     def blocked(self, xy: np.ndarray) -> np.ndarray:
         """Which surface-frame points lie under an obstacle's footprint (boundary included)."""
         xy = np.atleast_2d(np.asarray(xy, dtype=float))

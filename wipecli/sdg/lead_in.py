@@ -128,12 +128,7 @@ def _free_length(
 ) -> float:
     """How far up to ``length`` from ``leaf`` along the unit ``back`` the TCP stays on the
     surface and the swept sphere free [m] (0 where less than :data:`MIN_LEAD_IN_M` is)."""
-    size = np.asarray(surface.size, dtype=float)
-    room = np.full(2, np.inf)  # how far along ``back`` the TCP stays within each axis' bounds
-    up, down = back > 0.0, back < 0.0
-    room[up] = (size - leaf)[up] / back[up]
-    room[down] = -leaf[down] / back[down]
-    reach = min(length, float(room.min()))
+    reach = min(length, float(surface.room(leaf, back)[0]))
     if reach < MIN_LEAD_IN_M:
         return 0.0
     if sphere.edge_blocking(leaf + reach * back, leaf) is None:
