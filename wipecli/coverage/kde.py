@@ -53,8 +53,9 @@ that could cover one of the rest. Each particle has a candidate within c/2 <
 c_r of it, its own cell's centre (while the grid is not capped at
 ``MAX_CELLS_PER_AXIS``); a covering candidate is removed only by being
 merged, so an uncovered particle whose cell was merged into a node lies within
-r_s of that node, and particles every free candidate of which is blocked (e.g.
-in the lee of an obstacle) stay uncovered. Without obstacles, then, every
+r_s of that node, and particles whose candidates are blocked and that no free
+point within c_r of a blocked peak covers (e.g. in the lee of an obstacle) stay
+uncovered. Without obstacles, then, every
 particle lies within r_s of a node. With ``peaks`` = M it also stops at M
 accepted nodes. Every step removes at least one candidate, so it terminates.
 Only the candidates actually selected (and the points searched around the
