@@ -205,3 +205,13 @@ def test_the_resolver_weighs_lifts_at_an_actions_first_branch_only(board, monkey
         )  # fmt: skip
         resolver.resolve(sdg)
         assert asked == expected  # an absorbing tour is weighed by its margin alone
+
+
+def test_posture_cost_is_the_move_there_plus_two_lifts_per_branch_left(monkeypatch):
+    robot = SimpleNamespace(velocity=np.ones(2), acceleration=np.full(2, 2.0))
+    ctx = SimpleNamespace(robot=robot, movable=np.ones(2, dtype=bool))
+    monkeypatch.setattr(look_ahead, "lift_s", lambda c, q: 0.25 + float(q[0]))
+    start, q = np.zeros(2), np.array([0.5, -2.0])
+    move = 0.5 + 1.5 + 0.5  # 2 rad from rest to rest: up to 1 rad/s at 2 rad/s², 1.5 rad at it
+    assert look_ahead.posture_cost_s(ctx, start, q, 0) == pytest.approx(move)
+    assert look_ahead.posture_cost_s(ctx, start, q, 3) == pytest.approx(move + 6 * 0.75)

@@ -308,3 +308,93 @@ def test_the_twin_offset_of_the_tasks_steps_is_the_paths_own_rectangle(board):
     assert keeps_on(0.0) and keeps_on(twin)
     # a turned footprint's corner leads past the edge
     assert not keeps_on(float(offsets[2]))
+
+
+def _another_family(board):  # noqa: ANN001, ANN202
+    """A resolver at the arm's home, a node of the board, and the warm start's solution there."""
+    from wipecli.motion.path_following import tcp_target
+
+    ctx, surface, offsets = board
+    xy, yaw = np.array([0.20, 0.14]), math.radians(225.0)
+    start = ctx.robot.home()
+    warm = ctx.ik(tcp_target(surface, xy, yaw), start)
+    assert warm.success
+    resolver = ActionResolver(
+        ctx, JointPathBuilder(start), surface, offsets, (0.10, 0.07), {}, yaw
+    )
+    return resolver, xy, yaw, start, np.array(warm.q)
+
+
+def test_free_solutions_are_distinct_collision_free_and_away_from_the_excluded_one(
+    board, monkeypatch
+):
+    from wipecli.motion.context import DISTINCT_RAD, IK_ALTERNATIVES
+    from wipecli.motion.path_following import tcp_target
+
+    resolver, xy, yaw, start, warm = _another_family(board)
+    ctx = resolver.ctx
+    target = tcp_target(resolver.surface, xy, yaw)
+    found = ctx.free_solutions(target, start, resolver.allowed, exclude=warm)
+    assert 2 <= len(found) <= IK_ALTERNATIVES
+    movable = ctx.movable
+    for k, q in enumerate(found):
+        assert np.abs(q - warm)[movable].max() >= DISTINCT_RAD
+        assert ctx.free(q, resolver.allowed)
+        assert np.allclose(ctx.robot.tcp_pose(q)[:3, 3], target[:3, 3], atol=1e-3)
+        for other in found[k + 1 :]:
+            assert np.abs(q - other)[movable].max() >= DISTINCT_RAD
+    # those that collide are handed back as refused, not as solutions
+    real = ctx.collision.check
+    elbow = Contact("arm_4_link", "scene:board")
+    monkeypatch.setattr(ctx.collision, "check", lambda q, allowed=frozenset(): [elbow])
+    refused: list[np.ndarray] = []
+    assert ctx.free_solutions(target, start, resolver.allowed, warm, refused) == []
+    assert refused and all(real(q, allowed=resolver.allowed) is not None for q in refused)
+
+
+def test_a_touch_down_in_another_family_approaches_the_cheapest_solution_first(
+    board, monkeypatch
+):
+    """The solution it touches down in sets the posture of the branches after it: the one
+    predicted to cost least (the move there and, per branch left, a retract and an
+    approach as slow as its own) is approached first, the next if that fails."""
+    from wipecli.motion.context import MotionContext
+    from wipecli.motion.look_ahead import posture_cost_s
+
+    resolver, xy, yaw, start, warm = _another_family(board)
+    ctx = resolver.ctx
+    real = MotionContext.free_solutions
+    found: list[np.ndarray] = []
+
+    def the_same(self, *args, **kwargs):  # noqa: ANN001, ANN202
+        if not found:
+            found.extend(real(self, *args, **kwargs))
+        return list(found)
+
+    monkeypatch.setattr(MotionContext, "free_solutions", the_same)
+    for left in (0, 1, 12):
+        resolver._branches_left = left
+        costs = [posture_cost_s(ctx, start, q, left) for q in found] if found else None
+        run = resolver._search(xy, yaw, start, warm)
+        costs = costs or [posture_cost_s(ctx, start, q, left) for q in found]
+        assert len(found) >= 2 and run is not None
+        assert np.array_equal(run.configurations[0], found[int(np.argmin(costs))])
+        resolver.builder = JointPathBuilder(start)
+    # the cheapest cannot be approached: the next cheapest is
+    approach = ActionResolver._approach
+    order = np.argsort([posture_cost_s(ctx, start, q, 1) for q in found], kind="stable")
+
+    def not_the_cheapest(self, q_contact, xy, yaw):  # noqa: ANN001, ANN202
+        if np.array_equal(q_contact, found[order[0]]):
+            return None
+        return approach(self, q_contact, xy, yaw)
+
+    monkeypatch.setattr(ActionResolver, "_approach", not_the_cheapest)
+    resolver._branches_left = 1
+    resolver._unapproached = False
+    run = resolver._search(xy, yaw, start, warm)
+    assert run is not None and np.array_equal(run.configurations[0], found[order[1]])
+    assert resolver._unapproached
+    assert posture_cost_s(ctx, start, found[order[0]], 1) <= posture_cost_s(
+        ctx, start, found[order[1]], 1
+    )

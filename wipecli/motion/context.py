@@ -179,6 +179,31 @@ class MotionContext:
                 return np.array(other.q)
         return None
 
+    def free_solutions(
+        self,
+        target: np.ndarray,
+        q_init: np.ndarray,
+        allowed: frozenset[str] = frozenset(),
+        exclude: np.ndarray | None = None,
+        rejected: list[np.ndarray] | None = None,
+    ) -> list[np.ndarray]:
+        """The collision-free ones of :data:`IK_ALTERNATIVES` distinct IK solutions of
+        ``target`` (warm-started at ``q_init`` first, then from random seeds), in the
+        order found; none within :data:`DISTINCT_RAD` of ``exclude``. Unlike
+        :meth:`ik_free`, the search does not stop at the first usable one: the caller
+        chooses among them. The colliding ones are appended to ``rejected``, if given."""
+        self.stats.ik_calls += IK_ALTERNATIVES
+        usable = []
+        for other in ik_solutions(
+            self.robot, target, [q_init], self.movable, rng=self.rng, count=IK_ALTERNATIVES,
+            min_distance_rad=DISTINCT_RAD, known=() if exclude is None else (exclude,),
+        ):  # fmt: skip
+            if self.free(other.q, allowed):
+                usable.append(np.array(other.q))
+            elif rejected is not None:
+                rejected.append(np.array(other.q))
+        return usable
+
     def free(self, q: np.ndarray, allowed: frozenset[str] = frozenset()) -> bool:
         """Whether ``q`` is collision-free; the tool may touch the objects in ``allowed``."""
         self.stats.collision_checks += 1

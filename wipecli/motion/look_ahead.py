@@ -161,6 +161,14 @@ def lift_s(ctx: MotionContext, q: np.ndarray) -> float:
     return rest_to_rest_s(ctx.robot.velocity, ctx.robot.acceleration, q, q + dq)
 
 
+def posture_cost_s(ctx: MotionContext, start: np.ndarray, q: np.ndarray, branches: int) -> float:
+    """Predicted seconds of touching down in ``q`` from ``start``: the rest-to-rest move
+    there, plus a retract and an approach as slow as its own (:func:`lift_s`) for each of
+    ``branches`` branches that warm starts will keep in its posture family."""
+    move = rest_to_rest_s(ctx.robot.velocity, ctx.robot.acceleration, start, q)
+    return move + (2 * branches * lift_s(ctx, q) if branches > 0 else 0.0)
+
+
 def touch_down_solution(
     ctx: MotionContext,
     surface: Surface,
@@ -196,13 +204,11 @@ def touch_down_solution(
     warm = ctx.ik(target, start)
     if not warm.success or not ctx.free(warm.q, allowed):
         return None
-    v_max, a_max = ctx.robot.velocity, ctx.robot.acceleration
 
     def key(q: np.ndarray, seen: Outlook, switch_s: float) -> tuple[float, ...]:
         if branches <= 0:
             return seen.key(tour)
-        cost = rest_to_rest_s(v_max, a_max, start, q) + 2 * branches * lift_s(ctx, q)
-        return (*seen.key(tour), cost + switch_s)
+        return (*seen.key(tour), posture_cost_s(ctx, start, q, branches) + switch_s)
 
     q_warm = np.array(warm.q)
     own = outlook(ctx, surface, allowed, q_warm, points, yaws, yaw)

@@ -27,7 +27,7 @@ from wipecli.motion.branch_change import LiftOff, fastest_change
 from wipecli.motion.context import MotionContext
 from wipecli.motion.joint_path import JointPathBuilder
 from wipecli.motion.kinematics import max_joint_distance
-from wipecli.motion.look_ahead import touch_down_solution
+from wipecli.motion.look_ahead import posture_cost_s, touch_down_solution
 from wipecli.motion.path_following import EdgePoses, follow_edge, nearest_turn, tcp_target
 from wipecli.motion.transit import (
     NORMAL_STEP_RAD,
@@ -132,11 +132,14 @@ class ActionResolver:
         self._stranded: list[tuple[np.ndarray, float]] = []
         # the spots (surface frame, whole mm) a short retract was reported at, once each
         self._short_retracts: set[tuple[int, int]] = set()
+        # the pushing action's branches from the one being resolved on (0 for a tour)
+        self._branches_left = 0
 
     def resolve(self, sdg: Sdg) -> ActionMotion:
         """Resolve every branch of ``sdg`` in order."""
         every = [branch_waypoints(sdg, branch, self.footprint) for branch in sdg.branches]
         for index, (branch, points) in enumerate(zip(sdg.branches, every, strict=True)):
+            self._branches_left = 0 if self.keep_short else len(every) - index
             self._branch(
                 index, list(branch.node_ids), points, self._held(every[index:]),
                 family=len(every) if index == 0 and not self.keep_short else 0,
@@ -352,16 +355,27 @@ class ActionResolver:
         self, xy: np.ndarray, yaw: float, start: np.ndarray, tried: np.ndarray | None
     ) -> _Run | None:
         """Approach ``xy`` at ``yaw`` through a collision-free IK solution other than
-        ``tried`` (the warm start's, when it had one), or None."""
+        ``tried`` (the warm start's, when it had one), or None.
+
+        Such a solution is mostly another posture family, which the branches after this
+        one keep through their warm starts. Of the distinct solutions found, the one
+        predicted to cost least is approached first (:func:`posture_cost_s`: the move
+        there, and the retracts and approaches of the branches left), as the action's
+        first branch chooses its family; the first one found, as before, cost the
+        Panda's collect and skim on the chopping board (seeds 0..4, 30 plans) 1137.9 s
+        of execution in all against 1072.1 s, with the same performance.
+        """
         target = tcp_target(self.surface, xy, yaw)
-        q_contact = self.ctx.ik_free(
+        found = self.ctx.free_solutions(
             target, start, self.allowed, exclude=tried, rejected=self._refused
         )
-        if q_contact is None:
-            return None
-        run = self._approach(q_contact, xy, yaw)
-        self._unapproached |= run is None
-        return run
+        found.sort(key=lambda q: posture_cost_s(self.ctx, start, q, self._branches_left))
+        for q_contact in found:
+            run = self._approach(q_contact, xy, yaw)
+            if run is not None:
+                return run
+            self._unapproached = True
+        return None
 
     def _approach(self, q_contact: np.ndarray, xy: np.ndarray, yaw: float) -> _Run | None:
         """Transit above ``q_contact`` and approach it along the normal, the retract before
