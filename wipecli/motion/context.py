@@ -38,7 +38,7 @@ class MotionStats:
     Attributes:
         ik_calls: IK solutions asked for: 1 per warm-started solve (a repeat the memo
             answers included), 1 + the restarts allowed per cold solve, and the number
-            of solutions wanted per search for several (ik_free's alternatives, the
+            of solutions wanted per search for several (ik_free's and free_solutions', the
             look-ahead's, a ladder's rungs), even when the search stops at the first.
             It counts what was asked for, not the descents run.
         collision_checks: Configurations checked for collisions.

@@ -361,9 +361,11 @@ class ActionResolver:
         one keep through their warm starts. Of the distinct solutions found, the one
         predicted to cost least is approached first (:func:`posture_cost_s`: the move
         there, and the retracts and approaches of the branches left), as the action's
-        first branch chooses its family; the first one found, as before, cost the
-        Panda's collect and skim on the chopping board (seeds 0..4, 30 plans) 1137.9 s
-        of execution in all against 1072.1 s, with the same performance.
+        first branch chooses its family. Taking the first one found instead, the Panda's
+        collect and skim on the chopping board (30 plans, the same performance) ran
+        1137.9 s in all against 1072.1 s (seeds 0..4), 1101.9 against 1076.5 s under
+        another motion seed, 1116.6 against 1065.9 s (seeds 5..9); TIAGo's 30 did not
+        change.
         """
         target = tcp_target(self.surface, xy, yaw)
         found = self.ctx.free_solutions(
