@@ -367,18 +367,22 @@ def test_a_touch_down_in_another_family_approaches_the_cheapest_solution_first(
     found: list[np.ndarray] = []
 
     def the_same(self, *args, **kwargs):  # noqa: ANN001, ANN202
+        # the same solutions every time, the dearest (one branch left) first: taking
+        # the first found would take the worst
         if not found:
             found.extend(real(self, *args, **kwargs))
+            found.sort(key=lambda q: -posture_cost_s(ctx, start, q, 1))
         return list(found)
 
     monkeypatch.setattr(MotionContext, "free_solutions", the_same)
     for left in (0, 1, 12):
         resolver._branches_left = left
-        costs = [posture_cost_s(ctx, start, q, left) for q in found] if found else None
-        run = resolver._search(xy, yaw, start, warm)
-        costs = costs or [posture_cost_s(ctx, start, q, left) for q in found]
+        run = resolver._search(xy, yaw, start, warm)  # the first call finds the solutions
+        costs = [posture_cost_s(ctx, start, q, left) for q in found]
         assert len(found) >= 2 and run is not None
         assert np.array_equal(run.configurations[0], found[int(np.argmin(costs))])
+        if left == 1:
+            assert np.array_equal(run.configurations[0], found[-1])
         resolver.builder = JointPathBuilder(start)
     # the cheapest cannot be approached: the next cheapest is
     approach = ActionResolver._approach
@@ -395,6 +399,3 @@ def test_a_touch_down_in_another_family_approaches_the_cheapest_solution_first(
     run = resolver._search(xy, yaw, start, warm)
     assert run is not None and np.array_equal(run.configurations[0], found[order[1]])
     assert resolver._unapproached
-    assert posture_cost_s(ctx, start, found[order[0]], 1) <= posture_cost_s(
-        ctx, start, found[order[1]], 1
-    )
