@@ -344,12 +344,14 @@ def test_free_solutions_are_distinct_collision_free_and_away_from_the_excluded_o
         for other in found[k + 1 :]:
             assert np.abs(q - other)[movable].max() >= DISTINCT_RAD
     # those that collide are handed back as refused, not as solutions
-    real = ctx.collision.check
     elbow = Contact("arm_4_link", "scene:board")
     monkeypatch.setattr(ctx.collision, "check", lambda q, allowed=frozenset(): [elbow])
     refused: list[np.ndarray] = []
     assert ctx.free_solutions(target, start, resolver.allowed, warm, refused) == []
-    assert refused and all(real(q, allowed=resolver.allowed) is not None for q in refused)
+    assert len(refused) >= 2
+    for q in refused:  # solutions of the target all the same, away from the excluded one
+        assert np.allclose(ctx.robot.tcp_pose(q)[:3, 3], target[:3, 3], atol=1e-3)
+        assert np.abs(q - warm)[movable].max() >= DISTINCT_RAD
 
 
 def test_a_touch_down_in_another_family_approaches_the_cheapest_solution_first(
