@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -159,25 +159,11 @@ class MotionContext:
         ``accept`` is a further test a solution must pass. The solutions found but
         refused are appended to ``rejected``, if given (why a node was given up).
         """
-
-        def usable(q: np.ndarray) -> bool:
-            ok = self.free(q, allowed) and (accept is None or accept(q))
-            if not ok and rejected is not None:
-                rejected.append(np.array(q))
-            return ok
-
         if exclude is None:
             result = self.ik(target, q_init)
-            if result.success and usable(result.q):
+            if result.success and self._usable(result.q, allowed, accept, rejected):
                 return np.array(result.q)
-        self.stats.ik_calls += IK_ALTERNATIVES
-        for other in ik_solutions(
-            self.robot, target, [q_init], self.movable, rng=self.rng, count=IK_ALTERNATIVES,
-            min_distance_rad=DISTINCT_RAD, known=() if exclude is None else (exclude,),
-        ):  # fmt: skip
-            if usable(other.q):
-                return np.array(other.q)
-        return None
+        return next(self._alternatives(target, q_init, allowed, exclude, accept, rejected), None)
 
     def free_solutions(
         self,
@@ -192,17 +178,41 @@ class MotionContext:
         order found; none within :data:`DISTINCT_RAD` of ``exclude``. Unlike
         :meth:`ik_free`, the search does not stop at the first usable one: the caller
         chooses among them. The colliding ones are appended to ``rejected``, if given."""
+        return list(self._alternatives(target, q_init, allowed, exclude, None, rejected))
+
+    def _alternatives(
+        self,
+        target: np.ndarray,
+        q_init: np.ndarray,
+        allowed: frozenset[str],
+        exclude: np.ndarray | None,
+        accept: Callable[[np.ndarray], bool] | None,
+        rejected: list[np.ndarray] | None,
+    ) -> Iterator[np.ndarray]:
+        """The usable ones (:meth:`_usable`) of :data:`IK_ALTERNATIVES` distinct IK
+        solutions of ``target`` from ``q_init`` and random seeds, as they are found (a
+        caller that stops early leaves the rest unsearched)."""
         self.stats.ik_calls += IK_ALTERNATIVES
-        usable = []
         for other in ik_solutions(
             self.robot, target, [q_init], self.movable, rng=self.rng, count=IK_ALTERNATIVES,
             min_distance_rad=DISTINCT_RAD, known=() if exclude is None else (exclude,),
         ):  # fmt: skip
-            if self.free(other.q, allowed):
-                usable.append(np.array(other.q))
-            elif rejected is not None:
-                rejected.append(np.array(other.q))
-        return usable
+            if self._usable(other.q, allowed, accept, rejected):
+                yield np.array(other.q)
+
+    def _usable(
+        self,
+        q: np.ndarray,
+        allowed: frozenset[str],
+        accept: Callable[[np.ndarray], bool] | None,
+        rejected: list[np.ndarray] | None,
+    ) -> bool:
+        """Whether ``q`` is collision-free and passes ``accept``; if not, it goes to
+        ``rejected`` (if given)."""
+        ok = self.free(q, allowed) and (accept is None or accept(q))
+        if not ok and rejected is not None:
+            rejected.append(np.array(q))
+        return ok
 
     def free(self, q: np.ndarray, allowed: frozenset[str] = frozenset()) -> bool:
         """Whether ``q`` is collision-free; the tool may touch the objects in ``allowed``."""
