@@ -62,6 +62,7 @@ def run(robot: str, seeds: int) -> list[dict]:
                         **time_shares(
                             body.trajectory, robot_model.velocity, robot_model.acceleration
                         ),
+                        "runs": contact_run_joints(body.trajectory, robot_model),
                     }
                 )
             rows.append({"robot": robot, "action": action, "strategy": strategy, "trials": trials})
@@ -141,6 +142,66 @@ def time_shares(trajectory, v_max: np.ndarray, a_max: np.ndarray) -> dict[str, f
         "change": shares.between_runs_s,
         "change_bound": bound,
     }
+
+
+def contact_run_joints(trajectory, robot_model) -> list[tuple[str, float]]:  # noqa: ANN001
+    """Per contact segment, the joint that bounds its time and how far the arm's
+    self-motion can move that joint.
+
+    The binding joint is the one whose travel over the segment takes longest at rest at
+    both ends under its limits. The self-motion is the null space of the TCP Jacobian
+    over the joints that move in contact (the base and the torso stand still), at the
+    segment's middle point; with one redundant joint it is one direction, and the number
+    is that direction's component on the binding joint over its largest component. A
+    small number means that no redundancy resolution can shorten the segment much: to
+    move the binding joint less, the others must move many times more.
+    """
+    import pinocchio as pin
+
+    q = trajectory.positions
+    v, a = robot_model.velocity, robot_model.acceleration
+    found = []
+    for segment in trajectory.segments:
+        if segment.kind != "contact" or segment.end - segment.start < 2:
+            continue
+        path = q[segment.start : segment.end + 1]
+        travel = np.abs(np.diff(path, axis=0)).sum(axis=0)
+        moving = np.flatnonzero(travel > 1e-9)
+        if len(moving) == 0:
+            continue
+        seconds = np.where(travel * a <= v * v, 2.0 * np.sqrt(travel / a), travel / v + v / a)
+        binding = int(moving[np.argmax(seconds[moving])])
+        middle = path[len(path) // 2]
+        jacobian = pin.computeFrameJacobian(
+            robot_model.model, robot_model.data, middle, robot_model.tcp_frame_id,
+            pin.LOCAL_WORLD_ALIGNED,
+        )[:, moving]  # fmt: skip
+        if len(moving) - np.linalg.matrix_rank(jacobian) != 1:
+            continue  # not one redundant joint: no single self-motion to report
+        direction = np.linalg.svd(jacobian)[2][-1]
+        ratio = abs(direction[list(moving).index(binding)]) / np.abs(direction).max()
+        found.append((robot_model.joint_names[binding], float(ratio)))
+    return found
+
+
+def binding_lines(rows: list[dict]) -> list[str]:
+    """Per robot, which joints bound its contact segments, how often, and how little the
+    arm's self-motion moves each (:func:`contact_run_joints`)."""
+    lines = []
+    for robot in dict.fromkeys(r["robot"] for r in rows):
+        runs = [run for r in rows if r["robot"] == robot for t in r["trials"] for run in t["runs"]]
+        ratios: dict[str, list[float]] = {}
+        for name, ratio in runs:
+            ratios.setdefault(name, []).append(ratio)
+        if not ratios:
+            continue
+        ranked = sorted(ratios.items(), key=lambda item: (-len(item[1]), item[0]))
+        parts = [
+            f"{name} {len(values)} (self-motion {np.median(values):.2f}, at most {max(values):.2f})"
+            for name, values in ranked
+        ]
+        lines.append(f"- {robot}, {len(runs)} contact segments: " + "; ".join(parts))
+    return lines
 
 
 def peak_memory_mb(task: Path) -> float:
@@ -288,6 +349,20 @@ def render(
             + f" | {mean(trials, 'branches'):.1f} "
             f"| {mean(trials, 'change'):.1f} ({mean(trials, 'change_bound'):.1f}) |"
         )
+    lines += [
+        "",
+        "## What bounds the contact segments",
+        "",
+        "Per contact segment, the joint whose travel takes longest under its limits, and how "
+        "far the arm's one redundant direction (the null space of the TCP Jacobian over the "
+        "joints that move in contact, at the segment's middle) moves that joint, against "
+        "the joint it moves most. Where that is small, resolving the redundancy otherwise "
+        "cannot make the segment much faster: the binding joint's travel is set by the "
+        "tool's path relative to the shoulder, that is by the base pose, the torso height "
+        "and the SDG.",
+        "",
+        *binding_lines(rows),
+    ]
     return "\n".join(lines) + "\n"
 
 
