@@ -114,33 +114,46 @@ def _speed_at(q: np.ndarray, t: np.ndarray, i: int) -> np.ndarray:
 
 def time_shares(trajectory, v_max: np.ndarray, a_max: np.ndarray) -> dict[str, float]:  # noqa: ANN001
     """Seconds per segment kind, contact branches, the contact seconds spent turning, and
-    the branch changes' seconds beside their bound.
+    the branch changes' seconds beside two bounds.
 
     A branch change runs from one contact run's last point to the point before the next
     one's first (the motion into a run's first point counts as contact, as it does for
     each segment); no path between those two configurations, leaving and arriving no
-    faster than this trajectory does there, takes less than :func:`shortest_move_s`.
+    faster than this trajectory does there, takes less than :func:`shortest_move_s`
+    (``change_bound``). The second bound (``transit_bound``) keeps the retract and the
+    approach, moves along the normal that the change must make, as the trajectory times
+    them and bounds only the move between their tops so; a change without both keeps
+    the first bound.
     """
     t, q = trajectory.times, trajectory.positions
-    contact = [s for s in trajectory.segments if s.kind == "contact"]
-    # a change ends where the motion into the next contact run's first point begins
-    bound = sum(
-        shortest_move_s(
-            q[b.start - 1] - q[a.end],
-            _speed_at(q, t, a.end),
-            _speed_at(q, t, b.start - 1),
-            v_max,
-            a_max,
-        )
-        for a, b in zip(contact[:-1], contact[1:], strict=True)
-    )
+    segments = trajectory.segments
+    runs = [k for k, s in enumerate(segments) if s.kind == "contact"]
+
+    def bound(i: int, j: int) -> float:  # from point i to point j
+        return shortest_move_s(q[j] - q[i], _speed_at(q, t, i), _speed_at(q, t, j), v_max, a_max)
+
+    change_bound = transit_bound = 0.0
+    for ka, kb in zip(runs[:-1], runs[1:], strict=True):
+        # a change ends where the motion into the next contact run's first point begins
+        start, end = segments[ka].end, segments[kb].start - 1
+        loose = bound(start, end)
+        change_bound += loose
+        between = segments[ka + 1 : kb]
+        retracts = [s for s in between if s.kind == "retract"]
+        approaches = [s for s in between if s.kind == "approach"]
+        if retracts and approaches and all(s.kind != "base" for s in between):
+            top, down = retracts[-1].end, approaches[0].start
+            transit_bound += float(t[top] - t[start] + t[end] - t[down]) + bound(top, down)
+        else:
+            transit_bound += loose
     shares = segment_time_shares(trajectory)
     return {
         **{f"t_{k}": shares.by_kind_s[k] for k in KINDS},
         "turning": shares.turning_s,
         "branches": shares.contact_runs,
         "change": shares.between_runs_s,
-        "change_bound": bound,
+        "change_bound": change_bound,
+        "transit_bound": transit_bound,
     }
 
 
@@ -232,25 +245,31 @@ def slower_cells(rows: list[dict]) -> list[str]:
     """Target lines on the cells slower than the paper: what the same plan would take with
     every branch change at its lower bound, and how the time in contact alone compares."""
     lines = []
-    unreachable = 0
+    unreachable = above_transit = 0
     for r in rows:
         trials, paper = r["trials"], paper_execution_s(r)
         exec_s = mean(trials, "execution")
         if exec_s <= paper:
             continue
         at_bound = exec_s - mean(trials, "change") + mean(trials, "change_bound")
+        at_transit = exec_s - mean(trials, "change") + mean(trials, "transit_bound")
         unreachable += at_bound > paper
+        above_transit += at_transit > paper
         per_seed = ", ".join(f"{t['execution']:.1f}" for t in trials)
         lines.append(
             f"  - {r['robot']} {r['action']} {r['strategy']}: {exec_s:.1f} s (paper "
             f"{paper:.1f} s; per seed {per_seed}); with every branch change at its bound "
-            f"{at_bound:.1f} s" + (": still above" if at_bound > paper else "")
+            f"{at_bound:.1f} s"
+            + (": still above" if at_bound > paper else "")
+            + f"; with every transit at its bound {at_transit:.1f} s"
+            + (": still above" if at_transit > paper else "")
         )
     if lines:
         lines.insert(
             0,
             f"- the cells above the paper ({unreachable} of them stay above even with "
-            "every branch change at its lower bound, see below):",
+            f"every branch change at its lower bound, {above_transit} with every transit "
+            "between the tops of its retract and approach at its bound, see below):",
         )
     in_contact = sum(mean(r["trials"], "t_contact") <= paper_execution_s(r) for r in rows)
     lines.append(
@@ -327,12 +346,14 @@ def render(
         "(each one touch-down, sweep and lift-off), *turning* the contact seconds spent "
         "turning the tool in place at a node. *Branch changes* is the time from each "
         "contact run's last point to the motion into the next one's first (retract, transit, "
-        "approach and any base move), and in brackets a lower bound: no path between the same two "
-        "configurations, leaving and arriving at most as fast as this one, moves every "
-        "joint that far in less time under its limits.",
+        "approach and any base move), and in brackets two lower bounds. The first: no path "
+        "between the same two configurations, leaving and arriving at most as fast as this "
+        "one, moves every joint that far in less time under its limits. The second keeps "
+        "the retract and the approach (the 5 cm moves along the normal every change makes) "
+        "as timed and bounds only the transit between their tops so.",
         "",
         "| robot | action | strategy | exec. s (paper) | base | transit | approach | contact "
-        "(turning) | retract | branches | branch changes (bound) |",
+        "(turning) | retract | branches | branch changes (bound, transit bound) |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
@@ -347,7 +368,8 @@ def render(
                 for k in KINDS
             )
             + f" | {mean(trials, 'branches'):.1f} "
-            f"| {mean(trials, 'change'):.1f} ({mean(trials, 'change_bound'):.1f}) |"
+            f"| {mean(trials, 'change'):.1f} ({mean(trials, 'change_bound'):.1f}, "
+            f"{mean(trials, 'transit_bound'):.1f}) |"
         )
     lines += [
         "",
