@@ -105,6 +105,17 @@ def test_postures_are_within_limits(robot: RobotModel) -> None:
     assert robot.within_limits(robot.home()) and robot.within_limits(robot.stowed())
 
 
+def test_within_limits_of_many_configurations_asks_it_of_each(robot: RobotModel) -> None:
+    both = np.vstack([robot.home(), robot.stowed()])
+    assert robot.within_limits(both)
+    bounded = int(np.flatnonzero(np.isfinite(robot.upper))[-1])
+    beyond = robot.stowed()
+    beyond[bounded] = robot.upper[bounded] + 1e-3
+    assert not robot.within_limits(beyond)
+    assert not robot.within_limits(np.vstack([robot.home(), beyond]))
+    assert robot.within_limits(np.vstack([robot.home(), beyond]), tol=2e-3)
+
+
 def test_tcp_within_reach_at_home_and_random_configurations(robot: RobotModel) -> None:
     """FK of the tcp frame is finite and closer to the shoulder than the chain's length."""
     rng = np.random.default_rng(7)

@@ -282,7 +282,7 @@ def blend_curve(
         (1 - t) ** 3 * q_from + 3 * (1 - t) ** 2 * t * c1 + 3 * (1 - t) * t**2 * c2 + t**3 * q_to
     )
     curve[-1] = q_to
-    if not all(ctx.robot.within_limits(q) for q in curve):
+    if not ctx.robot.within_limits(curve):
         return None
     return [np.array(q) for q in curve]
 

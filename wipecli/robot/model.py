@@ -91,7 +91,8 @@ class RobotModel:
         return self.stowed_q.copy()
 
     def within_limits(self, q: np.ndarray, tol: float = 1e-9) -> bool:
-        """Whether ``q`` lies within the position limits (``tol`` in rad or m)."""
+        """Whether ``q`` lies within the position limits (``tol`` in rad or m); ``q`` may
+        also be a (P, n) array of configurations, which must all lie within them."""
         q = np.asarray(q, dtype=float)
         return bool(np.all(q >= self.lower - tol) and np.all(q <= self.upper + tol))
 
