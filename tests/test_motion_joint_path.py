@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wipecli.motion.joint_path import FREE_STEP, JointPathBuilder
+from wipecli.motion.joint_path import FREE_STEP, JointPathBuilder, straight_fill
 from wipecli.timing import time_parameterize
 
 V = np.array([1.0, 1.0])
@@ -23,6 +23,21 @@ def test_a_long_move_off_the_surface_is_split_into_short_steps_and_ends_where_as
     assert np.allclose(along, 0.0)  # every point on the straight move
     assert [(s.kind, s.start, s.end) for s in path.segments] == [("transit", 0, len(path) - 1)]
     assert np.all(np.isnan(path.ref))
+
+
+@pytest.mark.parametrize(
+    ("move", "inside"),
+    [(0.0, 0), (0.5 * FREE_STEP, 0), (FREE_STEP, 0), (1.01 * FREE_STEP, 1), (2 * FREE_STEP, 1),
+     (10.5 * FREE_STEP, 10)],
+)  # fmt: skip
+def test_straight_fill_stores_the_points_strictly_between_in_equal_short_steps(move, inside):
+    a = np.array([0.3, -1.0, 2.0])
+    b = a + np.array([move, -0.5 * move, 0.25 * move])
+    fill = straight_fill(a, b)
+    assert fill.shape == (inside, 3)
+    steps = np.diff(np.vstack([a, fill, b]), axis=0)
+    assert np.all(np.abs(steps).max(axis=1) <= FREE_STEP + 1e-12)
+    assert np.allclose(steps, steps[0])  # equal steps along the straight move
 
 
 def test_contact_points_are_kept_as_given_with_their_references():

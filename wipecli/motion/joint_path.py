@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -22,9 +23,15 @@ def straight_fill(q_from: np.ndarray, q_to: np.ndarray) -> np.ndarray:
     """The points a path off the surface stores strictly between ``q_from`` and ``q_to``:
     the straight move in steps of at most :data:`FREE_STEP` (none when it is one step)."""
     q_from, q_to = np.asarray(q_from, dtype=float), np.asarray(q_to, dtype=float)
-    n = int(np.ceil(float(np.max(np.abs(q_to - q_from), initial=0.0)) / FREE_STEP - 1e-9))
-    t = np.arange(1, n) / max(n, 1)
-    return q_from + (q_to - q_from) * t[:, None]
+    move = q_to - q_from
+    # Python's max: on a handful of joints quicker than a numpy reduction, and most
+    # moves a path checks are one step
+    largest = max(map(abs, move.tolist()), default=0.0)
+    n = math.ceil(largest / FREE_STEP - 1e-9)
+    if n <= 1:
+        return np.empty((0, len(q_from)))
+    t = np.arange(1, n) / n
+    return q_from + move * t[:, None]
 
 
 @dataclass(frozen=True)
