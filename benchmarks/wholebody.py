@@ -5,8 +5,10 @@
 3 actions × 3 strategies × seeds 0..4 per robot: performance (and the Cartesian
 level of the same cell), Cartesian distance, computation time (stages 2–8),
 validation time, execution time and the validation verdict, beside the paper's
-Table 1; plus the peak memory of one `wipe plan` (a separate process). Writes
-benchmarks/results/wholebody.md.
+Table 1; plus the peak memory of one `wipe plan` (a separate process). Then where
+the execution time goes: seconds per segment kind, the branch changes beside two
+lower bounds, and the joint that bounds each contact segment with how far the arm's
+redundancy can move it. Writes benchmarks/results/wholebody.md.
 """
 
 from __future__ import annotations
