@@ -8,7 +8,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from wipecli.motion.base_placement import slow_joints
+from wipecli.motion.base_placement import slow_joints, wiping_joints
 from wipecli.motion.kinematics import movable_joints, sample_configuration
 from wipecli.motion.reach import Reach, measure_reach
 from wipecli.robot import load_robot_file, load_robot_model
@@ -17,7 +17,7 @@ from wipecli.robot import load_robot_file, load_robot_model
 @pytest.fixture(scope="module", params=["tiago", "panda"])
 def arm(request):  # noqa: ANN001, ANN201
     robot = load_robot_model(load_robot_file(request.param))
-    movable = movable_joints(robot) & ~slow_joints(robot)
+    movable = wiping_joints(robot)
     return robot, movable, measure_reach(robot, movable)
 
 
@@ -64,7 +64,7 @@ def test_the_wrist_circle_is_measured_at_its_nearest_point():
     against the circle sampled at every degree)."""
     robot = SimpleNamespace(frame_pose=lambda q, frame: np.eye(4))  # the shoulder at 0
     offset = np.array([0.05, 0.03, -0.15])
-    reach = Reach("shoulder", 10.0, "wrist", offset, 0.6)
+    reach = Reach(np.ones(2, dtype=bool), "shoulder", 10.0, "wrist", offset, 0.6)
     rng = np.random.default_rng(3)
     yaws = np.radians(np.arange(360))
     decided = {True: 0, False: 0}
@@ -105,7 +105,7 @@ def test_a_joint_held_between_the_shoulder_and_the_tcp_excludes_nothing():
     """The distances are measured with the held joints at home; held elsewhere (as the
     torso heights are, were the lift after the shoulder) they would bound nothing."""
     robot = load_robot_model(load_robot_file("tiago"))
-    movable = movable_joints(robot) & ~slow_joints(robot)
+    movable = wiping_joints(robot)
     movable[robot.joint_names.index("arm_4_joint")] = False  # the elbow held
     reach = measure_reach(robot, movable)
     assert reach.shoulder == "arm_1_joint" and reach.tcp_radius == math.inf
@@ -121,7 +121,7 @@ def test_path_following_gives_up_a_node_only_the_wrist_bound_excludes_without_ik
     from wipecli.motion.path_following import follow_edge
 
     held, surface, offsets = board
-    movable = movable_joints(held.robot) & ~slow_joints(held.robot)
+    movable = wiping_joints(held.robot)
     ctx = MotionContext(held.robot, held.collision, movable, np.random.default_rng(0))
     q = ctx.robot.home()
     a, n = np.array([0.2, 0.1]), surface.normal
@@ -140,3 +140,46 @@ def test_path_following_gives_up_a_node_only_the_wrist_bound_excludes_without_ik
         solved = follow_edge(ctx, surface, frozenset(surface.body), q, a, b, 0.0, 0.0, offsets)
         assert (ctx.stats.ik_calls > calls) == searched
         assert searched or solved is None
+
+
+def test_the_wiping_joints_are_all_but_the_base_and_the_slow_ones():
+    robot = load_robot_model(load_robot_file("tiago"))
+    wiping = wiping_joints(robot)
+    names = [n for n, w in zip(robot.joint_names, wiping, strict=True) if w]
+    assert names == [f"arm_{k}_joint" for k in range(1, 8)]
+    assert np.array_equal(wiping, movable_joints(robot) & ~slow_joints(robot))
+
+
+def test_the_set_up_measures_the_reach_once_and_the_plans_use_it(tmp_path, root):
+    """A property of the robot, as the pair filter is: measured when the task's models
+    are loaded, reported as ``reach_map``, and kept for the plans after."""
+    from wipecli.planning.setup import prepare
+    from wipecli.task import load_task
+
+    text = (root / "tasks" / "chopping_board.yaml").read_text()
+    (tmp_path / "board.yaml").write_text(text.replace("../meshes/", f"{root}/meshes/"))
+    task = load_task(tmp_path / "board.yaml")  # a file of its own: nothing cached yet
+    first = prepare(task, whole_body=True)
+    assert first.reach is not None and first.timings_s["reach_map"] > 0.0
+    assert np.array_equal(first.reach.movable, wiping_joints(first.robot))
+    again = prepare(task, whole_body=True)
+    assert again.reach is first.reach and again.timings_s["reach_map"] == 0.0
+    assert prepare(task, whole_body=False).reach is None
+
+
+def test_a_context_measures_its_own_reach_when_given_one_for_other_joints(board):
+    from wipecli.motion.context import MotionContext
+
+    held, _, _ = board
+    robot, rng = held.robot, np.random.default_rng(0)
+    wiping = wiping_joints(robot)
+    reach = measure_reach(robot, wiping)
+    assert MotionContext(robot, held.collision, wiping, rng, reach=reach).reach is reach
+    other = MotionContext(robot, held.collision, movable_joints(robot), rng, reach=reach)
+    assert other.reach is None  # for the arm alone, not with the torso
+    far = np.array([50.0, 0.0, 0.0])
+    assert not other.out_of_reach(robot.home(), far)  # a prismatic first joint bounds nothing
+    assert np.array_equal(other.reach.movable, movable_joints(robot))
+    assert MotionContext(robot, held.collision, wiping, rng, reach=reach).out_of_reach(
+        robot.home(), far
+    )

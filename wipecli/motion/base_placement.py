@@ -32,6 +32,7 @@ from wipecli.motion.base_drive import (
 )
 from wipecli.motion.base_route import RouteMap
 from wipecli.motion.context import MotionContext
+from wipecli.motion.kinematics import movable_joints
 from wipecli.motion.path_following import tcp_target
 from wipecli.motion.placement_value import FLOOR_TOLERANCE, PlacementTarget, share
 from wipecli.motion.transit import Clearance
@@ -313,6 +314,12 @@ def ik_share(
 
 SLOW_JOINT_HEIGHTS_M = (0.25, 0.35, 0.15, 0.30, 0.20, 0.10, 0.05, 0.0)
 """Torso heights tried for wiping, home height first [m] (clipped to the joint's limits)."""
+
+
+def wiping_joints(robot_model: RobotModel) -> np.ndarray:
+    """The joints IK moves while wiping: all but a planar base's (it stands still, DESIGN
+    §2.3) and the slow ones (:func:`slow_joints`, held where they were set before)."""
+    return movable_joints(robot_model) & ~slow_joints(robot_model)
 
 
 def slow_joints(robot_model: RobotModel) -> np.ndarray:

@@ -74,6 +74,9 @@ class MotionContext:
         collisions: Per tool name, the collision model with that tool held (for
             checks on behalf of an action whose tool is not the one held now).
         ik_memo: Warm-started IK results by target, start and mask (see :meth:`ik`).
+        reach: The bounds of the arm's reach with ``movable``
+            (:func:`~wipecli.motion.reach.measure_reach`, a one-time cost per robot that
+            the set-up pays); measured on first use when None or for another mask.
     """
 
     robot: RobotModel
@@ -84,7 +87,11 @@ class MotionContext:
     failed_from: dict[tuple[int, bytes], int] = field(default_factory=dict, repr=False)
     collisions: Mapping[str, CollisionModel] = field(default_factory=dict, repr=False)
     ik_memo: dict[bytes, IkResult] = field(default_factory=dict, repr=False)
-    _reach: Reach | None = field(default=None, repr=False)
+    reach: Reach | None = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        if self.reach is not None and not np.array_equal(self.reach.movable, self.movable):
+            self.reach = None
 
     def out_of_reach(
         self, q: np.ndarray, position: np.ndarray, normal: np.ndarray | None = None
@@ -96,9 +103,9 @@ class MotionContext:
         the TCP's distance from the first movable joint, and in contact the wrist's),
         so that such nodes are abandoned without an IK search.
         """
-        if self._reach is None:
-            self._reach = measure_reach(self.robot, self.movable)
-        return self._reach.excludes(self.robot, q, position, normal)
+        if self.reach is None:
+            self.reach = measure_reach(self.robot, self.movable)
+        return self.reach.excludes(self.robot, q, position, normal)
 
     def ik(self, target: np.ndarray, q_init: np.ndarray) -> IkResult:
         """IK of a TCP pose warm-started at ``q_init`` (Eq. 7).

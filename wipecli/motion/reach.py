@@ -47,6 +47,7 @@ class Reach:
     """The bounds of one robot's reach with one joint mask (see the module docstring).
 
     Attributes:
+        movable: The joint mask the bounds hold for (one boolean per joint).
         shoulder: The first movable joint; distances are measured from its origin.
         tcp_radius: The TCP's farthest distance from it, plus the margin [m].
         wrist: The last movable joint, or None when its origin is not fixed in the
@@ -56,6 +57,7 @@ class Reach:
             margin [m].
     """
 
+    movable: np.ndarray
     shoulder: str
     tcp_radius: float
     wrist: str | None
@@ -95,10 +97,12 @@ def measure_reach(robot: RobotModel, movable: np.ndarray) -> Reach:
     excludes nothing when the first movable joint is not revolute (only a revolute
     joint's origin stays put while the IK moves it) or when a joint between it and the
     TCP is not movable (the distances would depend on where that joint is held)."""
+    movable = np.array(movable, dtype=bool)
+    movable.setflags(write=False)
     names = [robot.joint_names[i] for i in np.flatnonzero(movable)]
     shoulder, wrist = names[0], names[-1]
     model = robot.model
-    unbounded = Reach(shoulder, math.inf, None, np.zeros(3), math.inf)
+    unbounded = Reach(movable, shoulder, math.inf, None, np.zeros(3), math.inf)
     if not model.joints[model.getJointId(shoulder)].shortname().startswith("JointModelR"):
         # a prismatic first joint (TIAGo's torso, when IK may move it) carries its own
         # frame along: distances from it bound nothing
@@ -124,6 +128,7 @@ def measure_reach(robot: RobotModel, movable: np.ndarray) -> Reach:
     spread = float(np.ptp(np.array(offsets), axis=0).max())
     rigid = spread <= RIGID_TOLERANCE_M
     return Reach(
+        movable=movable,
         shoulder=shoulder,
         tcp_radius=tcp_far + REACH_MARGIN_M,
         wrist=wrist if rigid else None,

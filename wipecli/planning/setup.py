@@ -2,15 +2,19 @@
 
 DESIGN §3 excludes imports, model loading and one-time caches (the collision-pair
 filter, the capability map) from the computation time and reports them apart.
-Models are cached per task file, so repeated plans (seeds, strategies, the
-benchmarks) load them once.
+The bounds of the arm's reach (:func:`~wipecli.motion.reach.measure_reach`, 2000
+random configurations: 0.14–0.19 s for TIAGo, 0.25–0.28 s for the Panda) are such
+a cache: a property of the robot that path following asks before an IK search,
+reported as ``reach_map``. Models and the reach are cached per task file, so
+repeated plans (seeds, strategies, ``--strategy auto``, the benchmarks) load and
+measure them once.
 """
 
 from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -21,6 +25,9 @@ from wipecli.spatial import pose_matrix
 from wipecli.symbolic import SymbolicPlan, plan_symbolic
 from wipecli.task.task import Task
 
+if TYPE_CHECKING:  # imported where measured: the set-up of whole-body plans only
+    from wipecli.motion.reach import Reach
+
 
 @dataclass(frozen=True)
 class Setup:
@@ -30,13 +37,17 @@ class Setup:
         scene: The task's geometric state.
         robot: The planning model, the tools' mount applied, base at the task's pose.
         collision: Per tool name its collision model (whole-body plans only).
-        timings_s: ``model_load``, ``collision_filter``, ``planner_load`` [s] spent now.
+        timings_s: ``model_load``, ``collision_filter``, ``reach_map``, ``planner_load``
+            [s] spent now.
+        reach: The bounds of the arm's reach with the joints it wipes with
+            (:func:`~wipecli.motion.reach.measure_reach`; whole-body plans only).
     """
 
     scene: Scene
     robot: RobotModel
     collision: dict[str, Any]
     timings_s: dict[str, float]
+    reach: Reach | None = None
 
     @property
     def tcp_home(self) -> np.ndarray:
@@ -44,7 +55,17 @@ class Setup:
         return self.robot.tcp_pose(self.robot.home())
 
 
-_CACHE: dict[tuple, tuple[Scene, RobotModel, dict[str, Any]]] = {}
+@dataclass
+class _Loaded:
+    """What is kept per task file: models, and what is measured of them once."""
+
+    scene: Scene
+    robot: RobotModel
+    collision: dict[str, Any]
+    reach: Reach | None = None
+
+
+_CACHE: dict[tuple, _Loaded] = {}
 
 
 def _key(task: Task) -> tuple:
@@ -69,7 +90,7 @@ def prepare(task: Task, whole_body: bool) -> Setup:
     """Load (or take from the cache) everything a plan of ``task`` needs."""
     from wipecli.robot import load_robot_model
 
-    timings = {"model_load": 0.0, "collision_filter": 0.0}
+    timings = {"model_load": 0.0, "collision_filter": 0.0, "reach_map": 0.0}
     key = _key(task)
     if key not in _CACHE:
         started = time.perf_counter()
@@ -78,11 +99,19 @@ def prepare(task: Task, whole_body: bool) -> Setup:
             task.robot, tool_mount=_mount(task), base_pose=task.spec.robot.base
         )
         timings["model_load"] = time.perf_counter() - started
-        _CACHE[key] = (scene, robot, {})
-    scene, robot, collision = _CACHE[key]
+        _CACHE[key] = _Loaded(scene, robot, {})
+    loaded = _CACHE[key]
+    scene, robot, collision = loaded.scene, loaded.robot, loaded.collision
     if whole_body:
         from wipecli.collision import ToolShape, build_collision_model
+        from wipecli.motion.base_placement import wiping_joints
+        from wipecli.motion.reach import measure_reach
 
+        if loaded.reach is None:
+            # a property of the robot, as the pair filter is: once, not once per plan
+            started = time.perf_counter()
+            loaded.reach = measure_reach(robot, wiping_joints(robot))
+            timings["reach_map"] = time.perf_counter() - started
         for tool in task.spec.tools:
             if tool.name not in collision:
                 started = time.perf_counter()
@@ -95,7 +124,7 @@ def prepare(task: Task, whole_body: bool) -> Setup:
     started = time.perf_counter()
     plan_symbolic(task)  # imports unified-planning and caches the domain
     timings["planner_load"] = time.perf_counter() - started
-    return Setup(scene, robot, dict(collision), timings)
+    return Setup(scene, robot, dict(collision), timings, loaded.reach if whole_body else None)
 
 
 def first_tool(task: Task, symbolic: SymbolicPlan) -> str:

@@ -25,14 +25,13 @@ from wipecli.motion.base_placement import (
     choose_slow_joints,
     ik_share,
     place_base,
-    slow_joints,
     warn_if_staying,
+    wiping_joints,
 )
 from wipecli.motion.base_route import RouteMap, floor_footprints
 from wipecli.motion.context import MotionContext
 from wipecli.motion.free_dof import yaw_offsets
 from wipecli.motion.joint_path import JointPath, JointPathBuilder
-from wipecli.motion.kinematics import movable_joints
 from wipecli.motion.placement_value import PlacementTarget, placement_target
 from wipecli.motion.resolve import ActionResolver
 from wipecli.motion.transit import Clearance, clear_of, transit
@@ -65,10 +64,9 @@ def resolve_whole_body(task: Task, reasoned: Reasoned, setup: Setup, say: Progre
     """Resolve every action's SDG into one timed joint trajectory (stages 6–8)."""
     robot = setup.robot
     held = first_tool(task, reasoned.symbolic)
-    movable = movable_joints(robot) & ~slow_joints(robot)
     ctx = MotionContext(
-        robot, setup.collision[held], movable, np.random.default_rng(task.seed),
-        collisions=setup.collision,
+        robot, setup.collision[held], wiping_joints(robot), np.random.default_rng(task.seed),
+        collisions=setup.collision, reach=setup.reach,
     )  # fmt: skip
     check_start(task, setup, held)
     builder = JointPathBuilder(robot.home())

@@ -172,6 +172,7 @@ def report(result: PlanResult) -> dict[str, Any]:
                 "model_load": timings.get("model_load"),
                 "planner_load": timings.get("planner_load"),
                 "collision_filter": timings.get("collision_filter"),
+                "reach_map": timings.get("reach_map"),
                 "capability_map": None,
             },
         },
