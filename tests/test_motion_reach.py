@@ -159,10 +159,12 @@ def test_the_set_up_measures_the_reach_once_and_the_plans_use_it(tmp_path, root)
     text = (root / "tasks" / "chopping_board.yaml").read_text()
     (tmp_path / "board.yaml").write_text(text.replace("../meshes/", f"{root}/meshes/"))
     task = load_task(tmp_path / "board.yaml")  # a file of its own: nothing cached yet
-    first = prepare(task, whole_body=True)
+    checking = prepare(task, whole_body=True)  # wipe check, validate, simulate
+    assert checking.reach is None and checking.timings_s["reach_map"] == 0.0
+    first = prepare(task, whole_body=True, with_reach=True)
     assert first.reach is not None and first.timings_s["reach_map"] > 0.0
     assert np.array_equal(first.reach.movable, wiping_joints(first.robot))
-    again = prepare(task, whole_body=True)
+    again = prepare(task, whole_body=True, with_reach=True)
     assert again.reach is first.reach and again.timings_s["reach_map"] == 0.0
     assert prepare(task, whole_body=False).reach is None
 

@@ -46,7 +46,7 @@ def plan(task: Task, *, cartesian: bool = False, progress: Progress | None = Non
     """
     say = progress or (lambda _message: None)
     say("loading models")
-    setup = prepare(task, whole_body=not cartesian)
+    setup = prepare(task, whole_body=not cartesian, with_reach=not cartesian)
     strategy = task.spec.planner.strategy
     if strategy != "auto":
         return _plan(task, strategy, cartesian, setup, say)

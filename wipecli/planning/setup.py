@@ -86,8 +86,17 @@ def _mount(task: Task) -> np.ndarray | None:
     return None if mount is None else pose_matrix(*mount)
 
 
-def prepare(task: Task, whole_body: bool) -> Setup:
-    """Load (or take from the cache) everything a plan of ``task`` needs."""
+def prepare(task: Task, whole_body: bool, with_reach: bool = False) -> Setup:
+    """Load (or take from the cache) everything a plan of ``task`` needs.
+
+    Args:
+        task: The task.
+        whole_body: Build the collision models too (whole-body plans, and the
+            commands that check or replay a trajectory).
+        with_reach: Measure the bounds of the arm's reach too, unless measured
+            already: what whole-body planning asks before its IK searches (checking
+            and replaying do not).
+    """
     from wipecli.robot import load_robot_model
 
     timings = {"model_load": 0.0, "collision_filter": 0.0, "reach_map": 0.0}
@@ -104,10 +113,11 @@ def prepare(task: Task, whole_body: bool) -> Setup:
     scene, robot, collision = loaded.scene, loaded.robot, loaded.collision
     if whole_body:
         from wipecli.collision import ToolShape, build_collision_model
-        from wipecli.motion.base_placement import wiping_joints
-        from wipecli.motion.reach import measure_reach
 
-        if loaded.reach is None:
+        if with_reach and loaded.reach is None:
+            from wipecli.motion.base_placement import wiping_joints
+            from wipecli.motion.reach import measure_reach
+
             # a property of the robot, as the pair filter is: once, not once per plan
             started = time.perf_counter()
             loaded.reach = measure_reach(robot, wiping_joints(robot))
