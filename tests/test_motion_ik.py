@@ -302,9 +302,7 @@ def test_a_context_solves_a_warm_start_once_and_its_cold_ik_matches_the_plain_on
     target = tcp_target(surface, np.array([0.1, 0.1]), 0.0)
     descents = []
     real = ik_module._descend
-    monkeypatch.setattr(
-        ik_module, "_descend", lambda *args: descents.append(1) or real(*args)
-    )
+    monkeypatch.setattr(ik_module, "_descend", lambda *args: descents.append(1) or real(*args))
     calls = ctx.stats.ik_calls
     first, again = ctx.ik(target, q), ctx.ik(np.array(target), np.array(q))
     assert again is first and len(descents) == 1 and ctx.stats.ik_calls == calls + 2

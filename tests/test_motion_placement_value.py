@@ -142,6 +142,7 @@ def test_measuring_against_the_best_so_far_picks_the_winner_a_full_measure_picks
         for floored in (False, True):
             best = None
             for index, (reachable, seconds) in enumerate(poses):
+
                 def reaches(k, i, reachable=reachable):  # noqa: ANN001, ANN202
                     return (k, i) in reachable
 

@@ -234,9 +234,7 @@ def test_a_node_no_approach_reaches_is_reported_as_such(monkeypatch):
     )
 
 
-def test_a_node_ik_reaches_only_from_random_starts_in_collision_is_in_collision(
-    board, monkeypatch
-):
+def test_a_node_ik_reaches_only_from_random_starts_in_collision_is_in_collision(board, monkeypatch):
     """No warm solution at any yaw, but random restarts find some, and all collide: the
     node read "no IK solution from the base pose" (only a warm solution was checked)."""
     from wipecli.motion.context import MotionContext
@@ -319,9 +317,7 @@ def _another_family(board):  # noqa: ANN001, ANN202
     start = ctx.robot.home()
     warm = ctx.ik(tcp_target(surface, xy, yaw), start)
     assert warm.success
-    resolver = ActionResolver(
-        ctx, JointPathBuilder(start), surface, offsets, (0.10, 0.07), {}, yaw
-    )
+    resolver = ActionResolver(ctx, JointPathBuilder(start), surface, offsets, (0.10, 0.07), {}, yaw)
     return resolver, xy, yaw, start, np.array(warm.q)
 
 
@@ -354,9 +350,7 @@ def test_free_solutions_are_distinct_collision_free_and_away_from_the_excluded_o
         assert np.abs(q - warm)[movable].max() >= DISTINCT_RAD
 
 
-def test_a_touch_down_in_another_family_approaches_the_cheapest_solution_first(
-    board, monkeypatch
-):
+def test_a_touch_down_in_another_family_approaches_the_cheapest_solution_first(board, monkeypatch):
     """The solution it touches down in sets the posture of the branches after it: the one
     predicted to cost least (the move there and, per branch left, a retract and an
     approach as slow as its own) is approached first, the next if that fails."""

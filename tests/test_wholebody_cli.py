@@ -235,9 +235,10 @@ def test_two_goals_with_a_tool_change_on_two_surfaces_plan_a_valid_trajectory(br
     # a tool put back after the last step is no change; a third tool is a second
     assert _tool_change_lines(["grasp(sponge)", "absorb(sponge, milk, table)",
                                "release(sponge)"]) == []  # fmt: skip
-    assert "changes tools 2 times:" in _tool_change_lines(
-        ["grasp(a)", "release(a)", "grasp(b)", "release(b)", "grasp(c)"]
-    )[1]
+    assert (
+        "changes tools 2 times:"
+        in _tool_change_lines(["grasp(a)", "release(a)", "grasp(b)", "release(b)", "grasp(c)"])[1]
+    )
     # IK solves each TCP point to 0.1 mm: the sweep's targets are spaced for that
     assert_contact_points_1_cm_apart(tmp_path)
 

@@ -243,9 +243,7 @@ class ActionResolver:
                 self.ctx.stats.split_edges += 1
             i += 1
 
-    def _keeps_on(
-        self, a: np.ndarray, b: np.ndarray, yaw: float
-    ) -> Callable[[float], bool] | None:
+    def _keeps_on(self, a: np.ndarray, b: np.ndarray, yaw: float) -> Callable[[float], bool] | None:
         """For a push, whether sweeping a → b at a free-DOF offset from ``yaw`` keeps the
         medium on the surface (or lets it out by one of ``exits``): the sweep rule of
         the SDG's trees for the footprint turned by the offset; None when absorbing."""

@@ -114,9 +114,7 @@ def _normal_step(
     collision-checked (the tool may touch ``allowed``) when ``checked``."""
     result = ctx.ik(pose(high), q)
     if result.success and max_joint_distance(q, result.q) <= NORMAL_STEP_RAD:
-        if not checked or (
-            ctx.free(result.q, allowed) and ctx.segment_free(q, result.q, allowed)
-        ):
+        if not checked or (ctx.free(result.q, allowed) and ctx.segment_free(q, result.q, allowed)):
             return [np.array(result.q)]
         return None  # a collision: halving the step does not move the obstacle
     if splits == 0:
