@@ -29,6 +29,7 @@ from machine import describe, loop_ms, speed_note  # noqa: E402  (benchmarks/mac
 
 from wipecli import load_task, plan  # noqa: E402
 from wipecli.evaluation import ACTIONS, GOAL_PREDICATE, TABLE_1  # noqa: E402
+from wipecli.motion.yaw_sequence import joint_rest_to_rest_s  # noqa: E402
 from wipecli.robot import load_robot_file, load_robot_model  # noqa: E402
 from wipecli.task.schema import STRATEGIES  # noqa: E402
 from wipecli.trajectory.time_shares import time_shares as segment_time_shares  # noqa: E402
@@ -184,7 +185,7 @@ def contact_run_joints(trajectory, robot_model) -> list[tuple[str, float]]:  # n
         moving = np.flatnonzero(travel > 1e-9)
         if len(moving) == 0:
             continue
-        seconds = np.where(travel * a <= v * v, 2.0 * np.sqrt(travel / a), travel / v + v / a)
+        seconds = joint_rest_to_rest_s(v, a, travel)
         binding = int(moving[np.argmax(seconds[moving])])
         middle = path[len(path) // 2]
         jacobian = pin.computeFrameJacobian(

@@ -54,10 +54,16 @@ def rest_to_rest_s(v_max: np.ndarray, a_max: np.ndarray, q_a: np.ndarray, q_b: n
     """The shortest time [s] to move every joint from ``q_a`` to ``q_b``, at rest at both
     ends, under its velocity and acceleration limits: the slowest joint's triangular
     or trapezoidal profile."""
-    d = np.abs(np.asarray(q_b, dtype=float) - np.asarray(q_a, dtype=float))
+    d = np.asarray(q_b, dtype=float) - np.asarray(q_a, dtype=float)
+    return float(joint_rest_to_rest_s(v_max, a_max, d).max(initial=0.0))
+
+
+def joint_rest_to_rest_s(v_max: np.ndarray, a_max: np.ndarray, distance: np.ndarray) -> np.ndarray:
+    """Per joint, the shortest time [s] to move it ``distance`` [rad or m] from rest to
+    rest under its limits (a triangular or trapezoidal profile)."""
+    d = np.abs(np.asarray(distance, dtype=float))
     triangle = d * a_max <= v_max * v_max
-    t = np.where(triangle, 2.0 * np.sqrt(d / a_max), d / v_max + v_max / a_max)
-    return float(t.max(initial=0.0))
+    return np.where(triangle, 2.0 * np.sqrt(d / a_max), d / v_max + v_max / a_max)
 
 
 def viterbi(
