@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wipecli.motion.placement_value import FLOOR_TOLERANCE, placement_target, share
+from wipecli.motion.placement_value import FLOOR_TOLERANCE, placement_target, share, share_of
 from wipecli.scene.surface import Surface
 from wipecli.sdg.graph import Branch, make_sdg
 
@@ -88,6 +88,29 @@ def test_every_action_counts_alike_whatever_its_particles():
     assert share([a, b], lambda k, i: k == 0) == pytest.approx(0.5)
     # node 2 out of reach loses a sixth of a and nothing of b
     assert share([a, b], reaching(0, 1, 3)) == pytest.approx((5 / 6 + 1.0) / 2)
+
+
+def test_a_known_reach_counts_exactly_as_asking_node_by_node():
+    """share_of, given each node's reachability as arrays (a reach band), gives the very
+    number share gives asking node by node, for ways and for nodes alone, on a tree
+    with random particles and random bands, and an absorb tour beside it."""
+    rng = np.random.default_rng(3)
+    nodes = rng.uniform(0.0, 1.0, (30, 2))
+    parents = [int(rng.integers(0, i)) for i in range(1, 29)]  # a tree rooted at node 0
+    branches = [Branch((i + 1, p)) for i, p in enumerate(parents)] + [Branch((0, 29), goal=29)]
+    tree = make_sdg("collect", nodes, ("coverage",) * 29 + ("goal",), branches)
+    tour = make_sdg("absorb", nodes[:29], ("coverage",) * 29, [Branch(tuple(range(29)))])
+    particles = rng.uniform(0.0, 1.0, (400, 2))
+    targets = [
+        placement_target(SURFACE, tree, particles, reach_m=0.2),
+        placement_target(SURFACE, tour, particles[:150], reach_m=0.2),
+    ]
+    for _ in range(50):
+        band = [rng.random(len(t.nodes)) < rng.uniform(0.3, 1.0) for t in targets]
+        for ways in (True, False):
+            asked = share(targets, lambda k, i, band=band: band[k][i], ways)
+            assert share_of(targets, band, ways) == asked
+    assert share_of(targets, [np.zeros(len(t.nodes), bool) for t in targets]) == 0.0
 
 
 def test_a_floor_stops_the_count_once_the_share_cannot_reach_it():

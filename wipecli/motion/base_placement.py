@@ -34,7 +34,7 @@ from wipecli.motion.base_route import RouteMap
 from wipecli.motion.context import MotionContext
 from wipecli.motion.kinematics import movable_joints
 from wipecli.motion.path_following import tcp_target
-from wipecli.motion.placement_value import FLOOR_TOLERANCE, PlacementTarget, share
+from wipecli.motion.placement_value import FLOOR_TOLERANCE, PlacementTarget, share, share_of
 from wipecli.motion.transit import Clearance
 from wipecli.robot.model import RobotModel
 
@@ -216,8 +216,8 @@ def ranked_poses(
             for offset in YAW_OFFSETS_RAD:
                 pose = (float(x), float(y), float(wrap(bearing + offset)))
                 band = [_in_band(pose, shoulder, w) for w in world]
-                ways = share(targets, lambda k, i, band=band: band[k][i])
-                nodes = share(targets, lambda k, i, band=band: band[k][i], ways=False)
+                ways = share_of(targets, band)
+                nodes = share_of(targets, band, ways=False)
                 if nodes > 0.0:
                     time = drive_time(start, base_moves(start, pose), speeds)
                     ranked.append((-ways, -nodes, time, pose))

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -83,6 +84,35 @@ class PlacementTarget:
                 if give_up is not None and give_up(float(lost)):
                     break
         return float(counted)
+
+    def value_of(self, reached: np.ndarray, ways: bool = True) -> float:
+        """:meth:`value` when whether each node is reachable is known already: ``reached``,
+        one boolean per node (a base pose's reach band, say), counted in one pass.
+
+        The same number as :meth:`value` gives (the weights are whole particle counts,
+        so their sums do not depend on the order they are added in).
+        """
+        counted_ids, flat, starts = self._ways if ways else self._selves
+        if not len(counted_ids):
+            return 0.0
+        whole_way = np.logical_and.reduceat(np.asarray(reached, dtype=bool)[flat], starts)
+        return float(np.sum(self.weights[counted_ids][whole_way]))
+
+    @cached_property
+    def _ways(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The nodes with particles, their ways laid end to end, and where each way
+        starts in that: what :meth:`value_of` reduces over."""
+        ids = np.flatnonzero(self.weights > 0.0)
+        ways = [self.needs[i] for i in ids]
+        lengths = np.array([len(w) for w in ways], dtype=int)
+        flat = np.concatenate(ways).astype(int) if len(ways) else np.zeros(0, dtype=int)
+        return ids, flat, np.concatenate([[0], np.cumsum(lengths)[:-1]]).astype(int)
+
+    @cached_property
+    def _selves(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """As :attr:`_ways` with each node's way only itself (``ways=False``)."""
+        ids = np.flatnonzero(self.weights > 0.0)
+        return ids, ids, np.arange(len(ids))
 
 
 def placement_target(
@@ -164,6 +194,19 @@ def share(
         shares.append(t.value(lambda i, k=k: reaches(k, i), ways, give_up) / whole)
         if give_up is not None and give_up(whole - shares[-1] * whole):
             return min(sum(shares) / len(counted), floor - 2.0 * FLOOR_TOLERANCE)
+    return sum(shares) / len(shares) if shares else 0.0
+
+
+def share_of(
+    targets: Sequence[PlacementTarget], reached: Sequence[np.ndarray], ways: bool = True
+) -> float:
+    """:func:`share` (without a floor) when whether each node is reachable is known:
+    ``reached[k]`` one boolean per node of target k (:meth:`PlacementTarget.value_of`)."""
+    shares = [
+        t.value_of(r, ways) / float(t.weights.sum())
+        for t, r in zip(targets, reached, strict=True)
+        if t.weights.sum() > 0.0
+    ]
     return sum(shares) / len(shares) if shares else 0.0
 
 
