@@ -9,7 +9,13 @@ import pytest
 
 from wipecli.motion import look_ahead
 from wipecli.motion.joint_path import JointPathBuilder
-from wipecli.motion.look_ahead import Outlook, outlook, touch_down_solution
+from wipecli.motion.look_ahead import (
+    BranchesAhead,
+    Outlook,
+    family_misses,
+    outlook,
+    touch_down_solution,
+)
 from wipecli.motion.path_following import tcp_target
 from wipecli.motion.yaw_reference import limit_margin
 from wipecli.sdg.graph import Branch, make_sdg
@@ -57,9 +63,9 @@ def scripted(monkeypatch):
     monkeypatch.setattr(look_ahead, "tcp_target", lambda *a, **k: np.eye(4))
     monkeypatch.setattr(look_ahead, "outlook", lambda c, s, al, q, *rest: script[int(q[0])])
 
-    def choose(tour: bool, branches: int = 0) -> int | None:
+    def choose(tour: bool, branches: int = 0, ahead: BranchesAhead | None = None) -> int | None:
         q = touch_down_solution(
-            ctx, None, frozenset(), np.zeros(1), BRANCH, [0.0, 0.0], 0.0, tour, branches
+            ctx, None, frozenset(), np.zeros(1), BRANCH, [0.0, 0.0], 0.0, tour, branches, ahead
         )
         return None if q is None else int(q[0])
 
@@ -150,6 +156,55 @@ def test_an_actions_first_branch_weighs_more_solutions_cheapest_first(scripted, 
     assert asked == [look_ahead.SOLUTIONS]
 
 
+def test_a_family_that_misses_the_branches_ahead_loses_to_a_dearer_one_that_reaches_them(
+    scripted, monkeypatch
+):
+    """Given the branches ahead, a candidate's family misses count after its failures and
+    margin and before its cost; they are counted for the warm start and for a candidate
+    only when it would win without them."""
+    script, choose, _ = scripted
+    script.update({k: Outlook(0, 0.05) for k in (0, 1, 2)})
+    monkeypatch.setattr(look_ahead, "SWITCH_GAIN_S", 1.0)
+    monkeypatch.setattr(look_ahead, "lift_s", lambda ctx, q: {0: 0.6, 1: 0.2, 2: 0.3}[int(q[0])])
+    misses = {0: 0, 1: 0, 2: 0}
+    counted: list[int] = []
+
+    def missing(ctx, surface, allowed, q, yaw, ahead):  # noqa: ANN001, ANN202
+        counted.append(int(q[0]))
+        return misses[int(q[0])]
+
+    monkeypatch.setattr(look_ahead, "family_misses", missing)
+    ahead = BranchesAhead([BRANCH] * 4, 0.10, 0.0)
+    assert choose(tour=False, branches=4, ahead=ahead) == 1  # as without: 3.1 s against 4.8 s
+    assert counted == [0, 1]  # 2 (4.9 s) cannot beat 1 by its cost: not counted
+    misses.update({0: 1, 1: 2})
+    counted.clear()
+    assert choose(tour=False, branches=4, ahead=ahead) == 2  # the dearest, but it misses none
+    assert counted == [0, 1, 2]
+    misses.update({0: 0, 2: 1})
+    assert choose(tour=False, branches=4, ahead=ahead) is None  # the warm start misses none
+    misses[0] = 3
+    assert choose(tour=False, branches=4, ahead=ahead) == 2  # the fewest misses
+    script[2] = Outlook(1, 0.05)
+    assert choose(tour=False, branches=4, ahead=ahead) == 1  # failures come first
+    assert choose(tour=False, branches=4) == 1  # without the branches ahead: by cost alone
+
+
+def test_family_misses_counts_the_branches_whose_first_node_the_warm_starts_miss(board):
+    ctx, surface, _ = board
+    allowed = frozenset(surface.body)
+    q = ctx.ik_free(tcp_target(surface, BRANCH[0], YAW), ctx.robot.home(), allowed)
+    near = BRANCH + np.array([0.02, 0.06])
+    far = np.array([[BRANCH[0][0], 1.5], [BRANCH[0][0] + 0.06, 1.5]])  # 1.4 m across: no reach
+    reach = BranchesAhead([BRANCH, near, BRANCH], 0.10, 0.0)
+    assert family_misses(ctx, surface, allowed, q, YAW, reach) == 0
+    # a branch beyond reach is missed, and the chain goes on to the next from before it
+    missing = BranchesAhead([BRANCH, far, near, far], 0.10, 0.0)
+    assert family_misses(ctx, surface, allowed, q, YAW, missing) == 2
+    # the first branch is the one touched down in: never a miss itself
+    assert family_misses(ctx, surface, allowed, q, YAW, BranchesAhead([far], 0.10, 0.0)) == 0
+
+
 def test_lift_s_is_the_rest_to_rest_time_of_the_lifts_joint_motion(monkeypatch):
     robot = SimpleNamespace(velocity=np.ones(2), acceleration=np.full(2, 2.0))
     ctx = SimpleNamespace(robot=robot, movable=np.ones(2, dtype=bool))
@@ -164,8 +219,8 @@ def test_the_resolver_touches_down_where_the_look_ahead_says(board, monkeypatch,
     ctx, surface, offsets = board
     asked, chosen = [], []
 
-    def pick(ctx, surface, allowed, start, points, yaws, yaw, tour, branches):  # noqa: ANN001, ANN202
-        asked.append((tour, branches))
+    def pick(ctx, surface, allowed, start, points, yaws, yaw, tour, branches, ahead):  # noqa: ANN001, ANN202
+        asked.append((tour, branches, ahead))
         # another IK branch than the warm start's: a cold solution from a far seed
         q = ctx.ik_free(tcp_target(surface, points[0], yaw), start, allowed, exclude=start)
         chosen.append(q)
@@ -179,7 +234,7 @@ def test_the_resolver_touches_down_where_the_look_ahead_says(board, monkeypatch,
     resolver._branch(0, [0, 1, 2], BRANCH)
     path = builder.build()
     contact = next(s for s in path.segments if s.kind == "contact")
-    assert asked == [(keep_short, 0)]
+    assert asked == [(keep_short, 0, None)]
     assert np.array_equal(path.positions[contact.start], chosen[0])
 
 
@@ -189,8 +244,11 @@ def test_the_resolver_weighs_lifts_at_an_actions_first_branch_only(board, monkey
     ctx, surface, offsets = board
     asked = []
 
-    def keep(ctx, surface, allowed, start, points, yaws, yaw, tour, branches):  # noqa: ANN001, ANN202
+    def keep(ctx, surface, allowed, start, points, yaws, yaw, tour, branches, ahead):  # noqa: ANN001, ANN202
         asked.append(branches)
+        if ahead is not None:  # the first branch's family must reach each branch's first node
+            assert len(ahead.points) == branches and ahead.offset == float(offsets[0])
+            assert ahead.long_side == 0.10 and np.array_equal(ahead.points[1][0], nodes[2])
 
     monkeypatch.setattr(resolve, "touch_down_solution", keep)
     branches = (Branch((0, 1)), Branch((2, 3)), Branch((4, 5, 6), goal=6))

@@ -39,11 +39,24 @@ collect GRID and absorbing within 0.1 s; TIAGo's families all lift with about
 0.1 rad, and its cells move by 0.2 s at most. Performance is unchanged. The
 breakfast example (TIAGo, two surfaces), seeds 0 and 1: 63.4 → 57.4 s and
 58.2 → 54.8 s; the other shipped examples within 0.6 s.
+
+A family whose warm starts cannot touch down some later branch costs a switch there:
+the branch is searched in another family, and the arm transits to it (the Panda's
+collect KDE, seed 3: at its third branch, 4 rad of joint 7 in a 5.2 s transit). So
+the first branch's candidates are weighed, after failures and margin and before cost,
+by the branches ahead whose first node their family misses (:func:`family_misses`, a
+chain of two IK solutions per branch). Measured on the chopping board (collect and skim,
+3 strategies, 30 plans each, the same performance, all valid): the Panda 1072.1 →
+1059.4 s (seeds 0..4; collect RRT 39.1 → 38.6 s, KDE 46.1 → 44.1 s), 1103.2 → 1085.5 s
+under another motion seed, 1065.9 → 1043.9 s (seeds 5..9); TIAGo 1094.2 → 1093.6 s,
+and unchanged under another motion seed and for seeds 5..9. It costs about 0.1 s of
+computation per pushing Panda plan and 0.03 s per TIAGo one.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -54,7 +67,7 @@ from wipecli.motion.path_following import edge_poses, nearest_turn, tcp_target
 from wipecli.motion.yaw_reference import TWIN_MARGIN, limit_margin
 from wipecli.motion.yaw_sequence import rest_to_rest_s
 from wipecli.scene.surface import Surface
-from wipecli.toolpath.ideal import RETRACT_M
+from wipecli.toolpath.ideal import RETRACT_M, branch_yaws
 
 SWITCH_GAIN_S = 1.0
 """At an action's first branch, how much time [s] another solution must be predicted to
@@ -101,6 +114,23 @@ class Outlook:
         if tour:
             return (self.failures, -self.margin)
         return (self.failures, -min(self.margin, TWIN_MARGIN))
+
+
+@dataclass(frozen=True)
+class BranchesAhead:
+    """A pushing action's branches from its first on, whose first nodes the posture family
+    its first branch touches down in must reach (:func:`family_misses`).
+
+    Attributes:
+        points: Each branch's waypoints, (L, 2) surface frame [m], the first branch first.
+        long_side: The footprint's long side a [m], which sets the default yaws
+            (:func:`~wipecli.toolpath.ideal.branch_yaws`).
+        offset: The free-DOF offset Algorithm 1 tries first [rad].
+    """
+
+    points: Sequence[np.ndarray]
+    long_side: float
+    offset: float
 
 
 def outlook(
@@ -153,6 +183,49 @@ def outlook(
     return Outlook(failures, margin)
 
 
+def family_misses(
+    ctx: MotionContext,
+    surface: Surface,
+    allowed: frozenset[str],
+    q: np.ndarray,
+    yaw: float,
+    ahead: BranchesAhead,
+) -> int:
+    """How many branches after the first the warm starts from ``q`` (at the first
+    branch's first node, footprint ``yaw``) do not touch down: where they do not, path
+    following must search another posture family there and transit to it.
+
+    Chained as path following's warm starts run: each branch's last node is solved from
+    its first, and the next branch's first node from there, at its default yaw or its
+    twin (turned the short way, Algorithm 1's first offset added); a first node that
+    neither reaches collision-free is a miss, and the chain goes on from the last
+    configuration reached. First order: the edges between are not followed (that is
+    :func:`outlook`'s work for the first branch), two IK solutions per branch.
+    """
+    misses = 0
+    for k, points in enumerate(ahead.points):
+        yaws = branch_yaws(points, ahead.long_side, yaw, False)
+        if not yaws:
+            continue
+        if k > 0:
+            reached = None
+            for default in (yaws[0], yaws[0] + math.pi):
+                turned = nearest_turn(yaw, default + ahead.offset)
+                result = ctx.ik(tcp_target(surface, points[0], turned), q)
+                if result.success and ctx.free(result.q, allowed):
+                    reached = (np.array(result.q), turned)
+                    break
+            if reached is None:
+                misses += 1
+                continue
+            q, yaw = reached
+        end_yaw = nearest_turn(yaw, yaws[-1] + ahead.offset)
+        result = ctx.ik(tcp_target(surface, points[-1], end_yaw), q)
+        if result.success:
+            q, yaw = np.array(result.q), end_yaw
+    return misses
+
+
 def lift_s(ctx: MotionContext, q: np.ndarray) -> float:
     """Rest-to-rest seconds of the joint motion lifting the tool :data:`RETRACT_M` off
     the surface from ``q`` (:func:`~wipecli.motion.ik.lift_motion`): a retract's
@@ -179,6 +252,7 @@ def touch_down_solution(
     yaw: float,
     tour: bool,
     branches: int = 0,
+    ahead: BranchesAhead | None = None,
 ) -> np.ndarray | None:
     """The IK solution to touch the branch down in, or None to keep the warm start's.
 
@@ -194,6 +268,8 @@ def touch_down_solution(
         branches: For a pushing action's first branch, the number of branches of the
             action, whose retracts and approaches the chosen posture family sets (see
             the module docstring); 0 for the others and for a tour.
+        ahead: With ``branches``, the action's branches from this one on: a candidate's
+            :func:`family_misses` then count after its failures and margin, before its cost.
 
     Returns:
         A collision-free configuration at ``points[0]`` other than the warm start's,
@@ -205,16 +281,21 @@ def touch_down_solution(
     if not warm.success or not ctx.free(warm.q, allowed):
         return None
 
-    def key(q: np.ndarray, seen: Outlook, switch_s: float) -> tuple[float, ...]:
+    def key(q: np.ndarray, seen: Outlook, switch_s: float, misses: int = 0) -> tuple[float, ...]:
         if branches <= 0:
             return seen.key(tour)
-        return (*seen.key(tour), posture_cost_s(ctx, start, q, branches) + switch_s)
+        return (*seen.key(tour), misses, posture_cost_s(ctx, start, q, branches) + switch_s)
+
+    def missed(q: np.ndarray) -> int:
+        if ahead is None or branches <= 0:
+            return 0
+        return family_misses(ctx, surface, allowed, q, yaw, ahead)
 
     q_warm = np.array(warm.q)
     own = outlook(ctx, surface, allowed, q_warm, points, yaws, yaw)
     if branches <= 0 and not tour and own.failures == 0 and own.margin >= TWIN_MARGIN:
         return None
-    best, best_key = None, key(q_warm, own, 0.0)
+    best, best_key = None, key(q_warm, own, 0.0, missed(q_warm))
     count = FIRST_SOLUTIONS if branches > 0 else SOLUTIONS
     others = [
         np.array(other.q)
@@ -237,7 +318,10 @@ def touch_down_solution(
             break
         if not ctx.free(q, allowed):
             continue
-        weighed = key(q, outlook(ctx, surface, allowed, q, points, yaws, yaw), SWITCH_GAIN_S)
+        seen = outlook(ctx, surface, allowed, q, points, yaws, yaw)
+        weighed = key(q, seen, SWITCH_GAIN_S)
+        if weighed < best_key:  # misses can only lose it the lead: count them for it alone
+            weighed = key(q, seen, SWITCH_GAIN_S, missed(q))
         if weighed < best_key:
             best, best_key = q, weighed
     return best

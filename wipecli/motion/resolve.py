@@ -27,7 +27,7 @@ from wipecli.motion.branch_change import LiftOff, fastest_change
 from wipecli.motion.context import MotionContext
 from wipecli.motion.joint_path import JointPathBuilder
 from wipecli.motion.kinematics import max_joint_distance
-from wipecli.motion.look_ahead import posture_cost_s, touch_down_solution
+from wipecli.motion.look_ahead import BranchesAhead, posture_cost_s, touch_down_solution
 from wipecli.motion.path_following import EdgePoses, follow_edge, nearest_turn, tcp_target
 from wipecli.motion.transit import (
     NORMAL_STEP_RAD,
@@ -142,9 +142,16 @@ class ActionResolver:
             self._branches_left = 0 if self.keep_short else len(every) - index
             self._branch(
                 index, list(branch.node_ids), points, self._held(every[index:]),
-                family=len(every) if index == 0 and not self.keep_short else 0,
+                family=self._family(every) if index == 0 else None,
             )  # fmt: skip
         return self.motion
+
+    def _family(self, every: list[np.ndarray]) -> BranchesAhead | None:
+        """For a pushing action's first branch, the branches whose first nodes the posture
+        family it touches down in must reach (:func:`touch_down_solution`); None for a tour."""
+        if self.keep_short:
+            return None
+        return BranchesAhead(every, self.footprint[0], float(self.offsets[0]))
 
     def _held(self, ahead: list[np.ndarray]) -> list[float] | None:
         """The yaws the first of the branches ``ahead`` is held in: its default yaws from
@@ -173,13 +180,14 @@ class ActionResolver:
         node_ids: list[int],
         points: np.ndarray,
         held: list[float] | None = None,
-        family: int = 0,
+        family: BranchesAhead | None = None,
     ) -> None:
         """Resolve one branch, held in the yaws ``held`` (one per edge [rad]); with
         ``held`` None, in its default yaws or their twins by
-        :func:`~wipecli.motion.yaw_reference.branch_twin`. ``family``: for the
-        action's first branch, its number of branches, whose retracts and approaches
-        the posture it touches down in sets (:func:`touch_down_solution`)."""
+        :func:`~wipecli.motion.yaw_reference.branch_twin`. ``family``: for a pushing
+        action's first branch, its branches, whose retracts and approaches the posture it
+        touches down in sets and whose first nodes it must reach
+        (:func:`touch_down_solution`)."""
         a, b = self.footprint
         if held is None:
             yaws = branch_yaws(points, a, self.motion.yaw, self.keep_short)
@@ -271,10 +279,12 @@ class ActionResolver:
         """Whether no IK solution from ``q`` touches the surface at ``xy`` at any yaw."""
         return self.ctx.out_of_reach(q, self._world(xy), self.surface.normal)
 
-    def _look_ahead(self, points: np.ndarray, yaws: list[float], family: int = 0) -> _Run | None:
+    def _look_ahead(
+        self, points: np.ndarray, yaws: list[float], family: BranchesAhead | None = None
+    ) -> _Run | None:
         """Touch the branch down in the IK solution the look-ahead prefers to the warm
-        start's (:mod:`~wipecli.motion.look_ahead`; ``family`` as its ``branches``);
-        None to leave it to :meth:`_touch_down`."""
+        start's (:mod:`~wipecli.motion.look_ahead`; ``family`` as its ``ahead``, and its
+        ``branches`` their number); None to leave it to :meth:`_touch_down`."""
         if len(points) < 2 or self._out_of_reach(self.builder.last, points[0]):
             return None
         # the first yaw Algorithm 1 tries: the default, or the free DOF's nearest to it
@@ -282,7 +292,8 @@ class ActionResolver:
         yaw = nearest_turn(self.motion.yaw, first[0])
         q = touch_down_solution(
             self.ctx, self.surface, self.allowed, self.builder.last, points, first, yaw,
-            tour=self.keep_short, branches=family,
+            tour=self.keep_short, branches=0 if family is None else len(family.points),
+            ahead=family,
         )  # fmt: skip
         return None if q is None else self._approach(q, points[0], yaw)
 
