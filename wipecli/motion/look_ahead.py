@@ -200,7 +200,8 @@ def family_misses(
     twin (turned the short way, Algorithm 1's first offset added); a first node that
     neither reaches collision-free is a miss, and the chain goes on from the last
     configuration reached. First order: the edges between are not followed (that is
-    :func:`outlook`'s work for the first branch), two IK solutions per branch.
+    :func:`outlook`'s work for the first branch), two IK solutions per branch; a branch
+    of one waypoint, which has no edge to take a yaw from, is not asked.
     """
     misses = 0
     for k, points in enumerate(ahead.points):
