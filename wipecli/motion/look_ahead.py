@@ -49,8 +49,9 @@ chain of two IK solutions per branch). Measured on the chopping board (collect a
 3 strategies, 30 plans each, the same performance, all valid): the Panda 1072.1 →
 1059.4 s (seeds 0..4; collect RRT 39.1 → 38.6 s, KDE 46.1 → 44.1 s), 1103.2 → 1085.5 s
 under another motion seed, 1065.9 → 1043.9 s (seeds 5..9); TIAGo 1094.2 → 1093.6 s,
-and unchanged under another motion seed and for seeds 5..9. It costs about 0.1 s of
-computation per pushing Panda plan and 0.03 s per TIAGo one.
+and unchanged under another motion seed and for seeds 5..9; the other shipped tasks
+(seeds 0 and 1) the same plans, but the breakfast's seed 0, 52.6 → 52.8 s. It costs
+about 0.1 s of computation per pushing Panda plan and 0.03 s per TIAGo one.
 """
 
 from __future__ import annotations
