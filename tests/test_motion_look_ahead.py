@@ -190,6 +190,23 @@ def test_a_family_that_misses_the_branches_ahead_loses_to_a_dearer_one_that_reac
     assert choose(tour=False, branches=4) == 1  # without the branches ahead: by cost alone
 
 
+def test_an_actions_first_branch_weighs_the_candidates_where_the_warm_start_has_none(
+    scripted, monkeypatch
+):
+    """A warm start without a collision-free solution leaves a branch to the caller's
+    search, but at a pushing action's first branch the candidates are weighed as ever."""
+    script, choose, colliding = scripted
+    script.update({k: Outlook(0, 0.05) for k in (1, 2)})
+    monkeypatch.setattr(look_ahead, "lift_s", lambda ctx, q: {1: 0.2, 2: 0.3}[int(q[0])])
+    colliding.add(0)  # the warm start's solution collides
+    assert choose(tour=False) is None and choose(tour=True) is None
+    assert choose(tour=False, branches=4) == 1  # 1.5 + 8 · 0.2 s against 2.5 + 8 · 0.3 s
+    script[1] = Outlook(2, 0.05)
+    assert choose(tour=False, branches=4) == 2  # failures first
+    colliding.update({1, 2})
+    assert choose(tour=False, branches=4) is None  # no candidate is free either
+
+
 def test_family_misses_counts_the_branches_whose_first_node_the_warm_starts_miss(board):
     ctx, surface, _ = board
     allowed = frozenset(surface.body)

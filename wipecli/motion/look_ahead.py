@@ -52,6 +52,17 @@ under another motion seed, 1065.9 → 1043.9 s (seeds 5..9); TIAGo 1094.2 → 10
 and unchanged under another motion seed and for seeds 5..9; the other shipped tasks
 (seeds 0 and 1) the same plans, but the breakfast's seed 0, 52.6 → 52.8 s. It costs
 about 0.1 s of computation per pushing Panda plan and 0.03 s per TIAGo one.
+
+The first branch is weighed so also where the warm start has no collision-free
+solution (the Panda's skim RRT, seed 4: none from its home pose). It used to be left
+to the resolver's search, which tries the warm start at the other yaws and then picks
+a family by cost alone; that family came within 0.3 % of a limit at the next branch,
+whose look-ahead then changed family with a 4.9 s transit. Measured as above: the
+Panda 1059.4 → 1044.4 s (seeds 0..4; collect RRT 38.6 → 37.7 s, KDE 44.1 → 43.9 s,
+skim RRT 35.3 → 33.9 s, KDE 37.1 → 36.6 s), 1085.5 → 1057.1 s under the other motion
+seed, 1043.9 → 1037.4 s (seeds 5..9): of the 90 plans 16 faster and 5 slower, by at
+most 0.5 s; TIAGo's 90 unchanged. The other shipped tasks (seeds 0 and 1) plan the
+same, but the counter's seed 0 (TIAGo, a skim): 44.6 → 45.0 s.
 """
 
 from __future__ import annotations
@@ -275,12 +286,15 @@ def touch_down_solution(
 
     Returns:
         A collision-free configuration at ``points[0]`` other than the warm start's,
-        when the look-ahead prefers it; None otherwise (also when the warm start has
-        no IK solution there: the caller's own search handles that).
+        when the look-ahead prefers it; None otherwise. Where the warm start has no
+        collision-free solution there, a pushing action's first branch (``branches``)
+        gets the best candidate, and the others None (the caller's own search, which
+        tries the other yaws first, handles that).
     """
     target = tcp_target(surface, points[0], yaw)
     warm = ctx.ik(target, start)
-    if not warm.success or not ctx.free(warm.q, allowed):
+    warm_free = warm.success and ctx.free(warm.q, allowed)
+    if not warm_free and branches <= 0:
         return None
 
     def key(q: np.ndarray, seen: Outlook, switch_s: float, misses: int = 0) -> tuple[float, ...]:
@@ -293,17 +307,20 @@ def touch_down_solution(
             return 0
         return family_misses(ctx, surface, allowed, q, yaw, ahead)
 
-    q_warm = np.array(warm.q)
-    own = outlook(ctx, surface, allowed, q_warm, points, yaws, yaw)
-    if branches <= 0 and not tour and own.failures == 0 and own.margin >= TWIN_MARGIN:
-        return None
-    best, best_key = None, key(q_warm, own, 0.0, missed(q_warm))
+    best: np.ndarray | None = None
+    best_key: tuple[float, ...] = (math.inf,)  # without a warm start, any candidate is better
+    if warm_free:
+        q_warm = np.array(warm.q)
+        own = outlook(ctx, surface, allowed, q_warm, points, yaws, yaw)
+        if branches <= 0 and not tour and own.failures == 0 and own.margin >= TWIN_MARGIN:
+            return None
+        best_key = key(q_warm, own, 0.0, missed(q_warm))
     count = FIRST_SOLUTIONS if branches > 0 else SOLUTIONS
     others = [
         np.array(other.q)
         for other in ik_solutions(
             ctx.robot, target, [start], ctx.movable, rng=ctx.rng, count=count,
-            min_distance_rad=SOLUTION_SPACING_RAD, known=(warm.q,),
+            min_distance_rad=SOLUTION_SPACING_RAD, known=(warm.q,) if warm_free else (),
         )
     ]  # fmt: skip
     ctx.stats.ik_calls += count
