@@ -63,25 +63,55 @@ def scripted(monkeypatch):
     monkeypatch.setattr(look_ahead, "tcp_target", lambda *a, **k: np.eye(4))
     monkeypatch.setattr(look_ahead, "outlook", lambda c, s, al, q, *rest: script[int(q[0])])
 
-    def choose(tour: bool, branches: int = 0, ahead: BranchesAhead | None = None) -> int | None:
+    def choose(
+        tour: bool, branches: int = 0, ahead: BranchesAhead | None = None, left: int = 0
+    ) -> int | None:
         q = touch_down_solution(
-            ctx, None, frozenset(), np.zeros(1), BRANCH, [0.0, 0.0], 0.0, tour, branches, ahead
-        )
+            ctx, None, frozenset(), np.zeros(1), BRANCH, [0.0, 0.0], 0.0, tour, branches, ahead,
+            left,
+        )  # fmt: skip
         return None if q is None else int(q[0])
 
     return script, choose, colliding
 
 
-def test_a_pushing_branch_keeps_the_warm_start_unless_it_fails_or_nears_a_limit(scripted):
+def test_a_pushing_branch_keeps_the_warm_start_unless_it_fails_or_nears_a_limit(
+    scripted, monkeypatch
+):
     script, choose, _ = scripted
     script.update({0: Outlook(0, 0.05), 1: Outlook(0, 0.30), 2: Outlook(0, 0.20)})
     assert choose(tour=False) is None  # no failure, 2 % kept: the nearest solution
     script[0] = Outlook(0, 0.01)
+    monkeypatch.setattr(look_ahead, "SWITCH_GAIN_S", 3.0)  # both no dearer than allowed
     assert choose(tour=False) == 1  # near a limit: the first that keeps 2 % (not the most)
     script[0] = Outlook(4, 0.30)
     assert choose(tour=False) == 1  # fewer failures; the first of equals
     script.update({1: Outlook(5, 0.3), 2: Outlook(4, 0.4)})
     assert choose(tour=False) is None  # nothing fails less than the warm start
+
+
+def test_a_later_branch_changes_family_for_margin_alone_only_where_it_costs_little(
+    scripted, monkeypatch
+):
+    """Where the warm start fails nowhere but nears a limit, another solution is taken only
+    if the move there and the lifts of the branches left are predicted to cost at most
+    SWITCH_GAIN_S more than staying; where the warm start fails, whatever it costs."""
+    script, choose, _ = scripted
+    script.update({0: Outlook(0, 0.01), 1: Outlook(0, 0.30), 2: Outlook(0, 0.20)})
+    monkeypatch.setattr(look_ahead, "SWITCH_GAIN_S", 1.0)
+    # candidate k is k rad away: 1.5 s and 2.5 s from rest to rest, the warm start 0 s
+    assert choose(tour=False) is None  # both dearer than 0 + 1 s
+    monkeypatch.setattr(look_ahead, "SWITCH_GAIN_S", 2.0)
+    assert choose(tour=False) == 1  # 1.5 s: taken; 2 (2.5 s) would not be
+    script[1] = Outlook(1, 0.30)
+    assert choose(tour=False) is None  # 1 fails, and 2 costs too much
+    # with branches left, their lifts count: 0 lifts in 0.6 s, 1 in 0.2 s, 2 in 0.3 s
+    monkeypatch.setattr(look_ahead, "lift_s", lambda ctx, q: {0: 0.6, 1: 0.2, 2: 0.3}[int(q[0])])
+    monkeypatch.setattr(look_ahead, "SWITCH_GAIN_S", 1.0)
+    assert choose(tour=False, left=4) == 2  # 2.5 + 2.4 s against 4.8 + 1 s
+    script[0] = Outlook(3, 0.30)
+    assert choose(tour=False) == 2  # the warm start fails: no limit on the cost
+    assert choose(tour=True) == 2  # nor for a tour
 
 
 def test_a_tour_takes_the_fewest_failures_then_the_largest_margin(scripted):
@@ -236,8 +266,8 @@ def test_the_resolver_touches_down_where_the_look_ahead_says(board, monkeypatch,
     ctx, surface, offsets = board
     asked, chosen = [], []
 
-    def pick(ctx, surface, allowed, start, points, yaws, yaw, tour, branches, ahead):  # noqa: ANN001, ANN202
-        asked.append((tour, branches, ahead))
+    def pick(ctx, surface, allowed, start, points, yaws, yaw, tour, branches, ahead, left):  # noqa: ANN001, ANN202
+        asked.append((tour, branches, ahead, left))
         # another IK branch than the warm start's: a cold solution from a far seed
         q = ctx.ik_free(tcp_target(surface, points[0], yaw), start, allowed, exclude=start)
         chosen.append(q)
@@ -251,7 +281,7 @@ def test_the_resolver_touches_down_where_the_look_ahead_says(board, monkeypatch,
     resolver._branch(0, [0, 1, 2], BRANCH)
     path = builder.build()
     contact = next(s for s in path.segments if s.kind == "contact")
-    assert asked == [(keep_short, 0, None)]
+    assert asked == [(keep_short, 0, None, 0)]
     assert np.array_equal(path.positions[contact.start], chosen[0])
 
 
@@ -261,8 +291,9 @@ def test_the_resolver_weighs_lifts_at_an_actions_first_branch_only(board, monkey
     ctx, surface, offsets = board
     asked = []
 
-    def keep(ctx, surface, allowed, start, points, yaws, yaw, tour, branches, ahead):  # noqa: ANN001, ANN202
+    def keep(ctx, surface, allowed, start, points, yaws, yaw, tour, branches, ahead, left):  # noqa: ANN001, ANN202
         asked.append(branches)
+        lefts.append(left)
         if ahead is not None:  # the first branch's family must reach each branch's first node
             assert len(ahead.points) == branches and ahead.offset == float(offsets[0])
             assert ahead.long_side == 0.10 and np.array_equal(ahead.points[1][0], nodes[2])
@@ -272,14 +303,17 @@ def test_the_resolver_weighs_lifts_at_an_actions_first_branch_only(board, monkey
     nodes = np.array([[0.10, 0.10], [0.16, 0.10], [0.10, 0.16], [0.16, 0.16],
                       [0.10, 0.22], [0.16, 0.22], [0.22, 0.22]])  # fmt: skip
     sdg = make_sdg("collect", nodes, ("coverage",) * 6 + ("goal",), branches)
-    for keep_short, expected in ((False, [3, 0, 0]), (True, [0, 0, 0])):
+    lefts: list[int] = []
+    for keep_short, expected, left in ((False, [3, 0, 0], [3, 2, 1]), (True, [0, 0, 0], [0] * 3)):
         asked.clear()
+        lefts.clear()
         resolver = resolve.ActionResolver(
             ctx, JointPathBuilder(ctx.robot.home()), surface, offsets, (0.10, 0.07), {}, YAW,
             keep_short=keep_short,
         )  # fmt: skip
         resolver.resolve(sdg)
         assert asked == expected  # an absorbing tour is weighed by its margin alone
+        assert lefts == left  # a push's branches left, this one included
 
 
 def test_posture_cost_is_the_move_there_plus_two_lifts_per_branch_left(monkeypatch):

@@ -63,6 +63,21 @@ skim RRT 35.3 → 33.9 s, KDE 37.1 → 36.6 s), 1085.5 → 1057.1 s under the ot
 seed, 1043.9 → 1037.4 s (seeds 5..9): of the 90 plans 16 faster and 5 slower, by at
 most 0.5 s; TIAGo's 90 unchanged. The other shipped tasks (seeds 0 and 1) plan the
 same, but the counter's seed 0 (TIAGo, a skim): 44.6 → 45.0 s.
+
+At a later branch a solution taken for joint-limit margin alone (the warm start fails
+nowhere along the branch) is a change of family too, and may cost a long transit. It
+is taken only where the move there and the lifts of the branches left are predicted to
+cost at most :data:`SWITCH_GAIN_S` more than staying. The prediction is first order:
+TIAGo's skim RRT, seed 4, changes family for a warm start at 1.8 % of a joint's range
+at a predicted 0.7 s more, which the rule lets through, and its transit takes 4.4 s.
+Measured on the
+same 180 plans (TIAGo and Panda, seeds 0..4, another motion seed, seeds 5..9; the same
+performance, all valid): 9 faster by 0.7–9.4 s, 1 slower (the Panda's skim KDE, seed
+6: 36.9 → 38.8 s); TIAGo 1093.6 → 1086.7 s (collect RRT 37.3 → 36.6 s, skim RRT 40.0 →
+39.3 s), 1097.2 → 1081.9 s and 1083.7 s unchanged; the Panda 1044.4 s unchanged,
+1057.1 → 1052.6 s and 1037.4 → 1037.8 s. The other shipped tasks (seeds 0 and 1) plan
+the same, but the windshield's seed 1, 139.3 → 128.6 s, and the counter's seed 1,
+38.2 → 39.6 s.
 """
 
 from __future__ import annotations
@@ -84,7 +99,9 @@ from wipecli.toolpath.ideal import RETRACT_M, branch_yaws
 SWITCH_GAIN_S = 1.0
 """At an action's first branch, how much time [s] another solution must be predicted to
 save against the warm start's to be taken instead (when failures and margin tie): the
-prediction is first order, and TIAGo's solutions differ by less than its error. Measured
+prediction is first order, and TIAGo's solutions differ by less than its error. At a
+later branch, how much more a solution taken for joint-limit margin alone may be
+predicted to cost (see the module docstring). Measured
 on the chopping board (collect and skim, seeds 0..4): without it TIAGo's collect RRT and
 KDE ran 0.3 and 0.4 s slower; 0.5 s gives the Panda's cells as 1 s does and TIAGo's within
 0.3 s; 2 s loses the Panda's collect RRT 45.0 → 48.9 s."""
@@ -266,6 +283,7 @@ def touch_down_solution(
     tour: bool,
     branches: int = 0,
     ahead: BranchesAhead | None = None,
+    left: int = 0,
 ) -> np.ndarray | None:
     """The IK solution to touch the branch down in, or None to keep the warm start's.
 
@@ -283,6 +301,10 @@ def touch_down_solution(
             the module docstring); 0 for the others and for a tour.
         ahead: With ``branches``, the action's branches from this one on: a candidate's
             :func:`family_misses` then count after its failures and margin, before its cost.
+        left: For a pushing action's later branch, its branches left, this one included:
+            where the warm start fails nowhere along the branch, a solution taken for
+            margin alone may be predicted (:func:`posture_cost_s`) to cost at most
+            :data:`SWITCH_GAIN_S` more than the warm start's.
 
     Returns:
         A collision-free configuration at ``points[0]`` other than the warm start's,
@@ -309,11 +331,14 @@ def touch_down_solution(
 
     best: np.ndarray | None = None
     best_key: tuple[float, ...] = (math.inf,)  # without a warm start, any candidate is better
+    dearest = math.inf  # the predicted cost [s] above which no candidate is taken
     if warm_free:
         q_warm = np.array(warm.q)
         own = outlook(ctx, surface, allowed, q_warm, points, yaws, yaw)
-        if branches <= 0 and not tour and own.failures == 0 and own.margin >= TWIN_MARGIN:
-            return None
+        if branches <= 0 and not tour and own.failures == 0:
+            if own.margin >= TWIN_MARGIN:
+                return None
+            dearest = posture_cost_s(ctx, start, q_warm, left) + SWITCH_GAIN_S
         best_key = key(q_warm, own, 0.0, missed(q_warm))
     count = FIRST_SOLUTIONS if branches > 0 else SOLUTIONS
     others = [
@@ -335,7 +360,9 @@ def touch_down_solution(
     for bound, q in ranked:
         if bound is not None and bound >= best_key:
             break
-        if not ctx.free(q, allowed):
+        if not ctx.free(q, allowed) or (
+            dearest < math.inf and posture_cost_s(ctx, start, q, left) > dearest
+        ):
             continue
         seen = outlook(ctx, surface, allowed, q, points, yaws, yaw)
         weighed = key(q, seen, SWITCH_GAIN_S)

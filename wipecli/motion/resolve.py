@@ -293,7 +293,7 @@ class ActionResolver:
         q = touch_down_solution(
             self.ctx, self.surface, self.allowed, self.builder.last, points, first, yaw,
             tour=self.keep_short, branches=0 if family is None else len(family.points),
-            ahead=family,
+            ahead=family, left=self._branches_left,
         )  # fmt: skip
         return None if q is None else self._approach(q, points[0], yaw)
 
