@@ -70,14 +70,13 @@ is taken only where the move there and the lifts of the branches left are predic
 cost at most :data:`SWITCH_GAIN_S` more than staying. The prediction is first order:
 TIAGo's skim RRT, seed 4, changes family for a warm start at 1.8 % of a joint's range
 at a predicted 0.7 s more, which the rule lets through, and its transit takes 4.4 s.
-Measured on the
-same 180 plans (TIAGo and Panda, seeds 0..4, another motion seed, seeds 5..9; the same
-performance, all valid): 9 faster by 0.7–9.4 s, 1 slower (the Panda's skim KDE, seed
-6: 36.9 → 38.8 s); TIAGo 1093.6 → 1086.7 s (collect RRT 37.3 → 36.6 s, skim RRT 40.0 →
-39.3 s), 1097.2 → 1081.9 s and 1083.7 s unchanged; the Panda 1044.4 s unchanged,
-1057.1 → 1052.6 s and 1037.4 → 1037.8 s. The other shipped tasks (seeds 0 and 1) plan
-the same, but the windshield's seed 1, 139.3 → 128.6 s, and the counter's seed 1,
-38.2 → 39.6 s.
+Measured on the same 180 plans (TIAGo and Panda, seeds 0..4, another motion seed,
+seeds 5..9; the same performance, all valid): 9 faster by 0.7–9.4 s, 1 slower (the
+Panda's skim KDE, seed 6: 36.9 → 38.8 s); TIAGo 1093.6 → 1086.7 s (collect RRT 37.3 →
+36.6 s, skim RRT 40.0 → 39.3 s), 1097.2 → 1081.9 s and 1083.7 s unchanged; the Panda
+1044.4 s unchanged, 1057.1 → 1052.6 s and 1037.4 → 1037.8 s. The other shipped tasks
+(seeds 0 and 1) plan the same, but the windshield's seed 1, 139.3 → 128.6 s, and the
+counter's seed 1, 38.2 → 39.6 s.
 """
 
 from __future__ import annotations
@@ -99,12 +98,12 @@ from wipecli.toolpath.ideal import RETRACT_M, branch_yaws
 SWITCH_GAIN_S = 1.0
 """At an action's first branch, how much time [s] another solution must be predicted to
 save against the warm start's to be taken instead (when failures and margin tie): the
-prediction is first order, and TIAGo's solutions differ by less than its error. At a
-later branch, how much more a solution taken for joint-limit margin alone may be
-predicted to cost (see the module docstring). Measured
+prediction is first order, and TIAGo's solutions differ by less than its error. Measured
 on the chopping board (collect and skim, seeds 0..4): without it TIAGo's collect RRT and
 KDE ran 0.3 and 0.4 s slower; 0.5 s gives the Panda's cells as 1 s does and TIAGo's within
-0.3 s; 2 s loses the Panda's collect RRT 45.0 → 48.9 s."""
+0.3 s; 2 s loses the Panda's collect RRT 45.0 → 48.9 s. At a later branch, how much more
+a solution taken for joint-limit margin alone may be predicted to cost (see the module
+docstring; only 1 s was measured there)."""
 SOLUTIONS = 6
 """Distinct IK solutions of the first node weighed besides the warm start's."""
 FIRST_SOLUTIONS = 24
