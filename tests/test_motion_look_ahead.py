@@ -64,11 +64,16 @@ def scripted(monkeypatch):
     monkeypatch.setattr(look_ahead, "outlook", lambda c, s, al, q, *rest: script[int(q[0])])
 
     def choose(
-        tour: bool, branches: int = 0, ahead: BranchesAhead | None = None, left: int = 0
+        tour: bool,
+        branches: int = 0,
+        ahead: BranchesAhead | None = None,
+        left: int = 0,
+        change_s: dict[int, float | None] | None = None,
     ) -> int | None:
+        measured = None if change_s is None else (lambda q: change_s[int(q[0])])
         q = touch_down_solution(
             ctx, None, frozenset(), np.zeros(1), BRANCH, [0.0, 0.0], 0.0, tour, branches, ahead,
-            left,
+            left, measured,
         )  # fmt: skip
         return None if q is None else int(q[0])
 
@@ -112,6 +117,28 @@ def test_a_later_branch_changes_family_for_margin_alone_only_where_it_costs_litt
     script[0] = Outlook(3, 0.30)
     assert choose(tour=False) == 2  # the warm start fails: no limit on the cost
     assert choose(tour=True) == 2  # nor for a tour
+
+
+def test_a_change_of_family_for_margin_alone_must_also_be_measured_to_cost_little(
+    scripted, monkeypatch
+):
+    """Predicted to cost little, a solution taken for margin alone is still refused where
+    the move onto it, as the caller would plan it, takes more than SWITCH_GAIN_S longer
+    than the move onto the warm start's; where either cannot be planned, or the warm
+    start fails, or at an action's first branch, nothing is measured."""
+    script, choose, _ = scripted
+    script.update({0: Outlook(0, 0.01), 1: Outlook(0, 0.30), 2: Outlook(0, 0.20)})
+    monkeypatch.setattr(look_ahead, "SWITCH_GAIN_S", 2.0)  # 1 (1.5 s from rest) predicted in
+    assert choose(tour=False, change_s={0: 1.0, 1: 3.5}) is None  # measured 2.5 s dearer
+    assert choose(tour=False, change_s={0: 1.0, 1: 2.9}) == 1  # 1.9 s dearer: taken
+    assert choose(tour=False, change_s={0: None, 1: 9.0}) == 1  # no move onto the warm start
+    assert choose(tour=False, change_s={0: 1.0, 1: None}) == 1  # left to the caller to fail
+    script[0] = Outlook(1, 0.30)  # the warm start fails: taken, whatever it costs
+    assert choose(tour=False, change_s={}) == 1
+    script[0] = Outlook(0, 0.01)
+    monkeypatch.setattr(look_ahead, "SWITCH_GAIN_S", 3.0)
+    monkeypatch.setattr(look_ahead, "lift_s", lambda ctx, q: 0.1)
+    assert choose(tour=False, branches=1, change_s={}) == 1  # the first branch: by its cost
 
 
 def test_a_tour_takes_the_fewest_failures_then_the_largest_margin(scripted):
@@ -266,7 +293,9 @@ def test_the_resolver_touches_down_where_the_look_ahead_says(board, monkeypatch,
     ctx, surface, offsets = board
     asked, chosen = [], []
 
-    def pick(ctx, surface, allowed, start, points, yaws, yaw, tour, branches, ahead, left):  # noqa: ANN001, ANN202
+    def pick(
+        ctx, surface, allowed, start, points, yaws, yaw, tour, branches, ahead, left, change_s
+    ):  # noqa: ANN001, ANN202
         asked.append((tour, branches, ahead, left))
         # another IK branch than the warm start's: a cold solution from a far seed
         q = ctx.ik_free(tcp_target(surface, points[0], yaw), start, allowed, exclude=start)
@@ -291,7 +320,9 @@ def test_the_resolver_weighs_lifts_at_an_actions_first_branch_only(board, monkey
     ctx, surface, offsets = board
     asked = []
 
-    def keep(ctx, surface, allowed, start, points, yaws, yaw, tour, branches, ahead, left):  # noqa: ANN001, ANN202
+    def keep(
+        ctx, surface, allowed, start, points, yaws, yaw, tour, branches, ahead, left, change_s
+    ):  # noqa: ANN001, ANN202
         asked.append(branches)
         lefts.append(left)
         if ahead is not None:  # the first branch's family must reach each branch's first node
@@ -314,6 +345,33 @@ def test_the_resolver_weighs_lifts_at_an_actions_first_branch_only(board, monkey
         resolver.resolve(sdg)
         assert asked == expected  # an absorbing tour is weighed by its margin alone
         assert lefts == left  # a push's branches left, this one included
+
+
+def test_the_resolver_measures_a_change_of_branch_by_the_move_it_would_make(board):
+    """What the look-ahead measures a change of family by (``_change_s``) is the duration,
+    at rest at both ends, of the move that ``_approach`` then makes: from the last contact
+    (its retract planned again) onto the next branch's first configuration."""
+    from wipecli.motion import resolve
+    from wipecli.motion.branch_change import move_seconds
+
+    ctx, surface, offsets = board
+    builder = JointPathBuilder(ctx.robot.home())
+    resolver = resolve.ActionResolver(
+        ctx, builder, surface, offsets, (0.10, 0.07), {}, YAW, keep_short=False
+    )
+    resolver._branch(0, [0, 1, 2], BRANCH)
+    xy, yaw = BRANCH[0] + np.array([0.0, 0.08]), YAW + 1.0  # the tool turns on the way
+    q = ctx.ik_free(tcp_target(surface, xy, yaw), builder.last, frozenset(surface.body))
+    seconds = resolver._change_s(q, xy, yaw)
+    assert resolver._approach(q, xy, yaw) is not None
+    path = builder.build()  # down to the point before q: the next contact run starts at q
+    last_contact = next(s for s in path.segments if s.kind == "contact").end
+    assert [s.kind for s in path.segments if s.start >= last_contact] == [
+        "retract", "transit", "approach"
+    ]  # fmt: skip
+    move = [*path.positions[last_contact:], q]
+    assert seconds == move_seconds(move, ctx.robot.velocity, ctx.robot.acceleration)
+    assert seconds > 0.5
 
 
 def test_posture_cost_is_the_move_there_plus_two_lifts_per_branch_left(monkeypatch):

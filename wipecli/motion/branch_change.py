@@ -92,6 +92,20 @@ class BranchChange:
     transit: list[np.ndarray]
     approach: list[np.ndarray]
 
+    def path(self, arrival: list[np.ndarray], q_contact: np.ndarray) -> list[np.ndarray]:
+        """The whole move's points, from the end of the last contact (``arrival`` as
+        :func:`fastest_change` takes it) onto ``q_contact``."""
+        moved = arrival if self.retract is None else [arrival[0], *self.retract]
+        return [*moved, *self.transit, *self.approach[1:], q_contact]
+
+    def seconds(
+        self, ctx: MotionContext, arrival: list[np.ndarray], q_contact: np.ndarray
+    ) -> float:
+        """The move's duration [s] at rest at both ends (:func:`move_seconds`)."""
+        return move_seconds(
+            self.path(arrival, q_contact), ctx.robot.velocity, ctx.robot.acceleration
+        )
+
 
 def fastest_change(
     ctx: MotionContext,
@@ -150,7 +164,6 @@ def fastest_change(
     timed: list[tuple[float, int, BranchChange, np.ndarray, float, float]] = []
     for retract_share, retract in retracts:
         top, before = (q_from, q_before) if retract is None else (retract[-1], retract[-2])
-        moved = arrival if retract is None else [arrival[0], *retract]
         for approach_share, approach in approaches:
             if retract_share + approach_share > 1.0 + 1e-9:
                 continue  # the transit would turn back
@@ -160,11 +173,8 @@ def fastest_change(
             for curve in curves:
                 if curve is None:
                     continue
-                seconds = move_seconds(
-                    [*moved, *curve, *approach[1:], q_contact], ctx.robot.velocity,
-                    ctx.robot.acceleration,
-                )  # fmt: skip
                 change = BranchChange(retract, curve, approach)
+                seconds = change.seconds(ctx, arrival, q_contact)
                 timed.append((seconds, len(timed), change, top, retract_share, approach_share))
     # the turning lines were built unchecked: each is checked once, when a move uses it
     verdicts: dict[tuple[str, float], bool] = {}

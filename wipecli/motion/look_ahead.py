@@ -77,12 +77,22 @@ Panda's skim KDE, seed 6: 36.9 → 38.8 s); TIAGo 1093.6 → 1086.7 s (collect R
 1044.4 s unchanged, 1057.1 → 1052.6 s and 1037.4 → 1037.8 s. The other shipped tasks
 (seeds 0 and 1) plan the same, but the windshield's seed 1, 139.3 → 128.6 s, and the
 counter's seed 1, 38.2 → 39.6 s.
+
+So such a change is also measured before it is made: the move onto the solution, as
+the resolver would plan it (retract, transit, approach; ``change_s``), must take at most
+:data:`SWITCH_GAIN_S` longer than the move onto the warm start's. In the TIAGo case
+above the straight transit collides and the one around takes 4.4 s: planned, the move
+takes 5.3 s against 2.8 s. The same 180 plans change family for margin alone 15 times;
+2 of those changes are refused now: TIAGo's skim RRT, seed 4, 48.9 → 46.0 s (the cell
+39.3 → 38.7 s), and seed 8, 37.9 → 37.7 s. The other 178 plans are the same, with the
+same performance. Measuring costs two branch changes' planning (about 0.1 s) per
+change of family for margin alone.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -103,7 +113,8 @@ on the chopping board (collect and skim, seeds 0..4): without it TIAGo's collect
 KDE ran 0.3 and 0.4 s slower; 0.5 s gives the Panda's cells as 1 s does and TIAGo's within
 0.3 s; 2 s loses the Panda's collect RRT 45.0 → 48.9 s. At a later branch, how much more
 a solution taken for joint-limit margin alone may be predicted to cost (see the module
-docstring; only 1 s was measured there)."""
+docstring; only 1 s was measured there), and how much longer the move onto it, as
+planned, may take."""
 SOLUTIONS = 6
 """Distinct IK solutions of the first node weighed besides the warm start's."""
 FIRST_SOLUTIONS = 24
@@ -283,6 +294,7 @@ def touch_down_solution(
     branches: int = 0,
     ahead: BranchesAhead | None = None,
     left: int = 0,
+    change_s: Callable[[np.ndarray], float | None] | None = None,
 ) -> np.ndarray | None:
     """The IK solution to touch the branch down in, or None to keep the warm start's.
 
@@ -303,6 +315,10 @@ def touch_down_solution(
         left: For a pushing action's later branch, its branches left, this one included:
             where the warm start fails nowhere along the branch, a solution taken for
             margin alone may be predicted (:func:`posture_cost_s`) to cost at most
+            :data:`SWITCH_GAIN_S` more than the warm start's.
+        change_s: The seconds of the branch change onto a contact configuration at
+            ``points[0]`` as the caller would plan it (None where it has none): a
+            solution taken for margin alone must also be measured to cost at most
             :data:`SWITCH_GAIN_S` more than the warm start's.
 
     Returns:
@@ -369,4 +385,9 @@ def touch_down_solution(
             weighed = key(q, seen, SWITCH_GAIN_S, missed(q))
         if weighed < best_key:
             best, best_key = q, weighed
+    if best is not None and dearest < math.inf and change_s is not None:
+        # taken for margin alone on a first-order prediction: measure both moves
+        taken, kept = change_s(best), change_s(q_warm)
+        if taken is not None and kept is not None and taken > kept + SWITCH_GAIN_S:
+            return None
     return best

@@ -23,7 +23,7 @@ import numpy as np
 
 from wipecli.collision.model import Contact
 from wipecli.motion.action_motion import ActionMotion
-from wipecli.motion.branch_change import LiftOff, fastest_change
+from wipecli.motion.branch_change import BranchChange, LiftOff, fastest_change
 from wipecli.motion.context import MotionContext
 from wipecli.motion.joint_path import JointPathBuilder
 from wipecli.motion.kinematics import max_joint_distance
@@ -294,6 +294,7 @@ class ActionResolver:
             self.ctx, self.surface, self.allowed, self.builder.last, points, first, yaw,
             tour=self.keep_short, branches=0 if family is None else len(family.points),
             ahead=family, left=self._branches_left,
+            change_s=lambda q_contact: self._change_s(q_contact, points[0], yaw),
         )  # fmt: skip
         return None if q is None else self._approach(q, points[0], yaw)
 
@@ -392,16 +393,7 @@ class ActionResolver:
         """Transit above ``q_contact`` and approach it along the normal, the retract before
         and the approach turning the tool as the fastest move does
         (:func:`~wipecli.motion.branch_change.fastest_change`); None if impossible."""
-        arrival = self.builder.arrival()
-        lift_off = self._lifted
-        if lift_off is not None and not (
-            len(arrival) > 1 and np.array_equal(lift_off.retract[-1], arrival[-1])
-        ):
-            lift_off = None  # not the move the path ends with
-        change = fastest_change(
-            self.ctx, self.surface, lift_off, arrival, self.motion.yaw, q_contact, xy, yaw,
-            self._transit_clearance,
-        )  # fmt: skip
+        change = self._fastest_change(self.builder.arrival(), q_contact, xy, yaw)
         if change is None:
             self._stranded.append((np.array(q_contact), yaw))
             return None
@@ -410,6 +402,28 @@ class ActionResolver:
         self.builder.add("transit", change.transit, **self.labels)
         self.builder.add("approach", change.approach[1:], **self.labels)
         return self._touching(q_contact, xy, yaw)
+
+    def _fastest_change(
+        self, arrival: list[np.ndarray], q_contact: np.ndarray, xy: np.ndarray, yaw: float
+    ) -> BranchChange | None:
+        """The move from where the path ends (``arrival``) onto ``q_contact``, at footprint
+        yaw ``yaw`` over ``xy`` (:func:`~wipecli.motion.branch_change.fastest_change`)."""
+        lift_off = self._lifted
+        if lift_off is not None and not (
+            len(arrival) > 1 and np.array_equal(lift_off.retract[-1], arrival[-1])
+        ):
+            lift_off = None  # not the move the path ends with
+        return fastest_change(
+            self.ctx, self.surface, lift_off, arrival, self.motion.yaw, q_contact, xy, yaw,
+            self._transit_clearance,
+        )  # fmt: skip
+
+    def _change_s(self, q_contact: np.ndarray, xy: np.ndarray, yaw: float) -> float | None:
+        """The seconds of the move :meth:`_approach` would make onto ``q_contact``; None
+        where it has none."""
+        arrival = self.builder.arrival()
+        change = self._fastest_change(arrival, q_contact, xy, yaw)
+        return None if change is None else change.seconds(self.ctx, arrival, q_contact)
 
     def _approach_as_retract(
         self, q_contact: np.ndarray, xy: np.ndarray, yaw: float
