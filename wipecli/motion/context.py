@@ -46,7 +46,8 @@ class MotionStats:
         yaw_switches: Of those, the edges solved at a yaw other than the first tried.
         global_edges: Edges handed to the global (ladder-graph) method.
         split_edges: Edges left unswept where a branch was cut.
-        rrt_transits: Transits that needed a joint-space RRT-Connect.
+        rrt_transits: Joint-space RRT-Connect searches run for transits whose straight
+            move collides, the transits of moves only measured or not used included.
     """
 
     ik_calls: int = 0
