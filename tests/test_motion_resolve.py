@@ -9,7 +9,9 @@ import numpy as np
 from wipecli.collision.model import Contact
 from wipecli.motion.action_motion import ActionMotion
 from wipecli.motion.joint_path import FREE_STEP, JointPathBuilder
+from wipecli.motion.node_search import NodeSearch
 from wipecli.motion.resolve import ActionResolver
+from wipecli.motion.retract import Retracts
 from wipecli.sdg.graph import Branch, make_sdg
 from wipecli.toolpath.ideal import branch_yaws
 
@@ -106,7 +108,7 @@ def test_without_a_twin_choice_each_branch_is_decided_by_itself(board, monkeypat
 def test_a_run_the_arm_cannot_rise_from_is_cut_back_to_the_last_node_it_can(board, monkeypatch):
     ctx, surface, _ = board
     points = np.array([[0.10, 0.12], [0.16, 0.12], [0.22, 0.12], [0.28, 0.12], [0.20, 0.05]])
-    rise = ActionResolver._retract
+    rise = Retracts.rise
 
     def nowhere_past_node_1(self, last, xy, yaw):  # noqa: ANN001, ANN202
         # as if the arm were boxed in on the surface past node 1 (x = 0.16) on that line
@@ -115,7 +117,7 @@ def test_a_run_the_arm_cannot_rise_from_is_cut_back_to_the_last_node_it_can(boar
             return None, 0.0
         return rise(self, last, xy, yaw)
 
-    monkeypatch.setattr(ActionResolver, "_retract", nowhere_past_node_1)
+    monkeypatch.setattr(Retracts, "rise", nowhere_past_node_1)
     motion, path = _resolve(board, "collect", points, [(0, 1, 2, 3), (4, 1)])
     assert motion.unswept_edges == [(1, 2), (2, 3)]
     assert motion.cut_edges == [(1, 2), (2, 3)]  # not swept, and not carried on after either
@@ -136,7 +138,7 @@ def test_the_report_counts_the_nodes_a_cut_left_unreached(monkeypatch):
     from wipecli.report.summary import report
     from wipecli.task import load_task
 
-    rise = ActionResolver._retract
+    rise = Retracts.rise
     calls: list[int] = []
 
     def not_from_the_tour_end(self, last, xy, yaw):  # noqa: ANN001, ANN202
@@ -144,7 +146,7 @@ def test_the_report_counts_the_nodes_a_cut_left_unreached(monkeypatch):
         calls.append(1)
         return (None, 0.0) if len(calls) == 1 else rise(self, last, xy, yaw)
 
-    monkeypatch.setattr(ActionResolver, "_retract", not_from_the_tour_end)
+    monkeypatch.setattr(Retracts, "rise", not_from_the_tour_end)
     goal = "(absorbed breadcrumbs chopping_board)"
     data = report(plan(load_task(TASKS / "chopping_board.yaml", goal=goal)))
     action = data["actions"][0]
@@ -205,18 +207,23 @@ def test_a_node_no_approach_reaches_is_reported_as_such(monkeypatch):
     from wipecli.report.summary import report
     from wipecli.task import load_task
 
-    approach = ActionResolver._approach
     refused: list[np.ndarray] = []
 
-    def not_to_the_first_node(self, q_contact, xy, yaw):  # noqa: ANN001, ANN202
-        # as if every way onto the tour's first node were blocked
-        if not refused:
-            refused.append(np.array(xy))
-        if np.array_equal(xy, refused[0]):
-            return None
-        return approach(self, q_contact, xy, yaw)
+    def not_to_the_first_node(move):  # noqa: ANN001, ANN202
+        def blocked(self, q_contact, xy, yaw):  # noqa: ANN001, ANN202
+            # as if every way onto the tour's first node were blocked
+            if not refused:
+                refused.append(np.array(xy))
+            if np.array_equal(xy, refused[0]):
+                return None
+            return move(self, q_contact, xy, yaw)
 
-    monkeypatch.setattr(ActionResolver, "_approach", not_to_the_first_node)
+        return blocked
+
+    for move in ("_approach", "_approach_as_retract"):  # along the normal, or down a retract
+        monkeypatch.setattr(
+            ActionResolver, move, not_to_the_first_node(getattr(ActionResolver, move))
+        )
     goal = "(absorbed breadcrumbs chopping_board)"
     result = plan(load_task(TASKS / "chopping_board.yaml", goal=goal))
     data = report(result)
@@ -308,6 +315,13 @@ def test_the_twin_offset_of_the_tasks_steps_is_the_paths_own_rectangle(board):
     assert not keeps_on(float(offsets[2]))
 
 
+def _node_search(resolver: ActionResolver, left: int) -> NodeSearch:
+    """The resolver's search for a node, with ``left`` branches left."""
+    return NodeSearch(
+        resolver.ctx, resolver.surface, resolver._approach, resolver._approach_as_retract, left
+    )
+
+
 def _another_family(board):  # noqa: ANN001, ANN202
     """A resolver at the arm's home, a node of the board, and the warm start's solution there."""
     from wipecli.motion.path_following import tcp_target
@@ -372,8 +386,7 @@ def test_a_touch_down_in_another_family_approaches_the_cheapest_solution_first(b
 
     monkeypatch.setattr(MotionContext, "free_solutions", the_same)
     for left in (0, 1, 12):
-        resolver._branches_left = left
-        run = resolver._search(xy, yaw, start, warm)  # the first call finds the solutions
+        run = _node_search(resolver, left).search(start, xy, yaw, warm)  # the first finds them
         costs = [posture_cost_s(ctx, start, q, left) for q in found]
         assert len(found) >= 2 and run is not None
         assert np.array_equal(run.configurations[0], found[int(np.argmin(costs))])
@@ -390,8 +403,7 @@ def test_a_touch_down_in_another_family_approaches_the_cheapest_solution_first(b
         return approach(self, q_contact, xy, yaw)
 
     monkeypatch.setattr(ActionResolver, "_approach", not_the_cheapest)
-    resolver._branches_left = 1
-    resolver._unapproached = False
-    run = resolver._search(xy, yaw, start, warm)
+    search = _node_search(resolver, 1)
+    run = search.search(start, xy, yaw, warm)
     assert run is not None and np.array_equal(run.configurations[0], found[order[1]])
-    assert resolver._unapproached
+    assert search.unapproached

@@ -272,13 +272,12 @@ class _LeaningArm(_ToyArm):
 
 
 def _slanted(slope: float):  # noqa: ANN202
-    from wipecli.motion.resolve import SLANT_M, ActionResolver
+    from wipecli.motion.retract import SLANT_M, slanted_retract
 
     surface = _board_surface()
     xy = np.array([0.20, 0.10])
     arm = _LeaningArm(surface, x0=float(xy[0]), slope=slope)
-    resolver = ActionResolver(arm, None, surface, np.zeros(1), (0.10, 0.07), {}, 0.0)  # type: ignore[arg-type]
-    return resolver._slanted_retract(np.array([*xy, 0.0]), xy, 0.0), xy, SLANT_M
+    return slanted_retract(arm, surface, np.array([*xy, 0.0]), xy, 0.0), xy, SLANT_M  # type: ignore[arg-type]
 
 
 def test_an_arm_that_cannot_rise_straight_leans_off_the_normal_for_the_first_centimetre():
@@ -290,13 +289,13 @@ def test_an_arm_that_cannot_rise_straight_leans_off_the_normal_for_the_first_cen
 
 
 def test_a_short_retract_is_taken_with_a_warning(caplog):
-    from wipecli.motion.resolve import ActionResolver
+    from wipecli.motion.retract import Retracts
 
     surface = _board_surface()
     xy = np.array([0.20, 0.10])
     arm = _LeaningArm(surface, x0=float(xy[0]), slope=1.5)  # rises 12 mm leaning 8 mm
-    resolver = ActionResolver(arm, None, surface, np.zeros(1), (0.10, 0.07), {}, 0.0)  # type: ignore[arg-type]
-    up, turned = resolver._retract(np.array([*xy, 0.0]), xy, 0.0)
+    retracts = Retracts(arm, surface, np.zeros(1))  # type: ignore[arg-type]
+    up, turned = retracts.rise(np.array([*xy, 0.0]), xy, 0.0)
     # no move along the normal (a slanted one), so no turning retract may replace it
     assert up is not None and len(up) == 1 and turned is None
     assert (
@@ -304,10 +303,10 @@ def test_a_short_retract_is_taken_with_a_warning(caplog):
         "its frame): a short retract" in caplog.text
     )
     # planned again at the same spot (a branch change does), it is not reported again
-    again, _ = resolver._retract(np.array([*xy, 0.0]), xy, 0.0)
+    again, _ = retracts.rise(np.array([*xy, 0.0]), xy, 0.0)
     assert again is not None and len(again) == 1
     assert caplog.text.count("a short retract") == 1
-    resolver._retract(np.array([0.20, 0.15, 0.0]), np.array([0.20, 0.15]), 0.0)
+    retracts.rise(np.array([0.20, 0.15, 0.0]), np.array([0.20, 0.15]), 0.0)
     assert caplog.text.count("a short retract") == 2  # another spot is
 
 
@@ -343,15 +342,15 @@ class _FoldedArm(_ToyArm):
 
 
 def _retract_of(arm: _FoldedArm):  # noqa: ANN202
-    from wipecli.motion.resolve import ActionResolver
+    from wipecli.motion.retract import Retracts
 
     xy = np.array([0.20, 0.10])
-    resolver = ActionResolver(arm, None, arm.surface, np.zeros(1), (0.10, 0.07), {}, 0.0)  # type: ignore[arg-type]
-    return resolver._retract(np.array([*xy, 0.0, 0.0]), xy, 0.0)[0], xy
+    retracts = Retracts(arm, arm.surface, np.zeros(1))  # type: ignore[arg-type]
+    return retracts.rise(np.array([*xy, 0.0, 0.0]), xy, 0.0)[0], xy
 
 
 def test_an_arm_that_cannot_rise_level_retracts_leaning_the_tool_the_more_the_higher():
-    from wipecli.motion.resolve import TILT_STEP_RAD
+    from wipecli.motion.retract import TILT_STEP_RAD
 
     arm = _FoldedArm(_board_surface(), lean=np.radians(2.0) / 0.01)  # 2° more per centimetre
     up, xy = _retract_of(arm)

@@ -1,12 +1,25 @@
-"""The tool's free degree of freedom: yaw offsets around the contact normal (Sec. 5.1, Fig. 8)."""
+"""The tool's free degree of freedom: yaw offsets around the contact normal (Sec. 5.1, Fig. 8).
+
+:func:`yaw_offsets` orders them as Algorithm 1 tries them; :func:`offset_keeps_on` says
+which of them a push may take on an edge without pushing the medium off the surface.
+"""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 
+from wipecli.scene.surface import Surface
+from wipecli.sdg.sweep_rule import sweeps_keep_on
 from wipecli.task.schema import ToolSpec
+
+SAME_RECTANGLE_RAD = 1e-3
+"""An offset within this of a multiple of π turns the footprint into the path's own
+rectangle: the offsets are whole steps of the task's ``free_dof`` (12 steps of
+0.26179939 make π to 3e-8, of 0.2618 to 7e-6), and a milliradian moves the sponge's
+corners by 0.05 mm."""
 
 
 def yaw_offsets(tool: ToolSpec) -> np.ndarray:
@@ -47,3 +60,32 @@ def yaw_offsets(tool: ToolSpec) -> np.ndarray:
     # from one step's in the sixth
     order = np.lexsort((-np.sign(values), np.abs(values), np.round(footprint, 3)))
     return values[order]
+
+
+def offset_keeps_on(
+    surface: Surface,
+    footprint: tuple[float, float],
+    exits: tuple[str, ...],
+    a: np.ndarray,
+    b: np.ndarray,
+    yaw: float,
+) -> Callable[[float], bool] | None:
+    """Whether pushing a → b (surface frame [m]) at a free-DOF offset from ``yaw`` [rad]
+    keeps the medium on the surface, or lets it out by one of ``exits``: the sweep rule
+    of the SDG's trees (:func:`~wipecli.sdg.sweep_rule.sweeps_keep_on`) for the
+    footprint (a, b) [m] turned by the offset. None for an edge of no length."""
+    if np.linalg.norm(b - a) < 1e-9:
+        return None
+    # the footprint's turn from the default yaw at offset 0 (a kept yaw's, or 0)
+    along = math.atan2(float(b[1] - a[1]), float(b[0] - a[0]))
+    turn = yaw - along - math.pi / 2.0
+
+    def keeps_on(offset: float) -> bool:
+        if abs(math.remainder(offset, math.pi)) < SAME_RECTANGLE_RAD:
+            return True  # the path's own yaw or its twin: the same rectangle
+        verdict = sweeps_keep_on(
+            a[None, :], b[None, :], surface.size, footprint, exits, turn + offset
+        )
+        return bool(verdict[0])
+
+    return keeps_on

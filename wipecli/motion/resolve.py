@@ -8,8 +8,10 @@ in the IK solution a look-ahead along the branch prefers,
 :mod:`~wipecli.motion.look_ahead`), the tool approaches it along the surface
 normal, every edge is followed with
 Algorithm 1 (:func:`~wipecli.motion.path_following.follow_edge`), and the tool
-retracts. A node without any IK solution is abandoned; an edge no method can
-follow splits the branch (lift off, transit, approach again).
+retracts (:mod:`~wipecli.motion.retract`). A node the warm start does not touch
+down is searched for (:mod:`~wipecli.motion.node_search`) and abandoned only without
+any IK solution; an edge no method can follow splits the branch (lift off, transit,
+approach again).
 """
 
 from __future__ import annotations
@@ -25,50 +27,28 @@ from wipecli.collision.model import Contact
 from wipecli.motion.action_motion import ActionMotion
 from wipecli.motion.branch_change import BranchChange, LiftOff, fastest_change
 from wipecli.motion.context import MotionContext
+from wipecli.motion.free_dof import offset_keeps_on
 from wipecli.motion.joint_path import JointPathBuilder
-from wipecli.motion.kinematics import max_joint_distance
-from wipecli.motion.look_ahead import BranchesAhead, posture_cost_s, touch_down_solution
-from wipecli.motion.path_following import EdgePoses, follow_edge, nearest_turn, tcp_target
+from wipecli.motion.look_ahead import BranchesAhead, touch_down_solution
+from wipecli.motion.node_search import NodeSearch
+from wipecli.motion.path_following import EdgePoses, follow_edge, nearest_turn
+from wipecli.motion.retract import Retracts
 from wipecli.motion.transit import (
-    NORMAL_STEP_RAD,
     Clearance,
     clear_of,
-    normal_line,
-    retract_heights,
-    stays_on_normal,
     transit,
 )
 from wipecli.motion.yaw_reference import branch_twin
 from wipecli.motion.yaw_sequence import twin_choices
 from wipecli.scene.surface import Surface
 from wipecli.sdg.graph import Sdg
-from wipecli.sdg.sweep_rule import sweeps_keep_on
-from wipecli.spatial import rpy_to_matrix
-from wipecli.toolpath.ideal import RETRACT_M, branch_waypoints, branch_yaws
+from wipecli.toolpath.ideal import branch_waypoints, branch_yaws
 
 log = logging.getLogger(__name__)
 
-SLANT_M = 0.008
-"""How far [m] the first centimetre of a slanted retract may lean off the normal."""
-SLANT_DIRECTIONS = 8
-"""Directions tried for a slanted retract."""
 LIFT_OFF_M = 0.005
 """How far [m] from where it lifts off a transit that leaves from the surface may touch
 it: half the 1 cm that validation allows such points from their node."""
-TILT_STEP_RAD = np.radians(5.0)
-"""Steps of the tool's tilt in a retract that cannot keep it level."""
-MAX_TILT_RAD = np.radians(30.0)
-"""Largest tilt of such a retract."""
-TILT_DIRECTIONS = 8
-"""Axes in the surface plane the tool is tilted about."""
-SEARCH_YAWS = 4
-"""Yaws, spread over the free DOF, at which a node no warm start reaches is searched
-with several distinct IK solutions before it is abandoned."""
-SAME_RECTANGLE_RAD = 1e-3
-"""An offset within this of a multiple of π turns the footprint into the path's own
-rectangle: the offsets are whole steps of the task's ``free_dof`` (12 steps of
-0.26179939 make π to 3e-8, of 0.2618 to 7e-6), and a milliradian moves the sponge's
-corners by 0.05 mm."""
 HORIZON = 3
 """Branches, the next one included, over which :func:`~wipecli.motion.yaw_sequence.twin_choices`
 weighs the next branch's twin. Measured on the chopping board (collect and skim, 3
@@ -126,12 +106,7 @@ class ActionResolver:
         self._collided: Contact | None = None
         # whether that touch-down found a collision-free IK solution it could not approach
         self._unapproached = False
-        # the IK solutions that touch-down found and refused (they collide)
-        self._refused: list[np.ndarray] = []
-        # the collision-free ones no approach along the normal reached, with their yaws
-        self._stranded: list[tuple[np.ndarray, float]] = []
-        # the spots (surface frame, whole mm) a short retract was reported at, once each
-        self._short_retracts: set[tuple[int, int]] = set()
+        self._retracts = Retracts(ctx, surface, offsets)
         # the pushing action's branches from the one being resolved on (0 for a tour)
         self._branches_left = 0
 
@@ -253,24 +228,11 @@ class ActionResolver:
 
     def _keeps_on(self, a: np.ndarray, b: np.ndarray, yaw: float) -> Callable[[float], bool] | None:
         """For a push, whether sweeping a → b at a free-DOF offset from ``yaw`` keeps the
-        medium on the surface (or lets it out by one of ``exits``): the sweep rule of
-        the SDG's trees for the footprint turned by the offset; None when absorbing."""
-        if self.keep_short or np.linalg.norm(b - a) < 1e-9:
+        medium on the surface (:func:`~wipecli.motion.free_dof.offset_keeps_on`); None
+        when absorbing."""
+        if self.keep_short:
             return None
-        # the footprint's turn from the default yaw at offset 0 (a kept yaw's, or 0)
-        along = math.atan2(float(b[1] - a[1]), float(b[0] - a[0]))
-        turn = yaw - along - math.pi / 2.0
-
-        def keeps_on(offset: float) -> bool:
-            if abs(math.remainder(offset, math.pi)) < SAME_RECTANGLE_RAD:
-                return True  # the path's own yaw or its twin: the same rectangle
-            verdict = sweeps_keep_on(
-                a[None, :], b[None, :], self.surface.size, self.footprint, self.exits,
-                turn + offset,
-            )  # fmt: skip
-            return bool(verdict[0])
-
-        return keeps_on
+        return offset_keeps_on(self.surface, self.footprint, self.exits, a, b, yaw)
 
     def _world(self, xy: np.ndarray) -> np.ndarray:
         return self.surface.to_world(np.asarray(xy)[None, :])[0]
@@ -299,95 +261,22 @@ class ActionResolver:
         return None if q is None else self._approach(q, points[0], yaw)
 
     def _touch_down(self, xy: np.ndarray, yaw_default: float) -> _Run | None:
-        """Solve a node in contact (free-DOF alternatives in ``offsets``' order) and approach it.
-
-        The default yaw is tried warm-started from the current configuration and
-        then with several distinct IK solutions; the alternatives are tried
-        warm-started; only when none works are distinct solutions searched for
-        :data:`SEARCH_YAWS` more yaws spread over the free DOF (a yaw is skipped when
-        no yaw had a warm solution and random restarts find none at it either: out
-        of reach there), and then, for a node some yaw reached, at every other yaw.
-        None when no IK solution can be approached: the node is abandoned (why is left in
-        ``_collided`` and ``_unapproached``).
-        """
-        start = self.builder.last
+        """Solve a node in contact (free-DOF alternatives in ``offsets``' order) and approach
+        it (:meth:`~wipecli.motion.node_search.NodeSearch.touch_down`). None when no IK
+        solution can be approached: the node is abandoned (why is left in ``_collided``
+        and ``_unapproached``)."""
         self._collided = None
         self._unapproached = False
-        self._refused = []
-        self._stranded = []
+        start = self.builder.last
         if self._out_of_reach(start, xy):
             return None
         yaws = [nearest_turn(self.motion.yaw, yaw_default + offset) for offset in self.offsets]
-        searched = list(range(0, len(yaws), max(1, len(yaws) // SEARCH_YAWS)))
-        warm: list[np.ndarray | None] = []
-        for k, yaw in enumerate(yaws):
-            result = self.ctx.ik(tcp_target(self.surface, xy, yaw), start)
-            warm.append(np.array(result.q) if result.success else None)
-            if result.success and self.ctx.free(result.q, self.allowed):
-                run = self._approach(np.array(result.q), xy, yaw)
-                if run is not None:
-                    return run
-                self._unapproached = True
-            if k == 0 and (run := self._search(xy, yaw, start, warm[0])) is not None:
-                return run
-        reached = any(q is not None for q in warm)
-        for k in searched[1:]:
-            target = tcp_target(self.surface, xy, yaws[k])
-            if not reached:
-                cold = self.ctx.ik_cold(target, start, restarts=2)
-                if not cold.success:
-                    continue  # neither warm nor from random starts: not at this yaw
-                if self.ctx.collision.check(cold.q, allowed=self.allowed):
-                    self._refused.append(np.array(cold.q))  # why, if nothing works
-            if (run := self._search(xy, yaws[k], start, warm[k])) is not None:
-                return run
-        if reached:
-            # within reach at some yaw: Algorithm 1 abandons a node only when no IK
-            # solution exists, so search the yaws left out above before giving up
-            for k in range(1, len(yaws)):
-                if k in searched:
-                    continue
-                if (run := self._search(xy, yaws[k], start, warm[k])) is not None:
-                    return run
-        for q_contact, yaw in self._stranded:
-            # no approach along the normal at any yaw: come down the way a retract that
-            # cannot go straight up rises (windshield node 30: no normal line rose)
-            if (run := self._approach_as_retract(q_contact, xy, yaw)) is not None:
-                return run
-        for q in (q for q in [*warm, *self._refused] if q is not None):
-            contacts = self.ctx.collision.check(q, allowed=self.allowed)
-            if contacts:  # what the report says of the node: IK reached it, in collision
-                self._collided = contacts[0]
-                break
-        return None
-
-    def _search(
-        self, xy: np.ndarray, yaw: float, start: np.ndarray, tried: np.ndarray | None
-    ) -> _Run | None:
-        """Approach ``xy`` at ``yaw`` through a collision-free IK solution other than
-        ``tried`` (the warm start's, when it had one), or None.
-
-        Such a solution is mostly another posture family, which the branches after this
-        one keep through their warm starts. Of the distinct solutions found, the one
-        predicted to cost least is approached first (:func:`posture_cost_s`: the move
-        there, and the retracts and approaches of the branches left), as the action's
-        first branch chooses its family. Taking the first one found instead, the Panda's
-        collect and skim on the chopping board (30 plans, the same performance) ran
-        1137.9 s in all against 1072.1 s (seeds 0..4), 1101.9 against 1076.5 s under
-        another motion seed, 1116.6 against 1065.9 s (seeds 5..9); TIAGo's 30 did not
-        change.
-        """
-        target = tcp_target(self.surface, xy, yaw)
-        found = self.ctx.free_solutions(
-            target, start, self.allowed, exclude=tried, rejected=self._refused
+        search = NodeSearch(
+            self.ctx, self.surface, self._approach, self._approach_as_retract, self._branches_left
         )
-        found.sort(key=lambda q: posture_cost_s(self.ctx, start, q, self._branches_left))
-        for q_contact in found:
-            run = self._approach(q_contact, xy, yaw)
-            if run is not None:
-                return run
-            self._unapproached = True
-        return None
+        run = search.touch_down(start, xy, yaws)
+        self._collided, self._unapproached = search.collided, search.unapproached
+        return run
 
     def _approach(self, q_contact: np.ndarray, xy: np.ndarray, yaw: float) -> _Run | None:
         """Transit above ``q_contact`` and approach it along the normal, the retract before
@@ -395,7 +284,6 @@ class ActionResolver:
         (:func:`~wipecli.motion.branch_change.fastest_change`); None if impossible."""
         change = self._fastest_change(self.builder.arrival(), q_contact, xy, yaw)
         if change is None:
-            self._stranded.append((np.array(q_contact), yaw))
             return None
         if change.retract is not None:
             self.builder.replace_last("retract", change.retract, **self.labels)
@@ -429,11 +317,12 @@ class ActionResolver:
         self, q_contact: np.ndarray, xy: np.ndarray, yaw: float
     ) -> _Run | None:
         """Transit to the top of the path a retract from ``q_contact`` would rise by
-        (:meth:`_retract`: a fresh top, slanted or tilted) and come down it, for a
-        contact configuration no approach along the normal reaches; None if impossible.
+        (:meth:`~wipecli.motion.retract.Retracts.rise`: a fresh top, slanted or tilted)
+        and come down it, for a contact configuration no approach along the normal
+        reaches; None if impossible.
         The approach owns its top, so the move from there onto the surface, which
         passes the contact band, is the approach's, not the transit's."""
-        up, _ = self._retract(q_contact, xy, yaw)
+        up, _ = self._retracts.rise(q_contact, xy, yaw)
         if not up:
             return None
         approach = up[::-1]
@@ -487,10 +376,10 @@ class ActionResolver:
         unswept, and the nodes only this run reached as not reached.
         """
         keep, yaw, xy = len(run.configurations), run.yaw, np.asarray(run.xy)
-        up, turned = self._retract(run.configurations[-1], xy, yaw)
+        up, turned = self._retracts.rise(run.configurations[-1], xy, yaw)
         if up is None:
             for position, count, mark_yaw, mark_xy in reversed(run.marks[:-1]):
-                up, turned = self._retract(run.configurations[count - 1], mark_xy, mark_yaw)
+                up, turned = self._retracts.rise(run.configurations[count - 1], mark_xy, mark_yaw)
                 if up is None:
                     continue
                 xy = np.asarray(mark_xy)
@@ -521,122 +410,3 @@ class ActionResolver:
             self.ctx.stats.split_edges += 1
             if node_ids[p + 1] in run.first_reached:
                 self.motion.reached.discard(node_ids[p + 1])
-
-    def _retract(
-        self, last: np.ndarray, xy: np.ndarray, yaw: float
-    ) -> tuple[list[np.ndarray] | None, float | None]:
-        """The retract from ``last`` (TCP on the surface at ``xy``, ``yaw``) and the turn
-        it makes on the way up [rad]; None if the arm cannot rise there. The turn is None
-        for a retract that is no move along the normal (a fresh top, slanted or tilted):
-        none other may replace it."""
-        for offset in sorted(self.offsets, key=abs):
-            # straight up, else turning the tool on the way (it is off the surface then),
-            # the least turn first
-            up = normal_line(
-                self.ctx, self.surface, frozenset(), last, xy, yaw, retract_heights(),
-                turn=float(offset),
-            )  # fmt: skip
-            if up is not None:
-                return up, float(offset)
-
-        # the IK along the normal got stuck: lift straight to a fresh solution on top,
-        # one the straight move reaches along the normal (a far IK branch would drag
-        # the tool across the surface)
-        def lifts(q: np.ndarray) -> bool:
-            return stays_on_normal(self.ctx, self.surface, last, q, xy) and self.ctx.segment_free(
-                last, q, self.allowed
-            )
-
-        target = tcp_target(self.surface, xy, yaw, RETRACT_M)
-        top = self.ctx.ik_free(target, last, accept=lifts)
-        if top is not None:
-            return [top], None
-        slanted = self._slanted_retract(last, xy, yaw)
-        spot = (round(1e3 * float(xy[0])), round(1e3 * float(xy[1])))
-        if slanted is not None and len(slanted) == 1 and spot not in self._short_retracts:
-            self._short_retracts.add(spot)  # retracts there are often planned again
-            log.warning(
-                "the arm cannot rise further than %.0f mm from (%.3f, %.3f) m on '%s' (in its "
-                "frame): a short retract",
-                1e3 * float(retract_heights()[0]),
-                float(xy[0]),
-                float(xy[1]),
-                self.surface.name,
-            )
-        return (slanted or self._tilted_retract(last, xy, yaw)), None
-
-    def _tilted_retract(
-        self, last: np.ndarray, xy: np.ndarray, yaw: float
-    ) -> list[np.ndarray] | None:
-        """A retract along the normal that tilts the tool off level as it rises.
-
-        With two joints at their limits an arm may be unable to rise keeping the
-        tool level (TIAGo's elbow and wrist folded over the near edge of a low
-        table, its torso held still while wiping), yet rise once the tool may lean,
-        the more the higher it gets. About each of :data:`TILT_DIRECTIONS` axes in
-        the surface plane in turn, every height of the retract is reached at the
-        smallest tilt, in steps of :data:`TILT_STEP_RAD` up to :data:`MAX_TILT_RAD`,
-        no smaller than the last height's. The tilt is a turn about the TCP and every
-        step, the first one too, is collision-checked with no allowance, so the
-        sponge's edges stay off the surface. None if no direction reaches the top.
-        """
-        heights = retract_heights()
-        tilts = np.arange(0.0, MAX_TILT_RAD + 1e-9, TILT_STEP_RAD)
-        for angle in np.arange(TILT_DIRECTIONS) * (2.0 * np.pi / TILT_DIRECTIONS):
-            # turns by each tilt about the TCP-frame axis (cos angle, sin angle, 0)
-            about = rpy_to_matrix((0.0, 0.0, float(angle)))
-            turns = [about @ rpy_to_matrix((float(t), 0.0, 0.0)) @ about.T for t in tilts]
-            path: list[np.ndarray] = []
-            q, level, below = last, 0, 0.0
-            for height in heights:
-                up = None
-                for k in range(level, len(turns)):
-                    up = normal_line(
-                        self.ctx, self.surface, frozenset(), q, xy, yaw, np.array([height]),
-                        start=below, tilt=turns[k],
-                    )  # fmt: skip
-                    if up is not None:
-                        break
-                if up is None:
-                    break
-                path += up
-                q, level, below = up[-1], k, float(height)
-            else:
-                return path
-        return None
-
-    def _slanted_retract(
-        self, last: np.ndarray, xy: np.ndarray, yaw: float
-    ) -> list[np.ndarray] | None:
-        """A retract whose first centimetre leans up to :data:`SLANT_M` off the normal.
-
-        At a joint limit the arm may be unable to rise straight up (a Panda with its
-        elbow folded to the limit over the board's near edge), yet able to rise while
-        the TCP shifts a few millimetres sideways; from there the retract continues
-        along the normal. The tool stays within 1 cm of the node it lifts off from
-        while it is near the surface, the tolerance validation allows in contact.
-        Where the arm cannot rise beyond that first centimetre at all, the retract
-        ends there, clear of the surface, and the transit goes on from it.
-        """
-        first = float(retract_heights()[0])
-        short: list[np.ndarray] | None = None
-        for angle in np.arange(SLANT_DIRECTIONS) * (2.0 * np.pi / SLANT_DIRECTIONS):
-            shifted = xy + SLANT_M * np.array([np.cos(angle), np.sin(angle)])
-            result = self.ctx.ik(tcp_target(self.surface, shifted, yaw, first), last)
-            if not result.success or max_joint_distance(last, result.q) > NORMAL_STEP_RAD:
-                continue
-            q = np.array(result.q)
-            if not (
-                self.ctx.free(q)
-                and self.ctx.segment_free(last, q, self.allowed)
-                and stays_on_normal(self.ctx, self.surface, last, q, xy)
-            ):
-                continue
-            rest = normal_line(
-                self.ctx, self.surface, frozenset(), q, shifted, yaw, retract_heights()[1:],
-                start=first,
-            )  # fmt: skip
-            if rest is not None:
-                return [q, *rest]
-            short = short or [q]
-        return short
