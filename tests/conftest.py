@@ -57,6 +57,14 @@ def board():
     return board_at(BOARD_BASE_POSE)
 
 
+def board_surface():  # noqa: ANN201
+    """The chopping board's surface, from the shipped task."""
+    from wipecli.scene import build_scene
+    from wipecli.task import load_task
+
+    return build_scene(load_task(TASKS / "chopping_board.yaml")).surfaces["chopping_board"]
+
+
 def swallowing_ctrl_c(then):  # noqa: ANN001, ANN202
     """A stage that swallows Ctrl-C as trimesh's optional imports do, then does ``then``."""
     import os

@@ -265,7 +265,7 @@ def test_the_timeline_of_two_actions_has_a_contact_row_for_each(breakfast):
 
 
 def test_a_csv_files_segments_are_labelled_like_the_plans(breakfast):
-    from wipecli.planning.replay import _labelled
+    from wipecli.planning.file_labels import labelled_by_plan
     from wipecli.symbolic import plan_symbolic
     from wipecli.task import load_task
     from wipecli.trajectory import read_csv
@@ -275,7 +275,7 @@ def test_a_csv_files_segments_are_labelled_like_the_plans(breakfast):
     planned = read_yaml(tmp_path / "trajectory.yaml")
     csv = read_csv(tmp_path / "trajectory.csv")
     assert all(s.surface is None for s in csv.segments)
-    labelled = _labelled(csv, task, plan_symbolic(task), tmp_path / "trajectory.csv")
+    labelled = labelled_by_plan(csv, task, plan_symbolic(task), tmp_path / "trajectory.csv")
     for mine, theirs in zip(labelled.segments, planned.segments, strict=True):
         if theirs.action is not None:  # the planner leaves the first base move unlabelled
             assert (mine.action, mine.medium, mine.surface) == (
@@ -664,7 +664,7 @@ def test_a_csv_for_one_action_taken_twice_in_a_row_is_refused(breakfast):
     juice) would be one run of contact segments, and the juice's points the milk's."""
     from wipecli.errors import TrajectoryFileError
     from wipecli.outcome.spans import action_spans
-    from wipecli.planning.replay import _matched
+    from wipecli.planning.file_labels import matched_steps
     from wipecli.symbolic import PlanStep, SymbolicPlan
     from wipecli.trajectory import read_csv
 
@@ -689,17 +689,17 @@ def test_a_csv_for_one_action_taken_twice_in_a_row_is_refused(breakfast):
     spans = action_spans(csv.segments)
     assert len(spans) == 1
     with pytest.raises(TrajectoryFileError, match="takes absorb again"):
-        _matched(twice, csv, spans, path)
+        matched_steps(twice, csv, spans, path)
     # a collect between the absorbs that never touches leaves the same one run: refused
     apart = dataclasses.replace(
         twice,
         actions=(*twice.actions[:2], PlanStep("collect", ("brush", "x", "y")), twice.actions[2]),
     )
     with pytest.raises(TrajectoryFileError, match="takes absorb again"):
-        _matched(apart, csv, spans, path)
+        matched_steps(apart, csv, spans, path)
     # the original file's absorb run, then its collect run: each is its plan step
     original = read_csv(path)
-    assert _matched(apart, original, action_spans(original.segments), path) == [0, 1]
+    assert matched_steps(apart, original, action_spans(original.segments), path) == [0, 1]
 
 
 def test_base_placement_weighs_each_action_with_its_own_tool(monkeypatch):

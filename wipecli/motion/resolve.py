@@ -319,9 +319,9 @@ class ActionResolver:
         """Transit to the top of the path a retract from ``q_contact`` would rise by
         (:meth:`~wipecli.motion.retract.Retracts.rise`: a fresh top, slanted or tilted)
         and come down it, for a contact configuration no approach along the normal
-        reaches; None if impossible.
-        The approach owns its top, so the move from there onto the surface, which
-        passes the contact band, is the approach's, not the transit's."""
+        reaches; None if impossible. The approach owns its top, so the move from there
+        onto the surface, which passes the contact band, is the approach's, not the
+        transit's."""
         up, _ = self._retracts.rise(q_contact, xy, yaw)
         if not up:
             return None

@@ -47,7 +47,7 @@ def segment_owners(segments: tuple[Segment, ...]) -> list[int | None]:
     lifts off from; any other unlabelled one to the next action (the motion towards
     it), or after the last contact to the last action. So the actions and the base
     moves partition a trajectory's segments; a CSV file, whose segments name no
-    surface, is labelled by this rule (:func:`wipecli.planning.replay._labelled`).
+    surface, is labelled by this rule (:func:`wipecli.planning.file_labels.labelled_by_plan`).
     """
     spans = action_spans(segments)
     owners: list[int | None] = []
