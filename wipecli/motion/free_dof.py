@@ -70,10 +70,11 @@ def offset_keeps_on(
     b: np.ndarray,
     yaw: float,
 ) -> Callable[[float], bool] | None:
-    """Whether pushing a → b (surface frame [m]) at a free-DOF offset from ``yaw`` [rad]
-    keeps the medium on the surface, or lets it out by one of ``exits``: the sweep rule
-    of the SDG's trees (:func:`~wipecli.sdg.sweep_rule.sweeps_keep_on`) for the
-    footprint (a, b) [m] turned by the offset. None for an edge of no length."""
+    """The test of a free-DOF offset [rad] from ``yaw`` [rad] for a push from ``a`` to
+    ``b`` (surface frame [m]): whether it keeps the medium on the surface, or lets it out
+    by one of ``exits``, by the sweep rule of the SDG's trees
+    (:func:`~wipecli.sdg.sweep_rule.sweeps_keep_on`) for ``footprint`` (its area of
+    effect [m]) turned by the offset. None for an edge of no length."""
     if np.linalg.norm(b - a) < 1e-9:
         return None
     # the footprint's turn from the default yaw at offset 0 (a kept yaw's, or 0)

@@ -28,13 +28,13 @@ SEARCH_YAWS = 4
 with several distinct IK solutions before it is abandoned."""
 
 Run = TypeVar("Run")
-Approach = Callable[[np.ndarray, np.ndarray, float], "Run | None"]
+Approach = Callable[[np.ndarray, np.ndarray, float], Run | None]
 """``approach(q_contact, xy, yaw)``: the contact run that a move onto ``q_contact`` over
 ``xy`` at footprint yaw ``yaw`` starts, or None when no move reaches it."""
 
 
 class NodeSearch(Generic[Run]):
-    """The search for one node, from configuration ``start``.
+    """The search for a node in contact; :meth:`touch_down` starts each node afresh.
 
     Args:
         ctx: Motion context (IK, distinct solutions, collision checks).
@@ -80,12 +80,15 @@ class NodeSearch(Generic[Run]):
 
         The default yaw is tried warm-started from ``start`` and then with several
         distinct IK solutions; the alternatives are tried warm-started; only when none
-        works are distinct solutions searched for :data:`SEARCH_YAWS` more yaws (a yaw
-        is skipped when no yaw had a warm solution and random restarts find none at it
-        either: out of reach there), and then, for a node some yaw reached, at every
-        other yaw. None when no IK solution can be approached: the node is abandoned
-        (why is left in :attr:`collided` and :attr:`unapproached`).
+        works are distinct solutions searched at the other yaws of :data:`SEARCH_YAWS`
+        spread evenly over ``yaws`` (the default is the first; a yaw is skipped when no
+        yaw had a warm solution and random restarts find none at it either: out of reach
+        there), and then, for a node some yaw reached, at every other yaw. None when no
+        IK solution can be approached: the node is abandoned (why is left in
+        :attr:`collided` and :attr:`unapproached`).
         """
+        self.collided, self.unapproached = None, False
+        self._refused, self._stranded = [], []
         searched = list(range(0, len(yaws), max(1, len(yaws) // SEARCH_YAWS)))
         warm: list[np.ndarray | None] = []
         for k, yaw in enumerate(yaws):

@@ -61,7 +61,7 @@ def predict(
         ranges: Per action the [start, end] samples of ``tool_path`` it executes,
             or None for an action that has no motion at all.
         abandoned: Per action what whole-body resolution abandoned of its nodes and why
-            (:meth:`~wipecli.motion.resolve.ActionMotion.abandon_note`; "" for none);
+            (:meth:`~wipecli.motion.action_motion.ActionMotion.abandon_note`; "" for none);
             None at the Cartesian level.
 
     Returns:
