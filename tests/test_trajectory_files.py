@@ -297,6 +297,25 @@ def test_malformed_csv_names_column_and_line(tmp_path: Path) -> None:
     assert info.value.key_path == (NAMES[1],) and info.value.line == 6
 
 
+def test_csv_cells_hold_decimal_numbers_and_times_from_zero(tmp_path: Path) -> None:
+    """Python's float() reads 1_0 as 10 and other scripts' digits; a time before 0 is
+    refused in YAML: all were read from a CSV without a word (found by a probe)."""
+    text = write_csv(make_trajectory(points=40)).splitlines()
+    path = tmp_path / "odd.csv"
+    for row, column, cell, message in (
+        (5, 2, "1_0", "expected a number, got '1_0'"),
+        (5, 2, "\u0661", "expected a number"),
+        (5, len(NAMES) + 1, "2_5.0", "expected a number"),  # tcp_x
+        (1, 0, "-1", "must be between 0 and"),
+    ):
+        cells = text[row].split(",")
+        cells[column] = cell
+        path.write_text("\n".join([*text[:row], ",".join(cells), *text[row + 1 :]]) + "\n")
+        with pytest.raises(TrajectoryFileError, match=message) as info:
+            read_csv(path)
+        assert info.value.line == row + 1
+
+
 def test_an_unknown_column_after_the_labels_is_named_not_taken_for_a_joint(tmp_path: Path) -> None:
     rows = [line.split(",") for line in write_csv(make_trajectory()).splitlines()]
     rows = [[*row, "effort" if i == 0 else "0"] for i, row in enumerate(rows)]
@@ -432,6 +451,36 @@ def test_integers_too_large_for_a_float_or_a_ros_time_are_rejected_with_their_ke
     assert info.value.key_path == ("points", 2, "time_from_start", "sec")
 
 
+def test_values_the_fast_reader_cannot_take_are_reported_as_the_general_reader_reports_them(
+    tmp_path: Path,
+) -> None:
+    """A value nested 1000 deep or a plain integer past Python's 4300-digit limit, in the
+    layout the fast reader takes, was an internal error (RecursionError, ValueError)."""
+    lines = _valid_lines()
+    seed = _line_of(lines, "seed:")
+    path = tmp_path / "odd.yaml"
+    for value, message, key_path in (
+        ("[" * 1000 + "]" * 1000, "too deeply", None),
+        ("{a: " * 1000 + "1" + "}" * 1000, "too deeply", None),
+        ("1" * 4301, "too long to read", ("seed",)),
+        ("-" + "1" * 5000, "too long to read", ("seed",)),
+    ):
+        edited = [*lines]
+        edited[seed] = f"seed: {value}"
+        path.write_text("\n".join(edited) + "\n")
+        with pytest.raises(TrajectoryFileError, match=message) as info:
+            read_yaml(path)
+        assert key_path is None or info.value.key_path == key_path
+    i = _line_of(lines, "- {positions", 1)
+    start = lines[i].index("positions: [") + len("positions: [")
+    end = lines[i].index(",", start)
+    long = [*lines[:i], lines[i][:start] + "1" * 5000 + lines[i][end:], *lines[i + 1 :]]
+    path.write_text("\n".join(long) + "\n")
+    with pytest.raises(TrajectoryFileError, match="too long to read") as info:
+        read_yaml(path)
+    assert info.value.key_path == ("points", 1, "positions", 0)
+
+
 def test_positions_and_times_too_far_off_to_check_are_rejected_with_their_key(
     tmp_path: Path,
 ) -> None:
@@ -448,14 +497,17 @@ def test_positions_and_times_too_far_off_to_check_are_rejected_with_their_key(
     with pytest.raises(TrajectoryFileError, match="must be within ±10000, got 1e") as info:
         read_yaml(path)
     assert info.value.key_path == ("points", 2, "positions", 0) and info.value.line == i + 1
-    for column, cell, words in ((1, "-2e4", "±10000"), (0, "1e15", "±2147483647 s")):
+    for column, cell, words in (
+        (1, "-2e4", "within ±10000"),
+        (0, "1e15", "between 0 and 2147483647 s"),
+    ):
         text = write_csv(make_trajectory(points=40)).splitlines()
         cells = text[5].split(",")
         cells[column] = cell
         text[5] = ",".join(cells)
         path = tmp_path / "far.csv"
         path.write_text("\n".join(text) + "\n")
-        with pytest.raises(TrajectoryFileError, match=f"must be within {words}") as info:
+        with pytest.raises(TrajectoryFileError, match=f"must be {words}") as info:
             read_csv(path)
         assert info.value.key_path == (("time", *NAMES)[column],) and info.value.line == 6
 

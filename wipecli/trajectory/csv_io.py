@@ -14,6 +14,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+import re
 from collections.abc import Callable
 from pathlib import Path
 
@@ -32,6 +33,19 @@ from wipecli.trajectory.trajectory import (
 
 TCP_COLUMNS = ("tcp_x", "tcp_y", "tcp_z", "tcp_qx", "tcp_qy", "tcp_qz", "tcp_qw")
 LABEL_COLUMNS = ("contact", "segment", "action")
+_NUMBER = re.compile(
+    r"[ \t]*[-+]?(?:(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][-+]?[0-9]+)?|inf|infinity|nan)[ \t]*",
+    re.IGNORECASE,
+)
+"""A cell's number: decimal digits (Python's ``float`` also reads ``1_0`` and digits of
+other scripts) or an infinity or NaN, which are refused as not finite."""
+
+
+def _number(cell: str) -> float:
+    """The number a cell holds; ValueError if it holds none."""
+    if not _NUMBER.fullmatch(cell):
+        raise ValueError(cell)
+    return float(cell)
 
 
 def write_csv(traj: Trajectory) -> str:
@@ -111,13 +125,13 @@ def read_csv(path: Path | str) -> Trajectory:
         for c, name in enumerate(numeric):
             cell = row[column[name]]
             try:
-                values[r, c] = float(cell)
+                values[r, c] = _number(cell)
             except ValueError:
                 raise fail(f"expected a number, got {cell!r}", name, line) from None
             if not math.isfinite(values[r, c]):
                 raise fail(f"must be finite, got {cell!r}", name, line)
-            if c == 0 and abs(values[r, c]) > MAX_SECONDS:
-                raise fail(f"must be within ±{MAX_SECONDS} s, got {cell!r}", name, line)
+            if c == 0 and not 0.0 <= values[r, c] <= MAX_SECONDS:
+                raise fail(f"must be between 0 and {MAX_SECONDS} s, got {cell!r}", name, line)
             if c > 0 and abs(values[r, c]) > MAX_POSITION:
                 raise fail(f"must be within ±{MAX_POSITION:g}, got {cell!r}", name, line)
     times = values[:, 0]
@@ -174,7 +188,7 @@ def _tool_path(
     for r, row in enumerate(rows):
         for c, name in enumerate(TCP_COLUMNS):
             try:
-                tcp[r, c] = float(row[column[name]])
+                tcp[r, c] = _number(row[column[name]])
             except ValueError:
                 raise fail(f"expected a number, got {row[column[name]]!r}", name, r + 2) from None
             if not math.isfinite(tcp[r, c]):

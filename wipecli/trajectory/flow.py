@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import re
+from collections.abc import Callable
 from typing import Any
 
 from wipecli.errors import KeyPath
@@ -33,6 +34,12 @@ _DOUBLE = re.compile(r'"(?:[^"\\]|\\.)*"')
 _SINGLE = re.compile(r"'(?:[^']|'')*'")
 _TOP = re.compile(r"([A-Za-z_][A-Za-z0-9_]*):(?:[ \t]+(.*))?$")
 _ITEM = re.compile(r"([ \t]*)-[ \t]+(.*)$")
+_MAX_DEPTH = 32
+"""Nesting beyond this is no trajectory file's (they nest three deep): the general reader
+reports it."""
+_LONGEST_NUMBER = 4300
+"""Characters of a number beyond Python's default digit limit for integer conversion:
+the general reader reports such a number."""
 
 
 class _Line:
@@ -41,6 +48,7 @@ class _Line:
     def __init__(self, text: str) -> None:
         self.text = text
         self.pos = 0
+        self.depth = 0
 
     def skip(self) -> None:
         self.pos = _SPACE.match(self.text, self.pos).end()
@@ -62,11 +70,22 @@ class _Line:
             if match:
                 self.pos = match.end()
                 body = match.group(1)
-                return [float(x) for x in body.split(",")] if body else []
-            return self.sequence()
+                numbers = body.split(",") if body else []
+                if any(len(x) > _LONGEST_NUMBER for x in numbers):
+                    raise NotFlowLayout
+                return [float(x) for x in numbers]
+            return self.nested(self.sequence)
         if char == "{":
-            return self.mapping()
+            return self.nested(self.mapping)
         return self.scalar()
+
+    def nested(self, collection: Callable[[], Any]) -> Any:
+        self.depth += 1
+        if self.depth > _MAX_DEPTH:
+            raise NotFlowLayout
+        value = collection()
+        self.depth -= 1
+        return value
 
     def sequence(self) -> list[Any]:
         self.expect("[")
@@ -113,7 +132,10 @@ class _Line:
         self.pos = match.end()
         token = match.group(0)
         if pattern is _PLAIN:
-            return resolve_plain(token.rstrip())
+            try:
+                return resolve_plain(token.rstrip())
+            except ValueError as e:  # an integer beyond Python's digit limit
+                raise NotFlowLayout from e
         if pattern is _SINGLE:
             return token[1:-1].replace("''", "'")
         try:
