@@ -410,6 +410,24 @@ def test_a_flat_scene_mesh_is_bad_input_at_its_key(tmp_path):
     assert "key 'scene[3].mesh': 'sheet.obj' is flat: a scene object of zero thickness" in said
 
 
+@pytest.mark.parametrize("key", [("tools", 0, "mesh"), ("scene", 3)])
+def test_a_mesh_with_a_vertex_that_is_no_number_is_bad_input_at_its_key(tmp_path, key):
+    """trimesh drops the triangles of a NaN vertex: a scene mesh so was taken without them
+    and a tool's was refused for its height (found by a probe)."""
+    cube = "".join(
+        f"v {x} {y} {z}\n" for x in (-0.05, 0.05) for y in (-0.035, 0.035) for z in (-0.04, 0.0)
+    ).replace("v -0.05 -0.035 -0.04", "v nan -0.035 -0.04")
+    faces = "f 1 2 4 3\nf 5 7 8 6\nf 1 5 6 2\nf 3 4 8 7\nf 1 3 7 5\nf 2 6 8 4\n"
+    (tmp_path / "nan.obj").write_text(cube + faces)
+    loaf = {"name": "loaf", "mesh": "nan.obj", "pose": {"xyz": [0.75, -0.45, 0.80]}}
+    file = _task_file(tmp_path, [(key, "nan.obj" if key[0] == "tools" else loaf)])
+    result = _check(file)
+    assert result.exit_code == 2, result.output
+    said = " ".join(result.output.split())
+    where = "tools[0].mesh" if key[0] == "tools" else "scene[3].mesh"
+    assert f"key '{where}': 'nan.obj' has a vertex that is not a finite number (vertex 0:" in said
+
+
 def test_files_a_task_names_may_start_at_the_home_folder(tmp_path, monkeypatch):
     """`~` worked in robot.model only: a mesh or domain named so was looked for in a
     folder called `~` beside the task file."""

@@ -69,9 +69,10 @@ def mesh_geometry(mesh: trimesh.Trimesh) -> fcl.BVHModel:
     return model
 
 
-def load_mesh(path: Path) -> trimesh.Trimesh:
-    """Read a mesh file as one triangle mesh."""
-    loaded = trimesh.load(path, force="mesh")
+def load_mesh(path: Path, *, as_written: bool = False) -> trimesh.Trimesh:
+    """Read a mesh file as one triangle mesh: merged and cleaned as trimesh processes it
+    (triangles with a vertex that is no finite number dropped), or ``as_written``."""
+    loaded = trimesh.load(path, force="mesh", process=not as_written)
     if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
         raise ValueError(f"{path} holds no triangles")
     return loaded

@@ -264,20 +264,31 @@ class _Checker:
         has a bounding box the broad phase of the collision checks never finds
         overlapping, so the robot would pass through it unseen. A tool's body lies at
         z <= 0 of its mesh (DESIGN §2.2: the origin is the TCP); one above it would hold
-        the robot off the surface by that much, in collision wherever it wipes."""
+        the robot off the surface by that much, in collision wherever it wipes. Every
+        vertex is a finite number: trimesh drops the triangles of one that is not."""
         import numpy as np
 
         from wipecli.scene.objects import load_mesh
 
         self._file_exists(relative, key_path)
         try:
-            mesh = load_mesh(named_path(self.file.parent, relative))
+            path = named_path(self.file.parent, relative)
+            mesh = load_mesh(path)
+            # trimesh drops the triangles of a vertex that is no number: so would the checks
+            raw = np.asarray(load_mesh(path, as_written=True).vertices, dtype=float)
         except Exception as e:  # trimesh raises many kinds for files it cannot read
             # an optional decoder trimesh tried for unreadable bytes says nothing of the file
             reason = (
                 "its bytes are no mesh format trimesh reads" if isinstance(e, ImportError) else e
             )
             self.fail(f"'{relative}' is not a readable triangle mesh ({reason})", key_path)
+        if not np.isfinite(raw).all():
+            bad = int(np.flatnonzero(~np.isfinite(raw).all(axis=1))[0])
+            self.fail(
+                f"'{relative}' has a vertex that is not a finite number (vertex {bad}: "
+                f"{raw[bad].tolist()}); a mesh's vertices are coordinates in metres",
+                key_path,
+            )
         spread = np.asarray(mesh.vertices, dtype=float)
         spread = spread - spread.mean(axis=0)
         extent = np.linalg.svd(spread, compute_uv=False) if len(spread) >= 3 else [0.0]
